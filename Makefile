@@ -1,0 +1,147 @@
+# illum — build, test, run.
+#
+#   make            build/illum and build/libillum.a
+#   make run        install missing Debian packages, build, render the board
+#   make test       the same set-up, then every test: plain, under ASan+UBSan,
+#                   and a warnings-as-errors build with clang
+#   make deps       install missing Debian packages (apt-get; root or sudo)
+#   make install    PREFIX=/usr/local DESTDIR=
+#
+# Build folders: BUILD (default build/). Objects of a sanitizer build go to
+# build/asan, of the clang build to build/clang.
+
+CC       ?= cc
+CXX      ?= c++
+BUILD    ?= build
+PREFIX   ?= /usr/local
+DESTDIR  ?=
+OPT      ?= -O2
+SANITIZE ?=
+
+# Debian packages the full build and its tests need.
+DEB_PACKAGES = build-essential pkg-config libopenexr-dev libcglm-dev libcmocka-dev \
+               libpng-dev clang libtinygltf-dev nlohmann-json3-dev
+
+WARN     = -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes -Wmissing-prototypes
+CPPFLAGS = -Iinclude -Isrc $(shell pkg-config --cflags cglm)
+CFLAGS   = -std=c11 $(OPT) -g $(WARN) -D_POSIX_C_SOURCE=200809L
+CXXFLAGS = -std=c++17 $(OPT) -g -Wall -Wextra -Wpedantic
+ifneq ($(SANITIZE),)
+SANFLAGS = -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+endif
+
+# The file formats of the full library (not of the embedded core).
+EXR_CFLAGS = $(shell pkg-config --cflags OpenEXR)
+EXR_LIBS   = -L$(shell pkg-config --variable=libdir OpenEXR) \
+             -lOpenEXRCore$(shell pkg-config --variable=libsuffix OpenEXR)
+PNG_CFLAGS = $(shell pkg-config --cflags libpng)
+PNG_LIBS   = $(shell pkg-config --libs libpng)
+LIBS       = $(EXR_LIBS) $(PNG_LIBS) -lm -lpthread
+
+ARCH := $(shell $(CC) -dumpmachine | cut -d- -f1)
+
+# Every src/*.c is part of the library but main.c; SIMD kernels of another
+# architecture are left out.
+ALL_C    = $(filter-out src/main.c,$(wildcard src/*.c))
+ifeq ($(ARCH),aarch64)
+LIB_C    = $(filter-out src/light_sse2.c src/light_avx2.c src/light_avx512.c,$(ALL_C))
+else
+LIB_C    = $(filter-out src/light_neon.c,$(ALL_C))
+endif
+LIB_CXX  = $(wildcard src/*.cpp)
+LIB_OBJS = $(LIB_C:src/%.c=$(BUILD)/%.o) $(LIB_CXX:src/%.cpp=$(BUILD)/%.o)
+TESTS    = $(patsubst tests/%.c,$(BUILD)/tests/%,$(wildcard tests/test_*.c))
+TEST_SUPPORT = $(filter-out tests/test_%.c,$(wildcard tests/*.c))
+
+# Per-file ISA flags: each SIMD kernel is built for its own ISA and guarded
+# in the file; everything else stays at the baseline.
+$(BUILD)/light_sse2.o:   ISAFLAGS = -msse2
+$(BUILD)/light_avx2.o:   ISAFLAGS = -mavx2 -mfma
+$(BUILD)/light_avx512.o: ISAFLAGS = -mavx512f -mavx512dq -mavx2 -mfma
+$(BUILD)/exr.o:          EXTRA_CFLAGS = $(EXR_CFLAGS)
+$(BUILD)/png.o:          EXTRA_CFLAGS = $(PNG_CFLAGS)
+
+.PHONY: all lib run test check test-asan test-clang deps install clean
+all: $(BUILD)/illum $(BUILD)/libillum.a
+
+lib: $(BUILD)/libillum.a
+
+$(BUILD)/libillum.a: $(LIB_OBJS)
+	@rm -f $@
+	ar rcs $@ $^
+
+$(BUILD)/illum: $(BUILD)/main.o $(BUILD)/libillum.a
+	$(CXX) $(SANFLAGS) -o $@ $^ $(LIBS)
+
+$(BUILD)/%.o: src/%.c $(wildcard src/*.h include/illum/*.h) | $(BUILD)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(ISAFLAGS) $(EXTRA_CFLAGS) $(SANFLAGS) -c -o $@ $<
+
+$(BUILD)/%.o: src/%.cpp $(wildcard src/*.h include/illum/*.h) | $(BUILD)
+	$(CXX) $(CPPFLAGS) $(CXXFLAGS) $(SANFLAGS) -c -o $@ $<
+
+$(BUILD)/tests/%: tests/%.c $(TEST_SUPPORT) $(wildcard tests/*.h) $(BUILD)/libillum.a | $(BUILD)/tests
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(EXR_CFLAGS) $(SANFLAGS) $(shell pkg-config --cflags cmocka) \
+	    -o $@ $< $(TEST_SUPPORT) $(BUILD)/libillum.a $(shell pkg-config --libs cmocka) $(LIBS) -lstdc++
+
+$(BUILD) $(BUILD)/tests:
+	mkdir -p $@
+
+# ---- Set-up ---------------------------------------------------------------
+
+deps:
+	@missing=""; for p in $(DEB_PACKAGES); do \
+	    dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' \
+	        || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	    echo "installing Debian packages:$$missing"; \
+	    if [ "$$(id -u)" = 0 ]; then sudo=; else sudo=sudo; fi; \
+	    $$sudo apt-get update -qq && \
+	    DEBIAN_FRONTEND=noninteractive $$sudo apt-get install -y -qq $$missing; \
+	fi
+
+# ---- Run ------------------------------------------------------------------
+
+OUT ?= out
+run: deps
+	@$(MAKE) --no-print-directory all
+	@mkdir -p $(OUT)
+	@for m in flat gouraud phong; do \
+	    $(BUILD)/illum render spheres-64 --mode $$m --out $(OUT)/board-$$m.exr \
+	        --png $(OUT)/board-$$m.png -v || exit 1; \
+	done
+
+# ---- Tests ----------------------------------------------------------------
+
+test: deps
+	@$(MAKE) --no-print-directory check
+	@$(MAKE) --no-print-directory test-asan
+	@$(MAKE) --no-print-directory test-clang
+
+# Every test binary in BUILD, run in turn; stops at the first failure.
+check: $(TESTS) $(BUILD)/illum
+	@for t in $(TESTS); do \
+	    echo "== $$t"; ILLUM=$(BUILD)/illum $$t || exit 1; \
+	done
+
+test-asan:
+	@$(MAKE) --no-print-directory BUILD=build/asan SANITIZE=1 OPT=-O1 check
+
+# Warnings as errors with clang (gcc's are checked by the plain build).
+test-clang:
+	@$(MAKE) --no-print-directory BUILD=build/clang CC=clang CXX=clang++ \
+	    WARN="$(WARN) -Werror" all
+
+# ---- Install --------------------------------------------------------------
+
+install: all
+	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib/pkgconfig \
+	    $(DESTDIR)$(PREFIX)/include/illum
+	install -m 755 $(BUILD)/illum $(DESTDIR)$(PREFIX)/bin/illum
+	install -m 644 $(BUILD)/libillum.a $(DESTDIR)$(PREFIX)/lib/libillum.a
+	install -m 644 include/illum/illum.h $(DESTDIR)$(PREFIX)/include/illum/illum.h
+	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|$(shell sed -n 's/.*ILLUM_VERSION_STRING "\(.*\)"/\1/p' include/illum/illum.h)|' \
+	    illum.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/illum.pc
+
+clean:
+	rm -rf build out

@@ -1,0 +1,291 @@
+/*
+ * illum — a scanline z-buffer rasteriser with a SIMD lighting kernel.
+ *
+ * This header is the manual. The contract for every pixel is SHADING.md
+ * (ambient + Σ lights of Lambert diffuse + Phong or Blinn-Phong specular,
+ * per RGB channel; flat, Gouraud and Phong interpolation).
+ *
+ * Step by step
+ *
+ *   1. Make a scene: generate a built-in one (illum_scene_generate), load a
+ *      glTF file (illum_scene_load_gltf), or build one in C
+ *      (illum_scene_create, then illum_scene_add_material / _add_mesh /
+ *      _add_light / _set_camera).
+ *   2. Make a renderer for an image size and a shading mode
+ *      (illum_renderer_create). Zero fields of the descriptor mean the
+ *      defaults of illum_renderer_desc_defaults().
+ *   3. illum_render(renderer, scene) draws one frame. It can be called again
+ *      with the same or another scene; the scene is only read.
+ *   4. illum_renderer_image() gives the linear, unexposed image: RGBA float
+ *      (A = coverage) and, when asked for, the view-space depth Z.
+ *   5. Write it: illum_image_write_exr(), illum_image_write_png().
+ *   6. Destroy what you created (destroy functions accept NULL).
+ *
+ * Coordinates: right-handed, +Y up, counter-clockwise front faces (glTF).
+ * Matrices are float[16], column-major (cglm's mat4 layout, glTF's too).
+ *
+ * Errors: every function that can fail returns an illum_result; ILLUM_OK is
+ * 0. The detail (which file, which field) goes to the logger of the
+ * descriptor or options, when one is given. Passing an invalid pointer or
+ * breaking a documented precondition is a programmer error (assertion).
+ *
+ * Threads: separate objects may be used from separate threads. A scene may
+ * be rendered by several renderers at once (rendering only reads it); one
+ * renderer is used by one thread at a time.
+ */
+#ifndef ILLUM_ILLUM_H
+#define ILLUM_ILLUM_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define ILLUM_VERSION_MAJOR 0
+#define ILLUM_VERSION_MINOR 1
+#define ILLUM_VERSION_PATCH 0
+#define ILLUM_VERSION_STRING "0.1.0"
+
+/* ---- Results ----------------------------------------------------------- */
+
+/* X(name, message): one list makes both the enum and illum_result_str(). */
+#define ILLUM_RESULT_LIST(X)                                                  \
+    X(OK, "success")                                                         \
+    X(INVALID_ARGUMENT, "invalid argument")                                  \
+    X(OUT_OF_MEMORY, "out of memory")                                        \
+    X(IO_ERROR, "cannot read or write the file")                             \
+    X(PARSE_ERROR, "malformed input")                                        \
+    X(UNSUPPORTED, "unsupported feature")                                    \
+    X(NOT_FOUND, "not found")                                                \
+    X(TOO_LARGE, "too large")
+
+typedef enum illum_result {
+#define ILLUM_X(name, msg) ILLUM_##name,
+    ILLUM_RESULT_LIST(ILLUM_X)
+#undef ILLUM_X
+    ILLUM_RESULT_COUNT
+} illum_result;
+
+/* A static English message for a result code; never NULL. */
+const char *illum_result_str(illum_result result);
+
+/* ---- Logging and allocation ------------------------------------------- */
+
+typedef enum illum_log_level {
+    ILLUM_LOG_DEFAULT = 0, /* = ILLUM_LOG_ERROR */
+    ILLUM_LOG_ERROR,
+    ILLUM_LOG_WARNING,
+    ILLUM_LOG_INFO,
+    ILLUM_LOG_COUNT
+} illum_log_level;
+
+/* Called with one line of text (no trailing newline). May be called from
+ * the thread that called the illum function, never from another. */
+typedef struct illum_logger {
+    void (*fn)(void *user, illum_log_level level, const char *message);
+    void *user;
+} illum_logger;
+
+/* Allocator hooks; all NULL means malloc/free. alloc returns memory aligned
+ * to at least 64 bytes or NULL. */
+typedef struct illum_allocator {
+    void *(*alloc)(void *user, size_t size);
+    void (*free)(void *user, void *ptr);
+    void *user;
+} illum_allocator;
+
+/* ---- Scene ------------------------------------------------------------- */
+
+typedef struct illum_scene illum_scene;
+
+typedef struct illum_material {
+    float ka[3];     /* ambient reflectance */
+    float kd[3];     /* diffuse reflectance */
+    float ks[3];     /* specular reflectance */
+    float shininess; /* n, clamped to [0, 16384] at render time */
+    bool double_sided;
+} illum_material;
+
+typedef struct illum_mesh {
+    const float *positions; /* 3 floats a vertex, model space */
+    const float *normals;   /* 3 floats a vertex, or NULL (faceted) */
+    const uint32_t *indices; /* 3 a triangle, or NULL: vertices in order */
+    uint32_t vertex_count;
+    uint32_t index_count;   /* a multiple of 3; ignored without indices */
+    uint32_t material;      /* index from illum_scene_add_material */
+    float transform[16];    /* model → world; all zero means identity */
+} illum_mesh;
+
+typedef enum illum_light_type {
+    ILLUM_LIGHT_DEFAULT = 0, /* = ILLUM_LIGHT_DIRECTIONAL */
+    ILLUM_LIGHT_DIRECTIONAL,
+    ILLUM_LIGHT_POINT,
+    ILLUM_LIGHT_SPOT,
+    ILLUM_LIGHT_COUNT
+} illum_light_type;
+
+/* World space. SHADING.md §3. */
+typedef struct illum_light {
+    illum_light_type type;
+    float color[3];
+    float intensity;
+    float position[3];  /* point, spot */
+    float direction[3]; /* the way the light travels: directional, spot axis */
+    float range;        /* 0 = no range (no window) */
+    float inner_cone;   /* spot: radians */
+    float outer_cone;   /* spot: radians */
+} illum_light;
+
+typedef enum illum_projection {
+    ILLUM_PROJECTION_DEFAULT = 0, /* = ILLUM_PROJECTION_PERSPECTIVE */
+    ILLUM_PROJECTION_PERSPECTIVE,
+    ILLUM_PROJECTION_ORTHOGRAPHIC,
+    ILLUM_PROJECTION_COUNT
+} illum_projection;
+
+typedef struct illum_camera {
+    illum_projection projection;
+    float view[16]; /* world → view, rigid (eye at the origin, looking down −Z) */
+    float yfov;     /* perspective: vertical field of view, radians */
+    float ymag;     /* orthographic: half the view height */
+    float znear;    /* > 0 */
+    float zfar;     /* > znear, or 0 for an infinite far plane (perspective) */
+} illum_camera;
+
+/* Fills cam->view from an eye, a target and an up vector (up may be NULL
+ * for +Y). Returns ILLUM_INVALID_ARGUMENT when eye = target or up is
+ * parallel to the view direction. */
+illum_result illum_camera_look_at(const float eye[3], const float target[3],
+                                  const float up[3], illum_camera *cam);
+
+typedef struct illum_scene_desc {
+    illum_logger logger;
+} illum_scene_desc;
+
+/* An empty scene: no meshes, ambient 0.05, no lights (a frame then uses the
+ * default light of SHADING.md §5) and no camera (the default camera). */
+illum_result illum_scene_create(const illum_scene_desc *desc, illum_scene **out);
+void illum_scene_destroy(illum_scene *scene);
+
+/* The builders copy what they are given. They return ILLUM_INVALID_ARGUMENT
+ * for values out of range (a material index not added yet, indices beyond
+ * the vertices, a count not a multiple of 3) and ILLUM_OUT_OF_MEMORY. */
+illum_result illum_scene_add_material(illum_scene *scene, const illum_material *material,
+                                      uint32_t *index);
+illum_result illum_scene_add_mesh(illum_scene *scene, const illum_mesh *mesh);
+illum_result illum_scene_add_light(illum_scene *scene, const illum_light *light);
+illum_result illum_scene_set_camera(illum_scene *scene, const illum_camera *camera);
+void illum_scene_set_ambient(illum_scene *scene, const float rgb[3]);
+
+/* A built-in scene of BENCH.md by name: "spheres-S" (S = 2 … 1024 stacks)
+ * or "overdraw-L" (L = 1 … 4096 layers). ILLUM_NOT_FOUND for another name. */
+illum_result illum_scene_generate(const char *name, const illum_scene_desc *desc,
+                                  illum_scene **out);
+
+typedef struct illum_scene_info {
+    uint32_t meshes, materials, lights;
+    uint64_t vertices, triangles;
+    bool has_camera;
+} illum_scene_info;
+
+void illum_scene_get_info(const illum_scene *scene, illum_scene_info *info);
+
+/* ---- Renderer ---------------------------------------------------------- */
+
+typedef enum illum_shading {
+    ILLUM_SHADING_DEFAULT = 0, /* = ILLUM_SHADING_PHONG */
+    ILLUM_SHADING_FLAT,
+    ILLUM_SHADING_GOURAUD,
+    ILLUM_SHADING_PHONG,
+    ILLUM_SHADING_COUNT
+} illum_shading;
+
+typedef enum illum_specular {
+    ILLUM_SPECULAR_DEFAULT = 0, /* = ILLUM_SPECULAR_PHONG */
+    ILLUM_SPECULAR_PHONG,
+    ILLUM_SPECULAR_BLINN,
+    ILLUM_SPECULAR_COUNT
+} illum_specular;
+
+typedef struct illum_renderer illum_renderer;
+
+typedef struct illum_renderer_desc {
+    int width, height;     /* 0 → 1920 × 1080; each 1 … 16384 */
+    illum_shading shading;
+    illum_specular specular;
+    bool reference;        /* double-precision reference path (slow; tests) */
+    bool depth;            /* keep the Z plane (view-space depth) */
+    illum_logger logger;
+    illum_allocator allocator;
+} illum_renderer_desc;
+
+/* Replaces each zero field of desc by its default. */
+void illum_renderer_desc_defaults(illum_renderer_desc *desc);
+
+/* ILLUM_INVALID_ARGUMENT for a size out of range or an unknown enum value,
+ * ILLUM_OUT_OF_MEMORY. */
+illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_renderer **out);
+void illum_renderer_destroy(illum_renderer *renderer);
+
+/* Renders one frame of scene. ILLUM_OUT_OF_MEMORY leaves the image cleared.
+ * Bad geometry (non-finite positions, zero-area triangles) draws nothing and
+ * is no error. */
+illum_result illum_render(illum_renderer *renderer, const illum_scene *scene);
+
+/* The last frame: linear scene-referred colour, unexposed and unclamped.
+ * The pointers stay valid until the next illum_render or destroy. */
+typedef struct illum_image {
+    int width, height;
+    const float *rgba;  /* width·height·4 floats, row 0 at the top; A = coverage */
+    const float *depth; /* width·height floats, +inf where empty; NULL unless desc.depth */
+} illum_image;
+
+void illum_renderer_image(const illum_renderer *renderer, illum_image *image);
+
+/* What the last frame did (counts, milliseconds per stage). */
+typedef struct illum_stats {
+    uint64_t triangles;       /* submitted */
+    uint64_t triangles_front; /* left after culling and clipping rejection */
+    uint64_t fragments;       /* samples that passed the depth test */
+    uint64_t pixels_shaded;   /* pixels the lighting kernel ran for (Phong) */
+    uint64_t vertices_lit;    /* kernel evaluations per vertex (Gouraud) */
+    uint64_t triangles_lit;   /* kernel evaluations per triangle (flat) */
+    uint64_t pixels_covered;
+    double transform_ms, setup_ms, raster_ms, shade_ms, total_ms;
+} illum_stats;
+
+void illum_renderer_stats(const illum_renderer *renderer, illum_stats *stats);
+
+/* ---- Output (libillum.a; not part of an embedded core) ------------------ */
+
+typedef struct illum_output_options {
+    float exposure; /* EV: RGB × 2^EV (A and Z untouched) */
+    bool clamp;     /* each RGB channel to [0, 1] after exposure */
+    bool float32;   /* EXR: 32-bit float channels instead of half */
+    bool depth;     /* EXR: add the Z channel (needs image->depth) */
+    illum_logger logger;
+} illum_output_options;
+
+/* EV = −log2(Y₉₉), Y₉₉ the nearest-rank 99th percentile of the luminance
+ * over covered pixels; 0 when nothing is covered or Y₉₉ ≤ 0 (SHADING.md §7). */
+float illum_image_auto_exposure(const illum_image *image);
+
+/* OpenEXR, channels R G B A (and Z), ZIP compression, scan lines top to
+ * bottom. Written to a temporary file beside path and renamed, so a failure
+ * leaves no file. ILLUM_IO_ERROR when the file cannot be written. */
+illum_result illum_image_write_exr(const illum_image *image, const char *path,
+                                   const illum_output_options *options);
+
+/* The exposed image clamped to [0, 1], sRGB-encoded, 8-bit RGB PNG. Same
+ * temporary-file rule as the EXR writer. */
+illum_result illum_image_write_png(const illum_image *image, const char *path,
+                                   const illum_output_options *options);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,235 @@
+/*
+ * scene — the C API that builds a scene, and what a frame asks of it: the
+ * bounding sphere and the camera (the scene's or the default of §5).
+ *
+ * In: the caller's arrays (copied). Out: an illum_scene (scene.h).
+ */
+#include "scene.h"
+
+#include <cglm/cglm.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+illum_result illum_scene_create(const illum_scene_desc *desc, illum_scene **out) {
+    *out = NULL;
+    illum_scene *s = calloc(1, sizeof *s);
+    if (!s) return ILLUM_OUT_OF_MEMORY;
+    if (desc) s->logger = desc->logger;
+    for (int c = 0; c < 3; c++) s->ambient[c] = 0.05f;
+    *out = s;
+    return ILLUM_OK;
+}
+
+void illum_scene_destroy(illum_scene *s) {
+    if (!s) return;
+    for (size_t i = 0; i < s->mesh_count; i++) {
+        free(s->meshes[i].positions);
+        free(s->meshes[i].normals);
+        free(s->meshes[i].indices);
+    }
+    free(s->meshes);
+    free(s->materials);
+    free(s->lights);
+    free(s);
+}
+
+/* Makes room for one more element of a scene array. */
+static bool reserve(void **ptr, size_t *cap, size_t count, size_t elem) {
+    if (count < *cap) return true;
+    size_t n = *cap ? *cap * 2 : 16;
+    void *p = realloc(*ptr, n * elem);
+    if (!p) return false;
+    *ptr = p;
+    *cap = n;
+    return true;
+}
+
+illum_result illum_scene_add_material(illum_scene *s, const illum_material *m, uint32_t *index) {
+    if (!s || !m) return ILLUM_INVALID_ARGUMENT;
+    if (s->material_count >= UINT32_MAX) return ILLUM_TOO_LARGE;
+    if (!reserve((void **)&s->materials, &s->material_cap, s->material_count, sizeof *m))
+        return ILLUM_OUT_OF_MEMORY;
+    s->materials[s->material_count] = *m;
+    if (index) *index = (uint32_t)s->material_count;
+    s->material_count++;
+    return ILLUM_OK;
+}
+
+static bool all_zero(const float *v, int n) {
+    for (int i = 0; i < n; i++)
+        if (v[i] != 0.0f) return false;
+    return true;
+}
+
+static void *copy(const void *src, size_t bytes) {
+    void *p = malloc(bytes ? bytes : 1);
+    if (p && bytes) memcpy(p, src, bytes);
+    return p;
+}
+
+illum_result illum_scene_add_mesh(illum_scene *s, const illum_mesh *m) {
+    if (!s || !m || (!m->positions && m->vertex_count)) return ILLUM_INVALID_ARGUMENT;
+    if (m->material >= s->material_count) {
+        illum_log(&s->logger, ILLUM_LOG_ERROR, "mesh: material %u not added (%zu materials)",
+                  m->material, s->material_count);
+        return ILLUM_INVALID_ARGUMENT;
+    }
+    size_t index_count = m->indices ? m->index_count : m->vertex_count;
+    if (index_count % 3) {
+        illum_log(&s->logger, ILLUM_LOG_ERROR, "mesh: %zu indices, not a multiple of 3",
+                  index_count);
+        return ILLUM_INVALID_ARGUMENT;
+    }
+    if (m->indices)
+        for (size_t i = 0; i < index_count; i++)
+            if (m->indices[i] >= m->vertex_count) {
+                illum_log(&s->logger, ILLUM_LOG_ERROR, "mesh: index %u beyond %u vertices",
+                          m->indices[i], m->vertex_count);
+                return ILLUM_INVALID_ARGUMENT;
+            }
+    if (!reserve((void **)&s->meshes, &s->mesh_cap, s->mesh_count, sizeof *s->meshes))
+        return ILLUM_OUT_OF_MEMORY;
+    scene_mesh mesh = {.vertex_count = m->vertex_count,
+                       .triangle_count = (uint32_t)(index_count / 3),
+                       .material = m->material};
+    size_t vbytes = (size_t)m->vertex_count * 3 * sizeof(float);
+    mesh.positions = copy(m->positions, vbytes);
+    mesh.normals = m->normals ? copy(m->normals, vbytes) : NULL;
+    mesh.indices = malloc(index_count * sizeof(uint32_t) + 1);
+    if (!mesh.positions || (m->normals && !mesh.normals) || !mesh.indices) {
+        free(mesh.positions);
+        free(mesh.normals);
+        free(mesh.indices);
+        return ILLUM_OUT_OF_MEMORY;
+    }
+    for (size_t i = 0; i < index_count; i++)
+        mesh.indices[i] = m->indices ? m->indices[i] : (uint32_t)i;
+    if (all_zero(m->transform, 16)) glm_mat4_identity((vec4 *)mesh.transform);
+    else memcpy(mesh.transform, m->transform, sizeof mesh.transform);
+    s->meshes[s->mesh_count++] = mesh;
+    return ILLUM_OK;
+}
+
+illum_result illum_scene_add_light(illum_scene *s, const illum_light *l) {
+    if (!s || !l || (unsigned)l->type >= ILLUM_LIGHT_COUNT) return ILLUM_INVALID_ARGUMENT;
+    if (!reserve((void **)&s->lights, &s->light_cap, s->light_count, sizeof *l))
+        return ILLUM_OUT_OF_MEMORY;
+    s->lights[s->light_count++] = *l;
+    return ILLUM_OK;
+}
+
+illum_result illum_scene_set_camera(illum_scene *s, const illum_camera *c) {
+    if (!s || !c || (unsigned)c->projection >= ILLUM_PROJECTION_COUNT) return ILLUM_INVALID_ARGUMENT;
+    bool ortho = c->projection == ILLUM_PROJECTION_ORTHOGRAPHIC;
+    bool ok = c->znear > 0.0f && isfinite(c->znear) &&
+              (c->zfar == 0.0f ? !ortho : (c->zfar > c->znear && isfinite(c->zfar))) &&
+              (ortho ? c->ymag > 0.0f && isfinite(c->ymag)
+                     : c->yfov > 0.0f && c->yfov < (float)ILLUM_PI);
+    for (int i = 0; i < 16; i++) ok = ok && isfinite(c->view[i]);
+    if (!ok) {
+        illum_log(&s->logger, ILLUM_LOG_ERROR,
+                  "camera: needs 0 < znear < zfar (or zfar = 0, perspective only), "
+                  "0 < yfov < pi or ymag > 0, and a finite view matrix");
+        return ILLUM_INVALID_ARGUMENT;
+    }
+    s->camera = *c;
+    s->has_camera = true;
+    return ILLUM_OK;
+}
+
+void illum_scene_set_ambient(illum_scene *s, const float rgb[3]) {
+    for (int c = 0; c < 3; c++) s->ambient[c] = rgb[c];
+}
+
+void illum_scene_get_info(const illum_scene *s, illum_scene_info *info) {
+    *info = (illum_scene_info){.meshes = (uint32_t)s->mesh_count,
+                               .materials = (uint32_t)s->material_count,
+                               .lights = (uint32_t)s->light_count,
+                               .has_camera = s->has_camera};
+    for (size_t i = 0; i < s->mesh_count; i++) {
+        info->vertices += s->meshes[i].vertex_count;
+        info->triangles += s->meshes[i].triangle_count;
+    }
+}
+
+illum_result illum_camera_look_at(const float eye[3], const float target[3], const float up[3],
+                                  illum_camera *cam) {
+    vec3 e = {eye[0], eye[1], eye[2]}, t = {target[0], target[1], target[2]};
+    vec3 u = {0.0f, 1.0f, 0.0f};
+    if (up) glm_vec3_copy((float *)up, u);
+    vec3 f, side;
+    glm_vec3_sub(t, e, f);
+    glm_vec3_cross(f, u, side);
+    if (glm_vec3_norm(f) == 0.0f || glm_vec3_norm(side) <= 1e-6f * glm_vec3_norm(f) * glm_vec3_norm(u))
+        return ILLUM_INVALID_ARGUMENT;
+    mat4 view;
+    glm_lookat(e, t, u, view);
+    memcpy(cam->view, view, sizeof cam->view);
+    return ILLUM_OK;
+}
+
+void scene_bounds(const illum_scene *s, double centre[3], double *radius) {
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    bool any = false;
+    /* Two passes over the world-space vertices: the box, then the radius. */
+    for (int pass = 0; pass < 2; pass++) {
+        double r2 = 0.0;
+        for (size_t i = 0; i < s->mesh_count; i++) {
+            const scene_mesh *m = &s->meshes[i];
+            if (m->triangle_count == 0) continue;
+            const float *t = m->transform;
+            for (uint32_t v = 0; v < m->vertex_count; v++) {
+                const float *p = &m->positions[3 * v];
+                double w[3];
+                for (int r = 0; r < 3; r++)
+                    w[r] = (double)t[r] * p[0] + (double)t[4 + r] * p[1] +
+                           (double)t[8 + r] * p[2] + t[12 + r];
+                if (!isfinite(w[0]) || !isfinite(w[1]) || !isfinite(w[2])) continue;
+                if (pass == 0) {
+                    any = true;
+                    for (int c = 0; c < 3; c++) {
+                        lo[c] = fmin(lo[c], w[c]);
+                        hi[c] = fmax(hi[c], w[c]);
+                    }
+                } else {
+                    double d2 = 0.0;
+                    for (int c = 0; c < 3; c++) d2 += (w[c] - centre[c]) * (w[c] - centre[c]);
+                    r2 = fmax(r2, d2);
+                }
+            }
+        }
+        if (pass == 0) {
+            if (!any) break;
+            for (int c = 0; c < 3; c++) centre[c] = 0.5 * (lo[c] + hi[c]);
+        } else {
+            *radius = sqrt(r2);
+        }
+    }
+    if (!any || !(*radius > 0.0)) {
+        centre[0] = centre[1] = centre[2] = 0.0;
+        *radius = 1.0;
+    }
+}
+
+void scene_camera(const illum_scene *s, double aspect, illum_camera *cam) {
+    if (s->has_camera) {
+        *cam = s->camera;
+        return;
+    }
+    /* SHADING.md §5: 45° vertical, world axes, aimed at the bounding sphere. */
+    double centre[3], rho;
+    scene_bounds(s, centre, &rho);
+    double fov_y = 45.0 * ILLUM_PI / 180.0;
+    double fov_x = 2.0 * atan(tan(fov_y / 2.0) * aspect);
+    double delta = 1.1 * rho / sin(fmin(fov_y, fov_x) / 2.0);
+    *cam = (illum_camera){.projection = ILLUM_PROJECTION_PERSPECTIVE,
+                          .yfov = (float)fov_y,
+                          .znear = (float)fmax(delta - 1.5 * rho, 0.001 * delta),
+                          .zfar = (float)(delta + 1.5 * rho)};
+    glm_mat4_identity((vec4 *)cam->view);
+    /* view = translate(−eye), eye = centre + (0, 0, δ) */
+    cam->view[12] = (float)-centre[0];
+    cam->view[13] = (float)-centre[1];
+    cam->view[14] = (float)-(centre[2] + delta);
+}
