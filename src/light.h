@@ -74,6 +74,23 @@ typedef void (*light_batch_fn)(const light_env *env, light_batch *batch, int n);
 /* The plain C kernel (float32, libm powf). */
 void light_batch_scalar(const light_env *env, light_batch *batch, int n);
 
+/* The kernel a frame uses: the ISA (min of requested and detected), the
+ * accuracy class, and the variant specialised to what env holds. */
+typedef struct light_kernel {
+    light_batch_fn fn;
+    illum_isa isa;
+    illum_precision precision;
+    char variant[96]; /* printable: isa/precision/lights/specular */
+} light_kernel;
+
+/* The best ISA this CPU runs (detected once per call; no global state). */
+illum_isa light_isa_detect(void);
+
+/* Picks the kernel for env: isa DEFAULT means ILLUM_ISA from the
+ * environment, else the detected best; precision DEFAULT means HALF. */
+void light_kernel_select(illum_isa isa, illum_precision precision, const light_env *env,
+                         light_kernel *out);
+
 /* One point in double precision with exact pow: C_ref of SHADING.md §8. */
 typedef struct light_point_d {
     double n[3], p[3];

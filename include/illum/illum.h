@@ -210,12 +210,40 @@ typedef enum illum_specular {
     ILLUM_SPECULAR_COUNT
 } illum_specular;
 
+/* Accuracy class of the lighting kernel (SHADING.md §8). */
+typedef enum illum_precision {
+    ILLUM_PRECISION_DEFAULT = 0, /* = ILLUM_PRECISION_HALF */
+    ILLUM_PRECISION_EXACT,
+    ILLUM_PRECISION_HALF,
+    ILLUM_PRECISION_FAST,
+    ILLUM_PRECISION_COUNT
+} illum_precision;
+
+/* Instruction set of the lighting kernel. DEFAULT: the best the CPU has,
+ * or the one named by the environment variable ILLUM_ISA
+ * (scalar|sse2|avx2|avx512|neon). A request beyond the CPU falls back to
+ * the best it has. */
+typedef enum illum_isa {
+    ILLUM_ISA_DEFAULT = 0,
+    ILLUM_ISA_SCALAR,
+    ILLUM_ISA_SSE2,
+    ILLUM_ISA_AVX2,
+    ILLUM_ISA_AVX512,
+    ILLUM_ISA_NEON,
+    ILLUM_ISA_COUNT
+} illum_isa;
+
+/* "scalar", "sse2", …; "default" for ILLUM_ISA_DEFAULT. */
+const char *illum_isa_name(illum_isa isa);
+
 typedef struct illum_renderer illum_renderer;
 
 typedef struct illum_renderer_desc {
     int width, height;     /* 0 → 1920 × 1080; each 1 … 16384 */
     illum_shading shading;
     illum_specular specular;
+    illum_precision precision;
+    illum_isa isa;
     bool reference;        /* double-precision reference path (slow; tests) */
     bool depth;            /* keep the Z plane (view-space depth) */
     illum_logger logger;
@@ -254,6 +282,8 @@ typedef struct illum_stats {
     uint64_t vertices_lit;    /* kernel evaluations per vertex (Gouraud) */
     uint64_t triangles_lit;   /* kernel evaluations per triangle (flat) */
     uint64_t pixels_covered;
+    illum_isa isa;            /* the kernel's instruction set */
+    const char *kernel;       /* the kernel variant, e.g. "avx2/half/2dir+1point/phong" */
     double transform_ms, setup_ms, raster_ms, shade_ms, total_ms;
 } illum_stats;
 
