@@ -40,9 +40,11 @@ LIBS       = $(EXR_LIBS) $(PNG_LIBS) -lm -lpthread
 
 ARCH := $(shell $(CC) -dumpmachine | cut -d- -f1)
 
-# Every src/*.c is part of the library but main.c; SIMD kernels of another
-# architecture are left out.
-ALL_C    = $(filter-out src/main.c,$(wildcard src/*.c))
+# Every src/*.c is part of the library but the CLI (main.c, cli_*.c); SIMD
+# kernels of another architecture are left out.
+CLI_C    = src/main.c $(wildcard src/cli_*.c)
+CLI_OBJS = $(CLI_C:src/%.c=$(BUILD)/%.o)
+ALL_C    = $(filter-out $(CLI_C),$(wildcard src/*.c))
 ifeq ($(ARCH),aarch64)
 LIB_C    = $(filter-out src/light_sse2.c src/light_avx2.c src/light_avx512.c,$(ALL_C))
 else
@@ -70,7 +72,7 @@ $(BUILD)/libillum.a: $(LIB_OBJS)
 	@rm -f $@
 	ar rcs $@ $^
 
-$(BUILD)/illum: $(BUILD)/main.o $(BUILD)/libillum.a
+$(BUILD)/illum: $(CLI_OBJS) $(BUILD)/libillum.a
 	$(CXX) $(SANFLAGS) -o $@ $^ $(LIBS)
 
 $(BUILD)/%.o: src/%.c $(wildcard src/*.h include/illum/*.h) | $(BUILD)

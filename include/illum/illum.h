@@ -314,6 +314,38 @@ illum_result illum_image_write_exr(const illum_image *image, const char *path,
 illum_result illum_image_write_png(const illum_image *image, const char *path,
                                    const illum_output_options *options);
 
+/* ---- glTF 2.0 (libillum.a; not part of an embedded core) --------------- */
+
+typedef struct illum_gltf_options {
+    uint32_t scene;  /* 0: the file's default scene (else scene 0); N: scene N − 1 */
+    uint32_t camera; /* 0: the camera node of lowest index; N: camera node N − 1,
+                        counting camera nodes of the scene in node order */
+    illum_logger logger;
+} illum_gltf_options;
+
+/* Loads a .gltf (external or data-URI buffers) or .glb file. Results:
+ * ILLUM_IO_ERROR (missing or unreadable file or buffer), ILLUM_PARSE_ERROR
+ * (malformed JSON or GLB, out-of-bounds accessor or view, index out of
+ * range, a missing reference, a cycle in the node graph),
+ * ILLUM_UNSUPPORTED (a required extension illum lacks), ILLUM_NOT_FOUND
+ * (no such scene or camera index), ILLUM_OUT_OF_MEMORY. The logger gets a
+ * message naming the file and the problem. */
+illum_result illum_scene_load_gltf(const char *path, const illum_gltf_options *options,
+                                   illum_scene **out);
+
+/* The same from bytes in memory (.glb or .gltf JSON; detected from the
+ * magic). External buffers are looked up in base_dir (NULL: none allowed);
+ * name is used in messages. */
+illum_result illum_scene_load_gltf_memory(const void *data, size_t size, const char *base_dir,
+                                          const char *name, const illum_gltf_options *options,
+                                          illum_scene **out);
+
+/* Writes scene as glTF 2.0: path (.gltf) and its buffer beside it (.bin),
+ * lights as KHR_lights_punctual, the camera as a node, materials with
+ * extras.illum. Temporary files and rename, as the image writers. */
+illum_result illum_scene_write_gltf(const illum_scene *scene, const char *path,
+                                    const illum_logger *logger);
+
 #ifdef __cplusplus
 }
 #endif

@@ -1,0 +1,22 @@
+/*
+ * cli — the subcommands of the illum program. Each takes the arguments
+ * after the program name (argv[0] is the subcommand) and returns the exit
+ * status; messages go to stderr, one line per problem.
+ */
+#ifndef ILLUM_CLI_H
+#define ILLUM_CLI_H
+
+int cli_render(int argc, char **argv); /* main.c */
+int cli_info(int argc, char **argv);   /* cli_scene.c: illum info SCENE */
+int cli_gen(int argc, char **argv);    /* cli_scene.c: illum gen NAME OUT.gltf */
+
+/* Loads SCENE: a .gltf/.glb path, else a built-in name (spheres-S,
+ * overdraw-L). scene_index / camera_index as illum_gltf_options. Prints
+ * the error itself; returns NULL on failure. */
+struct illum_scene *cli_load_scene(const char *scene, unsigned scene_index, unsigned camera_index,
+                                   bool verbose);
+
+/* Logger for the CLI: "illum: warning: …" on stderr (infos only when verbose). */
+void cli_log(void *user, illum_log_level level, const char *message);
+
+#endif
