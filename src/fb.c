@@ -1,0 +1,39 @@
+/*
+ * fb — framebuffer planes (see fb.h).
+ */
+#include "fb.h"
+
+#include <math.h>
+#include <string.h>
+
+illum_result fb_init(fb *f, int width, int height, bool z, const illum_allocator *a) {
+    memset(f, 0, sizeof *f);
+    size_t n = (size_t)width * (size_t)height;
+    f->width = width, f->height = height;
+    f->depth = illum_alloc(a, n * sizeof(float));
+    f->id = illum_alloc(a, n * sizeof(uint32_t));
+    f->rgba = illum_alloc(a, n * 4 * sizeof(float));
+    f->z = z ? illum_alloc(a, n * sizeof(float)) : NULL;
+    if (!f->depth || !f->id || !f->rgba || (z && !f->z)) {
+        fb_free(f, a);
+        return ILLUM_OUT_OF_MEMORY;
+    }
+    return ILLUM_OK;
+}
+
+void fb_free(fb *f, const illum_allocator *a) {
+    illum_free(a, f->depth);
+    illum_free(a, f->id);
+    illum_free(a, f->rgba);
+    illum_free(a, f->z);
+    memset(f, 0, sizeof *f);
+}
+
+void fb_clear_rows(fb *f, int y0, int y1) {
+    size_t i0 = (size_t)y0 * (size_t)f->width, n = (size_t)(y1 - y0) * (size_t)f->width;
+    memset(f->depth + i0, 0, n * sizeof(float));
+    memset(f->id + i0, 0xff, n * sizeof(uint32_t));
+    memset(f->rgba + 4 * i0, 0, 4 * n * sizeof(float));
+    if (f->z)
+        for (size_t i = 0; i < n; i++) f->z[i0 + i] = INFINITY;
+}

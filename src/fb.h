@@ -1,0 +1,29 @@
+/*
+ * fb — the framebuffer planes of a frame: the visibility buffer (reversed-Z
+ * depth and the record id of the nearest triangle, written by raster),
+ * then colour RGBA (written by the shading pass; A = coverage) and the
+ * optional view-space depth Z. Row 0 is the top; pixel (x, y) is at
+ * index y · width + x in every plane.
+ */
+#ifndef ILLUM_FB_H
+#define ILLUM_FB_H
+
+#include "common.h"
+
+#define FB_EMPTY UINT32_MAX
+
+typedef struct fb {
+    int width, height;
+    float *depth;  /* d of the nearest fragment; 0 (the far plane) where empty */
+    uint32_t *id;  /* its record, FB_EMPTY where empty */
+    float *rgba;   /* 4 floats a pixel */
+    float *z;      /* NULL unless asked for */
+} fb;
+
+illum_result fb_init(fb *f, int width, int height, bool z, const illum_allocator *a);
+void fb_free(fb *f, const illum_allocator *a);
+
+/* Empties rows [y0, y1) of every plane. */
+void fb_clear_rows(fb *f, int y0, int y1);
+
+#endif

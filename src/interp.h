@@ -1,0 +1,52 @@
+/*
+ * interp — perspective-correct interpolation at a pixel centre.
+ *
+ * The screen-space weight of vertex i is its edge function E_i (the
+ * doubled signed area of the sub-triangle opposite it), exact in int64 at
+ * the fixed-point centre; the perspective-correct weight is
+ * λ_i = (E_i / w_i) / Σ_j (E_j / w_j). The three E_i have the sign of the
+ * triangle's area, so the ratios are ≥ 0 inside.
+ */
+#ifndef ILLUM_INTERP_H
+#define ILLUM_INTERP_H
+
+#include "setup.h"
+
+static inline void interp_edges(const tri *t, int px, int py, int64_t e[3]) {
+    int64_t X = (int64_t)px * FIXED_ONE + FIXED_HALF, Y = (int64_t)py * FIXED_ONE + FIXED_HALF;
+    for (int i = 0; i < 3; i++) {
+        int a = (i + 1) % 3, b = (i + 2) % 3;
+        e[i] = ((int64_t)t->x[b] - t->x[a]) * (Y - t->y[a]) -
+               ((int64_t)t->y[b] - t->y[a]) * (X - t->x[a]);
+    }
+}
+
+static inline void interp_weights(const tri *t, const tri_shade *s, int px, int py, float l[3]) {
+    int64_t e[3];
+    interp_edges(t, px, py, e);
+    float w[3];
+    for (int i = 0; i < 3; i++) w[i] = (float)e[i] * s->inv_w[i];
+    float inv = 1.0f / (w[0] + w[1] + w[2]);
+    for (int i = 0; i < 3; i++) l[i] = w[i] * inv;
+}
+
+static inline void interp_weights_d(const tri *t, const tri_shade *s, int px, int py,
+                                    double l[3]) {
+    int64_t e[3];
+    interp_edges(t, px, py, e);
+    double w[3];
+    for (int i = 0; i < 3; i++) w[i] = (double)e[i] * s->inv_w[i];
+    double sum = w[0] + w[1] + w[2];
+    for (int i = 0; i < 3; i++) l[i] = w[i] / sum;
+}
+
+/* Σ λ_i · a[i][c] for a per-vertex 3-vector. */
+static inline void interp3(const float l[3], const float a[3][3], float out[3]) {
+    for (int c = 0; c < 3; c++) out[c] = l[0] * a[0][c] + l[1] * a[1][c] + l[2] * a[2][c];
+}
+
+static inline void interp3_d(const double l[3], const float a[3][3], double out[3]) {
+    for (int c = 0; c < 3; c++) out[c] = l[0] * a[0][c] + l[1] * a[1][c] + l[2] * a[2][c];
+}
+
+#endif

@@ -1,0 +1,34 @@
+/*
+ * light_queue — points waiting for the lighting kernel. Every mode fills
+ * one: flat with face centroids, Gouraud with vertices, Phong with visible
+ * pixels. When LIGHT_BATCH points are queued (or on flush) the kernel runs
+ * and each colour is written to the place its point named.
+ *
+ * The reference path (env in double, light_ref) evaluates each point as it
+ * is pushed. Destinations must stay valid until the next flush.
+ */
+#ifndef ILLUM_LIGHT_QUEUE_H
+#define ILLUM_LIGHT_QUEUE_H
+
+#include "light.h"
+
+typedef struct light_queue {
+    light_batch batch;
+    float *dst[LIGHT_BATCH];
+    int n;
+    const light_env *env;
+    light_batch_fn fn;
+    bool reference;
+    uint64_t evaluated;
+} light_queue;
+
+void light_queue_init(light_queue *q, const light_env *env, light_batch_fn fn, bool reference);
+
+/* Queues the point (normal n, view-space position p, material m); its
+ * colour goes to dst[0..2] by the next flush at the latest. */
+void light_queue_push(light_queue *q, const float n[3], const float p[3],
+                      const illum_material *m, float *dst);
+
+void light_queue_flush(light_queue *q);
+
+#endif

@@ -1,0 +1,59 @@
+/*
+ * xform — model space → view space → clip space for one mesh's vertices,
+ * SoA. Positions in view space (float) and clip space; normals by the
+ * normal matrix (inverse transpose of model-view), normalised; a flag per
+ * vertex whose normal is missing, non-finite or shorter than 1e-6
+ * (SHADING.md §2: its triangles use the face normal).
+ *
+ * The projection (reversed-Z, SHADING.md §6), for near n and far f:
+ *   perspective  x_c = x·sx, y_c = y·sy, z_c = z·n/(f−n) + n·f/(f−n), w = −z
+ *                (infinite far: z_c = n), so depth d = z_c / w is 1 at the
+ *                near plane and 0 at the far plane (or at infinity);
+ *   orthographic x_c = x/xmag, y_c = y/ymag, z_c = (z + f)/(f − n), w = 1.
+ */
+#ifndef ILLUM_XFORM_H
+#define ILLUM_XFORM_H
+
+#include "scene.h"
+
+typedef struct xform_view {
+    double view[16];  /* world → view */
+    double sx, sy;    /* projection scale of x and y */
+    double za, zb;    /* z_c = za·z + zb (perspective: w = −z; ortho: w = 1) */
+    bool ortho;
+} xform_view;
+
+/* From the camera of the frame and the image aspect (width / height). */
+void xform_view_init(const illum_camera *cam, double aspect, xform_view *out);
+
+/* Per-mesh matrices: model-view, normal matrix, sign of the determinant. */
+typedef struct xform_mesh {
+    double mv[16];
+    double nm[9];    /* column-major 3 × 3 */
+    double det_sign; /* +1, or −1 for a mirroring transform */
+} xform_mesh;
+
+void xform_mesh_init(const xform_view *v, const scene_mesh *m, xform_mesh *out);
+
+/* A mesh's vertices after transform, SoA; capacity in vertices. */
+typedef struct xform_verts {
+    float *vx, *vy, *vz;         /* view space */
+    float *nx, *ny, *nz;         /* view space, unit; 0 where bad */
+    float *cx, *cy, *cz, *cw;    /* clip space */
+    uint8_t *normal_ok;
+    float *col[2];               /* Gouraud colour, 3 floats a vertex: [0] with the
+                                    normal, [1] with it flipped (double-sided) */
+    size_t cap;
+} xform_verts;
+
+/* Transforms all vertices of m into out (capacity reserved by the caller). */
+void xform_vertices(const xform_view *v, const xform_mesh *xm, const scene_mesh *m,
+                    xform_verts *out);
+
+/* The face normal of SHADING.md §2 in view space, unit, oriented to the side
+ * from which the triangle is counter-clockwise: sign(det) · M_n · ((p1 − p0)
+ * × (p2 − p0)) with p in model space. false when it has no direction. */
+bool xform_face_normal(const xform_mesh *xm, const float *p0, const float *p1, const float *p2,
+                       float out[3]);
+
+#endif
