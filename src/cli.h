@@ -6,6 +6,8 @@
 #ifndef ILLUM_CLI_H
 #define ILLUM_CLI_H
 
+#include "illum/illum.h"
+
 int cli_render(int argc, char **argv); /* main.c */
 int cli_info(int argc, char **argv);   /* cli_scene.c: illum info SCENE */
 int cli_gen(int argc, char **argv);    /* cli_scene.c: illum gen NAME OUT.gltf */

@@ -27,7 +27,7 @@ static void edge_start(edge *e, int32_t xa, int32_t ya, int32_t xb, int32_t yb, 
     e->den = dy * FIXED_ONE;
     e->col = ceil_div(num, e->den);
     e->rem = e->col * e->den - num;
-    int64_t step = ((int64_t)xb - xa) * FIXED_ONE * FIXED_ONE; /* one row: yc += FIXED_ONE */
+    int64_t step = ((int64_t)xb - xa) * FIXED_ONE; /* one row: yc += FIXED_ONE */
     e->step_col = floor_div(step, e->den);
     e->step_rem = step - e->step_col * e->den;
 }

@@ -1,0 +1,329 @@
+/*
+ * main — the illum program: `illum render`, `illum info`, `illum gen`.
+ * Each problem is one line on stderr and a non-zero exit status; a failed
+ * run leaves no output file.
+ */
+#include "cli.h"
+#include "illum/illum.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+static const char USAGE[] =
+    "usage: illum <command> [options]\n"
+    "\n"
+    "commands:\n"
+    "  render [SCENE]       render a scene to OpenEXR (and a PNG preview)\n"
+    "  info SCENE           summary of a scene: meshes, materials, lights, cameras\n"
+    "  gen NAME OUT.gltf    write a built-in scene as glTF 2.0\n"
+    "\n"
+    "SCENE is a .gltf or .glb file, or a built-in scene: spheres-S (S stacks,\n"
+    "2 <= S <= 1024) or overdraw-L (1 <= L <= 4096); the default is spheres-64.\n"
+    "\n"
+    "  illum --help | illum <command> --help | illum --version\n";
+
+static const char RENDER_USAGE[] =
+    "usage: illum render [SCENE] [options]\n"
+    "\n"
+    "  --mode flat|gouraud|phong   where the model is evaluated (default phong)\n"
+    "  --spec phong|blinn          specular model (default phong)\n"
+    "  --size WxH                  image size, 1..16384 each (default 1920x1080)\n"
+    "  --out FILE.exr              output image (default illum.exr)\n"
+    "  --png FILE.png              also write an sRGB preview\n"
+    "  --depth                     add a float Z channel (view-space depth)\n"
+    "  --float                     32-bit float RGBA instead of half\n"
+    "  --clamp                     clamp each channel to [0, 1] after exposure\n"
+    "  --exposure EV|auto          multiply RGB by 2^EV (auto: 99th percentile to 1)\n"
+    "  --precision exact|half|fast lighting kernel accuracy class (default half)\n"
+    "  --isa scalar|sse2|avx2|avx512|neon\n"
+    "                              force the kernel's instruction set (default: best)\n"
+    "  --reference                 double-precision reference path\n"
+    "  --scene N                   glTF: render scene N instead of the default\n"
+    "  --camera N                  glTF: use the N-th camera node\n"
+    "  -v, --verbose               print the scene, the kernel and per-stage times\n"
+    "  -h, --help                  this text\n";
+
+void cli_log(void *user, illum_log_level level, const char *message) {
+    bool verbose = user && *(const bool *)user;
+    if (level == ILLUM_LOG_INFO && !verbose) return;
+    const char *kind = level == ILLUM_LOG_WARNING ? "warning: " : level == ILLUM_LOG_INFO ? "" : "error: ";
+    fprintf(stderr, "illum: %s%s\n", kind, message);
+}
+
+static bool ends_with(const char *s, const char *suffix) {
+    size_t n = strlen(s), m = strlen(suffix);
+    return n >= m && strcmp(s + n - m, suffix) == 0;
+}
+
+illum_scene *cli_load_scene(const char *name, unsigned scene_index, unsigned camera_index,
+                            bool verbose) {
+    static bool verbose_flag;
+    verbose_flag = verbose;
+    illum_logger log = {.fn = cli_log, .user = &verbose_flag};
+    illum_scene *scene = NULL;
+    illum_result r;
+    if (ends_with(name, ".gltf") || ends_with(name, ".glb")) {
+        illum_gltf_options opt = {.scene = scene_index, .camera = camera_index, .logger = log};
+        r = illum_scene_load_gltf(name, &opt, &scene);
+    } else {
+        if (scene_index || camera_index) {
+            fprintf(stderr, "illum: error: %s: --scene and --camera apply to glTF files only\n", name);
+            return NULL;
+        }
+        r = illum_scene_generate(name, &(illum_scene_desc){.logger = log}, &scene);
+    }
+    if (r != ILLUM_OK) {
+        fprintf(stderr, "illum: error: %s: cannot load the scene (%s)\n", name, illum_result_str(r));
+        return NULL;
+    }
+    return scene;
+}
+
+/* A whole decimal number in [lo, hi]. */
+static bool parse_int(const char *s, long lo, long hi, long *out) {
+    if (!s || !*s) return false;
+    char *end;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (errno || *end || v < lo || v > hi) return false;
+    *out = v;
+    return true;
+}
+
+static bool parse_float(const char *s, float *out) {
+    if (!s || !*s) return false;
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (errno || *end || !isfinite(v)) return false;
+    *out = (float)v;
+    return true;
+}
+
+static bool parse_size(const char *s, int *w, int *h) {
+    const char *x = s ? strchr(s, 'x') : NULL;
+    if (!x) return false;
+    char width[32];
+    size_t n = (size_t)(x - s);
+    if (n == 0 || n >= sizeof width) return false;
+    memcpy(width, s, n);
+    width[n] = '\0';
+    long a, b;
+    if (!parse_int(width, 1, 16384, &a) || !parse_int(x + 1, 1, 16384, &b)) return false;
+    *w = (int)a, *h = (int)b;
+    return true;
+}
+
+/* Index of s in names (NULL-terminated), or -1. */
+static int pick(const char *s, const char *const *names) {
+    for (int i = 0; s && names[i]; i++)
+        if (strcmp(s, names[i]) == 0) return i;
+    return -1;
+}
+
+/* The folder of path can take a new file. */
+static bool writable_dir(const char *path) {
+    char dir[4096];
+    const char *slash = strrchr(path, '/');
+    if (!slash) return access(".", W_OK | X_OK) == 0;
+    size_t n = (size_t)(slash - path);
+    if (n >= sizeof dir) return false;
+    memcpy(dir, path, n);
+    dir[n] = '\0';
+    return access(n ? dir : "/", W_OK | X_OK) == 0;
+}
+
+static double now_ms(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+typedef struct render_opts {
+    const char *scene, *out, *png;
+    illum_renderer_desc desc;
+    illum_output_options output;
+    bool auto_exposure, verbose;
+    long scene_index, camera_index;
+} render_opts;
+
+static int bad(const char *what, const char *value) {
+    fprintf(stderr, "illum: error: %s%s%s (illum render --help)\n", what, value ? ": " : "",
+            value ? value : "");
+    return 2;
+}
+
+/* Parses argv into o; returns 0, or the exit status for an error (or 1 for --help). */
+static int parse_render(int argc, char **argv, render_opts *o) {
+    static const char *const modes[] = {"flat", "gouraud", "phong", NULL};
+    static const char *const specs[] = {"phong", "blinn", NULL};
+    static const char *const precisions[] = {"exact", "half", "fast", NULL};
+    static const char *const isas[] = {"scalar", "sse2", "avx2", "avx512", "neon", NULL};
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+        int k;
+        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+            fputs(RENDER_USAGE, stdout);
+            return -1;
+        } else if (!strcmp(a, "-v") || !strcmp(a, "--verbose")) {
+            o->verbose = true;
+        } else if (!strcmp(a, "--depth")) {
+            o->desc.depth = o->output.depth = true;
+        } else if (!strcmp(a, "--float")) {
+            o->output.float32 = true;
+        } else if (!strcmp(a, "--clamp")) {
+            o->output.clamp = true;
+        } else if (!strcmp(a, "--reference")) {
+            o->desc.reference = true;
+        } else if (a[0] == '-' && a[1] == '-') {
+            /* every other option takes a value */
+            if (!v) return bad("missing value for", a);
+            i++;
+            if (!strcmp(a, "--mode")) {
+                if ((k = pick(v, modes)) < 0) return bad("--mode takes flat, gouraud or phong", v);
+                o->desc.shading = (illum_shading)(ILLUM_SHADING_FLAT + k);
+            } else if (!strcmp(a, "--spec")) {
+                if ((k = pick(v, specs)) < 0) return bad("--spec takes phong or blinn", v);
+                o->desc.specular = (illum_specular)(ILLUM_SPECULAR_PHONG + k);
+            } else if (!strcmp(a, "--precision")) {
+                if ((k = pick(v, precisions)) < 0) return bad("--precision takes exact, half or fast", v);
+                o->desc.precision = (illum_precision)(ILLUM_PRECISION_EXACT + k);
+            } else if (!strcmp(a, "--isa")) {
+                if ((k = pick(v, isas)) < 0) return bad("--isa takes scalar, sse2, avx2, avx512 or neon", v);
+                o->desc.isa = (illum_isa)(ILLUM_ISA_SCALAR + k);
+            } else if (!strcmp(a, "--size")) {
+                if (!parse_size(v, &o->desc.width, &o->desc.height))
+                    return bad("--size takes WxH, each 1 to 16384", v);
+            } else if (!strcmp(a, "--out")) {
+                o->out = v;
+            } else if (!strcmp(a, "--png")) {
+                o->png = v;
+            } else if (!strcmp(a, "--exposure")) {
+                if (!strcmp(v, "auto")) o->auto_exposure = true;
+                else if (!parse_float(v, &o->output.exposure) || fabsf(o->output.exposure) > 1000.0f)
+                    return bad("--exposure takes a number of stops (|EV| <= 1000) or auto", v);
+            } else if (!strcmp(a, "--scene")) {
+                if (!parse_int(v, 0, 1000000, &o->scene_index)) return bad("--scene takes an index", v);
+                o->scene_index++;
+            } else if (!strcmp(a, "--camera")) {
+                if (!parse_int(v, 0, 1000000, &o->camera_index)) return bad("--camera takes an index", v);
+                o->camera_index++;
+            } else {
+                return bad("unknown option", a);
+            }
+        } else if (a[0] == '-') {
+            return bad("unknown option", a);
+        } else if (!o->scene) {
+            o->scene = a;
+        } else {
+            return bad("more than one scene given", a);
+        }
+    }
+    if (!ends_with(o->out, ".exr")) return bad("--out must name a .exr file", o->out);
+    if (o->png && !ends_with(o->png, ".png")) return bad("--png must name a .png file", o->png);
+    return 0;
+}
+
+static const char *mode_name(illum_shading s) {
+    return s == ILLUM_SHADING_FLAT ? "flat" : s == ILLUM_SHADING_GOURAUD ? "gouraud" : "phong";
+}
+
+int cli_render(int argc, char **argv) {
+    render_opts o = {.scene = NULL, .out = "illum.exr"};
+    int status = parse_render(argc, argv, &o);
+    if (status) return status < 0 ? 0 : status;
+    if (!o.scene) o.scene = "spheres-64";
+    const char *outputs[2] = {o.out, o.png};
+    for (int i = 0; i < 2; i++)
+        if (outputs[i] && !writable_dir(outputs[i])) {
+            fprintf(stderr, "illum: error: %s: cannot write there (%s)\n", outputs[i], strerror(errno));
+            return 1;
+        }
+
+    illum_scene *scene = cli_load_scene(o.scene, (unsigned)o.scene_index, (unsigned)o.camera_index,
+                                        o.verbose);
+    if (!scene) return 1;
+    static bool verbose_flag;
+    verbose_flag = o.verbose;
+    o.desc.logger = (illum_logger){.fn = cli_log, .user = &verbose_flag};
+    o.output.logger = o.desc.logger;
+    illum_renderer *r = NULL;
+    illum_result res = illum_renderer_create(&o.desc, &r);
+    if (res == ILLUM_OK) res = illum_render(r, scene);
+    if (res != ILLUM_OK) {
+        fprintf(stderr, "illum: error: %s: render failed (%s)\n", o.scene, illum_result_str(res));
+        illum_renderer_destroy(r);
+        illum_scene_destroy(scene);
+        return 1;
+    }
+    illum_image img;
+    illum_renderer_image(r, &img);
+    if (o.auto_exposure) o.output.exposure = illum_image_auto_exposure(&img);
+    double t = now_ms();
+    res = illum_image_write_exr(&img, o.out, &o.output);
+    if (res == ILLUM_OK && o.png) {
+        res = illum_image_write_png(&img, o.png, &o.output);
+        if (res != ILLUM_OK) remove(o.out); /* all or nothing */
+    }
+    double t_write = now_ms() - t;
+    status = res == ILLUM_OK ? 0 : 1;
+    if (res != ILLUM_OK) {
+        fprintf(stderr, "illum: error: writing the image failed (%s)\n", illum_result_str(res));
+    } else {
+        illum_stats st;
+        illum_renderer_stats(r, &st);
+        illum_renderer_desc d = o.desc;
+        illum_renderer_desc_defaults(&d);
+        printf("%s: %s %dx%d %s, %.1f ms%s%s\n", o.out, o.scene, d.width, d.height,
+               mode_name(d.shading), st.total_ms, o.png ? ", preview " : "", o.png ? o.png : "");
+        if (o.verbose) {
+            illum_scene_info si;
+            illum_scene_get_info(scene, &si);
+            printf("  scene: %u meshes, %llu triangles, %u materials, %u lights%s\n", si.meshes,
+                   (unsigned long long)si.triangles, si.materials, si.lights,
+                   si.has_camera ? ", camera" : ", default camera");
+            printf("  kernel: %s (isa %s)%s\n", st.kernel, illum_isa_name(st.isa),
+                   d.reference ? ", reference path" : "");
+            printf("  triangles %llu, front %llu, fragments %llu, covered %llu, shaded %llu, "
+                   "vertices lit %llu, triangles lit %llu\n",
+                   (unsigned long long)st.triangles, (unsigned long long)st.triangles_front,
+                   (unsigned long long)st.fragments, (unsigned long long)st.pixels_covered,
+                   (unsigned long long)st.pixels_shaded, (unsigned long long)st.vertices_lit,
+                   (unsigned long long)st.triangles_lit);
+            printf("  ms: transform %.2f, setup %.2f, raster %.2f, shade %.2f, write %.2f; "
+                   "exposure %+.3f EV\n",
+                   st.transform_ms, st.setup_ms, st.raster_ms, st.shade_ms, t_write,
+                   o.output.exposure);
+        }
+    }
+    illum_renderer_destroy(r);
+    illum_scene_destroy(scene);
+    return status;
+}
+
+int main(int argc, char **argv) {
+    if (argc < 2) {
+        fputs(USAGE, stderr);
+        return 2;
+    }
+    const char *cmd = argv[1];
+    if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) {
+        fputs(USAGE, stdout);
+        return 0;
+    }
+    if (!strcmp(cmd, "--version")) {
+        printf("illum %s\n", ILLUM_VERSION_STRING);
+        return 0;
+    }
+    if (!strcmp(cmd, "render")) return cli_render(argc - 1, argv + 1);
+    if (!strcmp(cmd, "info")) return cli_info(argc - 1, argv + 1);
+    if (!strcmp(cmd, "gen")) return cli_gen(argc - 1, argv + 1);
+    fprintf(stderr, "illum: error: unknown command: %s (illum --help)\n", cmd);
+    return 2;
+}
