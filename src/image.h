@@ -1,0 +1,135 @@
+/*
+ * image — the output stage's shared pieces (SHADING.md §7), free of any
+ * file-format library so that an embedded core can keep them:
+ *
+ *   in:  illum_image (linear, unexposed RGBA float, optional Z) and
+ *        illum_output_options
+ *   out: exposed / clamped pixel values, half floats, 8-bit sRGB codes,
+ *        the automatic exposure, and files that appear under their name
+ *        only when they are complete (temporary file + rename).
+ *
+ * Invariants: RGB is multiplied by 2^EV, A and Z never are; the clamp
+ * (when asked) comes after the exposure and before any conversion; NaN
+ * stays NaN through exposure, clamp and the half conversion (the 8-bit
+ * sRGB encoding is the one place where NaN becomes 0). A failed write
+ * leaves neither the target nor the temporary file behind.
+ *
+ * exr.c and png.c are the only users of image_file; they add the format.
+ */
+#ifndef ILLUM_IMAGE_H
+#define ILLUM_IMAGE_H
+
+#include "common.h"
+
+#include <stdint.h>
+
+/* ---- Argument checks --------------------------------------------------- */
+
+/* The checks both writers share: image, its pixels and size, path (not
+ * NULL, not empty), a finite exposure, depth asked only when the image has
+ * it. format ("EXR", "PNG") names the writer in the logged message.
+ * ILLUM_OK or ILLUM_INVALID_ARGUMENT. */
+illum_result image_check_write_args(const illum_image *image, const char *path,
+                                    const illum_output_options *options, const char *format);
+
+/* ---- The per-pixel transform -------------------------------------------- */
+
+/* RGB × 2^EV, then the optional clamp to [0, 1]. scale is 2^EV in double;
+ * EV is limited to ±300 beforehand, where every float already goes to 0 or
+ * inf, so that 0 × 2^EV stays 0. */
+typedef struct image_exposure {
+    double scale;
+    bool clamp;
+} image_exposure;
+
+void image_exposure_init(float ev, bool clamp, image_exposure *out);
+
+/* One exposed RGB channel value (NaN stays NaN, also when clamped; the
+ * clamp sends +inf to 1 and −inf to 0). */
+static inline float image_expose(float v, const image_exposure *e) {
+    float x = e->scale == 1.0 ? v : (float)((double)v * e->scale);
+    if (e->clamp) {
+        if (x < 0.0f) x = 0.0f;
+        else if (x > 1.0f) x = 1.0f;
+    }
+    return x;
+}
+
+/* ---- Number formats ------------------------------------------------------ */
+
+/* IEEE 754 binary16 from binary32 by round-to-nearest-even: subnormal
+ * halves are rounded correctly, values ≥ 65520 in magnitude go to ±inf,
+ * NaN stays NaN (quiet, sign and the top payload bits kept). */
+uint16_t image_float_to_half(float f);
+
+/* Exact: every half is a float. */
+float image_half_to_float(uint16_t h);
+
+/* The sRGB transfer function of IEC 61966-2-1 applied to linear v clamped
+ * to [0, 1], as an 8-bit code rounded to nearest. NaN gives 0. */
+uint8_t image_linear_to_srgb8(float v);
+
+/* ---- Auto exposure ------------------------------------------------------- */
+
+/* Luminance of one linear RGB pixel, Y = 0.2126 R + 0.7152 G + 0.0722 B,
+ * in double. */
+static inline double image_luminance(const float *rgb) {
+    return 0.2126 * (double)rgb[0] + 0.7152 * (double)rgb[1] + 0.0722 * (double)rgb[2];
+}
+
+/* The (k+1)-th smallest of v[0 … n−1] (k < n, no NaN in v); v is
+ * reordered. Quickselect with three-way partitioning (many equal values
+ * are the common case: a flat background, a clamped highlight) and a
+ * sort of what is left when the partitions stop shrinking fast enough,
+ * so the worst case stays O(n log n). */
+double image_select(double *v, size_t n, size_t k);
+
+/* The same order statistic over the luminance of the covered pixels
+ * (A > 0, Y not NaN) without any memory: bisection over the ordering of
+ * the doubles' bit patterns, 64 passes over the image. The fallback of
+ * illum_image_auto_exposure when the selection buffer cannot be
+ * allocated. */
+double image_select_luminance_bisect(const illum_image *image, size_t k);
+
+/* ---- Files that appear complete or not at all --------------------------- */
+
+/* A temporary file beside the target (same folder: target name + ".tmp"
+ * + 6 random characters, created with O_EXCL and mode 0666 so the umask
+ * applies as it would to the target), renamed over the target by
+ * image_file_commit. */
+typedef struct image_file {
+    const char *path; /* the target, as given (not owned) */
+    char *tmp_path;   /* the temporary file (owned), NULL when none */
+    int fd;           /* -1 when closed */
+    int error;        /* errno of the first failed write, 0 when none */
+    uint64_t offset;  /* end of the sequential writes (image_file_write) */
+} image_file;
+
+/* Creates the temporary file. A target that is a folder or exists and is
+ * not a regular file is refused (a rename would replace a device node).
+ * ILLUM_IO_ERROR (logged, naming path and the problem) or
+ * ILLUM_OUT_OF_MEMORY; on failure nothing is left and f needs no discard. */
+illum_result image_file_create(const char *path, const illum_logger *logger, image_file *f);
+
+/* Writes all of data at offset (pwrite, retried on short writes and
+ * EINTR). false on failure, with f->error set (the first error is kept). */
+bool image_file_pwrite(image_file *f, const void *data, size_t size, uint64_t offset);
+
+/* Appends at f->offset. */
+bool image_file_write(image_file *f, const void *data, size_t size);
+
+/* fsync, close and rename over the target. On failure the temporary file
+ * is removed and the problem logged: ILLUM_IO_ERROR. Either way f is
+ * released. */
+illum_result image_file_commit(image_file *f, const illum_logger *logger);
+
+/* Closes and removes the temporary file; f is released. Safe to call on a
+ * released image_file. */
+void image_file_discard(image_file *f);
+
+/* Logs "cannot write <path>: <problem>" at error level; problem is the
+ * text of errnum when errnum ≠ 0, else detail (which may be NULL). */
+void image_log_write_error(const illum_logger *logger, const char *path, int errnum,
+                           const char *detail);
+
+#endif
