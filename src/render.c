@@ -9,6 +9,7 @@
  * The renderer owns every buffer of the frame; they grow between frames
  * and are reused.
  */
+#include "render.h"
 #include "fb.h"
 #include "light_queue.h"
 #include "raster.h"
@@ -239,4 +240,12 @@ void illum_renderer_image(const illum_renderer *r, illum_image *image) {
 
 void illum_renderer_stats(const illum_renderer *r, illum_stats *stats) {
     *stats = r->stats;
+}
+
+const uint32_t *render_ids(const illum_renderer *r) {
+    return r->fb.id;
+}
+
+const tri_list *render_tris(const illum_renderer *r) {
+    return &r->tris;
 }

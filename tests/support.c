@@ -1,0 +1,105 @@
+/* Helpers shared by the tests (support.h). */
+#include "support.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+uint32_t support_uv_sphere(int S, const double c[3], double r, float *pos, float *nrm,
+                           uint32_t *idx) {
+    const double pi = 3.14159265358979323846;
+    uint32_t row = (uint32_t)(2 * S + 1), v = 0, n = 0;
+    for (int k = 0; k <= S; k++) {
+        double t = pi * k / S;
+        for (int l = 0; l <= 2 * S; l++, v++) {
+            double p = 2.0 * pi * l / (2 * S);
+            double u[3] = {sin(t) * cos(p), cos(t), -sin(t) * sin(p)};
+            for (int a = 0; a < 3; a++) {
+                pos[3 * v + a] = (float)(c[a] + r * u[a]);
+                nrm[3 * v + a] = (float)u[a];
+            }
+        }
+    }
+    for (uint32_t k = 0; k < (uint32_t)S; k++)
+        for (uint32_t l = 0; l < 2 * (uint32_t)S; l++) {
+            uint32_t a = k * row + l, b = (k + 1) * row + l, cc = b + 1, d = a + 1;
+            if (k != (uint32_t)S - 1) idx[n++] = a, idx[n++] = b, idx[n++] = cc;
+            if (k != 0) idx[n++] = a, idx[n++] = cc, idx[n++] = d;
+        }
+    return n;
+}
+
+illum_scene *support_sphere_scene(int S, const illum_material *m, const float transform[16],
+                                  double dist, int rotate) {
+    illum_scene *s;
+    assert_int_equal(illum_scene_create(NULL, &s), ILLUM_OK);
+    size_t nv = (size_t)(S + 1) * (2 * S + 1);
+    float *pos = malloc(nv * 3 * sizeof(float)), *nrm = malloc(nv * 3 * sizeof(float));
+    uint32_t *idx = malloc((size_t)12 * S * S * sizeof(uint32_t));
+    assert_non_null(pos), assert_non_null(nrm), assert_non_null(idx);
+    uint32_t ni = support_uv_sphere(S, (const double[3]){0, 0, 0}, 1.0, pos, nrm, idx);
+    for (uint32_t i = 0; i < ni; i += 3)
+        for (int k = 0; k < rotate; k++) {
+            uint32_t first = idx[i];
+            idx[i] = idx[i + 1], idx[i + 1] = idx[i + 2], idx[i + 2] = first;
+        }
+    uint32_t mi;
+    assert_int_equal(illum_scene_add_material(s, m, &mi), ILLUM_OK);
+    illum_mesh mesh = {.positions = pos, .normals = nrm, .indices = idx,
+                       .vertex_count = (uint32_t)nv, .index_count = ni, .material = mi};
+    if (transform) memcpy(mesh.transform, transform, sizeof mesh.transform);
+    assert_int_equal(illum_scene_add_mesh(s, &mesh), ILLUM_OK);
+    free(pos), free(nrm), free(idx);
+
+    illum_light sun = {.type = ILLUM_LIGHT_DIRECTIONAL, .color = {1, 1, 1}, .intensity = 0.8f,
+                       .direction = {0.57735027f, -0.57735027f, -0.57735027f}};
+    illum_light key = {.type = ILLUM_LIGHT_POINT, .color = {1.0f, 0.9f, 0.8f}, .intensity = 60,
+                       .position = {4, 4, 6}};
+    illum_light spot = {.type = ILLUM_LIGHT_SPOT, .color = {0.3f, 0.4f, 1.0f}, .intensity = 20,
+                        .position = {-5, -2, 5}, .direction = {0.6f, 0.24f, -0.6f},
+                        .inner_cone = 0.2f, .outer_cone = 0.5f, .range = 30.0f};
+    assert_int_equal(illum_scene_add_light(s, &sun), ILLUM_OK);
+    assert_int_equal(illum_scene_add_light(s, &key), ILLUM_OK);
+    assert_int_equal(illum_scene_add_light(s, &spot), ILLUM_OK);
+    illum_camera cam = {.projection = ILLUM_PROJECTION_PERSPECTIVE,
+                        .yfov = (float)(40.0 * 3.14159265358979323846 / 180.0), .znear = 0.1f, .zfar = 100.0f};
+    assert_int_equal(illum_camera_look_at((const float[3]){0, 0, (float)dist},
+                                          (const float[3]){0, 0, 0}, NULL, &cam), ILLUM_OK);
+    assert_int_equal(illum_scene_set_camera(s, &cam), ILLUM_OK);
+    return s;
+}
+
+illum_renderer *support_render(const illum_scene *scene, const illum_renderer_desc *desc) {
+    illum_renderer *r;
+    assert_int_equal(illum_renderer_create(desc, &r), ILLUM_OK);
+    assert_int_equal(illum_render(r, scene), ILLUM_OK);
+    return r;
+}
+
+double support_rand(uint64_t *s) {
+    *s ^= *s >> 12, *s ^= *s << 25, *s ^= *s >> 27;
+    return (double)((*s * 2685821657736338717ull) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+void support_random_transform(uint64_t *rng, const float t[3], float out[16]) {
+    double q[4], len = 0.0;
+    do {
+        len = 0.0;
+        for (int i = 0; i < 4; i++) {
+            q[i] = 2.0 * support_rand(rng) - 1.0;
+            len += q[i] * q[i];
+        }
+    } while (len > 1.0 || len < 1e-3);
+    len = sqrt(len);
+    double w = q[0] / len, x = q[1] / len, y = q[2] / len, z = q[3] / len;
+    double m[16] = {1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y), 0,
+                    2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x), 0,
+                    2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y), 0,
+                    t[0], t[1], t[2], 1};
+    for (int i = 0; i < 16; i++) out[i] = (float)m[i];
+}

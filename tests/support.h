@@ -1,0 +1,32 @@
+/* Helpers shared by the tests: meshes, scenes and renders made in C. */
+#ifndef ILLUM_TEST_SUPPORT_H
+#define ILLUM_TEST_SUPPORT_H
+
+#include "illum/illum.h"
+
+#include <stdint.h>
+
+/* A closed UV sphere of S stacks and 2S slices (as BENCH.md), positions and
+ * unit normals into caller arrays of (S+1)(2S+1)·3 floats and 12 S (S−1)
+ * indices. Returns the index count. */
+uint32_t support_uv_sphere(int S, const double centre[3], double radius, float *pos, float *nrm,
+                           uint32_t *idx);
+
+/* A scene with one material and one unit sphere, a camera at (0, 0, dist)
+ * looking down −Z (yfov 40°, near 0.1, far 100), a directional, a point and
+ * a spot light. transform may be NULL; each triangle's vertex order is
+ * rotated `rotate` times. */
+illum_scene *support_sphere_scene(int S, const illum_material *m, const float transform[16],
+                                  double dist, int rotate);
+
+/* Renders scene with desc; returns the renderer (caller destroys). */
+illum_renderer *support_render(const illum_scene *scene, const illum_renderer_desc *desc);
+
+/* A 4 × 4 rotation (column-major) by a random unit quaternion and a
+ * translation. */
+void support_random_transform(uint64_t *rng, const float translate[3], float out[16]);
+
+/* xorshift64*: uniform in [0, 1). */
+double support_rand(uint64_t *rng);
+
+#endif

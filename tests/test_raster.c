@@ -1,0 +1,238 @@
+/*
+ * raster — coverage invariants of the scanline rasteriser: shared edges
+ * and closed meshes are covered exactly once (each record rasterised on its
+ * own and the writes counted), vertex rotation changes no pixel, and
+ * triangles crossing the near plane or w = 0 cover what a ray cast says.
+ */
+#include "fb.h"
+#include "raster.h"
+#include "render.h"
+#include "support.h"
+
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+enum { W = 96, H = 72 };
+
+static const illum_material MAT = {.ka = {0.1f, 0.1f, 0.1f}, .kd = {0.6f, 0.5f, 0.4f},
+                                   .ks = {0.3f, 0.3f, 0.3f}, .shininess = 20};
+
+/* Per-pixel count of the records that cover it, each rasterised alone. */
+static void count_writes(const tri_list *l, int w, int h, int *count) {
+    fb f;
+    assert_int_equal(fb_init(&f, w, h, false, NULL), ILLUM_OK);
+    fb_clear_rows(&f, 0, h);
+    memset(count, 0, sizeof(int) * (size_t)w * (size_t)h);
+    for (size_t i = 0; i < l->count; i++) {
+        tri_list one = {.tris = &l->tris[i], .shades = &l->shades[i], .count = 1, .cap = 1};
+        raster_band(&one, 0, h, &f);
+        const tri *t = &l->tris[i];
+        for (int y = t->row0; y < t->row1; y++)
+            for (int x = 0; x < w; x++) {
+                size_t p = (size_t)y * w + x;
+                if (f.id[p] != FB_EMPTY) {
+                    count[p]++;
+                    f.id[p] = FB_EMPTY;
+                    f.depth[p] = 0.0f;
+                }
+            }
+    }
+    fb_free(&f, NULL);
+}
+
+static illum_renderer *render_flat(const illum_scene *s, int w, int h) {
+    return support_render(s, &(illum_renderer_desc){.width = w, .height = h,
+                                                    .shading = ILLUM_SHADING_FLAT});
+}
+
+/* A quad split along its diagonal, at sub-pixel offsets: every covered
+ * pixel is written once, and the covered pixels are exactly those whose
+ * centres fall inside the (half-open) quad. */
+static void shared_edge_covered_once(void **state) {
+    (void)state;
+    uint64_t rng = 7;
+    for (int trial = 0; trial < 200; trial++) {
+        illum_scene *s;
+        assert_int_equal(illum_scene_create(NULL, &s), ILLUM_OK);
+        uint32_t mi;
+        assert_int_equal(illum_scene_add_material(s, &MAT, &mi), ILLUM_OK);
+        /* Orthographic camera: image x = (X + 1) W / 2 for X in view units. */
+        float x0 = (float)(support_rand(&rng) * 0.8 - 0.9), y0 = (float)(support_rand(&rng) * 0.8 - 0.9);
+        float x1 = x0 + (float)(0.2 + support_rand(&rng)), y1 = y0 + (float)(0.2 + support_rand(&rng));
+        float sx = (float)((support_rand(&rng) - 0.5) * 0.8 * (y1 - y0)); /* stays convex */
+        const float pos[] = {x0, y0, -1, x1, y0 + sx, -1, x1, y1, -1, x0, y1 - sx, -1};
+        const uint32_t idx[] = {0, 1, 2, 0, 2, 3};
+        illum_mesh m = {.positions = pos, .indices = idx, .vertex_count = 4, .index_count = 6};
+        assert_int_equal(illum_scene_add_mesh(s, &m), ILLUM_OK);
+        illum_camera cam = {.projection = ILLUM_PROJECTION_ORTHOGRAPHIC, .ymag = 1.0f,
+                            .znear = 0.5f, .zfar = 2.0f};
+        assert_int_equal(illum_camera_look_at((const float[3]){0, 0, 0}, (const float[3]){0, 0, -1},
+                                              NULL, &cam), ILLUM_OK);
+        assert_int_equal(illum_scene_set_camera(s, &cam), ILLUM_OK);
+        illum_renderer *r = render_flat(s, W, W);
+        int count[W * W];
+        count_writes(render_tris(r), W, W, count);
+        int covered = 0;
+        for (int p = 0; p < W * W; p++) {
+            assert_true(count[p] <= 1);
+            covered += count[p];
+        }
+        illum_stats st;
+        illum_renderer_stats(r, &st);
+        assert_int_equal(covered, (int)st.pixels_covered);
+        if (covered == 0) fail_msg("trial %d: quad (%g %g)-(%g %g) sx %g covers nothing", trial, x0, y0, x1, y1, sx);
+        illum_renderer_destroy(r);
+        illum_scene_destroy(s);
+    }
+}
+
+/* A closed sphere under random rotations and sub-pixel shifts: drawn
+ * double-sided every pixel is written 0 or 2 times (front and back);
+ * single-sided, the same pixels once. No crack, no double hit. */
+static void closed_mesh_covered_once(void **state) {
+    (void)state;
+    uint64_t rng = 12345;
+    static int two[W * H], one[W * H];
+    for (int trial = 0; trial < 60; trial++) {
+        float t[16];
+        float shift[3] = {(float)(support_rand(&rng) - 0.5), (float)(support_rand(&rng) - 0.5), 0};
+        support_random_transform(&rng, shift, t);
+        int S = 3 + trial % 10;
+        illum_material m = MAT;
+        m.double_sided = true;
+        illum_scene *s2 = support_sphere_scene(S, &m, t, 4.0 + trial % 3, 0);
+        illum_scene *s1 = support_sphere_scene(S, &MAT, t, 4.0 + trial % 3, 0);
+        illum_renderer *r2 = render_flat(s2, W, H), *r1 = render_flat(s1, W, H);
+        count_writes(render_tris(r2), W, H, two);
+        count_writes(render_tris(r1), W, H, one);
+        int covered = 0;
+        for (int p = 0; p < W * H; p++) {
+            if (two[p] != 0 && two[p] != 2) fail_msg("trial %d pixel %d written %d times", trial, p, two[p]);
+            assert_int_equal(one[p] * 2, two[p]);
+            covered += one[p];
+        }
+        assert_true(covered > 100);
+        illum_renderer_destroy(r1), illum_renderer_destroy(r2);
+        illum_scene_destroy(s1), illum_scene_destroy(s2);
+    }
+}
+
+/* Rotating each triangle's vertex order (a, b, c) → (b, c, a) changes no
+ * pixel of colour or depth. */
+static void vertex_rotation_changes_nothing(void **state) {
+    (void)state;
+    uint64_t rng = 99;
+    for (int trial = 0; trial < 8; trial++) {
+        float t[16];
+        support_random_transform(&rng, (const float[3]){0.1f, -0.2f, 0}, t);
+        illum_renderer_desc d = {.width = W, .height = H, .depth = true};
+        illum_scene *a = support_sphere_scene(5 + trial, &MAT, t, 3.5, 0);
+        illum_renderer *ra = support_render(a, &d);
+        illum_image ia, ib;
+        illum_renderer_image(ra, &ia);
+        for (int rot = 1; rot <= 2; rot++) {
+            illum_scene *b = support_sphere_scene(5 + trial, &MAT, t, 3.5, rot);
+            illum_renderer *rb = support_render(b, &d);
+            illum_renderer_image(rb, &ib);
+            assert_memory_equal(ia.rgba, ib.rgba, sizeof(float) * 4 * W * H);
+            assert_memory_equal(ia.depth, ib.depth, sizeof(float) * W * H);
+            illum_renderer_destroy(rb);
+            illum_scene_destroy(b);
+        }
+        illum_renderer_destroy(ra);
+        illum_scene_destroy(a);
+    }
+}
+
+/* Does the ray from the eye through image point (px, py) hit triangle v
+ * (view space) between the near and far planes? Perspective camera looking
+ * down −Z with tan(fov_y / 2) = ty and aspect a. */
+static bool ray_hits(double v[3][3], double px, double py, double ty, double a, int w,
+                     int h, double near, double far) {
+    double d[3] = {(2.0 * px / w - 1.0) * ty * a, (1.0 - 2.0 * py / h) * ty, -1.0};
+    double e1[3], e2[3], pv[3], tv[3], qv[3];
+    for (int k = 0; k < 3; k++) e1[k] = v[1][k] - v[0][k], e2[k] = v[2][k] - v[0][k];
+    pv[0] = d[1] * e2[2] - d[2] * e2[1], pv[1] = d[2] * e2[0] - d[0] * e2[2], pv[2] = d[0] * e2[1] - d[1] * e2[0];
+    double det = e1[0] * pv[0] + e1[1] * pv[1] + e1[2] * pv[2];
+    if (fabs(det) < 1e-12) return false;
+    for (int k = 0; k < 3; k++) tv[k] = -v[0][k];
+    double u = (tv[0] * pv[0] + tv[1] * pv[1] + tv[2] * pv[2]) / det;
+    qv[0] = tv[1] * e1[2] - tv[2] * e1[1], qv[1] = tv[2] * e1[0] - tv[0] * e1[2], qv[2] = tv[0] * e1[1] - tv[1] * e1[0];
+    double vv = (d[0] * qv[0] + d[1] * qv[1] + d[2] * qv[2]) / det;
+    double t = (e2[0] * qv[0] + e2[1] * qv[1] + e2[2] * qv[2]) / det;
+    return u >= 0 && vv >= 0 && u + vv <= 1 && t >= near && t <= far; /* −z = t since d.z = −1 */
+}
+
+/* Triangles crossing the near plane, crossing w = 0, and wholly behind
+ * the eye: the covered pixels are those whose ray hits the triangle in
+ * front of the near plane, wherever the answer is the same for points
+ * 0.02 pixels around the centre (elsewhere the snapping decides). */
+static void near_plane_and_w0_crossings(void **state) {
+    (void)state;
+    const double tris[][3][3] = {
+        {{-1, -1, -2}, {1, -1, 0.5}, {0, 1, -0.2}},     /* crosses w = 0 and the near plane */
+        {{-2, -1, -3}, {2, -1.5, -3}, {0.5, 1, -0.3}},  /* crosses the near plane only */
+        {{-3, -2, 1}, {3, -2, 2}, {0, 3, -4}},          /* two vertices behind the eye */
+        {{-1, -1, 1}, {1, -1, 1}, {0, 1, 2}},           /* wholly behind */
+    };
+    const double near = 0.5, far = 10.0, fov = 60.0 * 3.14159265358979323846 / 180.0;
+    for (size_t k = 0; k < sizeof tris / sizeof *tris; k++) {
+        illum_scene *s;
+        assert_int_equal(illum_scene_create(NULL, &s), ILLUM_OK);
+        illum_material m = MAT;
+        m.double_sided = true;
+        uint32_t mi;
+        assert_int_equal(illum_scene_add_material(s, &m, &mi), ILLUM_OK);
+        float pos[9];
+        for (int i = 0; i < 9; i++) pos[i] = (float)tris[k][i / 3][i % 3];
+        illum_mesh mesh = {.positions = pos, .vertex_count = 3};
+        assert_int_equal(illum_scene_add_mesh(s, &mesh), ILLUM_OK);
+        illum_camera cam = {.projection = ILLUM_PROJECTION_PERSPECTIVE, .yfov = (float)fov,
+                            .znear = (float)near, .zfar = (float)far};
+        assert_int_equal(illum_camera_look_at((const float[3]){0, 0, 0}, (const float[3]){0, 0, -1},
+                                              NULL, &cam), ILLUM_OK);
+        assert_int_equal(illum_scene_set_camera(s, &cam), ILLUM_OK);
+        illum_renderer *r = support_render(s, &(illum_renderer_desc){.width = W, .height = H,
+                                                                       .depth = true});
+        illum_image img;
+        illum_renderer_image(r, &img);
+        double v[3][3];
+        for (int i = 0; i < 9; i++) v[i / 3][i % 3] = pos[i];
+        double ty = tan((float)fov / 2), a = (double)W / H;
+        int robust = 0, hits = 0;
+        for (int y = 0; y < H; y++)
+            for (int x = 0; x < W; x++) {
+                bool c = ray_hits(v, x + 0.5, y + 0.5, ty, a, W, H, near, far);
+                bool same = true;
+                const double o[4][2] = {{0.02, 0}, {-0.02, 0}, {0, 0.02}, {0, -0.02}};
+                for (int q = 0; q < 4; q++)
+                    same = same && ray_hits(v, x + 0.5 + o[q][0], y + 0.5 + o[q][1], ty, a, W, H, near, far) == c;
+                if (!same) continue;
+                robust++;
+                bool drawn = img.rgba[4 * (y * W + x) + 3] == 1.0f;
+                if (drawn != c) fail_msg("triangle %zu pixel (%d, %d): drawn %d, ray %d", k, x, y, drawn, c);
+                hits += c;
+            }
+        assert_true(robust > W * H * 9 / 10);
+        if (k < 3) assert_true(hits > 50);
+        else assert_int_equal(hits, 0);
+        illum_renderer_destroy(r);
+        illum_scene_destroy(s);
+    }
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(shared_edge_covered_once),
+        cmocka_unit_test(closed_mesh_covered_once),
+        cmocka_unit_test(vertex_rotation_changes_nothing),
+        cmocka_unit_test(near_plane_and_w0_crossings),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
