@@ -62,6 +62,12 @@ static bool all_zero(const float *v, int n) {
     return true;
 }
 
+/* Not cglm's glm_mat4_identity: it needs 16-byte alignment, these floats
+ * live in plain structs. */
+static void identity(float m[16]) {
+    for (int i = 0; i < 16; i++) m[i] = i % 5 == 0 ? 1.0f : 0.0f;
+}
+
 static void *copy(const void *src, size_t bytes) {
     void *p = malloc(bytes ? bytes : 1);
     if (p && bytes) memcpy(p, src, bytes);
@@ -105,7 +111,7 @@ illum_result illum_scene_add_mesh(illum_scene *s, const illum_mesh *m) {
     }
     for (size_t i = 0; i < index_count; i++)
         mesh.indices[i] = m->indices ? m->indices[i] : (uint32_t)i;
-    if (all_zero(m->transform, 16)) glm_mat4_identity((vec4 *)mesh.transform);
+    if (all_zero(m->transform, 16)) identity(mesh.transform);
     else memcpy(mesh.transform, m->transform, sizeof mesh.transform);
     s->meshes[s->mesh_count++] = mesh;
     return ILLUM_OK;
@@ -227,7 +233,7 @@ void scene_camera(const illum_scene *s, double aspect, illum_camera *cam) {
                           .yfov = (float)fov_y,
                           .znear = (float)fmax(delta - 1.5 * rho, 0.001 * delta),
                           .zfar = (float)(delta + 1.5 * rho)};
-    glm_mat4_identity((vec4 *)cam->view);
+    identity(cam->view);
     /* view = translate(−eye), eye = centre + (0, 0, δ) */
     cam->view[12] = (float)-centre[0];
     cam->view[13] = (float)-centre[1];

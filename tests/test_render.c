@@ -1,0 +1,257 @@
+/*
+ * render — the three shading modes against the double-precision reference
+ * path (SHADING.md §2, §8): Phong per pixel within the half bound of the
+ * pixel's own M and Σ_s with identical coverage; Gouraud equal to the
+ * reference where pixel centres are projected vertices; flat constant over
+ * each triangle. Then the frame's edge cases: empty scenes, 1 × 1 images,
+ * the default camera and light, bad arguments.
+ */
+#include "fb.h"
+#include "light.h"
+#include "render.h"
+#include "scene.h"
+#include "support.h"
+
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+enum { W = 160, H = 120 };
+
+static const illum_material MAT = {.ka = {0.2f, 0.1f, 0.1f}, .kd = {0.6f, 0.25f, 0.2f},
+                                   .ks = {0.5f, 0.5f, 0.5f}, .shininess = 64};
+
+/* The light environment of scene seen from its camera, for bounds. */
+static void scene_env(const illum_scene *s, bool blinn, light_src *l, light_src_d *ld,
+                      light_env *env) {
+    double view[16];
+    for (int i = 0; i < 16; i++) view[i] = s->camera.view[i];
+    light_env_build(s, view, blinn, false, l, ld, env);
+}
+
+static double half_bound(const light_env *env, const double p[3], const illum_material *m, int c) {
+    light_point_d pt = {.n = {0, 0, 1}, .p = {p[0], p[1], p[2]}, .shininess = m->shininess};
+    for (int k = 0; k < 3; k++) pt.ka[k] = m->ka[k], pt.kd[k] = m->kd[k], pt.ks[k] = m->ks[k];
+    double M[3], S[3], n;
+    light_ref_bounds(env, &pt, M, S, &n);
+    return ldexp(M[c], -12) + ldexp(n * S[c], -18);
+}
+
+static void phong_matches_reference(void **state) {
+    (void)state;
+    uint64_t rng = 5;
+    for (int spec = 0; spec < 2; spec++) {
+        float t[16];
+        support_random_transform(&rng, (const float[3]){0, 0, 0}, t);
+        illum_scene *s = support_sphere_scene(24, &MAT, t, 3.0, 0);
+        illum_renderer_desc d = {.width = W, .height = H, .depth = true,
+                                 .specular = spec ? ILLUM_SPECULAR_BLINN : ILLUM_SPECULAR_PHONG};
+        illum_renderer *rf = support_render(s, &d);
+        d.reference = true;
+        illum_renderer *rr = support_render(s, &d);
+        illum_image a, b;
+        illum_renderer_image(rf, &a);
+        illum_renderer_image(rr, &b);
+        assert_memory_equal(render_ids(rf), render_ids(rr), sizeof(uint32_t) * W * H);
+        light_src l[3];
+        light_src_d ld[3];
+        light_env env;
+        scene_env(s, spec, l, ld, &env);
+        double ty = tan(s->camera.yfov / 2), asp = (double)W / H, worst = 0.0;
+        int covered = 0;
+        for (int y = 0; y < H; y++)
+            for (int x = 0; x < W; x++) {
+                size_t i = (size_t)y * W + x;
+                assert_true(a.rgba[4 * i + 3] == b.rgba[4 * i + 3]);
+                if (b.rgba[4 * i + 3] == 0.0f) continue;
+                covered++;
+                double z = b.depth[i];
+                double p[3] = {(2.0 * (x + 0.5) / W - 1.0) * ty * asp * z,
+                               (1.0 - 2.0 * (y + 0.5) / H) * ty * z, -z};
+                for (int c = 0; c < 3; c++) {
+                    double err = fabs((double)a.rgba[4 * i + c] - b.rgba[4 * i + c]);
+                    double bound = half_bound(&env, p, &MAT, c);
+                    if (!(err <= bound)) fail_msg("pixel (%d, %d) channel %d: error %g > bound %g", x, y, c, err, bound);
+                    worst = fmax(worst, err / bound);
+                }
+            }
+        assert_true(covered > W * H / 4);
+        print_message("phong (%s): worst error %.3f of the half bound over %d pixels\n",
+                      spec ? "blinn" : "phong", worst, covered);
+        illum_renderer_destroy(rf), illum_renderer_destroy(rr);
+        illum_scene_destroy(s);
+    }
+}
+
+/* A height field whose vertices project exactly onto pixel centres (every
+ * STEP pixels), with smooth normals. */
+enum { STEP = 8, GX = W / STEP, GY = H / STEP };
+
+static illum_scene *vertex_grid_scene(void) {
+    illum_scene *s = support_sphere_scene(2, &MAT, NULL, 3.0, 0);
+    /* keep its lights and camera, replace the mesh */
+    s->mesh_count = 0;
+    free(s->meshes[0].positions), free(s->meshes[0].normals), free(s->meshes[0].indices);
+    double ty = tan(s->camera.yfov / 2), asp = (double)W / H;
+    static float pos[GX * GY * 3], nrm[GX * GY * 3];
+    static uint32_t idx[(GX - 1) * (GY - 1) * 6];
+    for (int j = 0; j < GY; j++)
+        for (int i = 0; i < GX; i++) {
+            int v = j * GX + i;
+            double px = i * STEP + 4.5, py = j * STEP + 4.5;
+            double z = 3.0 + 0.4 * sin(0.3 * i) * cos(0.25 * j);
+            double eye[3] = {(2.0 * px / W - 1.0) * ty * asp * z, (1.0 - 2.0 * py / H) * ty * z, -z};
+            /* the camera is at (0, 0, 3): world = view + (0, 0, 3) */
+            double n[3] = {0.3 * sin(0.5 * i), 0.2 * cos(0.4 * j), 1.0}, len = sqrt(n[0] * n[0] + n[1] * n[1] + 1.0);
+            for (int c = 0; c < 3; c++) {
+                pos[3 * v + c] = (float)(eye[c] + (c == 2 ? 3.0 : 0.0));
+                nrm[3 * v + c] = (float)(n[c] / len);
+            }
+        }
+    int n = 0;
+    for (int j = 0; j + 1 < GY; j++)
+        for (int i = 0; i + 1 < GX; i++) {
+            uint32_t a = (uint32_t)(j * GX + i), b = a + 1, c = a + GX, d = c + 1;
+            /* counter-clockwise seen from +Z (image rows go down) */
+            idx[n++] = a, idx[n++] = c, idx[n++] = b;
+            idx[n++] = b, idx[n++] = c, idx[n++] = d;
+        }
+    illum_mesh m = {.positions = pos, .normals = nrm, .indices = idx, .vertex_count = GX * GY,
+                    .index_count = (uint32_t)n};
+    assert_int_equal(illum_scene_add_mesh(s, &m), ILLUM_OK);
+    return s;
+}
+
+static void gouraud_matches_reference_at_vertices(void **state) {
+    (void)state;
+    illum_scene *s = vertex_grid_scene();
+    illum_renderer_desc d = {.width = W, .height = H, .shading = ILLUM_SHADING_GOURAUD};
+    illum_renderer *rf = support_render(s, &d);
+    d.reference = true;
+    illum_renderer *rr = support_render(s, &d);
+    illum_image a, b;
+    illum_renderer_image(rf, &a);
+    illum_renderer_image(rr, &b);
+    light_src l[3];
+    light_src_d ld[3];
+    light_env env;
+    scene_env(s, false, l, ld, &env);
+    int checked = 0;
+    for (int j = 0; j < GY; j++)
+        for (int i = 0; i < GX; i++) {
+            int x = i * STEP + 4, y = j * STEP + 4;
+            size_t p = (size_t)y * W + x;
+            if (a.rgba[4 * p + 3] == 0.0f) continue; /* the grid's right and bottom edges */
+            const float *v = &s->meshes[0].positions[3 * (j * GX + i)];
+            double pv[3] = {v[0], v[1], v[2] - 3.0};
+            for (int c = 0; c < 3; c++) {
+                double err = fabs((double)a.rgba[4 * p + c] - b.rgba[4 * p + c]);
+                assert_true(err <= half_bound(&env, pv, &MAT, c));
+            }
+            /* and exactly the vertex's own colour: the reference lit there */
+            light_point_d pt = {.p = {pv[0], pv[1], pv[2]}, .shininess = MAT.shininess};
+            const float *n = &s->meshes[0].normals[3 * (j * GX + i)];
+            for (int c = 0; c < 3; c++) {
+                pt.n[c] = n[c];
+                pt.ka[c] = MAT.ka[c], pt.kd[c] = MAT.kd[c], pt.ks[c] = MAT.ks[c];
+            }
+            double ref[3];
+            light_ref(&env, &pt, ref);
+            for (int c = 0; c < 3; c++) assert_true(fabs(ref[c] - b.rgba[4 * p + c]) <= 1e-5 * (1 + fabs(ref[c])));
+            checked++;
+        }
+    assert_true(checked >= (GX - 1) * (GY - 1));
+    illum_renderer_destroy(rf), illum_renderer_destroy(rr);
+    illum_scene_destroy(s);
+}
+
+static void flat_constant_per_triangle(void **state) {
+    (void)state;
+    illum_scene *s = support_sphere_scene(10, &MAT, NULL, 3.0, 0);
+    illum_renderer *r = support_render(s, &(illum_renderer_desc){.width = W, .height = H,
+                                                                   .shading = ILLUM_SHADING_FLAT});
+    illum_image img;
+    illum_renderer_image(r, &img);
+    const uint32_t *ids = render_ids(r);
+    const tri_list *tl = render_tris(r);
+    float *first = calloc(tl->count * 3, sizeof(float));
+    bool *seen = calloc(tl->count, sizeof(bool));
+    int multi = 0;
+    for (size_t p = 0; p < (size_t)W * H; p++) {
+        if (ids[p] == FB_EMPTY) continue;
+        if (!seen[ids[p]]) {
+            seen[ids[p]] = true;
+            memcpy(&first[3 * ids[p]], &img.rgba[4 * p], 3 * sizeof(float));
+        } else {
+            assert_memory_equal(&first[3 * ids[p]], &img.rgba[4 * p], 3 * sizeof(float));
+            multi++;
+        }
+    }
+    assert_true(multi > 1000);
+    free(first), free(seen);
+    illum_renderer_destroy(r);
+    illum_scene_destroy(s);
+}
+
+static void edge_cases(void **state) {
+    (void)state;
+    illum_renderer *r;
+    assert_int_equal(illum_renderer_create(&(illum_renderer_desc){.width = -1}, &r), ILLUM_INVALID_ARGUMENT);
+    assert_int_equal(illum_renderer_create(&(illum_renderer_desc){.width = 16385}, &r), ILLUM_INVALID_ARGUMENT);
+    assert_int_equal(illum_renderer_create(&(illum_renderer_desc){.shading = ILLUM_SHADING_COUNT}, &r),
+                     ILLUM_INVALID_ARGUMENT);
+    assert_null(r);
+    illum_renderer_destroy(NULL);
+
+    /* An empty scene: nothing covered, depth +inf. */
+    illum_scene *s;
+    assert_int_equal(illum_scene_create(NULL, &s), ILLUM_OK);
+    r = support_render(s, &(illum_renderer_desc){.width = 8, .height = 4, .depth = true});
+    illum_image img;
+    illum_renderer_image(r, &img);
+    for (int p = 0; p < 32; p++) {
+        assert_true(img.rgba[4 * p + 3] == 0.0f && img.rgba[4 * p] == 0.0f);
+        assert_true(isinf(img.depth[p]));
+    }
+    assert_int_equal(illum_render(r, NULL), ILLUM_INVALID_ARGUMENT);
+    illum_renderer_destroy(r);
+    illum_scene_destroy(s);
+
+    /* No camera, no light: the defaults of §5 frame the sphere; 1 × 1 too. */
+    assert_int_equal(illum_scene_create(NULL, &s), ILLUM_OK);
+    float pos[(5 * 9) * 3], nrm[(5 * 9) * 3];
+    uint32_t idx[12 * 4 * 4];
+    uint32_t ni = support_uv_sphere(4, (const double[3]){10, 20, 30}, 5.0, pos, nrm, idx);
+    uint32_t mi;
+    assert_int_equal(illum_scene_add_material(s, &MAT, &mi), ILLUM_OK);
+    illum_mesh m = {.positions = pos, .normals = nrm, .indices = idx, .vertex_count = 45, .index_count = ni};
+    assert_int_equal(illum_scene_add_mesh(s, &m), ILLUM_OK);
+    r = support_render(s, &(illum_renderer_desc){.width = 64, .height = 48});
+    illum_renderer_image(r, &img);
+    int covered = 0;
+    for (int p = 0; p < 64 * 48; p++) covered += img.rgba[4 * p + 3] == 1.0f;
+    /* the sphere fills about (1 / 1.1)² of the shorter side's disc */
+    if (!(covered > 900 && covered < 1500)) fail_msg("covered %d", covered);
+    assert_true(img.rgba[4 * (24 * 64 + 32)] > 0.0f); /* lit at the centre */
+    illum_renderer_destroy(r);
+    r = support_render(s, &(illum_renderer_desc){.width = 1, .height = 1});
+    illum_renderer_image(r, &img);
+    assert_true(img.rgba[3] == 1.0f);
+    illum_renderer_destroy(r);
+    illum_scene_destroy(s);
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(edge_cases),
+        cmocka_unit_test(phong_matches_reference),
+        cmocka_unit_test(gouraud_matches_reference_at_vertices),
+        cmocka_unit_test(flat_constant_per_triangle),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
