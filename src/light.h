@@ -91,6 +91,31 @@ illum_isa light_isa_detect(void);
 void light_kernel_select(illum_isa isa, illum_precision precision, const light_env *env,
                          light_kernel *out);
 
+/* ---- SIMD kernels (light_kernel.h, one light_<isa>.c per ISA) ---------
+ * Added for issue 4. Each ISA file exports one selector; light_dispatch.c
+ * calls the one the CPU runs. The path is the light-type specialisation
+ * the frame's env allows; whether a batch needs the specular term (any
+ * k_s ≠ 0) is decided per batch inside the returned function. */
+typedef enum light_path {
+    LIGHT_PATH_DIR,   /* every light directional */
+    LIGHT_PATH_POINT, /* directional and point lights, no spot */
+    LIGHT_PATH_ANY,
+    LIGHT_PATH_COUNT
+} light_path;
+
+light_batch_fn light_select_sse2(illum_precision precision, light_path path, bool blinn,
+                                 bool ambient);
+light_batch_fn light_select_avx2(illum_precision precision, light_path path, bool blinn,
+                                 bool ambient);
+light_batch_fn light_select_avx512(illum_precision precision, light_path path, bool blinn,
+                                   bool ambient);
+light_batch_fn light_select_neon(illum_precision precision, light_path path, bool blinn,
+                                 bool ambient);
+
+/* Whether this CPU (and OS) runs isa; SCALAR always. */
+bool light_isa_supported(illum_isa isa);
+/* ---- end of the SIMD kernel block ------------------------------------ */
+
 /* One point in double precision with exact pow: C_ref of SHADING.md §8. */
 typedef struct light_point_d {
     double n[3], p[3];

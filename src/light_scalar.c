@@ -7,6 +7,7 @@
  */
 #include "light.h"
 
+#include <float.h>
 #include <math.h>
 
 static float dot3(const float a[3], const float b[3]) {
@@ -47,7 +48,19 @@ static bool incoming(const light_src *l, const float p[3], float L[3], float I[3
 void light_batch_scalar(const light_env *env, light_batch *b, int n) {
     for (int i = 0; i < n; i++) {
         float N[3] = {b->nx[i], b->ny[i], b->nz[i]};
-        float inv = 1.0f / sqrtf(dot3(N, N));
+        float nn = dot3(N, N);
+        if (nn < 0x1p-100f || nn > 0x1p100f) {
+            /* N·N under- or overflows float (subnormal or huge components):
+             * scale by a power of two first, which changes no digit of N. */
+            float big = fmaxf(fabsf(N[0]), fmaxf(fabsf(N[1]), fabsf(N[2])));
+            if (big > 0.0f && big <= FLT_MAX) {
+                int e;
+                frexpf(big, &e);
+                for (int c = 0; c < 3; c++) N[c] = ldexpf(N[c], -e);
+                nn = dot3(N, N);
+            }
+        }
+        float inv = 1.0f / sqrtf(nn);
         for (int c = 0; c < 3; c++) N[c] *= inv;
         float P[3] = {b->px[i], b->py[i], b->pz[i]};
         float V[3] = {0.0f, 0.0f, 1.0f};

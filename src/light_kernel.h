@@ -1,0 +1,356 @@
+/*
+ * light_kernel — the one SIMD body of the lighting kernel (SHADING.md §1,
+ * §3), written once against a small vector vocabulary and compiled per ISA
+ * by light_sse2.c, light_avx2.c, light_avx512.c and light_neon.c, each of
+ * which defines the vocabulary below and then includes this file (the
+ * template-header pattern of llvmpipe and of Intel's Masked Occlusion
+ * Culling). light_scalar.c stays the readable statement of the model; this
+ * file is that model lane-wise, with masks where the scalar code branches.
+ *
+ * In:  light_env (view space), light_batch (SoA, LIGHT_BATCH lanes).
+ * Out: batch->out, unclamped linear RGB. Lanes from n up to the next
+ *      multiple of VF_LANES are computed too and their results ignored.
+ *
+ * ---- The vocabulary (what an ISA file defines before including this) ----
+ *
+ *   LK_ISA              the ISA suffix token (sse2, avx2, …)
+ *   VF_LANES            floats per vector
+ *   vf, vi, vm          float vector, int32 vector, lane mask
+ *   vf_load vf_store vf_set1             aligned load / store, broadcast
+ *   vf_add vf_sub vf_mul vf_div vf_sqrt  IEEE, correctly rounded
+ *   vf_fmadd(a,b,c) = a·b+c   vf_fmsub(a,b,c) = a·b−c   vf_fnmadd(a,b,c) = c−a·b
+ *                       (fused where the ISA has FMA; SSE2 rounds twice)
+ *   vf_min vf_max       on ordered (non-NaN) operands only
+ *   vf_abs
+ *   vf_rsqrt_nr(x)      1/√x to ≤ 2⁻²¹ relative for normal x > 0 (the ISA's
+ *                       estimate plus as many Newton steps as it needs)
+ *   vf_gt vf_ge vf_lt vf_le vf_eq → vm   ordered compares (false on NaN)
+ *   vm_and vm_or, vm_any(m) → bool
+ *   vf_select(m, a, b)  a where m, else b;  vf_mask(a, m): a where m, else +0
+ *   vf_bits(vf) → vi, vf_from_bits(vi) → vf     reinterpretation
+ *   vi_set1 vi_add vi_sub vi_and, vi_sra(v, imm), vi_sll(v, imm)
+ *   vf_round_vi(x)      nearest integer (ties to even), |x| < 2³¹
+ *   vi_to_vf
+ *   vf_ldexp(p, kf, k)  p · 2^k for k ∈ [−252, 254] (k as float kf and as
+ *                       int k; the result may be subnormal, rounded once)
+ *
+ * ---- Accuracy classes (SHADING.md §8) ----
+ *
+ * Normalisation: exact uses 1/sqrt(x) by IEEE sqrt and division (≤ 1.5 ulp);
+ * half and fast use vf_rsqrt_nr (≤ 2⁻²¹). Neither may be coarser: an error
+ * ε in a unit vector moves s = R·V (or N·H) by up to 4ε, and x^n turns that
+ * into n·4ε — the fast bound's n·Σ_s term allows only 2⁻¹⁴ there, so even
+ * fast needs a refined rsqrt.
+ *
+ * pow(s, n) = exp2(n · log2 s), with the error analysis that decides how
+ * good log2 and exp2 must be. Let log2 have relative error ε_l, the
+ * product y = n·log2 s a further 2⁻²⁴, exp2 relative error ε_e. Then
+ *     |S̃ − S| ≤ S·(ε_e + ln2·|y|·(ε_l + 2⁻²⁴))   (first order),
+ * and because S·|y| = 2^y·|y| ≤ 1/(e·ln 2) for every y ≤ 0,
+ *     |S̃ − S| ≤ ε_e + (ε_l + 2⁻²⁴)/e                                (*)
+ * — an absolute error independent of n. (s ≤ 1 up to rounding, so y ≤ 0
+ * up to n·2⁻²² and S ≤ 1.004.) S enters C as I·k_s·S, and I·k_s is part of
+ * the class's M, so (*) must stay below that class's M coefficient:
+ *
+ *   class  log2                               exp2 (r ∈ [−½, ½])    (*) ≤
+ *   exact  atanh series, t = f/(m+1) by       1 + r·q₆(r)           2⁻²³·⁵
+ *          division, t·g₃(t²): ε_l ≤ 2⁻²²      ε_e ≤ 2⁻²²·⁵            (M coef 2⁻²⁰)
+ *   half   f·q₅(f), f = m − 1: ε_l ≤ 2⁻¹⁴·²    1 + r·q₄(r): 2⁻¹⁸·⁴   2⁻¹⁵·⁵ (2⁻¹²)
+ *   fast   f·q₄(f):           ε_l ≤ 2⁻¹¹·⁴    1 + r·q₃(r): 2⁻¹³·²   2⁻¹²·⁵ (2⁻⁸)
+ *
+ * (polynomial errors are the minimax errors of the fits before rounding
+ * the coefficients to float, plus float evaluation, a few 2⁻²⁴; the
+ * measured worst errors are in tests/test_light.c's report). As a ULP
+ * statement, exact's pow has relative error ≤ ε_e + ln2·|y|·(ε_l + 2⁻²⁴),
+ * i.e. ≤ 3 ulp for |y| ≤ 1 and at most ~110 ulp at the underflow edge
+ * y ≈ −149 — bounded, and by (*) never more than 2⁻²³·⁵ absolute.
+ * The mantissa m ∈ [√½, √2) comes from the exponent bits (subnormal s is
+ * scaled by 2²⁴ first), the result 2^k·p from vf_ldexp (subnormal results
+ * rounded once). 0^0 = 1, s ≤ 0 with n > 0 gives 0 (SHADING.md §1).
+ *
+ * ---- Variants ----
+ *
+ * Compile-time: the precision class; the light path (LK_PATH_DIR: every
+ * light directional — L and I are constants, nothing per light but two
+ * dot products and the specular; LK_PATH_POINT: directional and point
+ * lights, no spot code; LK_PATH_ANY); specular or not (chosen per batch:
+ * all k_s of the batch zero → no pow at all); Blinn-Phong or Phong;
+ * ambient or not. Uniform per-light branches (light type, range window)
+ * and per-group early-outs (no lane lit) are cheap and predictable.
+ */
+#ifndef LK_ISA
+#error "define the vector vocabulary and LK_ISA before including light_kernel.h"
+#endif
+
+#include <float.h>
+
+#define LK_CAT2(a, b) a##b
+#define LK_CAT(a, b) LK_CAT2(a, b)
+#define LK_NAME(base) LK_CAT(base, LK_ISA)
+
+#if defined(__GNUC__) || defined(__clang__)
+#define LK_INLINE static inline __attribute__((always_inline))
+#else
+#define LK_INLINE static inline
+#endif
+
+enum { LK_EXACT, LK_HALF, LK_FAST, LK_PREC_COUNT };
+
+/* ---- Elementary functions --------------------------------------------- */
+
+/* 1 / sqrt(x) for the class. */
+LK_INLINE vf lk_rsqrt(vf x, int prec) {
+    if (prec == LK_EXACT) return vf_div(vf_set1(1.0f), vf_sqrt(x));
+    return vf_rsqrt_nr(x);
+}
+
+LK_INLINE vf lk_dot(vf ax, vf ay, vf az, vf bx, vf by, vf bz) {
+    return vf_fmadd(az, bz, vf_fmadd(ay, by, vf_mul(ax, bx)));
+}
+
+/* log2 x for finite x > 0 (subnormals included). */
+LK_INLINE vf lk_log2(vf x, int prec) {
+    /* Subnormal x: scale into the normal range, take 24 off the exponent. */
+    vm sub = vf_lt(x, vf_set1(FLT_MIN));
+    x = vf_select(sub, vf_mul(x, vf_set1(16777216.0f)), x);
+    vf kadj = vf_mask(vf_set1(-24.0f), sub);
+    /* x = 2^k · m, m ∈ [√½, √2): k from the bits relative to √½. */
+    vi bits = vf_bits(x);
+    vi k = vi_sra(vi_sub(bits, vi_set1(0x3f3504f3)), 23);
+    vf m = vf_from_bits(vi_sub(bits, vi_sll(k, 23)));
+    vf kf = vf_add(vi_to_vf(k), kadj);
+    vf f = vf_sub(m, vf_set1(1.0f)); /* exact (Sterbenz) */
+    if (prec == LK_EXACT) {
+        /* log2 m = (2/ln2)·atanh t = t·g(t²), t = (m−1)/(m+1), |t| ≤ 0.1716;
+         * g of degree 3 in u = t² ≤ 0.02944, minimax relative 2⁻³⁰·⁴. */
+        vf t = vf_div(f, vf_add(m, vf_set1(1.0f)));
+        vf u = vf_mul(t, t);
+        vf g = vf_set1(0.4317561004f);
+        g = vf_fmadd(g, u, vf_set1(0.5767136397f));
+        g = vf_fmadd(g, u, vf_set1(0.9617988542f));
+        g = vf_fmadd(g, u, vf_set1(2.8853900818f));
+        return vf_fmadd(t, g, kf);
+    }
+    /* log2(1 + f) = f·q(f), f ∈ [√½ − 1, √2 − 1], minimax relative. */
+    vf q;
+    if (prec == LK_HALF) { /* 2⁻¹⁴·³ */
+        q = vf_set1(2.547518883e-01f);
+        q = vf_fmadd(q, f, vf_set1(-3.908925464e-01f));
+        q = vf_fmadd(q, f, vf_set1(4.853065344e-01f));
+        q = vf_fmadd(q, f, vf_set1(-7.205549673e-01f));
+        q = vf_fmadd(q, f, vf_set1(1.442646250e+00f));
+    } else { /* 2⁻¹¹·⁵ */
+        q = vf_set1(-3.277707900e-01f);
+        q = vf_fmadd(q, f, vf_set1(5.112728682e-01f));
+        q = vf_fmadd(q, f, vf_set1(-7.242969705e-01f));
+        q = vf_fmadd(q, f, vf_set1(1.442270429e+00f));
+    }
+    return vf_fmadd(f, q, kf);
+}
+
+/* 2^y for y ∈ [−160, 127]. */
+LK_INLINE vf lk_exp2(vf y, int prec) {
+    vi k = vf_round_vi(y);
+    vf kf = vi_to_vf(k);
+    vf r = vf_sub(y, kf); /* exact, |r| ≤ ½ */
+    /* 2^r = 1 + r·q(r), minimax relative (the constant 1 kept exact so
+     * that 2^0 = 1 exactly, which n = 0 relies on). */
+    vf q;
+    if (prec == LK_EXACT) { /* 2⁻²⁸·⁹ */
+        q = vf_set1(1.535336207e-04f);
+        q = vf_fmadd(q, r, vf_set1(1.339887456e-03f));
+        q = vf_fmadd(q, r, vf_set1(9.618437358e-03f));
+        q = vf_fmadd(q, r, vf_set1(5.550332471e-02f));
+        q = vf_fmadd(q, r, vf_set1(2.402264791e-01f));
+        q = vf_fmadd(q, r, vf_set1(6.931472029e-01f));
+    } else if (prec == LK_HALF) { /* 2⁻¹⁸·⁴ */
+        q = vf_set1(9.582853236e-03f);
+        q = vf_fmadd(q, r, vf_set1(5.590642594e-02f));
+        q = vf_fmadd(q, r, vf_set1(2.402409862e-01f));
+        q = vf_fmadd(q, r, vf_set1(6.931241933e-01f));
+    } else { /* 2⁻¹³·³ */
+        q = vf_set1(5.500893126e-02f);
+        q = vf_fmadd(q, r, vf_set1(2.422109678e-01f));
+        q = vf_fmadd(q, r, vf_set1(6.932829281e-01f));
+    }
+    vf p = vf_fmadd(r, q, vf_set1(1.0f));
+    return vf_ldexp(p, kf, k);
+}
+
+/* S = max(s, 0)^n with n ∈ [0, 16384] (SHADING.md §1): 0 where s ≤ 0 or
+ * s is NaN, except 1 where n = 0. */
+LK_INLINE vf lk_pow(vf s, vf n, vm n0, int prec) {
+    vm pos = vf_gt(s, vf_set1(0.0f));
+    vf s1 = vf_select(pos, s, vf_set1(1.0f));
+    vf y = vf_mul(n, lk_log2(s1, prec));
+    y = vf_min(vf_max(y, vf_set1(-160.0f)), vf_set1(127.0f));
+    return vf_mask(lk_exp2(y, prec), vm_or(pos, n0));
+}
+
+/* ---- The kernel body -------------------------------------------------- */
+
+/* light_path of light.h */
+#define LK_PATH_DIR LIGHT_PATH_DIR
+#define LK_PATH_POINT LIGHT_PATH_POINT
+#define LK_PATH_ANY LIGHT_PATH_ANY
+
+LK_INLINE void lk_body(const light_env *env, light_batch *b, int n, const int prec,
+                       const int path, const int spec, const int blinn, const int amb) {
+    const vf one = vf_set1(1.0f), zero = vf_set1(0.0f);
+    for (int i = 0; i < n; i += VF_LANES) {
+        /* N, normalised; a normal whose squared length leaves float's
+         * comfortable range (subnormal or huge components) is first scaled
+         * by a power of two that brings its largest component to [1, 2). */
+        vf nx = vf_load(b->nx + i), ny = vf_load(b->ny + i), nz = vf_load(b->nz + i);
+        vf nn = lk_dot(nx, ny, nz, nx, ny, nz);
+        vm odd = vm_or(vf_lt(nn, vf_set1(0x1p-100f)), vf_gt(nn, vf_set1(0x1p100f)));
+        if (vm_any(odd)) {
+            vf big = vf_max(vf_abs(nx), vf_max(vf_abs(ny), vf_abs(nz)));
+            vi e = vi_and(vi_sra(vf_bits(big), 23), vi_set1(0xff));
+            vf scale = vf_from_bits(vi_sll(vi_sub(vi_set1(254), e), 23)); /* 2^(127−e) */
+            scale = vf_select(vf_gt(big, zero), scale, one);
+            scale = vf_select(vf_le(big, vf_set1(FLT_MAX)), scale, one);
+            nx = vf_mul(nx, scale), ny = vf_mul(ny, scale), nz = vf_mul(nz, scale);
+            nn = lk_dot(nx, ny, nz, nx, ny, nz);
+        }
+        vf inv = lk_rsqrt(nn, prec);
+        nx = vf_mul(nx, inv), ny = vf_mul(ny, inv), nz = vf_mul(nz, inv);
+
+        vf px = vf_load(b->px + i), py = vf_load(b->py + i), pz = vf_load(b->pz + i);
+        vf vx = zero, vy = zero, vz = one, ndv = nz;
+        if (spec && !env->ortho) {
+            vf iv = vf_sub(zero, lk_rsqrt(lk_dot(px, py, pz, px, py, pz), prec));
+            vx = vf_mul(px, iv), vy = vf_mul(py, iv), vz = vf_mul(pz, iv);
+            ndv = lk_dot(nx, ny, nz, vx, vy, vz);
+        }
+        vf shin = zero;
+        vm n0 = vf_eq(zero, zero);
+        if (spec) {
+            shin = vf_min(vf_max(vf_load(b->shininess + i), zero), vf_set1(LIGHT_MAX_SHININESS));
+            n0 = vf_eq(shin, zero);
+        }
+
+        vf cr = zero, cg = zero, cb = zero;
+        if (amb) {
+            cr = vf_mul(vf_load(b->ka[0] + i), vf_set1(env->ambient[0]));
+            cg = vf_mul(vf_load(b->ka[1] + i), vf_set1(env->ambient[1]));
+            cb = vf_mul(vf_load(b->ka[2] + i), vf_set1(env->ambient[2]));
+        }
+
+        for (int k = 0; k < env->count; k++) {
+            const light_src *l = &env->lights[k];
+            vf lx, ly, lz, ir, ig, ib;
+            vm valid = vf_eq(zero, zero);
+            if (path == LK_PATH_DIR || l->type == ILLUM_LIGHT_DIRECTIONAL) {
+                lx = vf_set1(l->dir[0]), ly = vf_set1(l->dir[1]), lz = vf_set1(l->dir[2]);
+                ir = vf_set1(l->rgb[0]), ig = vf_set1(l->rgb[1]), ib = vf_set1(l->rgb[2]);
+            } else {
+                vf dx = vf_sub(vf_set1(l->pos[0]), px);
+                vf dy = vf_sub(vf_set1(l->pos[1]), py);
+                vf dz = vf_sub(vf_set1(l->pos[2]), pz);
+                vf d2 = lk_dot(dx, dy, dz, dx, dy, dz);
+                /* d² < 1e-16 contributes nothing (§1); d² beyond float
+                 * (d > 1.8e19) is treated alike. Masked lanes get d² = 1
+                 * so that everything below stays finite. */
+                valid = vm_and(vf_ge(d2, vf_set1(1e-16f)), vf_le(d2, vf_set1(FLT_MAX)));
+                d2 = vf_select(valid, d2, one);
+                vf inv_d = lk_rsqrt(d2, prec);
+                lx = vf_mul(dx, inv_d), ly = vf_mul(dy, inv_d), lz = vf_mul(dz, inv_d);
+                vf att = vf_min(vf_mul(inv_d, inv_d), vf_set1(1e8f)); /* 1/max(d², 1e-8) */
+                if (l->inv_range > 0.0f) {
+                    /* window = clamp(1 − (d/range)⁴, 0, 1), (d/range)² = d²/range² */
+                    vf q2 = vf_mul(d2, vf_set1(l->inv_range * l->inv_range));
+                    att = vf_mul(att, vf_max(vf_fnmadd(q2, q2, one), zero));
+                }
+                if (path == LK_PATH_ANY && l->type == ILLUM_LIGHT_SPOT) {
+                    vf cos_t = vf_sub(zero, lk_dot(lx, ly, lz, vf_set1(l->dir[0]),
+                                                   vf_set1(l->dir[1]), vf_set1(l->dir[2])));
+                    vf t = vf_mul(vf_sub(cos_t, vf_set1(l->cos_outer)), vf_set1(l->inv_cone));
+                    t = vf_mask(vf_min(t, one), vf_gt(t, zero));
+                    att = vf_mul(att, vf_mul(t, t));
+                }
+                ir = vf_mul(vf_set1(l->rgb[0]), att);
+                ig = vf_mul(vf_set1(l->rgb[1]), att);
+                ib = vf_mul(vf_set1(l->rgb[2]), att);
+            }
+            vf ndl = lk_dot(nx, ny, nz, lx, ly, lz);
+            vm lit = vm_and(valid, vf_gt(ndl, zero));
+            if (!vm_any(lit)) continue;
+            ndl = vf_mask(ndl, lit);
+            if (spec) {
+                vf s;
+                if (blinn) {
+                    /* s = N·H, H = (L + V)/|L + V|; N·(L + V) = N·L + N·V. */
+                    vf hx = vf_add(lx, vx), hy = vf_add(ly, vy), hz = vf_add(lz, vz);
+                    vf h2 = lk_dot(hx, hy, hz, hx, hy, hz);
+                    vm hok = vf_gt(h2, vf_set1(0x1p-100f)); /* |L + V| = 0: S = 0 */
+                    h2 = vf_select(hok, h2, one);
+                    s = vf_mask(vf_mul(vf_add(ndl, ndv), lk_rsqrt(h2, prec)), hok);
+                } else {
+                    /* s = R·V, R = 2(N·L)N − L: R·V = 2(N·L)(N·V) − L·V. */
+                    vf ldv = lk_dot(lx, ly, lz, vx, vy, vz);
+                    s = vf_fmsub(vf_add(ndl, ndl), ndv, ldv);
+                }
+                vf S = vf_mask(lk_pow(s, shin, n0, prec), lit);
+                vf er = vf_fmadd(vf_load(b->ks[0] + i), S, vf_mul(vf_load(b->kd[0] + i), ndl));
+                vf eg = vf_fmadd(vf_load(b->ks[1] + i), S, vf_mul(vf_load(b->kd[1] + i), ndl));
+                vf eb = vf_fmadd(vf_load(b->ks[2] + i), S, vf_mul(vf_load(b->kd[2] + i), ndl));
+                cr = vf_fmadd(ir, er, cr), cg = vf_fmadd(ig, eg, cg), cb = vf_fmadd(ib, eb, cb);
+            } else {
+                cr = vf_fmadd(ir, vf_mul(vf_load(b->kd[0] + i), ndl), cr);
+                cg = vf_fmadd(ig, vf_mul(vf_load(b->kd[1] + i), ndl), cg);
+                cb = vf_fmadd(ib, vf_mul(vf_load(b->kd[2] + i), ndl), cb);
+            }
+        }
+        vf_store(b->out[0] + i, cr);
+        vf_store(b->out[1] + i, cg);
+        vf_store(b->out[2] + i, cb);
+    }
+}
+
+/* Does any of the batch's n points have a non-zero k_s? Whole vectors
+ * first, then the lanes of a partial last group one by one (the lanes past
+ * n hold anything). */
+static bool lk_any_specular(const light_batch *b, int n) {
+    const vf zero = vf_set1(0.0f);
+    int i = 0;
+    for (; i + VF_LANES <= n; i += VF_LANES) {
+        vm m = vm_or(vm_or(vf_gt(vf_abs(vf_load(b->ks[0] + i)), zero),
+                           vf_gt(vf_abs(vf_load(b->ks[1] + i)), zero)),
+                     vf_gt(vf_abs(vf_load(b->ks[2] + i)), zero));
+        if (vm_any(m)) return true;
+    }
+    for (; i < n; i++)
+        if (b->ks[0][i] != 0.0f || b->ks[1][i] != 0.0f || b->ks[2][i] != 0.0f) return true;
+    return false;
+}
+
+/* One function per (class, path, model, ambient), deciding per batch
+ * whether the specular term is needed. */
+#define LK_FN(p, pa, bl, am) LK_NAME(LK_CAT(LK_CAT(LK_CAT(LK_CAT(lk_fn_, p), pa), bl), am))
+#define LK_DEF(p, pa, bl, am)                                                     \
+    static void LK_FN(p, pa, bl, am)(const light_env *env, light_batch *b, int n) { \
+        if (lk_any_specular(b, n)) lk_body(env, b, n, p, pa, 1, bl, am);          \
+        else lk_body(env, b, n, p, pa, 0, bl, am);                                \
+    }
+#define LK_DEF_AM(p, pa, bl) LK_DEF(p, pa, bl, 0) LK_DEF(p, pa, bl, 1)
+#define LK_DEF_BL(p, pa) LK_DEF_AM(p, pa, 0) LK_DEF_AM(p, pa, 1)
+#define LK_DEF_PA(p) LK_DEF_BL(p, LK_PATH_DIR) LK_DEF_BL(p, LK_PATH_POINT) LK_DEF_BL(p, LK_PATH_ANY)
+LK_DEF_PA(LK_EXACT)
+LK_DEF_PA(LK_HALF)
+LK_DEF_PA(LK_FAST)
+
+#define LK_ROW_AM(p, pa, bl) {LK_FN(p, pa, bl, 0), LK_FN(p, pa, bl, 1)}
+#define LK_ROW_BL(p, pa) {LK_ROW_AM(p, pa, 0), LK_ROW_AM(p, pa, 1)}
+#define LK_ROW_PA(p) {LK_ROW_BL(p, LK_PATH_DIR), LK_ROW_BL(p, LK_PATH_POINT), LK_ROW_BL(p, LK_PATH_ANY)}
+
+light_batch_fn LK_NAME(light_select_)(illum_precision precision, light_path path, bool blinn,
+                                      bool ambient) {
+    static const light_batch_fn table[LK_PREC_COUNT][3][2][2] = {
+        LK_ROW_PA(LK_EXACT), LK_ROW_PA(LK_HALF), LK_ROW_PA(LK_FAST)};
+    int p = precision == ILLUM_PRECISION_EXACT ? LK_EXACT
+            : precision == ILLUM_PRECISION_FAST ? LK_FAST
+                                                : LK_HALF;
+    if ((unsigned)path >= LIGHT_PATH_COUNT) path = LIGHT_PATH_ANY;
+    return table[p][path][blinn ? 1 : 0][ambient ? 1 : 0];
+}
