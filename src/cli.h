@@ -18,7 +18,17 @@ int cli_gen(int argc, char **argv);    /* cli_scene.c: illum gen NAME OUT.gltf *
 struct illum_scene *cli_load_scene(const char *scene, unsigned scene_index, unsigned camera_index,
                                    bool verbose);
 
-/* Logger for the CLI: "illum: warning: …" on stderr (infos only when verbose). */
+/* The CLI's logger: "illum: error: …" on stderr, infos only when verbose;
+ * its user pointer is a cli_log_state, which counts the errors printed so
+ * that a caller adds its own line only when the library said nothing. */
+typedef struct cli_log_state {
+    bool verbose;
+    int errors;
+} cli_log_state;
+
 void cli_log(void *user, illum_log_level level, const char *message);
+
+/* A logger writing through cli_log into state. */
+illum_logger cli_logger(cli_log_state *state);
 
 #endif

@@ -49,10 +49,15 @@ static const char RENDER_USAGE[] =
     "  -h, --help                  this text\n";
 
 void cli_log(void *user, illum_log_level level, const char *message) {
-    bool verbose = user && *(const bool *)user;
-    if (level == ILLUM_LOG_INFO && !verbose) return;
+    cli_log_state *state = user;
+    if (level == ILLUM_LOG_INFO && !(state && state->verbose)) return;
+    if (state && level != ILLUM_LOG_WARNING && level != ILLUM_LOG_INFO) state->errors++;
     const char *kind = level == ILLUM_LOG_WARNING ? "warning: " : level == ILLUM_LOG_INFO ? "" : "error: ";
     fprintf(stderr, "illum: %s%s\n", kind, message);
+}
+
+illum_logger cli_logger(cli_log_state *state) {
+    return (illum_logger){.fn = cli_log, .user = state};
 }
 
 static bool ends_with(const char *s, const char *suffix) {
@@ -62,9 +67,8 @@ static bool ends_with(const char *s, const char *suffix) {
 
 illum_scene *cli_load_scene(const char *name, unsigned scene_index, unsigned camera_index,
                             bool verbose) {
-    static bool verbose_flag;
-    verbose_flag = verbose;
-    illum_logger log = {.fn = cli_log, .user = &verbose_flag};
+    cli_log_state state = {.verbose = verbose};
+    illum_logger log = cli_logger(&state);
     illum_scene *scene = NULL;
     illum_result r;
     if (ends_with(name, ".gltf") || ends_with(name, ".glb")) {
@@ -78,7 +82,8 @@ illum_scene *cli_load_scene(const char *name, unsigned scene_index, unsigned cam
         r = illum_scene_generate(name, &(illum_scene_desc){.logger = log}, &scene);
     }
     if (r != ILLUM_OK) {
-        fprintf(stderr, "illum: error: %s: cannot load the scene (%s)\n", name, illum_result_str(r));
+        if (!state.errors)
+            fprintf(stderr, "illum: error: %s: cannot load the scene (%s)\n", name, illum_result_str(r));
         return NULL;
     }
     return scene;
@@ -249,15 +254,15 @@ int cli_render(int argc, char **argv) {
     illum_scene *scene = cli_load_scene(o.scene, (unsigned)o.scene_index, (unsigned)o.camera_index,
                                         o.verbose);
     if (!scene) return 1;
-    static bool verbose_flag;
-    verbose_flag = o.verbose;
-    o.desc.logger = (illum_logger){.fn = cli_log, .user = &verbose_flag};
+    cli_log_state state = {.verbose = o.verbose};
+    o.desc.logger = cli_logger(&state);
     o.output.logger = o.desc.logger;
     illum_renderer *r = NULL;
     illum_result res = illum_renderer_create(&o.desc, &r);
     if (res == ILLUM_OK) res = illum_render(r, scene);
     if (res != ILLUM_OK) {
-        fprintf(stderr, "illum: error: %s: render failed (%s)\n", o.scene, illum_result_str(res));
+        if (!state.errors)
+            fprintf(stderr, "illum: error: %s: render failed (%s)\n", o.scene, illum_result_str(res));
         illum_renderer_destroy(r);
         illum_scene_destroy(scene);
         return 1;
@@ -274,7 +279,8 @@ int cli_render(int argc, char **argv) {
     double t_write = now_ms() - t;
     status = res == ILLUM_OK ? 0 : 1;
     if (res != ILLUM_OK) {
-        fprintf(stderr, "illum: error: writing the image failed (%s)\n", illum_result_str(res));
+        if (!state.errors)
+            fprintf(stderr, "illum: error: writing the image failed (%s)\n", illum_result_str(res));
     } else {
         illum_stats st;
         illum_renderer_stats(r, &st);

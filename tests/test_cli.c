@@ -1,0 +1,154 @@
+/*
+ * cli — the illum program end to end: every error path of `illum render`
+ * answers with one line on stderr, a non-zero status and no output file;
+ * the good paths write what they say. The program is $ILLUM (the Makefile
+ * sets it), run through the shell in a fresh temporary folder.
+ */
+#define _XOPEN_SOURCE 700 /* realpath */
+#include <setjmp.h>
+#include <stdbool.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <dirent.h>
+
+#include <cmocka.h>
+
+static char dir[256];
+static char prog[1024];
+
+static int setup(void **state) {
+    (void)state;
+    const char *p = getenv("ILLUM");
+    if (!p) p = "build/illum";
+    if (!realpath(p, prog)) {
+        fprintf(stderr, "test_cli: %s not found (set ILLUM)\n", p);
+        return -1;
+    }
+    strcpy(dir, "/tmp/illum-cli-XXXXXX");
+    return mkdtemp(dir) ? 0 : -1;
+}
+
+static int teardown(void **state) {
+    (void)state;
+    char cmd[1024];
+    snprintf(cmd, sizeof cmd, "chmod -R u+w %s; rm -rf %s", dir, dir);
+    return system(cmd) == 0 ? 0 : -1;
+}
+
+/* Runs `illum ARGS` in dir; returns the exit status, *lines the number of
+ * lines it wrote to stderr. */
+static int run(const char *args, int *lines) {
+    char cmd[2048];
+    snprintf(cmd, sizeof cmd, "cd %s && %s %s >stdout.txt 2>stderr.txt", dir, prog, args);
+    int st = system(cmd);
+    char path[512];
+    snprintf(path, sizeof path, "%s/stderr.txt", dir);
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    int n = 0, c;
+    while ((c = fgetc(f)) != EOF) n += c == '\n';
+    fclose(f);
+    *lines = n;
+    return WIFEXITED(st) ? WEXITSTATUS(st) : 255;
+}
+
+/* Files in dir other than the captured output. */
+static int other_files(void) {
+    DIR *d = opendir(dir);
+    assert_non_null(d);
+    int n = 0;
+    struct dirent *e;
+    while ((e = readdir(d)))
+        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..") && strcmp(e->d_name, "stdout.txt") &&
+            strcmp(e->d_name, "stderr.txt") && strcmp(e->d_name, "x.exr") && strcmp(e->d_name, "ro"))
+            n++;
+    closedir(d);
+    return n;
+}
+
+static void error_paths(void **state) {
+    (void)state;
+    static const char *const bad[] = {
+        "render spheres-4 --mode bogus --out a.exr",
+        "render spheres-4 --spec torrance --out a.exr",
+        "render spheres-4 --size 0x10 --out a.exr",
+        "render spheres-4 --size 20000x10 --out a.exr",
+        "render spheres-4 --size 64 --out a.exr",
+        "render spheres-4 --size 64x48x --out a.exr",
+        "render spheres-4 --exposure bright --out a.exr",
+        "render spheres-4 --exposure nan --out a.exr",
+        "render spheres-4 --precision exactish --out a.exr",
+        "render spheres-4 --isa mmx --out a.exr",
+        "render spheres-4 --frobnicate --out a.exr",
+        "render spheres-4 --out",
+        "render spheres-4 -q --out a.exr",
+        "render spheres-4 --out a.tiff",
+        "render spheres-4 --size 64x48 --out a.exr --png a.jpg",
+        "render spheres-4 spheres-8 --out a.exr",
+        "render nosuch-3 --out a.exr",
+        "render spheres-1 --out a.exr",
+        "render spheres-4 --scene 1 --out a.exr",
+        "render missing.gltf --out a.exr",
+        "render spheres-4 --size 64x48 --out no/such/dir/a.exr",
+        "render spheres-4 --size 64x48 --out a.exr --png no/such/dir/a.png",
+        "render spheres-4 --size 64x48 --out x.exr",        /* x.exr is a directory */
+        "render spheres-4 --size 64x48 --out ro/a.exr",     /* read-only folder */
+        "render spheres-4 --size 64x48 --out a.exr --png ro/a.png",
+        "frobnicate",
+        "",
+    };
+    char path[512];
+    snprintf(path, sizeof path, "%s/x.exr", dir);
+    assert_int_equal(mkdir(path, 0755), 0);
+    snprintf(path, sizeof path, "%s/ro", dir);
+    assert_int_equal(mkdir(path, 0555), 0);
+    bool root = geteuid() == 0;
+    for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
+        if (root && strstr(bad[i], "ro/")) continue; /* root writes anywhere */
+        int lines, st = run(bad[i], &lines);
+        if (st == 0) fail_msg("`illum %s` exited 0", bad[i]);
+        if (*bad[i] && lines != 1) fail_msg("`illum %s` wrote %d lines to stderr", bad[i], lines);
+        if (other_files()) fail_msg("`illum %s` left a file behind", bad[i]);
+    }
+    struct stat sb;
+    snprintf(path, sizeof path, "%s/x.exr", dir);
+    assert_int_equal(stat(path, &sb), 0);
+    assert_true(S_ISDIR(sb.st_mode));
+}
+
+static void good_paths(void **state) {
+    (void)state;
+    int lines;
+    assert_int_equal(run("--version", &lines), 0);
+    assert_int_equal(run("--help", &lines), 0);
+    assert_int_equal(run("render --help", &lines), 0);
+    assert_int_equal(run("render spheres-4 --size 64x36 --mode gouraud --out a.exr --png a.png "
+                         "--depth --float --exposure auto -v", &lines), 0);
+    assert_int_equal(lines, 0);
+    char path[512];
+    struct stat sb;
+    snprintf(path, sizeof path, "%s/a.exr", dir);
+    assert_int_equal(stat(path, &sb), 0);
+    assert_true(sb.st_size > 100);
+    snprintf(path, sizeof path, "%s/a.png", dir);
+    assert_int_equal(stat(path, &sb), 0);
+    assert_true(sb.st_size > 50);
+    unlink(path);
+    snprintf(path, sizeof path, "%s/a.exr", dir);
+    unlink(path);
+    assert_int_equal(other_files(), 0);
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(error_paths),
+        cmocka_unit_test(good_paths),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
