@@ -143,7 +143,7 @@ install: all
 	install -m 644 $(BUILD)/libillum.a $(DESTDIR)$(PREFIX)/lib/libillum.a
 	install -m 644 include/illum/illum.h $(DESTDIR)$(PREFIX)/include/illum/illum.h
 	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|$(shell sed -n 's/.*ILLUM_VERSION_STRING "\(.*\)"/\1/p' include/illum/illum.h)|' \
-	    illum.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/illum.pc
+	    src/illum.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/illum.pc
 
 clean:
 	rm -rf build out
