@@ -151,6 +151,22 @@ uint8_t image_linear_to_srgb8(float v) {
     return (uint8_t)code;
 }
 
+void image_srgb8_table_init(image_srgb8_table *table) {
+    table->t[0] = 0.0f;
+    for (unsigned k = 1; k < 256; k++) {
+        /* Smallest positive float bits b ≤ bits(1.0) with code(b) ≥ k; the
+         * code of 1.0 is 255, so one exists. Positive floats order as
+         * their bits. */
+        uint32_t lo = 1, hi = 0x3f800000u;
+        while (lo < hi) {
+            uint32_t mid = lo + (hi - lo) / 2;
+            if (image_linear_to_srgb8(bits_float(mid)) >= k) hi = mid;
+            else lo = mid + 1;
+        }
+        table->t[k] = bits_float(lo);
+    }
+}
+
 /* ---- Auto exposure ------------------------------------------------------- */
 
 static int cmp_double(const void *a, const void *b) {

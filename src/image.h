@@ -69,6 +69,25 @@ float image_half_to_float(uint16_t h);
  * to [0, 1], as an 8-bit code rounded to nearest. NaN gives 0. */
 uint8_t image_linear_to_srgb8(float v);
 
+/* The same codes from a table: t[k] is the smallest float whose code is
+ * ≥ k (t[0] = 0), found by bisection over the floats with
+ * image_linear_to_srgb8 itself, so the lookup gives exactly its codes
+ * (the curve is monotonic) at the cost of 8 comparisons instead of a pow.
+ * Built per write (about 7700 evaluations); no global table. */
+typedef struct image_srgb8_table {
+    float t[256];
+} image_srgb8_table;
+
+void image_srgb8_table_init(image_srgb8_table *table);
+
+static inline uint8_t image_srgb8_lookup(const image_srgb8_table *table, float v) {
+    if (!(v > 0.0f)) return 0; /* also NaN */
+    unsigned k = 0;
+    for (unsigned step = 128; step; step >>= 1)
+        if (table->t[k + step] <= v) k += step;
+    return (uint8_t)k;
+}
+
 /* ---- Auto exposure ------------------------------------------------------- */
 
 /* Luminance of one linear RGB pixel, Y = 0.2126 R + 0.7152 G + 0.0722 B,

@@ -47,18 +47,18 @@ static void on_flush(png_structp png) {
     (void)png; /* image_file has no buffer of its own; commit does the fsync */
 }
 
-static void convert_row(const illum_image *image, const image_exposure *ex, int y,
-                        unsigned char *row) {
+static void convert_row(const illum_image *image, const image_exposure *ex,
+                        const image_srgb8_table *srgb, int y, unsigned char *row) {
     const float *src = image->rgba + (size_t)y * (size_t)image->width * 4;
     for (size_t x = 0; x < (size_t)image->width; x++)
         for (int c = 0; c < 3; c++)
-            row[3 * x + (size_t)c] = image_linear_to_srgb8(image_expose(src[4 * x + (size_t)c], ex));
+            row[3 * x + (size_t)c] = image_srgb8_lookup(srgb, image_expose(src[4 * x + (size_t)c], ex));
 }
 
 /* The libpng part. png and info live only in here; on a longjmp back to
  * the setjmp they are destroyed there and nothing else is held. */
-static illum_result encode(const illum_image *image, const image_exposure *ex, png_sink *sink,
-                           unsigned char *row) {
+static illum_result encode(const illum_image *image, const image_exposure *ex,
+                           const image_srgb8_table *srgb, png_sink *sink, unsigned char *row) {
     png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, sink, on_error, on_warning);
     if (!png) return ILLUM_OUT_OF_MEMORY;
     png_infop info = png_create_info_struct(png);
@@ -79,7 +79,7 @@ static illum_result encode(const illum_image *image, const image_exposure *ex, p
     png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
     png_write_info(png, info);
     for (int y = 0; y < image->height; y++) {
-        convert_row(image, ex, y, row);
+        convert_row(image, ex, srgb, y, row);
         png_write_row(png, row);
     }
     png_write_end(png, info);
@@ -97,6 +97,8 @@ illum_result illum_image_write_png(const illum_image *image, const char *path,
 
     image_exposure ex;
     image_exposure_init(options->exposure, true, &ex);
+    image_srgb8_table srgb;
+    image_srgb8_table_init(&srgb);
 
     /* width ≤ 2^24 (image_check_write_args), so 3 · width fits. */
     unsigned char *row = malloc((size_t)image->width * 3);
@@ -113,7 +115,7 @@ illum_result illum_image_write_png(const illum_image *image, const char *path,
     }
 
     png_sink sink = {.file = &file, .logger = logger, .path = path, .message = ""};
-    result = encode(image, &ex, &sink, row);
+    result = encode(image, &ex, &srgb, &sink, row);
     free(row);
 
     if (result != ILLUM_OK || file.error) {

@@ -601,6 +601,42 @@ static void test_srgb_encoding(void **state) {
     for (int c = 0; c < 256; c++) assert_true(seen[c]);
 }
 
+/* The table gives the very codes of image_linear_to_srgb8: its thresholds
+ * are where the code steps up, and the lookup agrees around each of them
+ * and everywhere else we look. (Checked once over every float in [0, 1]
+ * as well; that takes a minute, too long for here.) */
+static void test_srgb_table_matches(void **state) {
+    (void)state;
+    image_srgb8_table table;
+    image_srgb8_table_init(&table);
+    assert_true(table.t[0] == 0.0f);
+    for (int k = 1; k < 256; k++) {
+        float t = table.t[k];
+        assert_true(t > table.t[k - 1]);
+        assert_int_equal(image_linear_to_srgb8(t), k);
+        assert_int_equal(image_linear_to_srgb8(nextafterf(t, 0.0f)), k - 1);
+        float probe = t;
+        for (int i = 0; i < 3; i++) probe = nextafterf(probe, 0.0f);
+        for (int i = 0; i < 7; i++, probe = nextafterf(probe, 2.0f))
+            assert_int_equal(image_srgb8_lookup(&table, probe), image_linear_to_srgb8(probe));
+    }
+    static const float specials[] = {0.0f, -0.0f, NAN, -NAN, INFINITY, -INFINITY, 1.0f,
+                                     2.0f, -1.0f, 0x1p-149f, 0.0031308f, 0.5f, 0.99999994f};
+    for (size_t i = 0; i < sizeof specials / sizeof specials[0]; i++)
+        assert_int_equal(image_srgb8_lookup(&table, specials[i]),
+                         image_linear_to_srgb8(specials[i]));
+    for (int i = 0; i <= 1 << 20; i++) {
+        float x = (float)i / (float)(1 << 20);
+        assert_int_equal(image_srgb8_lookup(&table, x), image_linear_to_srgb8(x));
+    }
+    for (int i = 0; i < 1000000; i++) {
+        float x = bits_to_float((uint32_t)(rng() % 0x3f800001u)); /* [0, 1] */
+        if (image_srgb8_lookup(&table, x) != image_linear_to_srgb8(x))
+            fail_msg("%a: table %d, direct %d", (double)x, image_srgb8_lookup(&table, x),
+                     image_linear_to_srgb8(x));
+    }
+}
+
 /* ---- The temporary file ---------------------------------------------------- */
 
 static void test_file_errors(void **state) {
@@ -731,6 +767,7 @@ int main(void) {
         cmocka_unit_test(test_half_rounding_against_reference),
         cmocka_unit_test(test_exposure_transform),
         cmocka_unit_test(test_srgb_encoding),
+        cmocka_unit_test(test_srgb_table_matches),
         cmocka_unit_test(test_file_commit_and_discard),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
