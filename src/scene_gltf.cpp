@@ -406,7 +406,8 @@ void loader::check_ints(const json &v, const std::string &path, int depth) {
             if (k == "extras") continue;
             std::string p = path + "/" + k;
             bool index = attributes || among(k, std::begin(index_keys), std::end(index_keys));
-            if (index && !c.is_number_integer() && !(k == "target" && c.is_object()))
+            if (index && !c.is_number_integer() &&
+                !((k == "target" || k == "indices") && c.is_object()))
                 error(ILLUM_PARSE_ERROR, "%s must be an integer", p.c_str());
             if (depth > 0 && c.is_array() &&
                 among(k, std::begin(index_arrays), std::end(index_arrays)))
@@ -539,7 +540,9 @@ void loader::parse(const unsigned char *data, size_t size, bool glb, const char 
         }
         return out;
     };
-    for (const auto &l : lines(warn_text)) warn("%s", l.c_str());
+    /* tinygltf's own remarks (an optional property missing, …) are no
+     * problem of the scene: infos. */
+    for (const auto &l : lines(warn_text)) info("%s", l.c_str());
     if (!ok) {
         std::string msg;
         for (const auto &l : lines(err)) msg += (msg.empty() ? "" : "; ") + l;
@@ -548,7 +551,7 @@ void loader::parse(const unsigned char *data, size_t size, bool glb, const char 
         error(fs.io_failed ? ILLUM_IO_ERROR : ILLUM_PARSE_ERROR, "%s",
               msg.empty() ? "tinygltf failed" : msg.c_str());
     }
-    for (const auto &l : lines(err)) warn("%s", l.c_str());
+    for (const auto &l : lines(err)) info("%s", l.c_str());
 }
 
 /* bytes [offset, offset + (count − 1)·stride + elem) of bufferView view. */
