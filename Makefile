@@ -59,7 +59,7 @@ TEST_SUPPORT = $(filter-out tests/test_%.c,$(wildcard tests/*.c))
 # in the file; everything else stays at the baseline.
 $(BUILD)/light_sse2.o:   ISAFLAGS = -msse2
 $(BUILD)/light_avx2.o:   ISAFLAGS = -mavx2 -mfma
-$(BUILD)/light_avx512.o: ISAFLAGS = -mavx512f -mavx512dq -mavx2 -mfma
+$(BUILD)/light_avx512.o: ISAFLAGS = -mavx512f -mavx2 -mfma
 $(BUILD)/exr.o:          EXTRA_CFLAGS = $(EXR_CFLAGS)
 $(BUILD)/png.o:          EXTRA_CFLAGS = $(PNG_CFLAGS)
 
@@ -119,6 +119,7 @@ test: deps
 	@$(MAKE) --no-print-directory check
 	@$(MAKE) --no-print-directory test-asan
 	@$(MAKE) --no-print-directory test-clang
+	@$(MAKE) --no-print-directory test-neon
 
 # Every test binary in BUILD, run in turn; stops at the first failure.
 check: $(TESTS) $(BUILD)/illum
@@ -147,3 +148,49 @@ install: all
 
 clean:
 	rm -rf build out
+
+# ---- Lighting kernel: benchmark and the NEON build (issue 4) --------------
+
+# ns per shaded pixel for every ISA × accuracy class × 1, 3, 8 lights, one
+# thread; the table on stdout, the rows in build/bench/kernel.json. Built
+# from the light_* objects alone, so it runs while other stages are broken.
+KERNEL_C          = src/light.c src/light_dispatch.c src/light_scalar.c src/light_ref.c
+KERNEL_BENCH_OBJS = $(filter $(KERNEL_C:src/%.c=$(BUILD)/%.o) $(BUILD)/light_sse2.o \
+                      $(BUILD)/light_avx2.o $(BUILD)/light_avx512.o $(BUILD)/light_neon.o, \
+                      $(LIB_OBJS)) $(BUILD)/common.o
+$(BUILD)/bench/kernel: bench/kernel.c $(KERNEL_BENCH_OBJS) $(wildcard src/*.h include/illum/*.h)
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(SANFLAGS) -o $@ $< $(KERNEL_BENCH_OBJS) -lm
+
+.PHONY: bench-kernel test-neon
+bench-kernel: $(BUILD)/bench/kernel
+	$(BUILD)/bench/kernel --json $(BUILD)/bench/kernel.json
+
+# The NEON kernel and test_light cross-built for aarch64 (only the light_*
+# sources and common.c) and run under qemu-aarch64; installs the cross
+# compiler, qemu-user and arm64 cmocka when missing. On an aarch64 host the
+# NEON kernel is part of the library and `make check` tests it natively.
+NEON_CC       ?= aarch64-linux-gnu-gcc
+NEON_PACKAGES  = gcc-aarch64-linux-gnu qemu-user libcmocka-dev:arm64
+NEON_SRC       = $(KERNEL_C) src/light_neon.c src/common.c
+test-neon:
+ifeq ($(ARCH),aarch64)
+	@echo "test-neon: native aarch64, covered by make check"
+else
+	@missing=""; for p in $(NEON_PACKAGES); do \
+	    dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' \
+	        || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	    echo "installing Debian packages:$$missing"; \
+	    if [ "$$(id -u)" = 0 ]; then sudo=; else sudo=sudo; fi; \
+	    { dpkg --print-foreign-architectures | grep -qx arm64 || $$sudo dpkg --add-architecture arm64; } && \
+	    $$sudo apt-get update -qq && \
+	    DEBIAN_FRONTEND=noninteractive $$sudo apt-get install -y -qq $$missing; \
+	fi
+	@mkdir -p $(BUILD)/neon
+	$(NEON_CC) -std=c11 $(OPT) -g $(WARN) -D_POSIX_C_SOURCE=200809L -Iinclude -Isrc \
+	    -o $(BUILD)/neon/test_light tests/test_light.c $(NEON_SRC) \
+	    -L/usr/lib/aarch64-linux-gnu -lcmocka -lm
+	qemu-aarch64 -L /usr/aarch64-linux-gnu $(BUILD)/neon/test_light
+endif

@@ -68,13 +68,11 @@ static inline vi vi_and(vi a, vi b) { return _mm256_and_si256(a, b); }
 #define vi_sll(a, imm) _mm256_slli_epi32((a), (imm))
 static inline vi vf_round_vi(vf a) { return _mm256_cvtps_epi32(a); } /* MXCSR: nearest */
 static inline vf vi_to_vf(vi a) { return _mm256_cvtepi32_ps(a); }
-/* p·2^k in two exact steps 2^⌊k/2⌋ · 2^(k−⌊k/2⌋), each factor normal. */
+/* p·2^k, k ∈ [−126, 127]: the exponent field built from k. */
 static inline vf vf_ldexp(vf p, vf kf, vi k) {
     (void)kf;
-    vi k1 = _mm256_srai_epi32(k, 1), k2 = _mm256_sub_epi32(k, k1);
-    vf f1 = _mm256_castsi256_ps(_mm256_slli_epi32(_mm256_add_epi32(k1, _mm256_set1_epi32(127)), 23));
-    vf f2 = _mm256_castsi256_ps(_mm256_slli_epi32(_mm256_add_epi32(k2, _mm256_set1_epi32(127)), 23));
-    return _mm256_mul_ps(_mm256_mul_ps(p, f1), f2);
+    vi e = _mm256_slli_epi32(_mm256_add_epi32(k, _mm256_set1_epi32(127)), 23);
+    return _mm256_mul_ps(p, _mm256_castsi256_ps(e));
 }
 
 #include "light_kernel.h"

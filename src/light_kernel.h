@@ -31,8 +31,8 @@
  *   vi_set1 vi_add vi_sub vi_and, vi_sra(v, imm), vi_sll(v, imm)
  *   vf_round_vi(x)      nearest integer (ties to even), |x| < 2³¹
  *   vi_to_vf
- *   vf_ldexp(p, kf, k)  p · 2^k for k ∈ [−252, 254] (k as float kf and as
- *                       int k; the result may be subnormal, rounded once)
+ *   vf_ldexp(p, kf, k)  p · 2^k for k ∈ [−126, 127] and p ∈ [½, 2) with a
+ *                       normal result (k given as float kf and as int k)
  *
  * ---- Accuracy classes (SHADING.md §8) ----
  *
@@ -65,8 +65,9 @@
  * i.e. ≤ 3 ulp for |y| ≤ 1 and at most ~110 ulp at the underflow edge
  * y ≈ −149 — bounded, and by (*) never more than 2⁻²³·⁵ absolute.
  * The mantissa m ∈ [√½, √2) comes from the exponent bits (subnormal s is
- * scaled by 2²⁴ first), the result 2^k·p from vf_ldexp (subnormal results
- * rounded once). 0^0 = 1, s ≤ 0 with n > 0 gives 0 (SHADING.md §1).
+ * scaled by 2²⁴ first), the result 2^k·p from vf_ldexp; S below 2⁻¹²⁵ is
+ * flushed to 0 (no subnormal arithmetic, an absolute error < 2⁻¹²⁵).
+ * 0^0 = 1, s ≤ 0 with n > 0 gives 0 (SHADING.md §1).
  *
  * ---- Variants ----
  *
@@ -148,7 +149,7 @@ LK_INLINE vf lk_log2(vf x, int prec) {
     return vf_fmadd(f, q, kf);
 }
 
-/* 2^y for y ∈ [−160, 127]. */
+/* 2^y for y ∈ [−125, 127] (a normal result). */
 LK_INLINE vf lk_exp2(vf y, int prec) {
     vi k = vf_round_vi(y);
     vf kf = vi_to_vf(k);
@@ -183,8 +184,13 @@ LK_INLINE vf lk_pow(vf s, vf n, vm n0, int prec) {
     vm pos = vf_gt(s, vf_set1(0.0f));
     vf s1 = vf_select(pos, s, vf_set1(1.0f));
     vf y = vf_mul(n, lk_log2(s1, prec));
-    y = vf_min(vf_max(y, vf_set1(-160.0f)), vf_set1(127.0f));
-    return vf_mask(lk_exp2(y, prec), vm_or(pos, n0));
+    /* S < 2⁻¹²⁵ is flushed to 0 — an absolute error below 2⁻¹²⁵, nothing
+     * against any class's bound — so that no subnormal is ever produced
+     * (x86 cores take a microcode assist on each, which made the shininess
+     * of a real board cost 2–3× in time). */
+    vm big = vf_gt(y, vf_set1(-125.0f));
+    y = vf_min(vf_max(y, vf_set1(-125.0f)), vf_set1(127.0f));
+    return vf_mask(lk_exp2(y, prec), vm_or(vm_and(pos, big), n0));
 }
 
 /* ---- The kernel body -------------------------------------------------- */
