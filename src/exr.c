@@ -9,9 +9,10 @@
  *      chunk), channels R G B A in half (float on request) and optionally
  *      Z, always 32-bit float.
  *
- * Invariants: the pixel values are converted here, not by OpenEXR (our
- * float → half is round-to-nearest-even, overflow to inf, NaN kept); the
- * library only packs and compresses. EXR keeps its channel list sorted
+ * Invariants: the pixel values are converted here, not by OpenEXR: the
+ * exposed value, in double, is rounded once, to half by round-to-nearest-
+ * even (overflow to inf, NaN kept) or to float32; the library only packs
+ * and compresses. EXR keeps its channel list sorted
  * (A B G R Z), so each of the pipeline's channels is bound by name, never
  * by position. Bytes reach the disk through image_file (a temporary file
  * beside the target, renamed when complete), so a failure at any step
@@ -20,6 +21,7 @@
 #include "image.h"
 
 #include <errno.h>
+#include <math.h>
 #include <openexr.h>
 #include <stdlib.h>
 #include <string.h>
@@ -55,12 +57,16 @@ static void quiet_errors(exr_const_context_t ctxt, exr_result_t code, const char
     (void)msg;
 }
 
-static void store_value(unsigned char *dst, int bytes, float v) {
+/* One rounding, from the exposed double to the file's type. A NaN is
+ * written from the float itself, so that its bits survive (a float →
+ * double → float trip would quiet a signalling NaN). */
+static void store_value(unsigned char *dst, int bytes, float v, double exposed) {
     if (bytes == 2) {
-        uint16_t h = image_float_to_half(v);
+        uint16_t h = isnan(v) ? image_float_to_half(v) : image_double_to_half(exposed);
         memcpy(dst, &h, sizeof h);
     } else {
-        memcpy(dst, &v, sizeof v);
+        float f = isnan(v) ? v : (float)exposed;
+        memcpy(dst, &f, sizeof f);
     }
 }
 
@@ -76,9 +82,10 @@ static void fill_chunk(const illum_image *image, const image_exposure *ex, bool 
             const float *px = src + 4 * x;
             size_t i = base + x;
             for (int c = 0; c < 3; c++)
-                store_value(cp->plane[c] + i * (size_t)cp->bytes[c], cp->bytes[c],
+                store_value(cp->plane[c] + i * (size_t)cp->bytes[c], cp->bytes[c], px[c],
                             image_expose(px[c], ex));
-            store_value(cp->plane[CH_A] + i * (size_t)cp->bytes[CH_A], cp->bytes[CH_A], px[3]);
+            store_value(cp->plane[CH_A] + i * (size_t)cp->bytes[CH_A], cp->bytes[CH_A], px[3],
+                        (double)px[3]);
             if (z) memcpy(cp->plane[CH_Z] + i * sizeof(float), &z[x], sizeof(float));
         }
     }

@@ -79,53 +79,62 @@ void image_exposure_init(float ev, bool clamp, image_exposure *out) {
 
 /* ---- Number formats ------------------------------------------------------ */
 
-static uint32_t float_bits(float f) {
-    uint32_t u;
-    memcpy(&u, &f, sizeof u);
-    return u;
-}
-
 static float bits_float(uint32_t u) {
     float f;
     memcpy(&f, &u, sizeof f);
     return f;
 }
 
-uint16_t image_float_to_half(float f) {
-    uint32_t x = float_bits(f);
-    uint16_t sign = (uint16_t)((x >> 16) & 0x8000u);
-    uint32_t ax = x & 0x7fffffffu;
+uint16_t image_double_to_half(double d) {
+    uint64_t x;
+    memcpy(&x, &d, sizeof x);
+    uint16_t sign = (uint16_t)((x >> 48) & 0x8000u);
+    uint64_t ax = x & 0x7fffffffffffffffu;
 
-    if (ax >= 0x7f800000u) {
-        if (ax == 0x7f800000u) return (uint16_t)(sign | 0x7c00u);
+    if (ax >= 0x7ff0000000000000u) {
+        if (ax == 0x7ff0000000000000u) return (uint16_t)(sign | 0x7c00u);
         /* NaN: quiet bit set so that no payload truncates to infinity. */
-        return (uint16_t)(sign | 0x7e00u | ((ax >> 13) & 0x3ffu));
+        return (uint16_t)(sign | 0x7e00u | ((ax >> 42) & 0x3ffu));
     }
     /* 65520 = 65504 + half an ulp: the tie goes to the even neighbour,
      * which is 2^16, beyond the largest half: infinity. */
-    if (ax >= 0x477ff000u) return (uint16_t)(sign | 0x7c00u);
+    if (ax >= 0x40effe0000000000u) return (uint16_t)(sign | 0x7c00u);
 
-    if (ax >= 0x38800000u) {
-        /* Normal half (|f| ≥ 2^-14): rebias the exponent, drop 13 bits. */
-        uint32_t h = ((ax >> 23) - 112u) << 10 | ((ax >> 13) & 0x3ffu);
-        uint32_t rest = ax & 0x1fffu;
-        if (rest > 0x1000u || (rest == 0x1000u && (h & 1u))) h++; /* may carry into the exponent: right */
+    if (ax >= 0x3f10000000000000u) {
+        /* Normal half (|d| ≥ 2^-14): rebias the exponent (1023 → 15),
+         * keep 10 of the 52 fraction bits, round on the other 42. */
+        uint64_t h = ((ax >> 52) - 1008u) << 10 | ((ax >> 42) & 0x3ffu);
+        uint64_t rest = ax & 0x3ffffffffffu;
+        uint64_t halfway = (uint64_t)1 << 41;
+        if (rest > halfway || (rest == halfway && (h & 1u))) h++; /* may carry into the exponent: right */
         return (uint16_t)(sign | h);
     }
-    /* |f| ≤ 2^-25 rounds to ±0 (2^-25 itself is the tie, 0 the even side). */
-    if (ax <= 0x33000000u) return sign;
+    /* |d| ≤ 2^-25 rounds to ±0 (2^-25 itself is the tie, 0 the even side);
+     * this takes the double subnormals too. */
+    if (ax <= 0x3e60000000000000u) return sign;
 
-    /* Subnormal half: m · 2^-24 with m = round(|f| · 2^24). |f| = M · 2^(E−150)
-     * (M with its implicit bit), so m = M · 2^(E−126), a right shift by
-     * 126 − E ∈ [14, 24] here. */
-    uint32_t e = ax >> 23;
-    uint32_t mant = (ax & 0x7fffffu) | 0x800000u;
-    uint32_t shift = 126u - e;
-    uint32_t m = mant >> shift;
-    uint32_t rest = mant & ((1u << shift) - 1u);
-    uint32_t halfway = 1u << (shift - 1u);
+    /* Subnormal half: m · 2^-24 with m = round(|d| · 2^24). |d| = M · 2^(E−1075)
+     * (M with its implicit bit), so m = M · 2^(E−1051), a right shift by
+     * 1051 − E ∈ [43, 53] here. */
+    uint64_t e = ax >> 52;
+    uint64_t mant = (ax & 0xfffffffffffffu) | 0x10000000000000u;
+    unsigned shift = (unsigned)(1051u - e);
+    uint64_t m = mant >> shift;
+    uint64_t rest = mant & (((uint64_t)1 << shift) - 1u);
+    uint64_t halfway = (uint64_t)1 << (shift - 1u);
     if (rest > halfway || (rest == halfway && (m & 1u))) m++; /* 0x400 is the smallest normal: right */
     return (uint16_t)(sign | m);
+}
+
+uint16_t image_float_to_half(float f) {
+    if (isnan(f)) {
+        /* From the float's own bits: converting a signalling NaN to double
+         * is allowed to change it. */
+        uint32_t x;
+        memcpy(&x, &f, sizeof x);
+        return (uint16_t)(((x >> 16) & 0x8000u) | 0x7e00u | ((x >> 13) & 0x3ffu));
+    }
+    return image_double_to_half((double)f);
 }
 
 float image_half_to_float(uint16_t h) {
@@ -140,10 +149,9 @@ float image_half_to_float(uint16_t h) {
     return sign ? -v : v;
 }
 
-uint8_t image_linear_to_srgb8(float v) {
-    if (!(v > 0.0f)) return 0; /* also NaN */
-    if (v >= 1.0f) return 255;
-    double x = (double)v;
+uint8_t image_linear_to_srgb8(double x) {
+    if (!(x > 0.0)) return 0; /* also NaN */
+    if (x >= 1.0) return 255;
     double s = x <= 0.0031308 ? 12.92 * x : 1.055 * pow(x, 1.0 / 2.4) - 0.055;
     double code = floor(s * 255.0 + 0.5);
     if (code < 0.0) code = 0.0;
@@ -151,19 +159,25 @@ uint8_t image_linear_to_srgb8(float v) {
     return (uint8_t)code;
 }
 
+static double bits_double(uint64_t u) {
+    double d;
+    memcpy(&d, &u, sizeof d);
+    return d;
+}
+
 void image_srgb8_table_init(image_srgb8_table *table) {
-    table->t[0] = 0.0f;
+    table->t[0] = 0.0;
     for (unsigned k = 1; k < 256; k++) {
-        /* Smallest positive float bits b ≤ bits(1.0) with code(b) ≥ k; the
-         * code of 1.0 is 255, so one exists. Positive floats order as
+        /* Smallest positive double bits b ≤ bits(1.0) with code(b) ≥ k; the
+         * code of 1.0 is 255, so one exists. Positive doubles order as
          * their bits. */
-        uint32_t lo = 1, hi = 0x3f800000u;
+        uint64_t lo = 1, hi = 0x3ff0000000000000u;
         while (lo < hi) {
-            uint32_t mid = lo + (hi - lo) / 2;
-            if (image_linear_to_srgb8(bits_float(mid)) >= k) hi = mid;
+            uint64_t mid = lo + (hi - lo) / 2;
+            if (image_linear_to_srgb8(bits_double(mid)) >= k) hi = mid;
             else lo = mid + 1;
         }
-        table->t[k] = bits_float(lo);
+        table->t[k] = bits_double(lo);
     }
 }
 
@@ -238,10 +252,13 @@ static double key_double(uint64_t key) {
     return d;
 }
 
+/* A covered pixel's luminance; a NaN luminance counts as 0 (as glpeer
+ * does: the pixel is covered, its colour just has no order). */
 static bool covered_luminance(const float *px, double *y) {
     if (!(px[3] > 0.0f)) return false;
     *y = image_luminance(px);
-    return !isnan(*y);
+    if (isnan(*y)) *y = 0.0;
+    return true;
 }
 
 double image_select_luminance_bisect(const illum_image *image, size_t k) {

@@ -34,9 +34,11 @@ illum_result image_check_write_args(const illum_image *image, const char *path,
 
 /* ---- The per-pixel transform -------------------------------------------- */
 
-/* RGB × 2^EV, then the optional clamp to [0, 1]. scale is 2^EV in double;
- * EV is limited to ±300 beforehand, where every float already goes to 0 or
- * inf, so that 0 × 2^EV stays 0. */
+/* RGB × 2^EV, then the optional clamp to [0, 1], in double: the exposed
+ * value is rounded once, to half or float32 (or to an sRGB code), not
+ * first to float and then again to half. scale is 2^EV; EV is limited to
+ * ±300 beforehand, where every float already goes to 0 or inf, so that
+ * 0 × 2^EV stays 0. */
 typedef struct image_exposure {
     double scale;
     bool clamp;
@@ -46,42 +48,47 @@ void image_exposure_init(float ev, bool clamp, image_exposure *out);
 
 /* One exposed RGB channel value (NaN stays NaN, also when clamped; the
  * clamp sends +inf to 1 and −inf to 0). */
-static inline float image_expose(float v, const image_exposure *e) {
-    float x = e->scale == 1.0 ? v : (float)((double)v * e->scale);
+static inline double image_expose(float v, const image_exposure *e) {
+    double x = (double)v * e->scale;
     if (e->clamp) {
-        if (x < 0.0f) x = 0.0f;
-        else if (x > 1.0f) x = 1.0f;
+        if (x < 0.0) x = 0.0;
+        else if (x > 1.0) x = 1.0;
     }
     return x;
 }
 
 /* ---- Number formats ------------------------------------------------------ */
 
-/* IEEE 754 binary16 from binary32 by round-to-nearest-even: subnormal
- * halves are rounded correctly, values ≥ 65520 in magnitude go to ±inf,
- * NaN stays NaN (quiet, sign and the top payload bits kept). */
+/* IEEE 754 binary16 by round-to-nearest-even, straight from double (one
+ * rounding): subnormal halves are rounded correctly, values ≥ 65520 in
+ * magnitude go to ±inf, NaN stays NaN (quiet, sign and the top payload
+ * bits kept). */
+uint16_t image_double_to_half(double d);
+
+/* The same for a float (exact in double, so the same rounding). */
 uint16_t image_float_to_half(float f);
 
 /* Exact: every half is a float. */
 float image_half_to_float(uint16_t h);
 
 /* The sRGB transfer function of IEC 61966-2-1 applied to linear v clamped
- * to [0, 1], as an 8-bit code rounded to nearest. NaN gives 0. */
-uint8_t image_linear_to_srgb8(float v);
+ * to [0, 1], as an 8-bit code rounded to nearest, evaluated in double.
+ * NaN gives 0. */
+uint8_t image_linear_to_srgb8(double v);
 
-/* The same codes from a table: t[k] is the smallest float whose code is
- * ≥ k (t[0] = 0), found by bisection over the floats with
+/* The same codes from a table: t[k] is the smallest double whose code is
+ * ≥ k (t[0] = 0), found by bisection over the doubles with
  * image_linear_to_srgb8 itself, so the lookup gives exactly its codes
  * (the curve is monotonic) at the cost of 8 comparisons instead of a pow.
- * Built per write (about 7700 evaluations); no global table. */
+ * Built per write (about 16 000 evaluations); no global table. */
 typedef struct image_srgb8_table {
-    float t[256];
+    double t[256];
 } image_srgb8_table;
 
 void image_srgb8_table_init(image_srgb8_table *table);
 
-static inline uint8_t image_srgb8_lookup(const image_srgb8_table *table, float v) {
-    if (!(v > 0.0f)) return 0; /* also NaN */
+static inline uint8_t image_srgb8_lookup(const image_srgb8_table *table, double v) {
+    if (!(v > 0.0)) return 0; /* also NaN */
     unsigned k = 0;
     for (unsigned step = 128; step; step >>= 1)
         if (table->t[k + step] <= v) k += step;
@@ -104,7 +111,7 @@ static inline double image_luminance(const float *rgb) {
 double image_select(double *v, size_t n, size_t k);
 
 /* The same order statistic over the luminance of the covered pixels
- * (A > 0, Y not NaN) without any memory: bisection over the ordering of
+ * (A > 0; a NaN Y counts as 0) without any memory: bisection over the ordering of
  * the doubles' bit patterns, 64 passes over the image. The fallback of
  * illum_image_auto_exposure when the selection buffer cannot be
  * allocated. */

@@ -588,6 +588,20 @@ static void test_exr_exposure_and_clamp(void **state) {
         free_readback(&rb);
     }
 
+    /* A fractional EV in half: the exposed value is rounded once, from
+     * double. */
+    illum_output_options frac = {.exposure = 0.37f};
+    assert_int_equal(illum_image_write_exr(&p.image, path, &frac), ILLUM_OK);
+    readback rf;
+    read_exr(path, &rf);
+    for (size_t i = 0; i < 18; i++)
+        for (int c = 0; c < 3; c++) {
+            float v = p.rgba[4 * i + (size_t)c];
+            if (isnan(v)) continue;
+            assert_int_equal(f16_at(&rf, c, i), image_double_to_half((double)v * exp2(0.37f)));
+        }
+    free_readback(&rf);
+
     /* In half: the conversion comes after exposure and clamp. */
     illum_output_options opt = {.exposure = -1.0f, .clamp = true};
     assert_int_equal(illum_image_write_exr(&p.image, path, &opt), ILLUM_OK);

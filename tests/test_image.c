@@ -180,7 +180,7 @@ static void test_auto_exposure_degenerate(void **state) {
     assert_true(illum_image_auto_exposure(&t.image) == 0.0f);
     free(t.rgba);
 
-    /* Only NaN luminance covered: no sample. */
+    /* Only NaN luminance covered: NaN counts as 0, so Y₉₉ = 0. */
     float g3[2] = {NAN, NAN};
     t = make_row(2, g3, NULL);
     assert_true(illum_image_auto_exposure(&t.image) == 0.0f);
@@ -255,8 +255,8 @@ static void test_auto_exposure_percentile(void **state) {
     assert_true(illum_image_auto_exposure(&t.image) == expected_ev(0.7152 * 99));
     free(t.rgba);
 
-    /* Uncovered pixels in between, far brighter, change nothing; nor does
-     * a NaN pixel. 100 covered values 1 … 100 → rank 99 → 99. */
+    /* Uncovered pixels in between, far brighter, change nothing. A NaN
+     * luminance counts as 0: 101 covered values 0, 1 … 100 → rank 100 → 99. */
     float g2[150], a2[150];
     for (int i = 0; i < 100; i++) {
         g2[i] = (float)(i + 1);
@@ -270,6 +270,19 @@ static void test_auto_exposure_percentile(void **state) {
     a2[149] = 1.0f;
     t = make_row(150, g2, a2);
     assert_true(illum_image_auto_exposure(&t.image) == expected_ev(0.7152 * 99));
+    free(t.rgba);
+
+    /* A NaN luminance is a covered 0, not a missing sample: 99 NaN and one
+     * 5 → rank 99 → 0 → EV 0 (without the NaNs it would be 5). */
+    for (int i = 0; i < 100; i++) g[i] = NAN;
+    g[63] = 5.0f;
+    t = make_row(100, g, NULL);
+    assert_true(illum_image_auto_exposure(&t.image) == 0.0f);
+    free(t.rgba);
+    for (int i = 0; i < 100; i++) g[i] = i < 98 ? NAN : 5.0f; /* rank 99 is a 5 */
+    shuffle(g, 100);
+    t = make_row(100, g, NULL);
+    assert_true(illum_image_auto_exposure(&t.image) == expected_ev(0.7152 * 5));
     free(t.rgba);
 
     /* An infinite pixel is the largest; rank 99 of 100 is below it. */
@@ -375,7 +388,7 @@ static void test_select_bisect_matches(void **state) {
             if (i % 97 == 5) p[1] = NAN;
             if (i % 89 == 3) p[0] = INFINITY;
             double yy = image_luminance(p);
-            if (p[3] > 0.0f && !isnan(yy)) y[n++] = yy;
+            if (p[3] > 0.0f) y[n++] = isnan(yy) ? 0.0 : yy;
         }
         illum_image img = {.width = W, .height = H, .rgba = px};
         assert_true(n > 0);
@@ -479,16 +492,21 @@ static void test_half_exhaustive_roundtrip(void **state) {
     }
 }
 
-/* A reference rounding in double: nearbyint rounds to nearest even. */
-static uint16_t ref_half(float f) {
-    uint16_t sign = signbit(f) ? 0x8000 : 0;
-    double a = fabs((double)f);
+/* A reference rounding in double: nearbyint rounds to nearest even, and
+ * the scalings by powers of two are exact. */
+static uint16_t ref_half_d(double d) {
+    uint16_t sign = signbit(d) ? 0x8000 : 0;
+    double a = fabs(d);
     if (a >= 65520.0) return (uint16_t)(sign | 0x7c00);
     if (a < 0x1p-14) return (uint16_t)(sign | (uint16_t)nearbyint(a * 0x1p24));
     int e;
     frexp(a, &e); /* a ∈ [2^(e−1), 2^e) */
     double q = nearbyint(a / ldexp(1.0, e - 11)); /* 1024 … 2048 */
     return (uint16_t)(sign | (uint16_t)(((e - 1 + 15) << 10) + (int)q - 1024));
+}
+
+static uint16_t ref_half(float f) {
+    return ref_half_d((double)f);
 }
 
 static void test_half_rounding_against_reference(void **state) {
@@ -515,6 +533,51 @@ static void test_half_rounding_against_reference(void **state) {
         if (image_float_to_half(f) != ref_half(f))
             fail_msg("%a (0x%08x): 0x%04x, reference 0x%04x", (double)f, float_to_bits(f),
                      image_float_to_half(f), ref_half(f));
+    }
+}
+
+/* Straight from double, one rounding: values that a float would first
+ * round onto a tie. */
+static void test_half_from_double(void **state) {
+    (void)state;
+    double above = 1.0 + 0x1p-11 + 0x1p-40; /* just above the tie 1 + 2^-11 */
+    double below = 1.0 + 0x1p-11 - 0x1p-40;
+    assert_int_equal(image_double_to_half(above), 0x3c01);
+    assert_int_equal(image_double_to_half(below), 0x3c00);
+    assert_int_equal(image_float_to_half((float)above), 0x3c00); /* float made it a tie */
+    assert_int_equal(image_double_to_half(65520.0 - 0x1p-30), 0x7bff);
+    assert_int_equal(image_double_to_half(65520.0), 0x7c00);
+    assert_int_equal(image_double_to_half(0x1p-25), 0x0000);
+    assert_int_equal(image_double_to_half(0x1p-25 + 0x1p-60), 0x0001);
+    assert_int_equal(image_double_to_half(0x3p-25), 0x0002);
+    assert_int_equal(image_double_to_half(-0x1p-24), 0x8001);
+    assert_int_equal(image_double_to_half(0x1p-1074), 0x0000);
+    assert_int_equal(image_double_to_half(-0.0), 0x8000);
+    assert_int_equal(image_double_to_half(1e300), 0x7c00);
+    assert_int_equal(image_double_to_half(-INFINITY), 0xfc00);
+    uint16_t h = image_double_to_half(NAN);
+    assert_true((h & 0x7c00) == 0x7c00 && (h & 0x3ff) != 0);
+
+    /* Around every half tie, 1 and 2^20 double ulps either side. */
+    for (uint32_t k = 0; k < 0x7bffu; k++) {
+        double lo = image_half_to_float((uint16_t)k), hi = image_half_to_float((uint16_t)(k + 1));
+        double mid = (lo + hi) / 2;
+        double probes[5] = {mid, nextafter(mid, 0.0), nextafter(mid, INFINITY),
+                            mid - mid * 0x1p-32, mid + mid * 0x1p-32};
+        for (int p = 0; p < 5; p++)
+            for (int s = 0; s < 2; s++) {
+                double d = s ? -probes[p] : probes[p];
+                if (image_double_to_half(d) != ref_half_d(d))
+                    fail_msg("%a: 0x%04x, reference 0x%04x", d, image_double_to_half(d),
+                             ref_half_d(d));
+            }
+    }
+    /* Random doubles in and around the half range. */
+    for (int i = 0; i < 1000000; i++) {
+        double d = ldexp((double)(rng() >> 11) / 9007199254740992.0, (int)(rng() % 60) - 40);
+        if (rng() % 2) d = -d;
+        if (image_double_to_half(d) != ref_half_d(d))
+            fail_msg("%a: 0x%04x, reference 0x%04x", d, image_double_to_half(d), ref_half_d(d));
     }
 }
 
@@ -553,12 +616,24 @@ static void test_exposure_transform(void **state) {
 
     /* Extreme EV: 0 stays 0 (no 0 · inf), the rest goes to 0 or inf. */
     image_exposure_init(1000.0f, false, &e);
-    assert_true(image_expose(0.0f, &e) == 0.0f);
-    assert_true(image_expose(1e-30f, &e) == INFINITY);
-    assert_true(image_expose(0x1p-149f, &e) == INFINITY);
+    assert_true(image_expose(0.0f, &e) == 0.0);
+    assert_true((float)image_expose(1e-30f, &e) == INFINITY);
+    assert_true((float)image_expose(0x1p-149f, &e) == INFINITY);
+    assert_int_equal(image_double_to_half(image_expose(0x1p-149f, &e)), 0x7c00);
     image_exposure_init(-1000.0f, false, &e);
-    assert_true(image_expose(3e38f, &e) == 0.0f);
-    assert_true(image_expose(0.0f, &e) == 0.0f);
+    assert_true((float)image_expose(3e38f, &e) == 0.0f);
+    assert_int_equal(image_double_to_half(image_expose(3e38f, &e)), 0x0000);
+    assert_true(image_expose(0.0f, &e) == 0.0);
+
+    /* The exposed value stays in double (the exact product rounded once)
+     * until it is rounded to half, as the reference rounds it. */
+    image_exposure_init(0.5f, false, &e);
+    for (uint32_t h = 0x3c00; h < 0x3e00; h++) {
+        float v = image_half_to_float((uint16_t)h);
+        double x = image_expose(v, &e);
+        assert_true(x == (double)v * exp2(0.5));
+        assert_int_equal(image_double_to_half(x), ref_half_d(x));
+    }
 }
 
 /* ---- sRGB ------------------------------------------------------------------ */
@@ -609,16 +684,20 @@ static void test_srgb_table_matches(void **state) {
     (void)state;
     image_srgb8_table table;
     image_srgb8_table_init(&table);
-    assert_true(table.t[0] == 0.0f);
+    assert_true(table.t[0] == 0.0);
     for (int k = 1; k < 256; k++) {
-        float t = table.t[k];
+        double t = table.t[k];
         assert_true(t > table.t[k - 1]);
         assert_int_equal(image_linear_to_srgb8(t), k);
-        assert_int_equal(image_linear_to_srgb8(nextafterf(t, 0.0f)), k - 1);
-        float probe = t;
-        for (int i = 0; i < 3; i++) probe = nextafterf(probe, 0.0f);
-        for (int i = 0; i < 7; i++, probe = nextafterf(probe, 2.0f))
+        assert_int_equal(image_linear_to_srgb8(nextafter(t, 0.0)), k - 1);
+        double probe = t;
+        for (int i = 0; i < 3; i++) probe = nextafter(probe, 0.0);
+        for (int i = 0; i < 7; i++, probe = nextafter(probe, 2.0))
             assert_int_equal(image_srgb8_lookup(&table, probe), image_linear_to_srgb8(probe));
+        /* Floats near the threshold too. */
+        float pf = nextafterf((float)t, 0.0f);
+        for (int i = 0; i < 3; i++, pf = nextafterf(pf, 2.0f))
+            assert_int_equal(image_srgb8_lookup(&table, pf), image_linear_to_srgb8(pf));
     }
     static const float specials[] = {0.0f, -0.0f, NAN, -NAN, INFINITY, -INFINITY, 1.0f,
                                      2.0f, -1.0f, 0x1p-149f, 0.0031308f, 0.5f, 0.99999994f};
@@ -634,6 +713,12 @@ static void test_srgb_table_matches(void **state) {
         if (image_srgb8_lookup(&table, x) != image_linear_to_srgb8(x))
             fail_msg("%a: table %d, direct %d", (double)x, image_srgb8_lookup(&table, x),
                      image_linear_to_srgb8(x));
+        double d;
+        uint64_t b = rng() % 0x3ff0000000000001u;
+        memcpy(&d, &b, sizeof d);
+        if (image_srgb8_lookup(&table, d) != image_linear_to_srgb8(d))
+            fail_msg("%a: table %d, direct %d", d, image_srgb8_lookup(&table, d),
+                     image_linear_to_srgb8(d));
     }
 }
 
@@ -765,6 +850,7 @@ int main(void) {
         cmocka_unit_test(test_half_table),
         cmocka_unit_test(test_half_exhaustive_roundtrip),
         cmocka_unit_test(test_half_rounding_against_reference),
+        cmocka_unit_test(test_half_from_double),
         cmocka_unit_test(test_exposure_transform),
         cmocka_unit_test(test_srgb_encoding),
         cmocka_unit_test(test_srgb_table_matches),

@@ -354,7 +354,7 @@ static void test_png_image_against_reference(void **state) {
             double scale = exp2((double)evs[e]);
             for (size_t i = 0; i < n; i++)
                 for (int c = 0; c < 3; c++) {
-                    double v = (double)(float)((double)px[4 * i + (size_t)c] * scale);
+                    double v = (double)px[4 * i + (size_t)c] * scale;
                     int want = ref_code(v);
                     if (r.rgb[3 * i + (size_t)c] != want)
                         fail_msg("EV %g pixel %zu channel %d: %d, expected %d (linear %a)",
@@ -362,7 +362,7 @@ static void test_png_image_against_reference(void **state) {
                 }
             for (int y = 0; y < h; y++)
                 assert_int_equal(r.rgb[3 * (size_t)y * (size_t)w],
-                                 ref_code((double)(float)((double)px[4 * (size_t)y * (size_t)w] * scale)));
+                                 ref_code((double)px[4 * (size_t)y * (size_t)w] * scale));
             free(r.rgb);
         }
     }
