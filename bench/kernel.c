@@ -77,7 +77,6 @@ static inline vf vf_mask(vf a, vm m) { return m ? a : 0.0f; }
 static inline vi vf_bits(vf a) { vi i; memcpy(&i, &a, sizeof i); return i; }
 static inline vf vf_from_bits(vi a) { vf f; memcpy(&f, &a, sizeof f); return f; }
 static inline vi vi_set1(int x) { return x; }
-static inline vi vi_add(vi a, vi b) { return (vi)((uint32_t)a + (uint32_t)b); }
 static inline vi vi_sub(vi a, vi b) { return (vi)((uint32_t)a - (uint32_t)b); }
 static inline vi vi_and(vi a, vi b) { return a & b; }
 static inline vi vi_sra(vi a, int s) { return a >= 0 ? a >> s : -(vi)((-(int64_t)a + (1 << s) - 1) >> s); }

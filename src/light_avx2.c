@@ -61,7 +61,6 @@ static inline vf vf_mask(vf a, vm m) { return _mm256_and_ps(a, m); }
 static inline vi vf_bits(vf a) { return _mm256_castps_si256(a); }
 static inline vf vf_from_bits(vi a) { return _mm256_castsi256_ps(a); }
 static inline vi vi_set1(int x) { return _mm256_set1_epi32(x); }
-static inline vi vi_add(vi a, vi b) { return _mm256_add_epi32(a, b); }
 static inline vi vi_sub(vi a, vi b) { return _mm256_sub_epi32(a, b); }
 static inline vi vi_and(vi a, vi b) { return _mm256_and_si256(a, b); }
 #define vi_sra(a, imm) _mm256_srai_epi32((a), (imm))

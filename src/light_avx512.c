@@ -60,7 +60,6 @@ static inline vf vf_mask(vf a, vm m) { return _mm512_maskz_mov_ps(m, a); }
 static inline vi vf_bits(vf a) { return _mm512_castps_si512(a); }
 static inline vf vf_from_bits(vi a) { return _mm512_castsi512_ps(a); }
 static inline vi vi_set1(int x) { return _mm512_set1_epi32(x); }
-static inline vi vi_add(vi a, vi b) { return _mm512_add_epi32(a, b); }
 static inline vi vi_sub(vi a, vi b) { return _mm512_sub_epi32(a, b); }
 static inline vi vi_and(vi a, vi b) { return _mm512_and_si512(a, b); }
 #define vi_sra(a, imm) _mm512_srai_epi32((a), (imm))

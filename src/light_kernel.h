@@ -28,7 +28,7 @@
  *   vm_and vm_or, vm_any(m) → bool
  *   vf_select(m, a, b)  a where m, else b;  vf_mask(a, m): a where m, else +0
  *   vf_bits(vf) → vi, vf_from_bits(vi) → vf     reinterpretation
- *   vi_set1 vi_add vi_sub vi_and, vi_sra(v, imm), vi_sll(v, imm)
+ *   vi_set1 vi_sub vi_and, vi_sra(v, imm), vi_sll(v, imm)
  *   vf_round_vi(x)      nearest integer (ties to even), |x| < 2³¹
  *   vi_to_vf
  *   vf_ldexp(p, kf, k)  p · 2^k for k ∈ [−126, 127] and p ∈ [½, 2) with a

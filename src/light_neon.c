@@ -61,7 +61,6 @@ static inline vf vf_mask(vf a, vm m) {
 static inline vi vf_bits(vf a) { return vreinterpretq_s32_f32(a); }
 static inline vf vf_from_bits(vi a) { return vreinterpretq_f32_s32(a); }
 static inline vi vi_set1(int x) { return vdupq_n_s32(x); }
-static inline vi vi_add(vi a, vi b) { return vaddq_s32(a, b); }
 static inline vi vi_sub(vi a, vi b) { return vsubq_s32(a, b); }
 static inline vi vi_and(vi a, vi b) { return vandq_s32(a, b); }
 #define vi_sra(a, imm) vshrq_n_s32((a), (imm))

@@ -54,7 +54,6 @@ static inline vf vf_mask(vf a, vm m) { return _mm_and_ps(a, m); }
 static inline vi vf_bits(vf a) { return _mm_castps_si128(a); }
 static inline vf vf_from_bits(vi a) { return _mm_castsi128_ps(a); }
 static inline vi vi_set1(int x) { return _mm_set1_epi32(x); }
-static inline vi vi_add(vi a, vi b) { return _mm_add_epi32(a, b); }
 static inline vi vi_sub(vi a, vi b) { return _mm_sub_epi32(a, b); }
 static inline vi vi_and(vi a, vi b) { return _mm_and_si128(a, b); }
 #define vi_sra(a, imm) _mm_srai_epi32((a), (imm))

@@ -494,6 +494,21 @@ static void hostile_cases(suite *s) {
         }
         poison_tail(&t->b, t->n);
         compute_refs(t);
+
+        /* C beyond float: eight lights of 1e30 close to the points (the
+         * 1e-8 clamp gives I = 1e38 each); by lane the distance grows, so
+         * C goes from overflow (+inf required) through ~FLT_MAX to finite. */
+        t = hostile_case(s, MAX_LIGHTS, blinn, ortho);
+        for (int k = 0; k < MAX_LIGHTS; k++) {
+            set_light_common(&t->lights[k], k == 5 ? ILLUM_LIGHT_DIRECTIONAL : ILLUM_LIGHT_POINT, 1.0);
+            for (int c = 0; c < 3; c++) t->lights[k].rgb[c] = 1e30f;
+            t->lights[k].pos[0] = 0.1f, t->lights[k].pos[1] = -0.2f, t->lights[k].pos[2] = -3.0f;
+            t->lights[k].dir[2] = 1.0f;
+        }
+        for (int i = 0; i < LIGHT_BATCH; i++)
+            t->b.pz[i] = -3.0f - (float)(1e-5 * pow(1.12, i));
+        poison_tail(&t->b, t->n);
+        compute_refs(t);
     }
 }
 
@@ -505,6 +520,7 @@ typedef struct row {
     double worst;        /* max |C − C_ref| / bound */
     double worst_plain;  /* the same where X = D = 0: the bare §8 bound */
     size_t compared, cases_run;
+    size_t overflowed; /* C_ref beyond float, kernel +inf as required */
     size_t worst_case;
     int worst_lane, worst_ch;
 } row;
@@ -535,6 +551,7 @@ static int compare_case(const tcase *t, const light_batch *b, int n, illum_preci
             double ratio = 0.0;
             if (cref > FLT_MAX || cref < -FLT_MAX) {
                 ok = isinf(out) && (out > 0) == (cref > 0);
+                r->overflowed += ok;
             } else if (isinf(out) && fabs(cref) + tol > FLT_MAX && (out > 0) == (cref > 0)) {
                 ok = true;
             } else {
@@ -620,8 +637,9 @@ static void test_row(void **state) {
                                                    : g_suite.points;
     int fails = run_row(r, max_points);
     print_message("%-7s %-5s worst |C-C_ref|/bound = %.4f (bare §8 bound: %.4f) over %zu "
-                  "channel values (case %zu lane %d ch %d)\n",
+                  "channel values, %zu of them +inf (case %zu lane %d ch %d)\n",
                   illum_isa_name(r->isa), prec_name(r->prec), r->worst, r->worst_plain, r->compared,
+                  r->overflowed,
                   r->worst_case, r->worst_lane, r->worst_ch);
     assert_int_equal(fails, 0);
 }
