@@ -153,7 +153,9 @@ uint8_t image_linear_to_srgb8(double x) {
     if (!(x > 0.0)) return 0; /* also NaN */
     if (x >= 1.0) return 255;
     double s = x <= 0.0031308 ? 12.92 * x : 1.055 * pow(x, 1.0 / 2.4) - 0.055;
-    double code = floor(s * 255.0 + 0.5);
+    /* round(): to nearest, halves away from zero, without the extra
+     * rounding that floor(x + 0.5) can add. s ∈ [0, 1] here. */
+    double code = round(s * 255.0);
     if (code < 0.0) code = 0.0;
     if (code > 255.0) code = 255.0;
     return (uint8_t)code;

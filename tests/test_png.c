@@ -89,7 +89,7 @@ static int ref_code(double linear_exposed) {
     if (isnan(x) || x < 0.0) x = 0.0;
     if (x > 1.0) x = 1.0;
     double s = x <= 0.0031308 ? 12.92 * x : 1.055 * pow(x, 1.0 / 2.4) - 0.055;
-    return (int)floor(s * 255.0 + 0.5);
+    return (int)lround(s * 255.0);
 }
 
 typedef struct png_read {
