@@ -1094,16 +1094,17 @@ void loader::build(illum_scene *s) {
     struct item {
         int node;
         mat4 parent;
+        bool root; /* no parent: world = local exactly (even the sign of a zero) */
     };
     std::vector<item> stack;
-    for (size_t i = roots.size(); i-- > 0;) stack.push_back({roots[i], mat_identity()});
+    for (size_t i = roots.size(); i-- > 0;) stack.push_back({roots[i], mat_identity(), true});
     std::vector<std::pair<int, mat4>> cameras, lights;
     bool skins = false;
     while (!stack.empty()) {
         item it = stack.back();
         stack.pop_back();
         const tinygltf::Node &nd = model_.nodes[(size_t)it.node];
-        mat4 world = mat_mul(it.parent, local_matrix(it.node));
+        mat4 world = it.root ? local_matrix(it.node) : mat_mul(it.parent, local_matrix(it.node));
         if (nd.skin >= 0) skins = true;
         if (nd.camera >= 0) cameras.push_back({it.node, world});
         if (nd.extensions.count("KHR_lights_punctual")) lights.push_back({it.node, world});
@@ -1140,7 +1141,7 @@ void loader::build(illum_scene *s) {
             }
         }
         for (size_t i = nd.children.size(); i-- > 0;)
-            stack.push_back({nd.children[i], world});
+            stack.push_back({nd.children[i], world, false});
     }
 
     for (const auto &l : lights) add_light(l.first, l.second);
