@@ -129,13 +129,14 @@ typedef struct exr_job {
     exr_result_t (*library_compress)(exr_encode_pipeline_t *enc);
 } exr_job;
 
-/* OpenEXRCore up to 3.4.7 (Debian's 3.1.5 included) keeps the deflated
- * bytes when they come out exactly as long as the packed chunk (it falls
- * back to the raw bytes only when they are longer). A reader sees
- * packed size = unpacked size and takes the bytes as raw pixels: a
- * corrupt chunk (OpenEXR issue #2306, fixed by PR #2307). Random float
- * data hits it now and then. The wrapper stores the raw chunk whenever
- * compression did not make it smaller, as the file format wants. */
+/* OpenEXRCore keeps the deflated bytes when they come out exactly as long
+ * as the packed chunk (it falls back to the raw bytes only when they are
+ * longer). A reader sees packed size = unpacked size and takes them as
+ * raw pixels: a corrupt chunk. Seen here with Debian's 3.1.5 on random
+ * float data (test_exr_incompressible_chunks), reported upstream for
+ * 3.4.7 as issue #2306 and fixed by PR #2307. The wrapper stores the raw
+ * chunk whenever compression did not make it smaller, as the file format
+ * wants; with a fixed library it changes nothing. */
 static exr_result_t compress_no_equal_size(exr_encode_pipeline_t *enc) {
     const exr_job *job = enc->encoding_user_data;
     exr_result_t rv = job->library_compress(enc);

@@ -368,6 +368,7 @@ static void test_exr_write_fails_midway(void **state) {
 
     struct rlimit old;
     assert_int_equal(getrlimit(RLIMIT_FSIZE, &old), 0);
+    if (old.rlim_max != RLIM_INFINITY && old.rlim_max < 64 * 1024) skip();
     void (*old_handler)(int) = signal(SIGXFSZ, SIG_IGN);
     struct rlimit small = old;
     small.rlim_cur = 64 * 1024;
@@ -389,6 +390,27 @@ static void test_exr_write_fails_midway(void **state) {
     /* With the limit lifted the same image writes. */
     assert_int_equal(illum_image_write_exr(&p.image, path, &opt), ILLUM_OK);
     assert_int_equal(count_entries(dir), 1);
+
+    /* A failed write over an existing file leaves that file as it was
+     * (the new one never got its name). */
+    struct stat before;
+    assert_int_equal(stat(path, &before), 0);
+    assert_int_equal(setrlimit(RLIMIT_FSIZE, &small), 0);
+    old_handler = signal(SIGXFSZ, SIG_IGN);
+    opt.float32 = false;
+    r = illum_image_write_exr(&p.image, path, &opt);
+    assert_int_equal(setrlimit(RLIMIT_FSIZE, &old), 0);
+    signal(SIGXFSZ, old_handler);
+    assert_int_equal(r, ILLUM_IO_ERROR);
+    assert_int_equal(count_entries(dir), 1);
+    struct stat after;
+    assert_int_equal(stat(path, &after), 0);
+    assert_int_equal(after.st_size, before.st_size);
+    assert_int_equal(after.st_ino, before.st_ino);
+    readback rb;
+    read_exr(path, &rb);
+    check_layout(&rb, 256, 256, true, EXR_PIXEL_FLOAT); /* still the float file */
+    free_readback(&rb);
 
     free_pixels(&p);
     remove_dir(dir);

@@ -234,6 +234,7 @@ static void test_png_write_fails_midway(void **state) {
 
     struct rlimit old;
     assert_int_equal(getrlimit(RLIMIT_FSIZE, &old), 0);
+    if (old.rlim_max != RLIM_INFINITY && old.rlim_max < 16 * 1024) skip();
     void (*old_handler)(int) = signal(SIGXFSZ, SIG_IGN);
     struct rlimit small = old;
     small.rlim_cur = 16 * 1024;
