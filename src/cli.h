@@ -11,6 +11,7 @@
 int cli_render(int argc, char **argv); /* main.c */
 int cli_info(int argc, char **argv);   /* cli_scene.c: illum info SCENE */
 int cli_gen(int argc, char **argv);    /* cli_scene.c: illum gen NAME OUT.gltf */
+int cli_bench(int argc, char **argv);  /* cli_bench.c: illum bench SCENE … */
 
 /* Loads SCENE: a .gltf/.glb path, else a built-in name (spheres-S,
  * overdraw-L). scene_index / camera_index as illum_gltf_options. Prints

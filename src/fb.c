@@ -6,7 +6,8 @@
 #include <math.h>
 #include <string.h>
 
-illum_result fb_init(fb *f, int width, int height, bool z, const illum_allocator *a) {
+illum_result fb_init(fb *f, int width, int height, bool z, bool gbuffer,
+                     const illum_allocator *a) {
     memset(f, 0, sizeof *f);
     size_t n = (size_t)width * (size_t)height;
     f->width = width, f->height = height;
@@ -14,7 +15,15 @@ illum_result fb_init(fb *f, int width, int height, bool z, const illum_allocator
     f->id = illum_alloc(a, n * sizeof(uint32_t));
     f->rgba = illum_alloc(a, n * 4 * sizeof(float));
     f->z = z ? illum_alloc(a, n * sizeof(float)) : NULL;
-    if (!f->depth || !f->id || !f->rgba || (z && !f->z)) {
+    bool ok = f->depth && f->id && f->rgba && (!z || f->z);
+    if (gbuffer) {
+        for (int c = 0; c < 3; c++) {
+            ok = (f->gn[c] = illum_alloc(a, n * sizeof(float))) && ok;
+            ok = (f->gp[c] = illum_alloc(a, n * sizeof(float))) && ok;
+        }
+        ok = (f->gmat = illum_alloc(a, n * sizeof(uint32_t))) && ok;
+    }
+    if (!ok) {
         fb_free(f, a);
         return ILLUM_OUT_OF_MEMORY;
     }
@@ -26,6 +35,11 @@ void fb_free(fb *f, const illum_allocator *a) {
     illum_free(a, f->id);
     illum_free(a, f->rgba);
     illum_free(a, f->z);
+    for (int c = 0; c < 3; c++) {
+        illum_free(a, f->gn[c]);
+        illum_free(a, f->gp[c]);
+    }
+    illum_free(a, f->gmat);
     memset(f, 0, sizeof *f);
 }
 

@@ -10,17 +10,23 @@
 
 #include "common.h"
 
-#define FB_EMPTY UINT32_MAX
+#define FB_EMPTY UINT32_MAX           /* nothing drawn */
+#define FB_RESOLVED (UINT32_MAX - 1)  /* covered; attributes already resolved */
 
 typedef struct fb {
     int width, height;
     float *depth;  /* d of the nearest fragment; 0 (the far plane) where empty */
-    uint32_t *id;  /* its record, FB_EMPTY where empty */
+    uint32_t *id;  /* its record, FB_EMPTY or FB_RESOLVED */
     float *rgba;   /* 4 floats a pixel */
     float *z;      /* NULL unless asked for */
+    /* The G-buffer of the Phong pass: interpolated normal and position, and
+     * the material, per resolved pixel; NULL in other modes. */
+    float *gn[3], *gp[3];
+    uint32_t *gmat;
 } fb;
 
-illum_result fb_init(fb *f, int width, int height, bool z, const illum_allocator *a);
+illum_result fb_init(fb *f, int width, int height, bool z, bool gbuffer,
+                     const illum_allocator *a);
 void fb_free(fb *f, const illum_allocator *a);
 
 /* Empties rows [y0, y1) of every plane. */

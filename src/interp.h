@@ -21,21 +21,21 @@ static inline void interp_edges(const tri *t, int px, int py, int64_t e[3]) {
     }
 }
 
-static inline void interp_weights(const tri *t, const tri_shade *s, int px, int py, float l[3]) {
+static inline void interp_weights(const tri *t, const float inv_w[3], int px, int py, float l[3]) {
     int64_t e[3];
     interp_edges(t, px, py, e);
     float w[3];
-    for (int i = 0; i < 3; i++) w[i] = (float)e[i] * s->inv_w[i];
+    for (int i = 0; i < 3; i++) w[i] = (float)e[i] * inv_w[i];
     float inv = 1.0f / (w[0] + w[1] + w[2]);
     for (int i = 0; i < 3; i++) l[i] = w[i] * inv;
 }
 
-static inline void interp_weights_d(const tri *t, const tri_shade *s, int px, int py,
+static inline void interp_weights_d(const tri *t, const float inv_w[3], int px, int py,
                                     double l[3]) {
     int64_t e[3];
     interp_edges(t, px, py, e);
     double w[3];
-    for (int i = 0; i < 3; i++) w[i] = (double)e[i] * s->inv_w[i];
+    for (int i = 0; i < 3; i++) w[i] = (double)e[i] * inv_w[i];
     double sum = w[0] + w[1] + w[2];
     for (int i = 0; i < 3; i++) l[i] = w[i] / sum;
 }

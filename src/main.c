@@ -21,6 +21,7 @@ static const char USAGE[] =
     "  render [SCENE]       render a scene to OpenEXR (and a PNG preview)\n"
     "  info SCENE           summary of a scene: meshes, materials, lights, cameras\n"
     "  gen NAME OUT.gltf    write a built-in scene as glTF 2.0\n"
+    "  bench [SCENE]        time frames of one configuration (one JSON line)\n"
     "\n"
     "SCENE is a .gltf or .glb file, or a built-in scene: spheres-S (S stacks,\n"
     "2 <= S <= 1024) or overdraw-L (1 <= L <= 4096); the default is spheres-64.\n"
@@ -43,6 +44,7 @@ static const char RENDER_USAGE[] =
     "  --isa scalar|sse2|avx2|avx512|neon\n"
     "                              force the kernel's instruction set (default: best)\n"
     "  --reference                 double-precision reference path\n"
+    "  --threads N                 worker threads, 1..32 (default: online CPUs)\n"
     "  --scene N                   glTF: render scene N instead of the default\n"
     "  --camera N                  glTF: use the N-th camera node\n"
     "  -v, --verbose               print the scene, the kernel and per-stage times\n"
@@ -213,6 +215,10 @@ static int parse_render(int argc, char **argv, render_opts *o) {
                 if (!strcmp(v, "auto")) o->auto_exposure = true;
                 else if (!parse_float(v, &o->output.exposure) || fabsf(o->output.exposure) > 1000.0f)
                     return bad("--exposure takes a number of stops (|EV| <= 1000) or auto", v);
+            } else if (!strcmp(a, "--threads")) {
+                long n;
+                if (!parse_int(v, 1, 32, &n)) return bad("--threads takes 1 to 32", v);
+                o->desc.threads = (int)n;
             } else if (!strcmp(a, "--scene")) {
                 if (!parse_int(v, 0, 1000000, &o->scene_index)) return bad("--scene takes an index", v);
                 o->scene_index++;
@@ -302,10 +308,18 @@ int cli_render(int argc, char **argv) {
                    (unsigned long long)st.fragments, (unsigned long long)st.pixels_covered,
                    (unsigned long long)st.pixels_shaded, (unsigned long long)st.vertices_lit,
                    (unsigned long long)st.triangles_lit);
-            printf("  ms: transform %.2f, setup %.2f, raster %.2f, shade %.2f, write %.2f; "
-                   "exposure %+.3f EV\n",
-                   st.transform_ms, st.setup_ms, st.raster_ms, st.shade_ms, t_write,
-                   o.output.exposure);
+            printf("  skipped: %llu instances (%llu triangles) outside the frustum, %llu outside a "
+                   "plane, %llu back faces, %llu empty, %llu non-finite; %llu clipped; %llu of "
+                   "%llu bands empty; %llu flushes\n",
+                   (unsigned long long)st.instances_culled, (unsigned long long)st.triangles_culled,
+                   (unsigned long long)st.triangles_outside, (unsigned long long)st.triangles_back,
+                   (unsigned long long)st.triangles_empty, (unsigned long long)st.triangles_nonfinite,
+                   (unsigned long long)st.triangles_clipped, (unsigned long long)st.bands_empty,
+                   (unsigned long long)st.bands, (unsigned long long)st.flushes);
+            printf("  ms (%d threads): transform %.2f, setup %.2f, raster %.2f, resolve %.2f, "
+                   "shade %.2f, write %.2f; exposure %+.3f EV\n",
+                   st.threads, st.transform_ms, st.setup_ms, st.raster_ms, st.resolve_ms,
+                   st.shade_ms, t_write, o.output.exposure);
         }
     }
     illum_renderer_destroy(r);
@@ -330,6 +344,7 @@ int main(int argc, char **argv) {
     if (!strcmp(cmd, "render")) return cli_render(argc - 1, argv + 1);
     if (!strcmp(cmd, "info")) return cli_info(argc - 1, argv + 1);
     if (!strcmp(cmd, "gen")) return cli_gen(argc - 1, argv + 1);
+    if (!strcmp(cmd, "bench")) return cli_bench(argc - 1, argv + 1);
     fprintf(stderr, "illum: error: unknown command: %s (illum --help)\n", cmd);
     return 2;
 }

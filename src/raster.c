@@ -3,6 +3,8 @@
  */
 #include "raster.h"
 
+#include <stdbool.h>
+
 /* ⌈a / b⌉ and ⌊a / b⌋ for b > 0. */
 static int64_t ceil_div(int64_t a, int64_t b) {
     int64_t q = a / b;
@@ -82,23 +84,93 @@ static int first_row_at(int32_t y) {
     return (int)ceil_div((int64_t)y - FIXED_HALF, FIXED_ONE);
 }
 
-uint64_t raster_band(const tri_list *l, int y0, int y1, fb *f) {
-    uint64_t passed = 0;
-    for (size_t i = 0; i < l->count; i++) {
-        const tri *t = &l->tris[i];
+/* The rows of [y0, y1) a record covers, in two parts between a left edge
+ * a→b and a right edge c→d: v0 is the top, v1 on the left chain, v2 on the
+ * right (setup.h). Returns the number of parts (0 or 2; a part may be empty). */
+typedef struct part {
+    int a, b, c, d, r0, r1;
+} part;
+
+static int tri_parts(const tri *t, int y0, int y1, part p[2]) {
+    int r0 = max_int(t->row0, y0), r1 = min_int(t->row1, y1);
+    if (r0 >= r1) return 0;
+    bool left_bends = t->y[1] <= t->y[2];
+    int split = min_int(max_int(first_row_at(left_bends ? t->y[1] : t->y[2]), r0), r1);
+    p[0] = (part){0, 1, 0, 2, r0, split};
+    p[1] = left_bends ? (part){1, 2, 0, 2, split, r1} : (part){0, 1, 2, 1, split, r1};
+    return 2;
+}
+
+static uint64_t raster_small(const tri *t, uint32_t id, int r0, int r1, fb *f);
+
+uint64_t raster_tri(const tri *t, uint32_t id, int y0, int y1, fb *f) {
+    if (raster_is_small(t)) {
         int r0 = max_int(t->row0, y0), r1 = min_int(t->row1, y1);
-        if (r0 >= r1) continue;
-        uint32_t id = (uint32_t)i;
-        /* v0 is the top; v1 on the left chain, v2 on the right (setup.h). */
-        if (t->y[1] <= t->y[2]) {
-            int split = min_int(max_int(first_row_at(t->y[1]), r0), r1);
-            passed += span_rows(t, id, 0, 1, 0, 2, r0, split, f);
-            passed += span_rows(t, id, 1, 2, 0, 2, split, r1, f);
-        } else {
-            int split = min_int(max_int(first_row_at(t->y[2]), r0), r1);
-            passed += span_rows(t, id, 0, 1, 0, 2, r0, split, f);
-            passed += span_rows(t, id, 0, 1, 2, 1, split, r1, f);
+        return r0 < r1 ? raster_small(t, id, r0, r1, f) : 0;
+    }
+    part p[2];
+    uint64_t passed = 0;
+    for (int k = 0, n = tri_parts(t, y0, y1, p); k < n; k++)
+        passed += span_rows(t, id, p[k].a, p[k].b, p[k].c, p[k].d, p[k].r0, p[k].r1, f);
+    return passed;
+}
+
+/* The edge functions of a small record at the centre of pixel (col0, row0),
+ * biased so that "covered" is e < 0 for all three, and their steps. */
+typedef struct edge_fns {
+    int64_t e[3], dx[3], dy[3];
+} edge_fns;
+
+static void edge_fns_init(const tri *t, edge_fns *f) {
+    int64_t px = (int64_t)t->col0 * FIXED_ONE + FIXED_HALF, py = row_centre(t->row0);
+    for (int k = 0; k < 3; k++) {
+        int a = k, b = (k + 1) % 3;
+        int64_t ex = (int64_t)t->x[b] - t->x[a], ey = (int64_t)t->y[b] - t->y[a];
+        if (ey == 0) { /* horizontal: the rows decide */
+            f->e[k] = -1, f->dx[k] = 0, f->dy[k] = 0;
+            continue;
+        }
+        int64_t e = ex * (py - t->y[a]) - ey * (px - t->x[a]);
+        f->e[k] = ey > 0 ? e - 1 : e; /* a left edge covers E = 0 */
+        f->dx[k] = -ey * FIXED_ONE;
+        f->dy[k] = ex * FIXED_ONE;
+    }
+}
+
+static uint64_t raster_small(const tri *t, uint32_t id, int r0, int r1, fb *f) {
+    edge_fns ef;
+    edge_fns_init(t, &ef);
+    uint64_t passed = 0;
+    const int w = f->width;
+    for (int y = t->row0; y < r1; y++) {
+        int64_t e0 = ef.e[0], e1 = ef.e[1], e2 = ef.e[2];
+        ef.e[0] += ef.dy[0], ef.e[1] += ef.dy[1], ef.e[2] += ef.dy[2];
+        if (y < r0) continue;
+        float base = t->z0 + t->zdy * ((float)(row_centre(y) - t->y[0]) * (1.0f / FIXED_ONE));
+        float *depth = f->depth + (size_t)y * (size_t)w;
+        uint32_t *ids = f->id + (size_t)y * (size_t)w;
+        for (int x = t->col0; x < t->col1; x++, e0 += ef.dx[0], e1 += ef.dx[1], e2 += ef.dx[2]) {
+            if ((e0 & e1 & e2) >= 0) continue; /* not all negative: outside */
+            float fx = (float)((int64_t)x * FIXED_ONE + FIXED_HALF - t->x[0]) * (1.0f / FIXED_ONE);
+            float dz = base + t->zdx * fx;
+            if (dz > depth[x]) {
+                depth[x] = dz;
+                ids[x] = id;
+                passed++;
+            }
         }
     }
     return passed;
+}
+
+bool raster_covers_any(const tri *t) {
+    edge_fns ef;
+    edge_fns_init(t, &ef);
+    for (int y = t->row0; y < t->row1; y++) {
+        int64_t e0 = ef.e[0], e1 = ef.e[1], e2 = ef.e[2];
+        for (int x = t->col0; x < t->col1; x++, e0 += ef.dx[0], e1 += ef.dx[1], e2 += ef.dx[2])
+            if ((e0 & e1 & e2) < 0) return true;
+        ef.e[0] += ef.dy[0], ef.e[1] += ef.dy[1], ef.e[2] += ef.dy[2];
+    }
+    return false;
 }

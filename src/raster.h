@@ -2,7 +2,7 @@
  * raster — the scanline walk of triangle records into the visibility
  * buffer, one band of rows at a time.
  *
- * In:  tri records (setup.h), in draw order; a band [y0, y1) of rows.
+ * In:  tri records (setup.h), in draw order, each for a band [y0, y1).
  * Out: fb depth and id for those rows: for each pixel, the nearest
  *      fragment (d_new > d_old; equal depths keep the first drawn).
  *
@@ -20,8 +20,23 @@
 #include "fb.h"
 #include "setup.h"
 
-/* Rasterises records [0, count) into rows [y0, y1); returns the number of
- * fragments that passed the depth test. */
-uint64_t raster_band(const tri_list *l, int y0, int y1, fb *f);
+/* Rasterises one record, rows [y0, y1) of it, as record id; returns the
+ * number of fragments that passed the depth test. */
+uint64_t raster_tri(const tri *t, uint32_t id, int y0, int y1, fb *f);
+
+/* Small records (a box of at most RASTER_SMALL pixels) are not walked:
+ * each pixel centre of the box is tested against the three edge functions
+ * E(a→b, p) = (xb − xa)(py − ya) − (yb − ya)(px − xa), which are negative
+ * inside. The tie rule is the walk's: an edge going down the image is a left
+ * edge (E ≤ 0 covers), one going up a right edge (E < 0), a horizontal one
+ * is left to the rows [row0, row1). The two ways cover the same pixels. */
+#define RASTER_SMALL 16
+
+static inline bool raster_is_small(const tri *t) {
+    return (t->row1 - t->row0) * (t->col1 - t->col0) <= RASTER_SMALL;
+}
+
+/* Does a small record cover any pixel centre? */
+bool raster_covers_any(const tri *t);
 
 #endif

@@ -1,37 +1,87 @@
 /*
- * render — one frame, stage by stage:
+ * render — one frame, stage by stage, on the renderer's workers:
  *
- *   scene → xform (per mesh: view, clip, normals; Gouraud: vertex lighting)
- *         → clip + setup (records; flat: face lighting)
- *         → raster (visibility buffer: depth + record id)
- *         → shade (interpolation; Phong: pixel lighting) → fb
+ *   scene → xform (per mesh: view, clip, outcodes, projection; Gouraud:
+ *           vertex lighting)
+ *         → setup (chunks of triangles in draw order → records, binned to
+ *           bands of rows; flat: face lighting)
+ *         → raster (band by band, chunks in draw order → visibility buffer)
+ *         → resolve (interpolation into the G-buffer or the colour)
+ *           … setup, raster and resolve repeat whenever the records pass
+ *           FLUSH_RECORDS, so their memory stays bounded …
+ *         → light (Phong: each visible pixel once, from the G-buffer) → fb
  *
- * The renderer owns every buffer of the frame; they grow between frames
- * and are reused.
+ * Work is split so that nothing depends on the number of workers: chunks
+ * are fixed ranges of triangles, bands fixed ranges of rows, and each band
+ * takes the chunks in draw order. Images are bit-identical for any count.
  */
 #include "render.h"
 #include "fb.h"
 #include "light_queue.h"
+#include "pool.h"
 #include "raster.h"
 #include "scene.h"
 #include "setup.h"
 #include "shade.h"
 #include "xform.h"
 
+#include <stdatomic.h>
 #include <string.h>
 #include <time.h>
+
+#define CHUNK_TRIS 8192           /* triangles a chunk (the unit of setup) */
+#define JOB_CHUNKS 64             /* chunks a geometry job */
+#define FLUSH_RECORDS (1u << 20)  /* records of all workers that trigger a flush */
+#define MAX_SIZE 16384
+
+/* What each worker owns. */
+typedef struct worker {
+    light_queue *queue;
+    xform_verts verts;   /* the vertices of the small mesh it is setting up */
+    tri_arena arena;
+    tri_bins bins;
+    uint32_t *offs;      /* per chunk: nbands + 1 offsets into bins */
+    size_t offs_count, offs_cap;
+    setup_stats setup;
+    uint64_t fragments, resolved, lit, vertices_lit;
+    double t_xform, t_setup, t_raster, t_resolve;
+    illum_result error;
+} worker;
+
+/* A chunk: triangles [first, end) of a mesh; small meshes are one chunk
+ * that transforms its own vertices. */
+typedef struct chunk {
+    uint32_t mesh, first, end;
+    bool own_vertices;
+    /* filled by the worker that set it up */
+    int worker;
+    size_t offs;         /* index of its offsets in the worker's offs */
+    size_t rec_first, rec_end;
+} chunk;
 
 struct illum_renderer {
     illum_renderer_desc desc;
     fb fb;
-    tri_list tris;
-    xform_verts verts;
+    pool *pool;
+    int nworkers, nbands;
+    worker *workers;
+    xform_verts shared;  /* the vertices of the big mesh being set up */
     light_src *lights;
     light_src_d *lights_d;
     size_t light_cap;
-    light_queue *queue;
     light_kernel kernel;
     illum_stats stats;
+    uint32_t *ids;       /* render_keep_ids: record ids before resolve */
+    /* the frame in flight */
+    const illum_scene *scene;
+    xform_view view;
+    light_env env;
+    chunk *chunks;       /* since the last flush, in draw order */
+    size_t chunk_count, chunk_cap, job_first;
+    uint32_t big_mesh;   /* the mesh whose vertices are in shared */
+    xform_mesh big_xm;
+    atomic_size_t next;
+    bool cleared;
 };
 
 void illum_renderer_desc_defaults(illum_renderer_desc *d) {
@@ -40,28 +90,50 @@ void illum_renderer_desc_defaults(illum_renderer_desc *d) {
     if (!d->shading) d->shading = ILLUM_SHADING_PHONG;
     if (!d->specular) d->specular = ILLUM_SPECULAR_PHONG;
     if (!d->precision) d->precision = ILLUM_PRECISION_HALF;
+    if (!d->threads) d->threads = pool_cpus();
 }
 
-#define MAX_SIZE 16384
+static double now_ms(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+/* ---- Lifetime ---------------------------------------------------------- */
 
 illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_renderer **out) {
     *out = NULL;
     illum_renderer_desc d = desc ? *desc : (illum_renderer_desc){0};
     illum_renderer_desc_defaults(&d);
     if (d.width < 1 || d.height < 1 || d.width > MAX_SIZE || d.height > MAX_SIZE ||
+        d.threads < 1 || d.threads > POOL_MAX_WORKERS ||
         (unsigned)d.shading >= ILLUM_SHADING_COUNT || (unsigned)d.specular >= ILLUM_SPECULAR_COUNT ||
         (unsigned)d.precision >= ILLUM_PRECISION_COUNT || (unsigned)d.isa >= ILLUM_ISA_COUNT) {
         illum_log(&d.logger, ILLUM_LOG_ERROR,
-                  "renderer: size %d x %d out of 1 … %d, or an unknown mode, specular model, "
-                  "precision or ISA", d.width, d.height, MAX_SIZE);
+                  "renderer: size %d x %d out of 1 … %d, threads %d out of 1 … %d, or an unknown "
+                  "mode, specular model, precision or ISA",
+                  d.width, d.height, MAX_SIZE, d.threads, POOL_MAX_WORKERS);
         return ILLUM_INVALID_ARGUMENT;
     }
-    illum_renderer *r = illum_alloc(&d.allocator, sizeof *r);
+    const illum_allocator *a = &d.allocator;
+    illum_renderer *r = illum_alloc(a, sizeof *r);
     if (!r) return ILLUM_OUT_OF_MEMORY;
     memset(r, 0, sizeof *r);
     r->desc = d;
-    r->queue = illum_alloc(&d.allocator, sizeof *r->queue);
-    if (!r->queue || fb_init(&r->fb, d.width, d.height, d.depth, &d.allocator) != ILLUM_OK) {
+    r->nbands = (d.height + BAND_ROWS - 1) / BAND_ROWS;
+    bool gbuffer = d.shading == ILLUM_SHADING_PHONG && !d.reference;
+    bool ok = pool_create(d.threads, a, &r->pool) == ILLUM_OK &&
+              fb_init(&r->fb, d.width, d.height, d.depth, gbuffer, a) == ILLUM_OK;
+    if (ok) {
+        r->nworkers = pool_workers(r->pool);
+        ok = (r->workers = illum_alloc(a, sizeof(worker) * (size_t)r->nworkers)) != NULL;
+    }
+    if (ok) {
+        memset(r->workers, 0, sizeof(worker) * (size_t)r->nworkers);
+        for (int w = 0; w < r->nworkers; w++)
+            ok = (r->workers[w].queue = illum_alloc(a, sizeof(light_queue))) && ok;
+    }
+    if (!ok) {
         illum_renderer_destroy(r);
         return ILLUM_OUT_OF_MEMORY;
     }
@@ -70,47 +142,26 @@ illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_render
     return ILLUM_OK;
 }
 
-static void free_verts(illum_renderer *r) {
-    const illum_allocator *a = &r->desc.allocator;
-    xform_verts *v = &r->verts;
-    float **planes[] = {&v->vx, &v->vy, &v->vz, &v->nx, &v->ny, &v->nz,
-                        &v->cx, &v->cy, &v->cz, &v->cw, &v->col[0], &v->col[1]};
-    for (size_t i = 0; i < sizeof planes / sizeof *planes; i++) illum_free(a, *planes[i]);
-    illum_free(a, v->normal_ok);
-    memset(v, 0, sizeof *v);
-}
-
 void illum_renderer_destroy(illum_renderer *r) {
     if (!r) return;
     const illum_allocator a = r->desc.allocator;
+    pool_destroy(r->pool, &a);
+    for (int w = 0; r->workers && w < r->nworkers; w++) {
+        worker *wk = &r->workers[w];
+        illum_free(&a, wk->queue);
+        xform_verts_free(&wk->verts, &a);
+        tri_arena_free(&wk->arena, &a);
+        illum_free(&a, wk->bins.index);
+        illum_free(&a, wk->offs);
+    }
+    illum_free(&a, r->workers);
+    xform_verts_free(&r->shared, &a);
     fb_free(&r->fb, &a);
-    free_verts(r);
-    illum_free(&a, r->tris.tris);
-    illum_free(&a, r->tris.shades);
     illum_free(&a, r->lights);
     illum_free(&a, r->lights_d);
-    illum_free(&a, r->queue);
+    illum_free(&a, r->chunks);
+    illum_free(&a, r->ids);
     illum_free(&a, r);
-}
-
-/* Room for n vertices in every plane (contents not kept). */
-static bool reserve_verts(illum_renderer *r, size_t n) {
-    xform_verts *v = &r->verts;
-    if (n <= v->cap) return true;
-    free_verts(r);
-    const illum_allocator *a = &r->desc.allocator;
-    float **planes[] = {&v->vx, &v->vy, &v->vz, &v->nx, &v->ny, &v->nz, &v->cx, &v->cy, &v->cz, &v->cw};
-    bool ok = true;
-    for (size_t i = 0; i < sizeof planes / sizeof *planes; i++)
-        ok = (*planes[i] = illum_alloc(a, n * sizeof(float))) && ok;
-    for (int k = 0; k < 2; k++) ok = (v->col[k] = illum_alloc(a, 3 * n * sizeof(float))) && ok;
-    ok = (v->normal_ok = illum_alloc(a, n)) && ok;
-    if (!ok) {
-        free_verts(r);
-        return false;
-    }
-    v->cap = n;
-    return true;
 }
 
 static bool reserve_lights(illum_renderer *r, size_t n) {
@@ -124,26 +175,286 @@ static bool reserve_lights(illum_renderer *r, size_t n) {
     return r->light_cap != 0;
 }
 
-static double now_ms(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
+/* ---- Jobs -------------------------------------------------------------- */
 
-/* Gouraud: every vertex with a usable normal lit once (twice for a
+/* Gouraud: vertices [first, end) with a usable normal lit once (twice for a
  * double-sided material: with the normal flipped for its back faces). */
-static void light_vertices(illum_renderer *r, const scene_mesh *m, const illum_material *mat) {
-    xform_verts *v = &r->verts;
-    for (uint32_t i = 0; i < m->vertex_count; i++) {
+static void light_vertices(light_queue *q, xform_verts *v, const illum_material *mat,
+                           uint32_t first, uint32_t end) {
+    for (uint32_t i = first; i < end; i++) {
         if (!v->normal_ok[i]) continue;
         float n[3] = {v->nx[i], v->ny[i], v->nz[i]}, p[3] = {v->vx[i], v->vy[i], v->vz[i]};
-        light_queue_push(r->queue, n, p, mat, &v->col[0][3 * i]);
+        light_queue_push(q, n, p, mat, &v->col[0][3 * i]);
         if (mat->double_sided) {
             float nb[3] = {-n[0], -n[1], -n[2]};
-            light_queue_push(r->queue, nb, p, mat, &v->col[1][3 * i]);
+            light_queue_push(q, nb, p, mat, &v->col[1][3 * i]);
         }
     }
-    light_queue_flush(r->queue);
+    light_queue_flush(q);
+}
+
+/* Transforms (and for Gouraud lights) vertices [first, end) of mesh m. */
+static void vertex_work(illum_renderer *r, worker *wk, const scene_mesh *m, const xform_mesh *xm,
+                        xform_verts *v, uint32_t first, uint32_t end) {
+    xform_vertices(&r->view, xm, m, first, end, v);
+    if (r->desc.shading == ILLUM_SHADING_GOURAUD) {
+        uint64_t before = wk->queue->evaluated;
+        light_vertices(wk->queue, v, &r->scene->materials[m->material], first, end);
+        wk->vertices_lit += wk->queue->evaluated - before;
+    }
+}
+
+/* The vertices of one big mesh, split evenly over the workers. */
+static void job_vertices(void *arg, int w) {
+    illum_renderer *r = arg;
+    worker *wk = &r->workers[w];
+    const scene_mesh *m = &r->scene->meshes[r->big_mesh];
+    uint64_t n = m->vertex_count;
+    uint32_t first = (uint32_t)(n * (uint64_t)w / (uint64_t)r->nworkers);
+    uint32_t end = (uint32_t)(n * (uint64_t)(w + 1) / (uint64_t)r->nworkers);
+    double t0 = now_ms();
+    vertex_work(r, wk, m, &r->big_xm, &r->shared, first, end);
+    wk->t_xform += now_ms() - t0;
+}
+
+static illum_result setup_chunk(illum_renderer *r, int w, chunk *c) {
+    worker *wk = &r->workers[w];
+    const illum_allocator *a = &r->desc.allocator;
+    const scene_mesh *m = &r->scene->meshes[c->mesh];
+    xform_mesh own;
+    const xform_mesh *xm = &r->big_xm;
+    const xform_verts *v = &r->shared;
+    double t0 = now_ms();
+    if (c->own_vertices) {
+        if (!xform_verts_reserve(&wk->verts, m->vertex_count, a)) return ILLUM_OUT_OF_MEMORY;
+        xform_mesh_init(&r->view, m, &own);
+        vertex_work(r, wk, m, &own, &wk->verts, 0, m->vertex_count);
+        xm = &own, v = &wk->verts;
+    }
+    double t1 = now_ms();
+    setup_ctx sc = {.view = &r->view, .shading = r->desc.shading, .materials = r->scene->materials,
+                    .queue = wk->queue, .alloc = a, .out = &wk->arena};
+    c->worker = w;
+    c->rec_first = wk->arena.count;
+    illum_result res = setup_triangles(&sc, m, xm, v, c->first, c->end);
+    light_queue_flush(wk->queue);
+    c->rec_end = wk->arena.count;
+    const setup_stats *s = &sc.stats;
+    wk->setup.front += s->front, wk->setup.nonfinite += s->nonfinite;
+    wk->setup.outside += s->outside, wk->setup.back += s->back;
+    wk->setup.empty += s->empty, wk->setup.clipped += s->clipped;
+    if (res == ILLUM_OK) {
+        c->offs = wk->offs_count;
+        size_t need = wk->offs_count + (size_t)r->nbands + 1;
+        if (!illum_grow(a, (void **)&wk->offs, &wk->offs_cap, need, sizeof(uint32_t)) ||
+            !setup_bin(&wk->arena, c->rec_first, c->rec_end, r->nbands, wk->offs + c->offs,
+                       &wk->bins, a))
+            res = ILLUM_OUT_OF_MEMORY;
+        else
+            wk->offs_count = need;
+    }
+    double t2 = now_ms();
+    wk->t_xform += t1 - t0;
+    wk->t_setup += t2 - t1;
+    return res;
+}
+
+/* Chunks [job_first, chunk_count), taken in turn by whichever worker is free. */
+static void job_setup(void *arg, int w) {
+    illum_renderer *r = arg;
+    worker *wk = &r->workers[w];
+    for (;;) {
+        size_t k = r->job_first + atomic_fetch_add(&r->next, 1);
+        if (k >= r->chunk_count) break;
+        illum_result res = setup_chunk(r, w, &r->chunks[k]);
+        if (res != ILLUM_OK) wk->error = res;
+    }
+}
+
+/* Bands taken in turn: raster every binned record, chunk by chunk in draw
+ * order, then resolve the band. */
+static void job_raster(void *arg, int w) {
+    illum_renderer *r = arg;
+    worker *wk = &r->workers[w];
+    shade_ctx sc = {.shading = r->desc.shading, .reference = r->desc.reference,
+                    .materials = r->scene->materials, .env = &r->env};
+    tri_arena arenas[POOL_MAX_WORKERS];
+    for (int k = 0; k < r->nworkers; k++) arenas[k] = r->workers[k].arena;
+    sc.arenas = arenas;
+    for (;;) {
+        size_t b = atomic_fetch_add(&r->next, 1);
+        if (b >= (size_t)r->nbands) break;
+        int y0 = (int)b * BAND_ROWS, y1 = y0 + BAND_ROWS > r->desc.height ? r->desc.height : y0 + BAND_ROWS;
+        double t0 = now_ms();
+        if (!r->cleared) fb_clear_rows(&r->fb, y0, y1);
+        for (size_t c = 0; c < r->chunk_count; c++) {
+            const chunk *ch = &r->chunks[c];
+            const worker *owner = &r->workers[ch->worker];
+            const uint32_t *offs = owner->offs + ch->offs;
+            for (uint32_t k = offs[b]; k < offs[b + 1]; k++) {
+                uint32_t idx = owner->bins.index[k];
+                wk->fragments += raster_tri(&owner->arena.tris[idx], record_id(ch->worker, idx),
+                                            y0, y1, &r->fb);
+            }
+        }
+        double t1 = now_ms();
+        if (r->ids)
+            memcpy(r->ids + (size_t)y0 * r->desc.width, r->fb.id + (size_t)y0 * r->desc.width,
+                   sizeof(uint32_t) * (size_t)(y1 - y0) * r->desc.width);
+        wk->resolved += shade_resolve(&sc, &r->fb, y0, y1);
+        wk->t_raster += t1 - t0;
+        wk->t_resolve += now_ms() - t1;
+    }
+}
+
+/* Phong: light each resolved pixel, band by band. */
+static void job_light(void *arg, int w) {
+    illum_renderer *r = arg;
+    worker *wk = &r->workers[w];
+    shade_ctx sc = {.shading = r->desc.shading, .materials = r->scene->materials};
+    for (;;) {
+        size_t b = atomic_fetch_add(&r->next, 1);
+        if (b >= (size_t)r->nbands) break;
+        int y0 = (int)b * BAND_ROWS, y1 = y0 + BAND_ROWS > r->desc.height ? r->desc.height : y0 + BAND_ROWS;
+        wk->lit += shade_light(&sc, wk->queue, &r->fb, y0, y1);
+    }
+}
+
+static void run(illum_renderer *r, pool_job job) {
+    atomic_store(&r->next, 0);
+    pool_run(r->pool, job, r);
+}
+
+static illum_result worker_errors(illum_renderer *r) {
+    for (int w = 0; w < r->nworkers; w++)
+        if (r->workers[w].error != ILLUM_OK) return r->workers[w].error;
+    return ILLUM_OK;
+}
+
+/* ---- The frame --------------------------------------------------------- */
+
+static size_t pending_records(const illum_renderer *r) {
+    size_t n = 0;
+    for (int w = 0; w < r->nworkers; w++) n += r->workers[w].arena.count;
+    return n;
+}
+
+/* Drops the records, bins and chunks (after a flush, or at frame start). */
+static void drop_records(illum_renderer *r) {
+    for (int w = 0; w < r->nworkers; w++) {
+        worker *wk = &r->workers[w];
+        wk->arena.count = 0;
+        wk->bins.count = 0;
+        wk->offs_count = 0;
+    }
+    r->chunk_count = r->job_first = 0;
+}
+
+static void flush(illum_renderer *r) {
+    run(r, job_raster);
+    r->cleared = true;
+    r->stats.flushes++;
+}
+
+/* Sets up the chunks queued since job_first. */
+static illum_result run_setup(illum_renderer *r) {
+    if (r->job_first == r->chunk_count) return ILLUM_OK;
+    run(r, job_setup);
+    r->job_first = r->chunk_count;
+    illum_result res = worker_errors(r);
+    if (res == ILLUM_OK && pending_records(r) >= FLUSH_RECORDS) {
+        flush(r);
+        drop_records(r);
+    }
+    return res;
+}
+
+static illum_result queue_chunk(illum_renderer *r, uint32_t mesh, uint32_t first, uint32_t end,
+                                bool own) {
+    if (!illum_grow(&r->desc.allocator, (void **)&r->chunks, &r->chunk_cap, r->chunk_count + 1,
+                    sizeof(chunk)))
+        return ILLUM_OUT_OF_MEMORY;
+    r->chunks[r->chunk_count++] = (chunk){.mesh = mesh, .first = first, .end = end, .own_vertices = own};
+    return r->chunk_count - r->job_first >= JOB_CHUNKS ? run_setup(r) : ILLUM_OK;
+}
+
+static illum_result geometry(illum_renderer *r) {
+    const illum_scene *s = r->scene;
+    for (size_t i = 0; i < s->mesh_count; i++) {
+        const scene_mesh *m = &s->meshes[i];
+        r->stats.triangles += m->triangle_count;
+        if (m->triangle_count == 0) continue;
+        xform_mesh xm;
+        xform_mesh_init(&r->view, m, &xm);
+        if (xform_sphere_outside(&r->view, xm.mv, m->centre, m->radius)) {
+            r->stats.instances_culled++;
+            r->stats.triangles_culled += m->triangle_count;
+            continue;
+        }
+        illum_result res;
+        if (m->triangle_count <= CHUNK_TRIS && m->vertex_count <= 2 * CHUNK_TRIS) {
+            res = queue_chunk(r, (uint32_t)i, 0, m->triangle_count, true);
+        } else {
+            /* A big mesh: its chunks share one vertex pass, so set up what is
+             * queued first, then transform it on every worker. */
+            if ((res = run_setup(r)) != ILLUM_OK) return res;
+            if (!xform_verts_reserve(&r->shared, m->vertex_count, &r->desc.allocator))
+                return ILLUM_OUT_OF_MEMORY;
+            r->big_mesh = (uint32_t)i;
+            r->big_xm = xm;
+            run(r, job_vertices);
+            for (uint32_t t = 0; t < m->triangle_count && res == ILLUM_OK; t += CHUNK_TRIS) {
+                uint32_t end = m->triangle_count - t > CHUNK_TRIS ? t + CHUNK_TRIS : m->triangle_count;
+                res = queue_chunk(r, (uint32_t)i, t, end, false);
+            }
+            if (res == ILLUM_OK) res = run_setup(r);
+        }
+        if (res != ILLUM_OK) return res;
+    }
+    return run_setup(r);
+}
+
+static void gather_stats(illum_renderer *r, double t_frame0, double t_geom, double t_flush,
+                         double t_light) {
+    illum_stats *st = &r->stats;
+    double xf = 0, su = 0, ra = 0, re = 0;
+    for (int w = 0; w < r->nworkers; w++) {
+        const worker *wk = &r->workers[w];
+        st->triangles_front += wk->setup.front;
+        st->triangles_outside += wk->setup.outside;
+        st->triangles_back += wk->setup.back;
+        st->triangles_empty += wk->setup.empty;
+        st->triangles_nonfinite += wk->setup.nonfinite;
+        st->triangles_clipped += wk->setup.clipped;
+        st->fragments += wk->fragments;
+        st->pixels_covered += wk->resolved;
+        st->pixels_shaded += wk->lit;
+        st->vertices_lit += wk->vertices_lit;
+        xf += wk->t_xform, su += wk->t_setup, ra += wk->t_raster, re += wk->t_resolve;
+    }
+    if (r->desc.shading == ILLUM_SHADING_FLAT) st->triangles_lit = st->triangles_front;
+    if (r->desc.reference && r->desc.shading == ILLUM_SHADING_PHONG) st->pixels_shaded = st->pixels_covered;
+    /* Wall time of the interleaved stages, split by the workers' shares. */
+    st->transform_ms = xf + su > 0 ? t_geom * xf / (xf + su) : 0;
+    st->setup_ms = t_geom - st->transform_ms;
+    st->raster_ms = ra + re > 0 ? t_flush * ra / (ra + re) : 0;
+    st->resolve_ms = t_flush - st->raster_ms;
+    st->shade_ms = t_light;
+    st->total_ms = now_ms() - t_frame0;
+    st->bands = (uint64_t)r->nbands;
+    st->threads = r->nworkers;
+    st->isa = r->desc.reference ? ILLUM_ISA_SCALAR : r->kernel.isa;
+    st->kernel = r->desc.reference ? "reference (double)" : r->kernel.variant;
+}
+
+static void count_empty_bands(illum_renderer *r) {
+    for (int b = 0; b < r->nbands; b++) {
+        int y0 = b * BAND_ROWS, y1 = y0 + BAND_ROWS > r->desc.height ? r->desc.height : y0 + BAND_ROWS;
+        const uint32_t *id = r->fb.id + (size_t)y0 * r->desc.width;
+        size_t n = (size_t)(y1 - y0) * r->desc.width, k = 0;
+        while (k < n && id[k] == FB_EMPTY) k++;
+        r->stats.bands_empty += k == n;
+    }
 }
 
 illum_result illum_render(illum_renderer *r, const illum_scene *scene) {
@@ -151,85 +462,48 @@ illum_result illum_render(illum_renderer *r, const illum_scene *scene) {
     const illum_renderer_desc *d = &r->desc;
     double t0 = now_ms();
     memset(&r->stats, 0, sizeof r->stats);
-    r->tris.count = 0;
-    fb_clear_rows(&r->fb, 0, d->height);
+    for (int w = 0; w < r->nworkers; w++) {
+        worker *wk = &r->workers[w];
+        wk->setup = (setup_stats){0};
+        wk->fragments = wk->resolved = wk->lit = wk->vertices_lit = 0;
+        wk->t_xform = wk->t_setup = wk->t_raster = wk->t_resolve = 0.0;
+        wk->error = ILLUM_OK;
+    }
+    drop_records(r);
+    r->scene = scene;
+    r->cleared = false;
 
     illum_camera cam;
     scene_camera(scene, (double)d->width / d->height, &cam);
-    xform_view view;
-    xform_view_init(&cam, (double)d->width / d->height, &view);
+    xform_view_init(&cam, d->width, d->height, &r->view);
     if (!reserve_lights(r, light_env_count(scene))) return ILLUM_OUT_OF_MEMORY;
-    light_env env;
-    light_env_build(scene, view.view, d->specular == ILLUM_SPECULAR_BLINN, view.ortho, r->lights,
-                    r->lights_d, &env);
-    light_kernel_select(d->isa, d->precision, &env, &r->kernel);
-    light_queue_init(r->queue, &env, r->kernel.fn, d->reference);
+    light_env_build(scene, r->view.view, d->specular == ILLUM_SPECULAR_BLINN, r->view.ortho,
+                    r->lights, r->lights_d, &r->env);
+    light_kernel_select(d->isa, d->precision, &r->env, &r->kernel);
+    for (int w = 0; w < r->nworkers; w++)
+        light_queue_init(r->workers[w].queue, &r->env, r->kernel.fn, d->reference);
 
-    setup_ctx sc = {.width = d->width, .height = d->height, .shading = d->shading,
-                    .materials = scene->materials, .queue = r->queue,
-                    .alloc = &d->allocator, .out = &r->tris};
-    setup_guard_band(d->width, d->height, &sc.gx, &sc.gy);
-    double t_xform = 0.0, t_setup = 0.0;
-    illum_result res = ILLUM_OK;
-    for (size_t i = 0; i < scene->mesh_count && res == ILLUM_OK; i++) {
-        const scene_mesh *m = &scene->meshes[i];
-        r->stats.triangles += m->triangle_count;
-        if (m->triangle_count == 0) continue;
-        double ta = now_ms();
-        if (!reserve_verts(r, m->vertex_count)) {
-            res = ILLUM_OUT_OF_MEMORY;
-            break;
-        }
-        xform_mesh xm;
-        xform_mesh_init(&view, m, &xm);
-        xform_vertices(&view, &xm, m, &r->verts);
-        if (d->shading == ILLUM_SHADING_GOURAUD) {
-            uint64_t before = r->queue->evaluated;
-            light_vertices(r, m, &scene->materials[m->material]);
-            r->stats.vertices_lit += r->queue->evaluated - before;
-        }
-        double tb = now_ms();
-        uint64_t before = r->queue->evaluated;
-        res = setup_mesh(&sc, m, &xm, &r->verts);
-        light_queue_flush(r->queue);
-        uint64_t lit = r->queue->evaluated - before;
-        if (d->shading == ILLUM_SHADING_FLAT) r->stats.triangles_lit += lit;
-        else r->stats.vertices_lit += lit;
-        t_xform += tb - ta;
-        t_setup += now_ms() - tb;
-    }
-    if (sc.nonfinite)
-        illum_log(&d->logger, ILLUM_LOG_WARNING,
-                  "%llu triangles dropped: non-finite positions", (unsigned long long)sc.nonfinite);
+    illum_result res = geometry(r);
+    double t1 = now_ms();
+    uint64_t nonfinite = 0;
+    for (int w = 0; w < r->nworkers; w++) nonfinite += r->workers[w].setup.nonfinite;
+    if (nonfinite)
+        illum_log(&d->logger, ILLUM_LOG_WARNING, "%llu triangles dropped: non-finite positions",
+                  (unsigned long long)nonfinite);
     if (res != ILLUM_OK) {
-        illum_log(&d->logger, ILLUM_LOG_ERROR, "render: out of memory for %zu triangle records",
-                  r->tris.count);
-        r->tris.count = 0;
+        illum_log(&d->logger, ILLUM_LOG_ERROR, "render: out of memory for the triangle records");
+        drop_records(r);
         fb_clear_rows(&r->fb, 0, d->height);
         return res;
     }
-
-    double t1 = now_ms();
-    r->stats.fragments = raster_band(&r->tris, 0, d->height, &r->fb);
+    double t_flush0 = now_ms();
+    flush(r);
     double t2 = now_ms();
-    shade_ctx shc = {.shading = d->shading, .reference = d->reference,
-                     .materials = scene->materials, .tris = &r->tris,
-                     .queue = d->shading == ILLUM_SHADING_PHONG && !d->reference ? r->queue : NULL,
-                     .env = &env};
-    shade_stats ss = {0};
-    shade_rows(&shc, &r->fb, 0, d->height, &ss);
+    count_empty_bands(r);
     double t3 = now_ms();
-
-    r->stats.triangles_front = sc.front;
-    r->stats.pixels_covered = ss.covered;
-    r->stats.pixels_shaded = ss.shaded;
-    r->stats.transform_ms = t_xform;
-    r->stats.setup_ms = t_setup;
-    r->stats.raster_ms = t2 - t1;
-    r->stats.shade_ms = t3 - t2;
-    r->stats.total_ms = t3 - t0;
-    r->stats.isa = d->reference ? ILLUM_ISA_SCALAR : r->kernel.isa;
-    r->stats.kernel = d->reference ? "reference (double)" : r->kernel.variant;
+    if (d->shading == ILLUM_SHADING_PHONG && !d->reference) run(r, job_light);
+    double t4 = now_ms();
+    gather_stats(r, t0, t1 - t0, t2 - t_flush0, t4 - t3);
     return ILLUM_OK;
 }
 
@@ -242,10 +516,33 @@ void illum_renderer_stats(const illum_renderer *r, illum_stats *stats) {
     *stats = r->stats;
 }
 
-const uint32_t *render_ids(const illum_renderer *r) {
-    return r->fb.id;
+/* ---- For tests (render.h) ---------------------------------------------- */
+
+illum_result render_keep_ids(illum_renderer *r) {
+    if (!r->ids)
+        r->ids = illum_alloc(&r->desc.allocator,
+                             sizeof(uint32_t) * (size_t)r->desc.width * (size_t)r->desc.height);
+    return r->ids ? ILLUM_OK : ILLUM_OUT_OF_MEMORY;
 }
 
-const tri_list *render_tris(const illum_renderer *r) {
-    return &r->tris;
+const uint32_t *render_ids(const illum_renderer *r) {
+    return r->ids;
+}
+
+size_t render_record_count(const illum_renderer *r) {
+    return pending_records(r);
+}
+
+const tri *render_record(const illum_renderer *r, size_t k) {
+    for (size_t c = 0; c < r->chunk_count; c++) {
+        const chunk *ch = &r->chunks[c];
+        size_t n = ch->rec_end - ch->rec_first;
+        if (k < n) return &r->workers[ch->worker].arena.tris[ch->rec_first + k];
+        k -= n;
+    }
+    return NULL;
+}
+
+const tri *render_record_by_id(const illum_renderer *r, uint32_t id) {
+    return &r->workers[id >> RECORD_INDEX_BITS].arena.tris[id & RECORD_MAX];
 }

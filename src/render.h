@@ -7,11 +7,15 @@
 
 #include "setup.h"
 
-/* The visibility buffer of the last frame: the record id of each pixel's
- * nearest triangle, FB_EMPTY (fb.h) where nothing is drawn. */
+/* Keep each pixel's record id as raster left it (before resolve) from the
+ * next frame on; render_ids() returns them (NULL before). */
+illum_result render_keep_ids(illum_renderer *r);
 const uint32_t *render_ids(const illum_renderer *r);
 
-/* The triangle records of the last frame, in draw order. */
-const tri_list *render_tris(const illum_renderer *r);
+/* The records of the last flush of the last frame, in draw order, and one
+ * by its id. */
+size_t render_record_count(const illum_renderer *r);
+const tri *render_record(const illum_renderer *r, size_t k);
+const tri *render_record_by_id(const illum_renderer *r, uint32_t id);
 
 #endif

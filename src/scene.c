@@ -68,6 +68,27 @@ static void identity(float m[16]) {
     for (int i = 0; i < 16; i++) m[i] = i % 5 == 0 ? 1.0f : 0.0f;
 }
 
+/* Centre of the box of the finite vertices, radius to the farthest one. */
+static void bounding_sphere(scene_mesh *m) {
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (uint32_t v = 0; v < m->vertex_count; v++) {
+        const float *p = &m->positions[3 * v];
+        if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) continue;
+        for (int c = 0; c < 3; c++) lo[c] = fmin(lo[c], p[c]), hi[c] = fmax(hi[c], p[c]);
+    }
+    double c[3] = {0, 0, 0}, r2 = 0.0;
+    if (lo[0] <= hi[0])
+        for (int k = 0; k < 3; k++) c[k] = 0.5 * (lo[k] + hi[k]);
+    for (uint32_t v = 0; v < m->vertex_count; v++) {
+        const float *p = &m->positions[3 * v];
+        double d2 = 0.0;
+        for (int k = 0; k < 3; k++) d2 += (p[k] - c[k]) * (p[k] - c[k]);
+        if (isfinite(d2)) r2 = fmax(r2, d2);
+    }
+    for (int k = 0; k < 3; k++) m->centre[k] = (float)c[k];
+    m->radius = (float)(sqrt(r2) * (1.0 + 1e-6));
+}
+
 static void *copy(const void *src, size_t bytes) {
     void *p = malloc(bytes ? bytes : 1);
     if (p && bytes) memcpy(p, src, bytes);
@@ -111,6 +132,7 @@ illum_result illum_scene_add_mesh(illum_scene *s, const illum_mesh *m) {
     }
     for (size_t i = 0; i < index_count; i++)
         mesh.indices[i] = m->indices ? m->indices[i] : (uint32_t)i;
+    bounding_sphere(&mesh);
     if (all_zero(m->transform, 16)) identity(mesh.transform);
     else memcpy(mesh.transform, m->transform, sizeof mesh.transform);
     s->meshes[s->mesh_count++] = mesh;

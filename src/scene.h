@@ -21,6 +21,8 @@ typedef struct scene_mesh {
     uint32_t triangle_count;
     uint32_t material;
     float transform[16]; /* model → world, column-major */
+    float centre[3];     /* model-space bounding sphere (frustum culling) */
+    float radius;
 } scene_mesh;
 
 struct illum_scene {

@@ -3,6 +3,7 @@
  */
 #include "setup.h"
 #include "clip.h"
+#include "raster.h"
 
 #include <math.h>
 #include <string.h>
@@ -12,6 +13,20 @@ void setup_guard_band(int width, int height, double *gx, double *gy) {
      * |x_ndc| ≤ 2 (GUARD_PIXELS − 1) / W − 1; likewise y. */
     *gx = 2.0 * (GUARD_PIXELS - 1) / width - 1.0;
     *gy = 2.0 * (GUARD_PIXELS - 1) / height - 1.0;
+}
+
+size_t setup_attr_size(illum_shading s) {
+    switch (s) {
+    case ILLUM_SHADING_FLAT: return sizeof(attr_flat);
+    case ILLUM_SHADING_GOURAUD: return sizeof(attr_gouraud);
+    default: return sizeof(attr_phong);
+    }
+}
+
+void tri_arena_free(tri_arena *a, const illum_allocator *al) {
+    illum_free(al, a->tris);
+    illum_free(al, a->attrs);
+    memset(a, 0, sizeof *a);
 }
 
 /* ⌈a / b⌉ for b > 0. */
@@ -24,186 +39,281 @@ static int32_t clamp32(int64_t v, int32_t lo, int32_t hi) {
     return v < lo ? lo : (v > hi ? hi : (int32_t)v);
 }
 
-/* Weighted sum of a per-vertex attribute: Σ b_k · a[idx_k]. */
-static float combine(const double b[3], const float *a, const uint32_t idx[3]) {
-    return (float)(b[0] * a[idx[0]] + b[1] * a[idx[1]] + b[2] * a[idx[2]]);
-}
-
-static bool is_unit(const double b[3], int k) {
-    return b[k] == 1.0 && b[(k + 1) % 3] == 0.0 && b[(k + 2) % 3] == 0.0;
-}
-
+/* Room for one more record. Queued colours point into the attributes:
+ * they are written before anything moves. */
 static bool reserve(setup_ctx *ctx) {
-    tri_list *l = ctx->out;
-    if (l->count < l->cap) return true;
-    /* Queued colours point into the records: write them before moving. */
+    tri_arena *a = ctx->out;
+    if (a->count < a->cap) return true;
     light_queue_flush(ctx->queue);
-    /* Both arrays grow alike; if only the first could, the smaller capacity
-     * is kept, which stays true of both. */
-    size_t cap_t = l->cap, cap_s = l->cap;
-    bool ok = illum_grow(ctx->alloc, (void **)&l->tris, &cap_t, l->count + 1, sizeof(tri)) &&
-              illum_grow(ctx->alloc, (void **)&l->shades, &cap_s, l->count + 1, sizeof(tri_shade));
-    if (ok) l->cap = cap_t < cap_s ? cap_t : cap_s;
+    size_t cap_t = a->cap, cap_a = a->cap, size = setup_attr_size(ctx->shading);
+    /* If only the first array grows, the old capacity stays true of both. */
+    bool ok = illum_grow(ctx->alloc, (void **)&a->tris, &cap_t, a->count + 1, sizeof(tri)) &&
+              illum_grow(ctx->alloc, (void **)&a->attrs, &cap_a, a->count + 1, size);
+    if (ok) a->cap = cap_t < cap_a ? cap_t : cap_a;
     return ok;
 }
 
-/* What one source triangle brings to each of its records. */
+/* What one source triangle brings to each of its records; the face
+ * normal and centroid are computed when first needed. */
 typedef struct source {
     uint32_t idx[3];
-    float nf[3];   /* face normal, front side */
-    float pf[3];   /* centroid, view space */
-    bool vn_ok;    /* all three vertex normals usable */
     bool clipped;
+    bool vn_ok;     /* all three vertex normals usable */
+    bool nf_done;
+    float nf[3];    /* face normal, front side (SHADING.md §2) */
+    const float *model[3];
 } source;
 
-/* Gouraud colours at the three source vertices with the face normal,
- * evaluated now (for a clipped triangle, whose records interpolate them). */
-static void face_lit_vertices(setup_ctx *ctx, const xform_verts *xv, const source *s,
-                              const float n[3], const illum_material *mat, float out[3][3]) {
+/* A vertex of a record before orientation. */
+typedef struct svert {
+    int32_t x, y;
+    double d, inv_w;
+    int k;          /* the source vertex it is, or −1 for a clipped one */
+    double b[3];    /* barycentric weights in the source triangle (clipped) */
+} svert;
+
+static const float *face_normal(source *s, const xform_mesh *xm) {
+    if (!s->nf_done) {
+        /* No direction in model space: face the viewer. */
+        if (!xform_face_normal(xm, s->model[0], s->model[1], s->model[2], s->nf))
+            s->nf[0] = 0.0f, s->nf[1] = 0.0f, s->nf[2] = 1.0f;
+        s->nf_done = true;
+    }
+    return s->nf;
+}
+
+/* A per-vertex attribute plane at a record vertex: a copy, or the weighted
+ * sum for a clipped vertex. */
+static float at(const float *plane, const source *s, const svert *v) {
+    if (v->k >= 0) return plane[s->idx[v->k]];
+    return (float)(v->b[0] * plane[s->idx[0]] + v->b[1] * plane[s->idx[1]] + v->b[2] * plane[s->idx[2]]);
+}
+
+/* The same for a 3-vector stored 3 floats a vertex. */
+static void at3(const float *aos, const source *s, const svert *v, float out[3]) {
+    for (int c = 0; c < 3; c++) {
+        if (v->k >= 0) {
+            out[c] = aos[3 * s->idx[v->k] + c];
+        } else {
+            out[c] = (float)(v->b[0] * aos[3 * s->idx[0] + c] + v->b[1] * aos[3 * s->idx[1] + c] +
+                             v->b[2] * aos[3 * s->idx[2] + c]);
+        }
+    }
+}
+
+static void position(const xform_verts *xv, const source *s, const svert *v, float p[3]) {
+    p[0] = at(xv->vx, s, v), p[1] = at(xv->vy, s, v), p[2] = at(xv->vz, s, v);
+}
+
+/* Gouraud with the face normal: the colours at the three source vertices,
+ * evaluated now, then interpolated to the record's (clipped) vertices. */
+static void face_lit(setup_ctx *ctx, const xform_verts *xv, const source *s, const float n[3],
+                     const illum_material *mat, const svert *const v[3], float col[3][3]) {
+    float lit[3][3];
     for (int k = 0; k < 3; k++) {
         uint32_t i = s->idx[k];
         float p[3] = {xv->vx[i], xv->vy[i], xv->vz[i]};
-        light_queue_push(ctx->queue, n, p, mat, out[k]);
+        light_queue_push(ctx->queue, n, p, mat, lit[k]);
     }
     light_queue_flush(ctx->queue);
+    for (int j = 0; j < 3; j++)
+        for (int c = 0; c < 3; c++)
+            col[j][c] = v[j]->k >= 0 ? lit[v[j]->k][c]
+                                     : (float)(v[j]->b[0] * lit[0][c] + v[j]->b[1] * lit[1][c] +
+                                               v[j]->b[2] * lit[2][c]);
 }
 
-static illum_result emit(setup_ctx *ctx, const xform_verts *xv, const source *s,
-                         const illum_material *mat, uint32_t material,
-                         const clip_vert *sv[3]) {
-    int64_t X[3], Y[3];
-    double d[3], inv_w[3];
-    for (int k = 0; k < 3; k++) {
-        const double *c = sv[k]->c;
-        inv_w[k] = 1.0 / c[3];
-        double xi = (c[0] * inv_w[k] + 1.0) * 0.5 * ctx->width;
-        double yi = (1.0 - c[1] * inv_w[k]) * 0.5 * ctx->height;
-        X[k] = llrint(xi * FIXED_ONE);
-        Y[k] = llrint(yi * FIXED_ONE);
-        d[k] = c[2] * inv_w[k];
+static void write_attrs(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv, source *s,
+                        const illum_material *mat, uint32_t material, bool back,
+                        const svert *const v[3], void *out) {
+    float flip = back ? -1.0f : 1.0f;
+    if (ctx->shading == ILLUM_SHADING_FLAT) {
+        attr_flat *a = out;
+        float p[3][3], pf[3], nf[3];
+        const float *n = face_normal(s, xm);
+        for (int j = 0; j < 3; j++) {
+            a->inv_w[j] = (float)v[j]->inv_w;
+            position(xv, s, v[j], p[j]);
+            a->zv[j] = -p[j][2];
+        }
+        for (int c = 0; c < 3; c++) {
+            uint32_t i0 = s->idx[0], i1 = s->idx[1], i2 = s->idx[2];
+            const float *plane = c == 0 ? xv->vx : c == 1 ? xv->vy : xv->vz;
+            pf[c] = (float)(((double)plane[i0] + plane[i1] + plane[i2]) / 3.0);
+            nf[c] = flip * n[c];
+        }
+        light_queue_push(ctx->queue, nf, pf, mat, a->col);
+    } else if (ctx->shading == ILLUM_SHADING_GOURAUD) {
+        attr_gouraud *a = out;
+        for (int j = 0; j < 3; j++) {
+            a->inv_w[j] = (float)v[j]->inv_w;
+            a->zv[j] = -at(xv->vz, s, v[j]);
+        }
+        if (s->vn_ok) {
+            for (int j = 0; j < 3; j++) at3(xv->col[back], s, v[j], a->col[j]);
+        } else {
+            const float *n = face_normal(s, xm);
+            float nf[3] = {flip * n[0], flip * n[1], flip * n[2]};
+            if (!s->clipped) {
+                for (int j = 0; j < 3; j++) {
+                    float p[3];
+                    position(xv, s, v[j], p);
+                    light_queue_push(ctx->queue, nf, p, mat, a->col[j]);
+                }
+            } else {
+                face_lit(ctx, xv, s, nf, mat, v, a->col);
+            }
+        }
+    } else {
+        attr_phong *a = out;
+        a->material = material;
+        const float *n = s->vn_ok ? NULL : face_normal(s, xm);
+        for (int j = 0; j < 3; j++) {
+            a->inv_w[j] = (float)v[j]->inv_w;
+            position(xv, s, v[j], a->pos[j]);
+            if (n) {
+                for (int c = 0; c < 3; c++) a->nrm[j][c] = flip * n[c];
+            } else {
+                a->nrm[j][0] = flip * at(xv->nx, s, v[j]);
+                a->nrm[j][1] = flip * at(xv->ny, s, v[j]);
+                a->nrm[j][2] = flip * at(xv->nz, s, v[j]);
+            }
+        }
     }
-    int64_t area = (X[1] - X[0]) * (Y[2] - Y[0]) - (X[2] - X[0]) * (Y[1] - Y[0]);
-    if (area == 0) return ILLUM_OK;
-    bool back = area > 0;
-    if (back && !mat->double_sided) return ILLUM_OK;
+}
 
+static illum_result emit(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv, source *s,
+                         const illum_material *mat, uint32_t material, const svert *const in[3]) {
+    int64_t area = ((int64_t)in[1]->x - in[0]->x) * ((int64_t)in[2]->y - in[0]->y) -
+                   ((int64_t)in[2]->x - in[0]->x) * ((int64_t)in[1]->y - in[0]->y);
+    if (area == 0) {
+        ctx->stats.empty++;
+        return ILLUM_OK;
+    }
+    bool back = area > 0;
+    if (back && !mat->double_sided) {
+        ctx->stats.back++;
+        return ILLUM_OK;
+    }
     /* Orient (edge(v0, v1, v2) < 0), then rotate: least (y, x) first. */
-    int ord[3] = {0, back ? 2 : 1, back ? 1 : 2};
+    const svert *o3[3] = {in[0], back ? in[2] : in[1], back ? in[1] : in[2]};
     int r = 0;
     for (int k = 1; k < 3; k++)
-        if (Y[ord[k]] < Y[ord[r]] || (Y[ord[k]] == Y[ord[r]] && X[ord[k]] < X[ord[r]])) r = k;
-    int o[3] = {ord[r], ord[(r + 1) % 3], ord[(r + 2) % 3]};
+        if (o3[k]->y < o3[r]->y || (o3[k]->y == o3[r]->y && o3[k]->x < o3[r]->x)) r = k;
+    const svert *v[3] = {o3[r], o3[(r + 1) % 3], o3[(r + 2) % 3]};
 
-    /* Row and column ranges of the pixel centres it can cover. */
-    int64_t ylo = Y[0], yhi = Y[0], xlo = X[0], xhi = X[0];
-    for (int k = 1; k < 3; k++) {
-        ylo = Y[k] < ylo ? Y[k] : ylo, yhi = Y[k] > yhi ? Y[k] : yhi;
-        xlo = X[k] < xlo ? X[k] : xlo, xhi = X[k] > xhi ? X[k] : xhi;
+    tri t;
+    int32_t ylo = v[0]->y, yhi = v[0]->y, xlo = v[0]->x, xhi = v[0]->x;
+    for (int k = 0; k < 3; k++) {
+        t.x[k] = v[k]->x, t.y[k] = v[k]->y;
+        ylo = v[k]->y < ylo ? v[k]->y : ylo, yhi = v[k]->y > yhi ? v[k]->y : yhi;
+        xlo = v[k]->x < xlo ? v[k]->x : xlo, xhi = v[k]->x > xhi ? v[k]->x : xhi;
     }
-    int32_t row0 = clamp32(ceil_div(ylo - FIXED_HALF, FIXED_ONE), 0, ctx->height);
-    int32_t row1 = clamp32(ceil_div(yhi - FIXED_HALF, FIXED_ONE), 0, ctx->height);
-    int32_t col0 = clamp32(ceil_div(xlo - FIXED_HALF, FIXED_ONE), 0, ctx->width);
-    int32_t col1 = clamp32(ceil_div(xhi - FIXED_HALF, FIXED_ONE), 0, ctx->width);
-    if (row0 >= row1 || col0 >= col1) return ILLUM_OK;
+    const int W = ctx->view->width, H = ctx->view->height;
+    t.row0 = clamp32(ceil_div((int64_t)ylo - FIXED_HALF, FIXED_ONE), 0, H);
+    t.row1 = clamp32(ceil_div((int64_t)yhi - FIXED_HALF, FIXED_ONE), 0, H);
+    t.col0 = clamp32(ceil_div((int64_t)xlo - FIXED_HALF, FIXED_ONE), 0, W);
+    t.col1 = clamp32(ceil_div((int64_t)xhi - FIXED_HALF, FIXED_ONE), 0, W);
+    /* No pixel centre: an empty box, or a small one whose centres all miss. */
+    if (t.row0 >= t.row1 || t.col0 >= t.col1 || (raster_is_small(&t) && !raster_covers_any(&t))) {
+        ctx->stats.empty++;
+        return ILLUM_OK;
+    }
+    /* Depth plane from the canonical vertices, in pixels. */
+    double dx1 = (double)(t.x[1] - t.x[0]), dy1 = (double)(t.y[1] - t.y[0]);
+    double dx2 = (double)(t.x[2] - t.x[0]), dy2 = (double)(t.y[2] - t.y[0]);
+    double dd1 = v[1]->d - v[0]->d, dd2 = v[2]->d - v[0]->d;
+    double inv_det = FIXED_ONE / (dx1 * dy2 - dx2 * dy1); /* the fixed-point deltas, in pixels */
+    t.z0 = (float)v[0]->d;
+    t.zdx = (float)((dd1 * dy2 - dd2 * dy1) * inv_det);
+    t.zdy = (float)((dx1 * dd2 - dx2 * dd1) * inv_det);
 
     if (!reserve(ctx)) return ILLUM_OUT_OF_MEMORY;
-    tri *t = &ctx->out->tris[ctx->out->count];
-    tri_shade *sh = &ctx->out->shades[ctx->out->count];
-    ctx->out->count++;
-    ctx->front++;
-
-    for (int j = 0; j < 3; j++) t->x[j] = (int32_t)X[o[j]], t->y[j] = (int32_t)Y[o[j]];
-    t->row0 = row0, t->row1 = row1;
-    /* Depth plane from the canonical vertices, in pixels. */
-    double dx1 = (double)(X[o[1]] - X[o[0]]) / FIXED_ONE, dy1 = (double)(Y[o[1]] - Y[o[0]]) / FIXED_ONE;
-    double dx2 = (double)(X[o[2]] - X[o[0]]) / FIXED_ONE, dy2 = (double)(Y[o[2]] - Y[o[0]]) / FIXED_ONE;
-    double dd1 = d[o[1]] - d[o[0]], dd2 = d[o[2]] - d[o[0]];
-    double det = dx1 * dy2 - dx2 * dy1;
-    t->z0 = (float)d[o[0]];
-    t->zdx = (float)((dd1 * dy2 - dd2 * dy1) / det);
-    t->zdy = (float)((dx1 * dd2 - dx2 * dd1) / det);
-
-    /* Attributes at the record's vertices. */
-    float flip = back ? -1.0f : 1.0f;
-    for (int c = 0; c < 3; c++) sh->nf[c] = flip * s->nf[c];
-    sh->material = material;
-    for (int j = 0; j < 3; j++) {
-        const double *b = sv[o[j]]->b;
-        sh->inv_w[j] = (float)inv_w[o[j]];
-        sh->pos[j][0] = combine(b, xv->vx, s->idx);
-        sh->pos[j][1] = combine(b, xv->vy, s->idx);
-        sh->pos[j][2] = combine(b, xv->vz, s->idx);
-        if (ctx->shading == ILLUM_SHADING_PHONG) {
-            if (s->vn_ok) {
-                sh->nrm[j][0] = flip * combine(b, xv->nx, s->idx);
-                sh->nrm[j][1] = flip * combine(b, xv->ny, s->idx);
-                sh->nrm[j][2] = flip * combine(b, xv->nz, s->idx);
-            } else {
-                memcpy(sh->nrm[j], sh->nf, sizeof sh->nf);
-            }
-        } else if (ctx->shading == ILLUM_SHADING_GOURAUD && s->vn_ok) {
-            const float *col = xv->col[back];
-            for (int c = 0; c < 3; c++)
-                sh->col[j][c] = (float)(b[0] * col[3 * s->idx[0] + c] + b[1] * col[3 * s->idx[1] + c] +
-                                        b[2] * col[3 * s->idx[2] + c]);
-        }
-    }
-    if (ctx->shading == ILLUM_SHADING_FLAT) {
-        light_queue_push(ctx->queue, sh->nf, s->pf, mat, sh->col[0]);
-    } else if (ctx->shading == ILLUM_SHADING_GOURAUD && !s->vn_ok) {
-        if (!s->clipped) {
-            for (int j = 0; j < 3; j++) light_queue_push(ctx->queue, sh->nf, sh->pos[j], mat, sh->col[j]);
-        } else {
-            float lit[3][3];
-            face_lit_vertices(ctx, xv, s, sh->nf, mat, lit);
-            for (int j = 0; j < 3; j++) {
-                const double *b = sv[o[j]]->b;
-                for (int c = 0; c < 3; c++)
-                    sh->col[j][c] = (float)(b[0] * lit[0][c] + b[1] * lit[1][c] + b[2] * lit[2][c]);
-            }
-        }
-    }
+    tri_arena *a = ctx->out;
+    a->tris[a->count] = t;
+    void *attrs = a->attrs + a->count * setup_attr_size(ctx->shading);
+    a->count++;
+    ctx->stats.front++;
+    write_attrs(ctx, xm, xv, s, mat, material, back, v, attrs);
     return ILLUM_OK;
 }
 
-static bool finite4(const xform_verts *xv, uint32_t i) {
-    return isfinite(xv->cx[i]) && isfinite(xv->cy[i]) && isfinite(xv->cz[i]) &&
-           isfinite(xv->cw[i]) && isfinite(xv->vz[i]);
-}
-
-illum_result setup_mesh(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
-                        const xform_verts *xv) {
+illum_result setup_triangles(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
+                             const xform_verts *xv, uint32_t first, uint32_t end) {
     const illum_material *mat = &ctx->materials[m->material];
-    for (uint32_t t = 0; t < m->triangle_count; t++) {
-        source s = {.idx = {m->indices[3 * t], m->indices[3 * t + 1], m->indices[3 * t + 2]}};
-        if (!finite4(xv, s.idx[0]) || !finite4(xv, s.idx[1]) || !finite4(xv, s.idx[2])) {
-            ctx->nonfinite++;
+    const xform_view *view = ctx->view;
+    for (uint32_t t = first; t < end; t++) {
+        const uint32_t *idx = &m->indices[3 * t];
+        unsigned c0 = xv->code[idx[0]], c1 = xv->code[idx[1]], c2 = xv->code[idx[2]];
+        if ((c0 | c1 | c2) & XFORM_NONFINITE) {
+            ctx->stats.nonfinite++;
             continue;
         }
-        double in[3][4];
-        for (int k = 0; k < 3; k++) {
-            uint32_t i = s.idx[k];
-            in[k][0] = xv->cx[i], in[k][1] = xv->cy[i], in[k][2] = xv->cz[i], in[k][3] = xv->cw[i];
+        if (c0 & c1 & c2 & XFORM_FRUSTUM) {
+            ctx->stats.outside++;
+            continue;
         }
-        clip_vert poly[CLIP_MAX_VERTS];
-        int n = clip_triangle(in, ctx->gx, ctx->gy, poly);
-        if (n == 0) continue;
-        s.clipped = !(n == 3 && is_unit(poly[0].b, 0) && is_unit(poly[1].b, 1) && is_unit(poly[2].b, 2));
-        if (!xform_face_normal(xm, &m->positions[3 * s.idx[0]], &m->positions[3 * s.idx[1]],
-                               &m->positions[3 * s.idx[2]], s.nf)) {
-            /* No direction in model space: face the viewer. */
-            s.nf[0] = 0.0f, s.nf[1] = 0.0f, s.nf[2] = 1.0f;
+        source s = {.idx = {idx[0], idx[1], idx[2]},
+                    .vn_ok = xv->normal_ok[idx[0]] && xv->normal_ok[idx[1]] && xv->normal_ok[idx[2]]};
+        for (int k = 0; k < 3; k++) s.model[k] = &m->positions[3 * idx[k]];
+        illum_result r = ILLUM_OK;
+        if (!((c0 | c1 | c2) & XFORM_NEEDS_CLIP)) {
+            svert v[3];
+            for (int k = 0; k < 3; k++) {
+                uint32_t i = idx[k];
+                v[k] = (svert){.x = xv->sx[i], .y = xv->sy[i], .d = xv->d[i], .inv_w = xv->inv_w[i], .k = k};
+            }
+            r = emit(ctx, xm, xv, &s, mat, m->material, (const svert *const[3]){&v[0], &v[1], &v[2]});
+        } else {
+            ctx->stats.clipped++;
+            s.clipped = true;
+            double in[3][4];
+            for (int k = 0; k < 3; k++) {
+                uint32_t i = idx[k];
+                in[k][0] = xv->cx[i], in[k][1] = xv->cy[i], in[k][2] = xv->cz[i], in[k][3] = xv->cw[i];
+            }
+            clip_vert poly[CLIP_MAX_VERTS];
+            int n = clip_triangle(in, view->gx, view->gy, poly);
+            if (n == 0) ctx->stats.outside++;
+            svert v[CLIP_MAX_VERTS];
+            for (int k = 0; k < n; k++) {
+                xform_project(view, poly[k].c, &v[k].x, &v[k].y, &v[k].d, &v[k].inv_w);
+                v[k].k = -1;
+                memcpy(v[k].b, poly[k].b, sizeof v[k].b);
+            }
+            for (int k = 1; k + 1 < n && r == ILLUM_OK; k++)
+                r = emit(ctx, xm, xv, &s, mat, m->material,
+                         (const svert *const[3]){&v[0], &v[k], &v[k + 1]});
         }
-        s.vn_ok = xv->normal_ok[s.idx[0]] && xv->normal_ok[s.idx[1]] && xv->normal_ok[s.idx[2]];
-        for (int c = 0; c < 3; c++) {
-            const float *v = c == 0 ? xv->vx : c == 1 ? xv->vy : xv->vz;
-            s.pf[c] = (float)(((double)v[s.idx[0]] + v[s.idx[1]] + v[s.idx[2]]) / 3.0);
-        }
-        for (int k = 1; k + 1 < n; k++) {
-            const clip_vert *sv[3] = {&poly[0], &poly[k], &poly[k + 1]};
-            illum_result r = emit(ctx, xv, &s, mat, m->material, sv);
-            if (r != ILLUM_OK) return r;
-        }
+        if (r != ILLUM_OK) return r;
     }
     return ILLUM_OK;
+}
+
+bool setup_bin(const tri_arena *a, size_t first, size_t end, int nbands, uint32_t *offs,
+               tri_bins *bins, const illum_allocator *al) {
+    for (int b = 0; b <= nbands; b++) offs[b] = 0;
+    size_t total = 0;
+    for (size_t i = first; i < end; i++) {
+        const tri *t = &a->tris[i];
+        int b0 = t->row0 / BAND_ROWS, b1 = (t->row1 - 1) / BAND_ROWS;
+        for (int b = b0; b <= b1; b++) offs[b + 1]++;
+        total += (size_t)(b1 - b0 + 1);
+    }
+    if (!illum_grow(al, (void **)&bins->index, &bins->cap, bins->count + total, sizeof(uint32_t)))
+        return false;
+    uint32_t base = (uint32_t)bins->count;
+    offs[0] = base;
+    for (int b = 0; b < nbands; b++) offs[b + 1] += offs[b];
+    /* fill: a cursor per band, kept in the next band's slot until done */
+    for (size_t i = first; i < end; i++) {
+        const tri *t = &a->tris[i];
+        int b0 = t->row0 / BAND_ROWS, b1 = (t->row1 - 1) / BAND_ROWS;
+        for (int b = b0; b <= b1; b++) bins->index[offs[b]++] = (uint32_t)i;
+    }
+    /* the cursors now sit at each band's end: shift back */
+    for (int b = nbands; b > 0; b--) offs[b] = offs[b - 1];
+    offs[0] = base;
+    bins->count += total;
+    return true;
 }

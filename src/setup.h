@@ -1,18 +1,22 @@
 /*
- * setup — from clipped triangles to self-contained triangle records, the
- * seam between setup and raster.
+ * setup — from transformed triangles to self-contained triangle records,
+ * the seam between setup and raster.
  *
- * In:  one mesh's transformed vertices (xform.h) and its triangles.
- * Out: tri records appended to the frame (raster reads only these) and,
- *      beside each, a tri_shade record (what the shading pass reads).
+ * In:  a range of one mesh's triangles and its transformed vertices
+ *      (xform.h: view and clip positions, outcodes, and the snapped image
+ *      position of every vertex that needs no clipping).
+ * Out: tri records appended to an arena (raster reads only these) and,
+ *      beside each, the attributes the shading mode reads — nothing else.
  *
- * Per triangle: reject non-finite positions (SHADING.md §6), clip (clip.h),
- * divide, viewport, snap to fixed point, cull (back face of a single-sided
- * material, zero area, no pixel row or column), orient every record the
- * same way, rotate it canonically (the vertex of least (y, x) first), set up
- * the depth plane, and gather the attributes the mode reads. Flat colours
- * and the Gouraud colours of triangles without usable vertex normals are
- * queued to the lighting kernel here.
+ * Per triangle: reject it when a vertex is not finite (SHADING.md §6) or
+ * all three are outside one frustum plane; a triangle inside the near and
+ * far planes and the guard band takes the fast path (its vertices were
+ * projected once, in xform); any other is clipped (clip.h). Then cull
+ * (back face of a single-sided material, zero area, no pixel centre),
+ * orient every record the same way, rotate it canonically (the vertex of
+ * least (y, x) first), set up the depth plane and gather the attributes.
+ * Flat colours and the Gouraud colours of triangles without usable vertex
+ * normals are queued to the lighting kernel here.
  */
 #ifndef ILLUM_SETUP_H
 #define ILLUM_SETUP_H
@@ -36,44 +40,93 @@
 typedef struct tri {
     int32_t x[3], y[3];    /* snapped image coordinates, fixed point */
     int32_t row0, row1;    /* pixel rows [row0, row1) it may cover, inside the image */
+    int32_t col0, col1;    /* and columns [col0, col1) */
     float z0, zdx, zdy;    /* depth d = z0 + zdx·(px − x0) + zdy·(py − y0), pixels */
 } tri;
 
-/* What the shading pass needs, per vertex of the record (same order). */
-typedef struct tri_shade {
-    float inv_w[3];     /* 1 / w_clip, for perspective-correct interpolation */
-    float pos[3][3];    /* view-space position (Phong; Z output: −pos.z) */
-    float nrm[3][3];    /* view-space unit normal, flipped on a back face (Phong) */
-    float nf[3];        /* face normal, flipped likewise (zero-length fallback) */
-    float col[3][3];    /* Gouraud: vertex colours; flat: col[0] */
+/* The attributes of a record, per vertex in the record's order; one layout
+ * a mode, holding only what that mode reads. 1 / w_clip gives the
+ * perspective-correct weights; zv (positive view depth) the Z plane. */
+typedef struct attr_phong {
+    float inv_w[3];
+    float pos[3][3];  /* view-space position (Z: −pos.z) */
+    float nrm[3][3];  /* view-space unit normal, flipped on a back face */
     uint32_t material;
-} tri_shade;
+} attr_phong;
 
-/* The frame's records, grown between batches. */
-typedef struct tri_list {
+typedef struct attr_gouraud {
+    float inv_w[3];
+    float col[3][3];  /* vertex colours */
+    float zv[3];
+} attr_gouraud;
+
+typedef struct attr_flat {
+    float inv_w[3];
+    float col[3];     /* the triangle's colour */
+    float zv[3];
+} attr_flat;
+
+/* The size of a record's attributes in mode s. */
+size_t setup_attr_size(illum_shading s);
+
+/* A record's id in the visibility buffer: its worker and its index in
+ * that worker's arena. Arenas are flushed long before 2^27 records. */
+#define RECORD_INDEX_BITS 27
+#define RECORD_MAX ((1u << RECORD_INDEX_BITS) - 1)
+
+static inline uint32_t record_id(int worker, size_t index) {
+    return ((uint32_t)worker << RECORD_INDEX_BITS) | (uint32_t)index;
+}
+
+/* Records of one worker, grown as needed (ids are indices, never pointers). */
+typedef struct tri_arena {
     tri *tris;
-    tri_shade *shades;
+    unsigned char *attrs; /* count × setup_attr_size(mode) */
     size_t count, cap;
-} tri_list;
+} tri_arena;
+
+void tri_arena_free(tri_arena *a, const illum_allocator *al);
+
+/* What setup removed, per worker. */
+typedef struct setup_stats {
+    uint64_t front;      /* records written */
+    uint64_t nonfinite;  /* triangles with a non-finite vertex */
+    uint64_t outside;    /* wholly outside one frustum plane, or clipped away */
+    uint64_t back;       /* back faces of single-sided materials */
+    uint64_t empty;      /* zero area, or no pixel centre */
+    uint64_t clipped;    /* triangles that went through the clipper */
+} setup_stats;
 
 typedef struct setup_ctx {
-    int width, height;
-    double gx, gy;               /* guard band in NDC */
+    const xform_view *view;
     illum_shading shading;
     const illum_material *materials;
     light_queue *queue;
     const illum_allocator *alloc;
-    tri_list *out;
-    uint64_t front;              /* records written */
-    uint64_t nonfinite;          /* triangles dropped for non-finite positions */
+    tri_arena *out;
+    setup_stats stats;
 } setup_ctx;
 
-/* The guard band for an image size (filled into ctx by the caller). */
+/* Binning: the image is cut into bands of BAND_ROWS rows. For a run of
+ * records [first, end) of one arena, setup_bin appends each record's index
+ * once per band it touches, band by band, and writes nbands + 1 offsets:
+ * band b's indices are index[offs[b] … offs[b + 1]). */
+#define BAND_ROWS 16
+
+typedef struct tri_bins {
+    uint32_t *index;
+    size_t count, cap;
+} tri_bins;
+
+bool setup_bin(const tri_arena *a, size_t first, size_t end, int nbands, uint32_t *offs,
+               tri_bins *bins, const illum_allocator *al);
+
+/* The guard band for an image size. */
 void setup_guard_band(int width, int height, double *gx, double *gy);
 
-/* Sets up every triangle of mesh m. ILLUM_OUT_OF_MEMORY when the records
- * cannot grow (what was appended stays valid). */
-illum_result setup_mesh(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
-                        const xform_verts *xv);
+/* Sets up triangles [first, end) of mesh m. ILLUM_OUT_OF_MEMORY when the
+ * records cannot grow (what was appended stays valid). */
+illum_result setup_triangles(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
+                             const xform_verts *xv, uint32_t first, uint32_t end);
 
 #endif

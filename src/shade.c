@@ -1,5 +1,5 @@
 /*
- * shade — the shading pass (see shade.h).
+ * shade — resolve and light (see shade.h).
  */
 #include "shade.h"
 #include "interp.h"
@@ -10,67 +10,125 @@ static bool usable_normal(double len2) {
     return len2 >= 1e-24 && isfinite(len2);
 }
 
-static void shade_pixel_ref(const shade_ctx *ctx, const tri *t, const tri_shade *s, int x, int y,
-                            float *rgba, float *z) {
-    double l[3], c[3];
-    interp_weights_d(t, s, x, y, l);
-    if (ctx->shading == ILLUM_SHADING_PHONG) {
-        const illum_material *m = &ctx->materials[s->material];
-        light_point_d pt = {.shininess = m->shininess};
-        interp3_d(l, s->nrm, pt.n);
-        interp3_d(l, s->pos, pt.p);
-        if (!usable_normal(pt.n[0] * pt.n[0] + pt.n[1] * pt.n[1] + pt.n[2] * pt.n[2]))
-            for (int k = 0; k < 3; k++) pt.n[k] = s->nf[k];
-        for (int k = 0; k < 3; k++) {
-            pt.ka[k] = m->ka[k];
-            pt.kd[k] = m->kd[k];
-            pt.ks[k] = m->ks[k];
-        }
-        light_ref(ctx->env, &pt, c);
-    } else if (ctx->shading == ILLUM_SHADING_GOURAUD) {
-        interp3_d(l, s->col, c);
-    } else {
-        for (int k = 0; k < 3; k++) c[k] = s->col[0][k];
+/* The record's own plane normal in view space: it faces the viewer, as
+ * every record is counter-clockwise in NDC — the face normal already
+ * flipped for a back face. For an interpolated normal of zero length. */
+static void record_normal(const attr_phong *a, double n[3]) {
+    double e1[3], e2[3];
+    for (int c = 0; c < 3; c++) {
+        e1[c] = (double)a->pos[1][c] - a->pos[0][c];
+        e2[c] = (double)a->pos[2][c] - a->pos[0][c];
     }
+    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+    double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(len > 0.0) || !isfinite(len)) n[0] = 0.0, n[1] = 0.0, n[2] = 1.0, len = 1.0;
+    for (int c = 0; c < 3; c++) n[c] /= len;
+}
+
+static void resolve_phong_ref(const shade_ctx *ctx, const tri *t, const attr_phong *a, int x,
+                              int y, float *rgba, float *z) {
+    double l[3];
+    interp_weights_d(t, a->inv_w, x, y, l);
+    const illum_material *m = &ctx->materials[a->material];
+    light_point_d pt = {.shininess = m->shininess};
+    interp3_d(l, a->nrm, pt.n);
+    interp3_d(l, a->pos, pt.p);
+    if (!usable_normal(pt.n[0] * pt.n[0] + pt.n[1] * pt.n[1] + pt.n[2] * pt.n[2])) record_normal(a, pt.n);
+    for (int k = 0; k < 3; k++) {
+        pt.ka[k] = m->ka[k];
+        pt.kd[k] = m->kd[k];
+        pt.ks[k] = m->ks[k];
+    }
+    double c[3];
+    light_ref(ctx->env, &pt, c);
     for (int k = 0; k < 3; k++) rgba[k] = (float)c[k];
-    if (z) *z = (float)-(l[0] * s->pos[0][2] + l[1] * s->pos[1][2] + l[2] * s->pos[2][2]);
+    if (z) *z = (float)-pt.p[2];
 }
 
-static void shade_pixel(const shade_ctx *ctx, const tri *t, const tri_shade *s, int x, int y,
-                        float *rgba, float *z) {
-    float l[3];
-    interp_weights(t, s, x, y, l);
-    if (ctx->shading == ILLUM_SHADING_PHONG) {
-        float n[3], p[3];
-        interp3(l, s->nrm, n);
-        interp3(l, s->pos, p);
-        if (!usable_normal((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2]))
-            for (int k = 0; k < 3; k++) n[k] = s->nf[k];
-        light_queue_push(ctx->queue, n, p, &ctx->materials[s->material], rgba);
-    } else if (ctx->shading == ILLUM_SHADING_GOURAUD) {
-        interp3(l, s->col, rgba);
-    } else {
-        for (int k = 0; k < 3; k++) rgba[k] = s->col[0][k];
+static void resolve_phong(const tri *t, const attr_phong *a, int x, int y, fb *f, size_t i) {
+    float l[3], n[3], p[3];
+    interp_weights(t, a->inv_w, x, y, l);
+    interp3(l, a->nrm, n);
+    interp3(l, a->pos, p);
+    if (!usable_normal((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2])) {
+        double nd[3];
+        record_normal(a, nd);
+        for (int k = 0; k < 3; k++) n[k] = (float)nd[k];
     }
-    if (z) *z = -(l[0] * s->pos[0][2] + l[1] * s->pos[1][2] + l[2] * s->pos[2][2]);
+    for (int k = 0; k < 3; k++) {
+        f->gn[k][i] = n[k];
+        f->gp[k][i] = p[k];
+    }
+    f->gmat[i] = a->material;
+    if (f->z) f->z[i] = -p[2];
 }
 
-void shade_rows(const shade_ctx *ctx, fb *f, int y0, int y1, shade_stats *stats) {
-    const tri_list *tl = ctx->tris;
-    uint64_t covered = 0;
+static void resolve_gouraud(const shade_ctx *ctx, const tri *t, const attr_gouraud *a, int x,
+                            int y, float *rgba, float *z) {
+    if (ctx->reference) {
+        double l[3], c[3];
+        interp_weights_d(t, a->inv_w, x, y, l);
+        interp3_d(l, a->col, c);
+        for (int k = 0; k < 3; k++) rgba[k] = (float)c[k];
+        if (z) *z = (float)(l[0] * a->zv[0] + l[1] * a->zv[1] + l[2] * a->zv[2]);
+    } else {
+        float l[3];
+        interp_weights(t, a->inv_w, x, y, l);
+        interp3(l, a->col, rgba);
+        if (z) *z = l[0] * a->zv[0] + l[1] * a->zv[1] + l[2] * a->zv[2];
+    }
+}
+
+static void resolve_flat(const tri *t, const attr_flat *a, int x, int y, float *rgba, float *z) {
+    for (int k = 0; k < 3; k++) rgba[k] = a->col[k];
+    if (z) {
+        double l[3];
+        interp_weights_d(t, a->inv_w, x, y, l);
+        *z = (float)(l[0] * a->zv[0] + l[1] * a->zv[1] + l[2] * a->zv[2]);
+    }
+}
+
+uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1) {
+    const size_t stride = setup_attr_size(ctx->shading);
+    uint64_t resolved = 0;
     for (int y = y0; y < y1; y++) {
+        size_t row = (size_t)y * (size_t)f->width;
         for (int x = 0; x < f->width; x++) {
-            size_t i = (size_t)y * (size_t)f->width + (size_t)x;
+            size_t i = row + (size_t)x;
             uint32_t id = f->id[i];
-            if (id == FB_EMPTY) continue;
-            covered++;
+            if (id >= FB_RESOLVED) continue;
+            const tri_arena *ar = &ctx->arenas[id >> RECORD_INDEX_BITS];
+            size_t k = id & RECORD_MAX;
+            const tri *t = &ar->tris[k];
+            const void *a = ar->attrs + k * stride;
             float *rgba = &f->rgba[4 * i], *z = f->z ? &f->z[i] : NULL;
-            if (ctx->reference) shade_pixel_ref(ctx, &tl->tris[id], &tl->shades[id], x, y, rgba, z);
-            else shade_pixel(ctx, &tl->tris[id], &tl->shades[id], x, y, rgba, z);
+            if (ctx->shading == ILLUM_SHADING_FLAT) resolve_flat(t, a, x, y, rgba, z);
+            else if (ctx->shading == ILLUM_SHADING_GOURAUD) resolve_gouraud(ctx, t, a, x, y, rgba, z);
+            else if (ctx->reference) resolve_phong_ref(ctx, t, a, x, y, rgba, z);
+            else resolve_phong(t, a, x, y, f, i);
             rgba[3] = 1.0f;
+            f->id[i] = FB_RESOLVED;
+            resolved++;
         }
     }
-    if (ctx->queue) light_queue_flush(ctx->queue);
-    stats->covered += covered;
-    stats->shaded += ctx->shading == ILLUM_SHADING_PHONG ? covered : 0;
+    return resolved;
+}
+
+uint64_t shade_light(const shade_ctx *ctx, light_queue *q, fb *f, int y0, int y1) {
+    uint64_t lit = 0;
+    for (int y = y0; y < y1; y++) {
+        size_t row = (size_t)y * (size_t)f->width;
+        for (int x = 0; x < f->width; x++) {
+            size_t i = row + (size_t)x;
+            if (f->id[i] != FB_RESOLVED) continue;
+            float n[3] = {f->gn[0][i], f->gn[1][i], f->gn[2][i]};
+            float p[3] = {f->gp[0][i], f->gp[1][i], f->gp[2][i]};
+            light_queue_push(q, n, p, &ctx->materials[f->gmat[i]], &f->rgba[4 * i]);
+            lit++;
+        }
+    }
+    light_queue_flush(q);
+    return lit;
 }

@@ -1,14 +1,19 @@
 /*
- * shade — the pass after visibility: each covered pixel of the visibility
- * buffer is interpolated and shaded once, whatever the overdraw.
+ * shade — after visibility: resolve, then light.
  *
- * In:  fb depth and id (raster.h), the records (setup.h), the materials.
- * Out: fb rgba (A = 1 where covered) and, when asked, fb z.
+ * In:  fb depth and id (raster.h), the records and their attributes
+ *      (setup.h), the materials.
+ * Out: fb rgba (A = 1 where covered), fb z when asked for.
  *
- * Phong: the normal and position, interpolated perspective-correctly and
- * renormalised, go to the lighting kernel (through a light_queue). Gouraud:
- * the vertex colours interpolated. Flat: the record's colour. The
- * reference path does every interpolation and the lighting in double.
+ * resolve: every pixel whose id names a record has its attributes
+ *   interpolated perspective-correctly (interp.h) — Phong: the normal,
+ *   renormalised later by the kernel, the position and the material into the
+ *   G-buffer; Gouraud: the colour; flat: the record's colour — and is marked
+ *   FB_RESOLVED, so the records can be dropped (setup.h flushes in chunks).
+ * light: Phong only; each resolved pixel goes once through the kernel from
+ *   the G-buffer, whatever the overdraw was.
+ * The reference path does each interpolation and the lighting in double at
+ * resolve.
  */
 #ifndef ILLUM_SHADE_H
 #define ILLUM_SHADE_H
@@ -21,16 +26,15 @@ typedef struct shade_ctx {
     illum_shading shading;
     bool reference;
     const illum_material *materials;
-    const tri_list *tris;
-    light_queue *queue;  /* Phong */
-    const light_env *env; /* reference Phong */
+    const tri_arena *arenas; /* per worker, indexed by the record id's worker */
+    const light_env *env;    /* reference Phong */
 } shade_ctx;
 
-typedef struct shade_stats {
-    uint64_t covered, shaded;
-} shade_stats;
+/* Resolves rows [y0, y1); returns the pixels resolved. */
+uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1);
 
-/* Shades rows [y0, y1). */
-void shade_rows(const shade_ctx *ctx, fb *f, int y0, int y1, shade_stats *stats);
+/* Phong (fast path): lights the resolved pixels of rows [y0, y1) through q;
+ * returns how many. */
+uint64_t shade_light(const shade_ctx *ctx, light_queue *q, fb *f, int y0, int y1);
 
 #endif

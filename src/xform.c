@@ -3,15 +3,19 @@
  * vertices are transformed in double and rounded once to float.
  */
 #include "xform.h"
+#include "setup.h"
 
 #include <math.h>
 #include <string.h>
 
-void xform_view_init(const illum_camera *cam, double aspect, xform_view *out) {
+void xform_view_init(const illum_camera *cam, int width, int height, xform_view *out) {
     memset(out, 0, sizeof *out);
+    double aspect = (double)width / height;
     for (int i = 0; i < 16; i++) out->view[i] = cam->view[i];
     double n = cam->znear, f = cam->zfar;
     out->ortho = cam->projection == ILLUM_PROJECTION_ORTHOGRAPHIC;
+    out->width = width, out->height = height;
+    setup_guard_band(width, height, &out->gx, &out->gy);
     if (out->ortho) {
         out->sy = 1.0 / cam->ymag;
         out->sx = out->sy / aspect;
@@ -28,6 +32,63 @@ void xform_view_init(const illum_camera *cam, double aspect, xform_view *out) {
             out->zb = n;
         }
     }
+    /* Clip-space planes p (inside p · c ≥ 0) pulled back to view space:
+     * P^T p, with P the projection; normalised so that p · v is a distance. */
+    static const double clip_planes[6][4] = {{0, 0, -1, 1}, {0, 0, 1, 0}, {1, 0, 0, 1},
+                                             {-1, 0, 0, 1}, {0, 1, 0, 1}, {0, -1, 0, 1}};
+    for (int k = 0; k < 6; k++) {
+        const double *p = clip_planes[k];
+        double *q = out->planes[k];
+        q[0] = out->sx * p[0];
+        q[1] = out->sy * p[1];
+        q[2] = out->za * p[2] + (out->ortho ? 0.0 : -p[3]);
+        q[3] = out->zb * p[2] + (out->ortho ? p[3] : 0.0);
+        double len = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+        for (int c = 0; c < 4; c++) q[c] = len > 0.0 ? q[c] / len : (c == 3 ? 1.0 : 0.0);
+    }
+}
+
+unsigned xform_outcode(const xform_view *v, const double c[4]) {
+    if (!isfinite(c[0]) || !isfinite(c[1]) || !isfinite(c[2]) || !isfinite(c[3]))
+        return XFORM_NONFINITE | XFORM_NEEDS_CLIP;
+    unsigned code = 0;
+    if (c[3] - c[2] < 0.0) code |= XFORM_NEAR;
+    if (c[2] < 0.0) code |= XFORM_FAR;
+    if (c[0] < -c[3]) code |= XFORM_LEFT;
+    if (c[0] > c[3]) code |= XFORM_RIGHT;
+    if (c[1] < -c[3]) code |= XFORM_BOTTOM;
+    if (c[1] > c[3]) code |= XFORM_TOP;
+    if (fabs(c[0]) > v->gx * c[3] || fabs(c[1]) > v->gy * c[3]) code |= XFORM_GUARD;
+    return code;
+}
+
+void xform_project(const xform_view *v, const double c[4], int32_t *x, int32_t *y, double *d,
+                   double *inv_w) {
+    double iw = 1.0 / c[3];
+    double xi = (c[0] * iw + 1.0) * 0.5 * v->width;
+    double yi = (1.0 - c[1] * iw) * 0.5 * v->height;
+    *x = (int32_t)llrint(xi * FIXED_ONE);
+    *y = (int32_t)llrint(yi * FIXED_ONE);
+    *d = c[2] * iw;
+    *inv_w = iw;
+}
+
+bool xform_sphere_outside(const xform_view *v, const double mv[16], const float centre[3],
+                          float radius) {
+    double c[3], scale = 0.0;
+    for (int r = 0; r < 3; r++)
+        c[r] = mv[r] * centre[0] + mv[4 + r] * centre[1] + mv[8 + r] * centre[2] + mv[12 + r];
+    for (int k = 0; k < 3; k++) {
+        double s2 = mv[4 * k] * mv[4 * k] + mv[4 * k + 1] * mv[4 * k + 1] + mv[4 * k + 2] * mv[4 * k + 2];
+        scale = fmax(scale, sqrt(s2));
+    }
+    double r = radius * scale * (1.0 + 1e-6) + 1e-30;
+    if (!isfinite(r) || !isfinite(c[0]) || !isfinite(c[1]) || !isfinite(c[2])) return false;
+    for (int k = 0; k < 6; k++) {
+        const double *q = v->planes[k];
+        if (q[0] * c[0] + q[1] * c[1] + q[2] * c[2] + q[3] < -r) return true;
+    }
+    return false;
 }
 
 static void mat4_mul(const double a[16], const double b[16], double out[16]) {
@@ -75,9 +136,9 @@ static void nm_apply(const double nm[9], const double in[3], double out[3]) {
 }
 
 void xform_vertices(const xform_view *v, const xform_mesh *xm, const scene_mesh *m,
-                    xform_verts *out) {
+                    uint32_t first, uint32_t end, xform_verts *out) {
     const double *mv = xm->mv;
-    for (uint32_t i = 0; i < m->vertex_count; i++) {
+    for (uint32_t i = first; i < end; i++) {
         const float *p = &m->positions[3 * i];
         double q[3];
         for (int r = 0; r < 3; r++)
@@ -87,6 +148,17 @@ void xform_vertices(const xform_view *v, const xform_mesh *xm, const scene_mesh 
         out->cy[i] = (float)(q[1] * v->sy);
         out->cz[i] = (float)(q[2] * v->za + v->zb);
         out->cw[i] = v->ortho ? 1.0f : (float)-q[2];
+        double c[4] = {out->cx[i], out->cy[i], out->cz[i], out->cw[i]};
+        unsigned code = xform_outcode(v, c);
+        if (!isfinite(out->vx[i]) || !isfinite(out->vy[i]) || !isfinite(out->vz[i]))
+            code |= XFORM_NONFINITE | XFORM_NEEDS_CLIP;
+        out->code[i] = (uint8_t)code;
+        if (!(code & XFORM_NEEDS_CLIP)) {
+            double d, iw;
+            xform_project(v, c, &out->sx[i], &out->sy[i], &d, &iw);
+            out->d[i] = (float)d;
+            out->inv_w[i] = (float)iw;
+        }
 
         bool ok = false;
         double n[3] = {0.0, 0.0, 0.0};
@@ -103,6 +175,38 @@ void xform_vertices(const xform_view *v, const xform_mesh *xm, const scene_mesh 
         out->nx[i] = (float)n[0], out->ny[i] = (float)n[1], out->nz[i] = (float)n[2];
         out->normal_ok[i] = ok;
     }
+}
+
+void xform_verts_free(xform_verts *v, const illum_allocator *a) {
+    float **planes[] = {&v->vx, &v->vy, &v->vz, &v->nx, &v->ny, &v->nz, &v->cx,
+                        &v->cy, &v->cz, &v->cw, &v->d,  &v->inv_w, &v->col[0], &v->col[1]};
+    for (size_t i = 0; i < sizeof planes / sizeof *planes; i++) illum_free(a, *planes[i]);
+    illum_free(a, v->sx);
+    illum_free(a, v->sy);
+    illum_free(a, v->code);
+    illum_free(a, v->normal_ok);
+    memset(v, 0, sizeof *v);
+}
+
+bool xform_verts_reserve(xform_verts *v, size_t n, const illum_allocator *a) {
+    if (n <= v->cap) return true;
+    xform_verts_free(v, a);
+    float **planes[] = {&v->vx, &v->vy, &v->vz, &v->nx, &v->ny, &v->nz,
+                        &v->cx, &v->cy, &v->cz, &v->cw, &v->d,  &v->inv_w};
+    bool ok = true;
+    for (size_t i = 0; i < sizeof planes / sizeof *planes; i++)
+        ok = (*planes[i] = illum_alloc(a, n * sizeof(float))) && ok;
+    for (int k = 0; k < 2; k++) ok = (v->col[k] = illum_alloc(a, 3 * n * sizeof(float))) && ok;
+    ok = (v->sx = illum_alloc(a, n * sizeof(int32_t))) && ok;
+    ok = (v->sy = illum_alloc(a, n * sizeof(int32_t))) && ok;
+    ok = (v->code = illum_alloc(a, n)) && ok;
+    ok = (v->normal_ok = illum_alloc(a, n)) && ok;
+    if (!ok) {
+        xform_verts_free(v, a);
+        return false;
+    }
+    v->cap = n;
+    return true;
 }
 
 bool xform_face_normal(const xform_mesh *xm, const float *p0, const float *p1, const float *p2,

@@ -21,10 +21,34 @@ typedef struct xform_view {
     double sx, sy;    /* projection scale of x and y */
     double za, zb;    /* z_c = za·z + zb (perspective: w = −z; ortho: w = 1) */
     bool ortho;
+    int width, height;
+    double gx, gy;    /* guard band in NDC (setup.h) */
+    double planes[6][4]; /* view-space frustum planes (inside ≥ 0), for culling spheres */
 } xform_view;
 
-/* From the camera of the frame and the image aspect (width / height). */
-void xform_view_init(const illum_camera *cam, double aspect, xform_view *out);
+/* From the camera of the frame and the image size. */
+void xform_view_init(const illum_camera *cam, int width, int height, xform_view *out);
+
+/* Outcodes of a clip-space vertex: outside a frustum plane, beyond the
+ * guard band, or not finite. */
+enum {
+    XFORM_NEAR = 1, XFORM_FAR = 2, XFORM_LEFT = 4, XFORM_RIGHT = 8, XFORM_BOTTOM = 16,
+    XFORM_TOP = 32, XFORM_GUARD = 64, XFORM_NONFINITE = 128,
+    XFORM_FRUSTUM = 63,             /* all six planes */
+    XFORM_NEEDS_CLIP = XFORM_NEAR | XFORM_FAR | XFORM_GUARD
+};
+
+unsigned xform_outcode(const xform_view *v, const double c[4]);
+
+/* Divide and viewport: snapped fixed-point image position, depth d and
+ * 1 / w of a clip-space vertex with w > 0 inside the guard band. */
+void xform_project(const xform_view *v, const double c[4], int32_t *x, int32_t *y, double *d,
+                   double *inv_w);
+
+/* Is the world-space sphere (centre, radius) of a mesh with model-view mv
+ * outside the frustum? */
+bool xform_sphere_outside(const xform_view *v, const double mv[16], const float centre[3],
+                          float radius);
 
 /* Per-mesh matrices: model-view, normal matrix, sign of the determinant. */
 typedef struct xform_mesh {
@@ -43,12 +67,20 @@ typedef struct xform_verts {
     uint8_t *normal_ok;
     float *col[2];               /* Gouraud colour, 3 floats a vertex: [0] with the
                                     normal, [1] with it flipped (double-sided) */
+    int32_t *sx, *sy;            /* snapped image position (valid without NEEDS_CLIP) */
+    float *d, *inv_w;            /* depth and 1 / w (likewise) */
+    uint8_t *code;               /* outcode */
     size_t cap;
 } xform_verts;
 
-/* Transforms all vertices of m into out (capacity reserved by the caller). */
+/* Transforms vertices [first, end) of m into out (capacity reserved by
+ * the caller). */
 void xform_vertices(const xform_view *v, const xform_mesh *xm, const scene_mesh *m,
-                    xform_verts *out);
+                    uint32_t first, uint32_t end, xform_verts *out);
+
+/* The planes of xform_verts, for allocation: float planes, then the rest. */
+bool xform_verts_reserve(xform_verts *v, size_t n, const illum_allocator *a);
+void xform_verts_free(xform_verts *v, const illum_allocator *a);
 
 /* The face normal of SHADING.md §2 in view space, unit, oriented to the side
  * from which the triangle is counter-clockwise: sign(det) · M_n · ((p1 − p0)

@@ -1,5 +1,6 @@
 /* Helpers shared by the tests (support.h). */
 #include "support.h"
+#include "render.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -77,6 +78,7 @@ illum_scene *support_sphere_scene(int S, const illum_material *m, const float tr
 illum_renderer *support_render(const illum_scene *scene, const illum_renderer_desc *desc) {
     illum_renderer *r;
     assert_int_equal(illum_renderer_create(desc, &r), ILLUM_OK);
+    assert_int_equal(render_keep_ids(r), ILLUM_OK);
     assert_int_equal(illum_render(r, scene), ILLUM_OK);
     return r;
 }

@@ -19,7 +19,8 @@ uint32_t support_uv_sphere(int S, const double centre[3], double radius, float *
 illum_scene *support_sphere_scene(int S, const illum_material *m, const float transform[16],
                                   double dist, int rotate);
 
-/* Renders scene with desc; returns the renderer (caller destroys). */
+/* Renders scene with desc, keeping the record ids (render_ids); returns
+ * the renderer (caller destroys). */
 illum_renderer *support_render(const illum_scene *scene, const illum_renderer_desc *desc);
 
 /* A 4 × 4 rotation (column-major) by a random unit quaternion and a

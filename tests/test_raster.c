@@ -23,16 +23,16 @@ enum { W = 96, H = 72 };
 static const illum_material MAT = {.ka = {0.1f, 0.1f, 0.1f}, .kd = {0.6f, 0.5f, 0.4f},
                                    .ks = {0.3f, 0.3f, 0.3f}, .shininess = 20};
 
-/* Per-pixel count of the records that cover it, each rasterised alone. */
-static void count_writes(const tri_list *l, int w, int h, int *count) {
+/* Per-pixel count of the records of r's last frame that cover it, each
+ * rasterised alone. */
+static void count_writes(const illum_renderer *r, int w, int h, int *count) {
     fb f;
-    assert_int_equal(fb_init(&f, w, h, false, NULL), ILLUM_OK);
+    assert_int_equal(fb_init(&f, w, h, false, false, NULL), ILLUM_OK);
     fb_clear_rows(&f, 0, h);
     memset(count, 0, sizeof(int) * (size_t)w * (size_t)h);
-    for (size_t i = 0; i < l->count; i++) {
-        tri_list one = {.tris = &l->tris[i], .shades = &l->shades[i], .count = 1, .cap = 1};
-        raster_band(&one, 0, h, &f);
-        const tri *t = &l->tris[i];
+    for (size_t i = 0; i < render_record_count(r); i++) {
+        const tri *t = render_record(r, i);
+        raster_tri(t, 0, 0, h, &f);
         for (int y = t->row0; y < t->row1; y++)
             for (int x = 0; x < w; x++) {
                 size_t p = (size_t)y * w + x;
@@ -77,7 +77,7 @@ static void shared_edge_covered_once(void **state) {
         assert_int_equal(illum_scene_set_camera(s, &cam), ILLUM_OK);
         illum_renderer *r = render_flat(s, W, W);
         int count[W * W];
-        count_writes(render_tris(r), W, W, count);
+        count_writes(r, W, W, count);
         int covered = 0;
         for (int p = 0; p < W * W; p++) {
             assert_true(count[p] <= 1);
@@ -109,8 +109,8 @@ static void closed_mesh_covered_once(void **state) {
         illum_scene *s2 = support_sphere_scene(S, &m, t, 4.0 + trial % 3, 0);
         illum_scene *s1 = support_sphere_scene(S, &MAT, t, 4.0 + trial % 3, 0);
         illum_renderer *r2 = render_flat(s2, W, H), *r1 = render_flat(s1, W, H);
-        count_writes(render_tris(r2), W, H, two);
-        count_writes(render_tris(r1), W, H, one);
+        count_writes(r2, W, H, two);
+        count_writes(r1, W, H, one);
         int covered = 0;
         for (int p = 0; p < W * H; p++) {
             if (two[p] != 0 && two[p] != 2) fail_msg("trial %d pixel %d written %d times", trial, p, two[p]);

@@ -57,7 +57,14 @@ static void phong_matches_reference(void **state) {
         illum_image a, b;
         illum_renderer_image(rf, &a);
         illum_renderer_image(rr, &b);
-        assert_memory_equal(render_ids(rf), render_ids(rr), sizeof(uint32_t) * W * H);
+        /* the same triangle record at every pixel (ids name a worker's slot, so
+         * compare what they name) */
+        const uint32_t *ia = render_ids(rf), *ib = render_ids(rr);
+        for (size_t p = 0; p < (size_t)W * H; p++) {
+            assert_true((ia[p] == FB_EMPTY) == (ib[p] == FB_EMPTY));
+            if (ia[p] != FB_EMPTY)
+                assert_memory_equal(render_record_by_id(rf, ia[p]), render_record_by_id(rr, ib[p]), sizeof(tri));
+        }
         light_src l[3];
         light_src_d ld[3];
         light_env env;
@@ -173,27 +180,26 @@ static void gouraud_matches_reference_at_vertices(void **state) {
 static void flat_constant_per_triangle(void **state) {
     (void)state;
     illum_scene *s = support_sphere_scene(10, &MAT, NULL, 3.0, 0);
-    illum_renderer *r = support_render(s, &(illum_renderer_desc){.width = W, .height = H,
-                                                                   .shading = ILLUM_SHADING_FLAT});
+    illum_renderer *r;
+    assert_int_equal(illum_renderer_create(&(illum_renderer_desc){.width = W, .height = H,
+                                                                   .shading = ILLUM_SHADING_FLAT}, &r),
+                     ILLUM_OK);
+    assert_int_equal(render_keep_ids(r), ILLUM_OK);
+    assert_int_equal(illum_render(r, s), ILLUM_OK);
     illum_image img;
     illum_renderer_image(r, &img);
     const uint32_t *ids = render_ids(r);
-    const tri_list *tl = render_tris(r);
-    float *first = calloc(tl->count * 3, sizeof(float));
-    bool *seen = calloc(tl->count, sizeof(bool));
+    /* pixels of one record (one triangle) all have its colour */
     int multi = 0;
     for (size_t p = 0; p < (size_t)W * H; p++) {
         if (ids[p] == FB_EMPTY) continue;
-        if (!seen[ids[p]]) {
-            seen[ids[p]] = true;
-            memcpy(&first[3 * ids[p]], &img.rgba[4 * p], 3 * sizeof(float));
-        } else {
-            assert_memory_equal(&first[3 * ids[p]], &img.rgba[4 * p], 3 * sizeof(float));
-            multi++;
-        }
+        for (size_t q = p + 1; q < (size_t)W * H && q < p + 4 * W; q++)
+            if (ids[q] == ids[p]) {
+                assert_memory_equal(&img.rgba[4 * q], &img.rgba[4 * p], 3 * sizeof(float));
+                multi++;
+            }
     }
     assert_true(multi > 1000);
-    free(first), free(seen);
     illum_renderer_destroy(r);
     illum_scene_destroy(s);
 }

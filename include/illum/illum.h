@@ -246,6 +246,7 @@ typedef struct illum_renderer_desc {
     illum_isa isa;
     bool reference;        /* double-precision reference path (slow; tests) */
     bool depth;            /* keep the Z plane (view-space depth) */
+    int threads;           /* worker threads, 1 … 32; 0: the number of online CPUs */
     illum_logger logger;
     illum_allocator allocator;
 } illum_renderer_desc;
@@ -273,18 +274,30 @@ typedef struct illum_image {
 
 void illum_renderer_image(const illum_renderer *renderer, illum_image *image);
 
-/* What the last frame did (counts, milliseconds per stage). */
+/* What the last frame did: counts, what each skip removed, and the
+ * wall-clock milliseconds of each stage (stages that run interleaved on
+ * the workers are split by the time the workers spent in each). */
 typedef struct illum_stats {
-    uint64_t triangles;       /* submitted */
-    uint64_t triangles_front; /* left after culling and clipping rejection */
-    uint64_t fragments;       /* samples that passed the depth test */
-    uint64_t pixels_shaded;   /* pixels the lighting kernel ran for (Phong) */
-    uint64_t vertices_lit;    /* kernel evaluations per vertex (Gouraud) */
-    uint64_t triangles_lit;   /* kernel evaluations per triangle (flat) */
+    uint64_t triangles;           /* submitted */
+    uint64_t triangles_front;     /* records left for raster after every skip below */
+    uint64_t instances_culled;    /* meshes outside the frustum (bounding sphere) */
+    uint64_t triangles_culled;    /* ... and their triangles */
+    uint64_t triangles_outside;   /* wholly outside a frustum plane, or clipped away */
+    uint64_t triangles_back;      /* back faces of single-sided materials */
+    uint64_t triangles_empty;     /* zero area or no pixel centre */
+    uint64_t triangles_nonfinite; /* a vertex not finite (dropped, SHADING.md §6) */
+    uint64_t triangles_clipped;   /* went through the homogeneous clipper */
+    uint64_t fragments;           /* samples that passed the depth test */
     uint64_t pixels_covered;
-    illum_isa isa;            /* the kernel's instruction set */
-    const char *kernel;       /* the kernel variant, e.g. "avx2/half/2dir+1point/phong" */
-    double transform_ms, setup_ms, raster_ms, shade_ms, total_ms;
+    uint64_t pixels_shaded;       /* pixels the lighting kernel ran for (Phong) */
+    uint64_t vertices_lit;        /* kernel evaluations per vertex (Gouraud) */
+    uint64_t triangles_lit;       /* kernel evaluations per triangle (flat) */
+    uint64_t bands, bands_empty;  /* bands of rows, and those with nothing in them */
+    uint64_t flushes;             /* times the records were rasterised and resolved */
+    int threads;
+    illum_isa isa;                /* the kernel's instruction set */
+    const char *kernel;           /* the kernel variant (static string) */
+    double transform_ms, setup_ms, raster_ms, resolve_ms, shade_ms, total_ms;
 } illum_stats;
 
 void illum_renderer_stats(const illum_renderer *renderer, illum_stats *stats);

@@ -1,0 +1,190 @@
+/*
+ * cli_bench — `illum bench`: times one configuration, frame after frame on
+ * one loaded scene, and prints one JSON line with the keys of BENCH.md
+ * (the peer prints the same ones, so the two compare row by row).
+ */
+#include "cli.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <time.h>
+
+static const char USAGE[] =
+    "usage: illum bench [SCENE] [options]\n"
+    "\n"
+    "  --mode flat|gouraud|phong   (default phong)\n"
+    "  --spec phong|blinn          (default phong)\n"
+    "  --threads N                 worker threads (default: online CPUs)\n"
+    "  --size WxH                  (default 1920x1080)\n"
+    "  --frames F                  timed frames (default 10)\n"
+    "  --warmup K                  untimed frames first (default 2)\n"
+    "  --precision exact|half|fast, --isa scalar|sse2|avx2|avx512|neon\n"
+    "\n"
+    "Prints one JSON line: median_ms, min_ms, max_ms, mean_ms, frame_ms (every\n"
+    "timed frame), first_frame_ms, load_ms (building the scene, not timed),\n"
+    "triangles, triangles_front, fragments, pixels_covered, pixels_shaded,\n"
+    "mtri_per_s, mfrag_per_s, the median time of each stage (stage_ms), the\n"
+    "skips (skipped), isa, kernel, threads and peak_rss_mb.\n";
+
+static double now_ms(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+static int cmp_double(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double median(double *v, int n) {
+    qsort(v, (size_t)n, sizeof *v, cmp_double);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+static bool number(const char *s, long lo, long hi, long *out) {
+    char *end;
+    errno = 0;
+    long v = s ? strtol(s, &end, 10) : 0;
+    if (!s || !*s || errno || *end || v < lo || v > hi) return false;
+    *out = v;
+    return true;
+}
+
+static int pick(const char *s, const char *const *names) {
+    for (int i = 0; s && names[i]; i++)
+        if (!strcmp(s, names[i])) return i;
+    return -1;
+}
+
+static int bad(const char *what, const char *value) {
+    fprintf(stderr, "illum: error: %s%s%s (illum bench --help)\n", what, value ? ": " : "", value ? value : "");
+    return 2;
+}
+
+int cli_bench(int argc, char **argv) {
+    static const char *const modes[] = {"flat", "gouraud", "phong", NULL};
+    static const char *const specs[] = {"phong", "blinn", NULL};
+    static const char *const precisions[] = {"exact", "half", "fast", NULL};
+    static const char *const isas[] = {"scalar", "sse2", "avx2", "avx512", "neon", NULL};
+    const char *name = NULL;
+    illum_renderer_desc desc = {0};
+    long frames = 10, warmup = 2;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        long n;
+        int k;
+        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+            fputs(USAGE, stdout);
+            return 0;
+        }
+        if (a[0] != '-') {
+            if (name) return bad("more than one scene given", a);
+            name = a;
+            continue;
+        }
+        if (!v) return bad("missing value for", a);
+        i++;
+        if (!strcmp(a, "--mode") && (k = pick(v, modes)) >= 0) desc.shading = (illum_shading)(ILLUM_SHADING_FLAT + k);
+        else if (!strcmp(a, "--spec") && (k = pick(v, specs)) >= 0) desc.specular = (illum_specular)(ILLUM_SPECULAR_PHONG + k);
+        else if (!strcmp(a, "--precision") && (k = pick(v, precisions)) >= 0) desc.precision = (illum_precision)(ILLUM_PRECISION_EXACT + k);
+        else if (!strcmp(a, "--isa") && (k = pick(v, isas)) >= 0) desc.isa = (illum_isa)(ILLUM_ISA_SCALAR + k);
+        else if (!strcmp(a, "--threads") && number(v, 1, 32, &n)) desc.threads = (int)n;
+        else if (!strcmp(a, "--frames") && number(v, 1, 100000, &n)) frames = n;
+        else if (!strcmp(a, "--warmup") && number(v, 0, 100000, &n)) warmup = n;
+        else if (!strcmp(a, "--size")) {
+            long w, h;
+            char *x = strchr(v, 'x');
+            if (!x) return bad("--size takes WxH", v);
+            *x = '\0';
+            bool ok = number(v, 1, 16384, &w) && number(x + 1, 1, 16384, &h);
+            *x = 'x';
+            if (!ok) return bad("--size takes WxH, each 1 to 16384", v);
+            desc.width = (int)w, desc.height = (int)h;
+        } else return bad("unknown option or bad value", a);
+    }
+    if (!name) name = "spheres-64";
+
+    double t0 = now_ms();
+    illum_scene *scene = cli_load_scene(name, 0, 0, false);
+    if (!scene) return 1;
+    double load_ms = now_ms() - t0;
+    cli_log_state state = {0};
+    desc.logger = cli_logger(&state);
+    illum_renderer *r = NULL;
+    illum_result res = illum_renderer_create(&desc, &r);
+    illum_renderer_desc_defaults(&desc);
+    double *ms = malloc(sizeof(double) * (size_t)frames);
+    double *stage[5];
+    for (int s = 0; s < 5; s++) stage[s] = malloc(sizeof(double) * (size_t)frames);
+    double first_ms = 0.0;
+    illum_stats st = {0};
+    for (long f = 0; res == ILLUM_OK && f < warmup + frames; f++) {
+        double a = now_ms();
+        res = illum_render(r, scene);
+        double t = now_ms() - a;
+        if (f == 0) first_ms = t;
+        illum_renderer_stats(r, &st);
+        if (f >= warmup) {
+            long k = f - warmup;
+            ms[k] = t;
+            const double s5[5] = {st.transform_ms, st.setup_ms, st.raster_ms, st.resolve_ms, st.shade_ms};
+            for (int s = 0; s < 5; s++) stage[s][k] = s5[s];
+        }
+        if (frames + warmup >= 20) fprintf(stderr, "\rillum bench: %s frame %ld/%ld", name, f + 1, warmup + frames);
+    }
+    if (frames + warmup >= 20) fputc('\n', stderr);
+    int status = 0;
+    if (res != ILLUM_OK) {
+        if (!state.errors) fprintf(stderr, "illum: error: %s: render failed (%s)\n", name, illum_result_str(res));
+        status = 1;
+    } else {
+        double *sorted = malloc(sizeof(double) * (size_t)frames);
+        memcpy(sorted, ms, sizeof(double) * (size_t)frames);
+        double med = median(sorted, (int)frames), mean = 0.0;
+        for (long k = 0; k < frames; k++) mean += ms[k];
+        mean /= (double)frames;
+        double smed[5];
+        for (int s = 0; s < 5; s++) smed[s] = median(stage[s], (int)frames);
+        struct rusage ru;
+        getrusage(RUSAGE_SELF, &ru);
+        static const char *const mode_names[] = {"", "flat", "gouraud", "phong"};
+        printf("{\"scene\":\"%s\",\"mode\":\"%s\",\"spec\":\"%s\",\"width\":%d,\"height\":%d,"
+               "\"frames\":%ld,\"warmup\":%ld,\"median_ms\":%.3f,\"min_ms\":%.3f,\"max_ms\":%.3f,"
+               "\"mean_ms\":%.3f,\"first_frame_ms\":%.3f,\"load_ms\":%.3f,",
+               name, mode_names[desc.shading], desc.specular == ILLUM_SPECULAR_BLINN ? "blinn" : "phong",
+               desc.width, desc.height, frames, warmup, med, sorted[0], sorted[frames - 1], mean,
+               first_ms, load_ms);
+        printf("\"triangles\":%llu,\"triangles_front\":%llu,\"fragments\":%llu,\"pixels_covered\":%llu,"
+               "\"pixels_shaded\":%llu,\"vertices_lit\":%llu,\"triangles_lit\":%llu,"
+               "\"mtri_per_s\":%.3f,\"mfrag_per_s\":%.3f,",
+               (unsigned long long)st.triangles, (unsigned long long)st.triangles_front,
+               (unsigned long long)st.fragments, (unsigned long long)st.pixels_covered,
+               (unsigned long long)st.pixels_shaded, (unsigned long long)st.vertices_lit,
+               (unsigned long long)st.triangles_lit, st.triangles / (med * 1e3), st.fragments / (med * 1e3));
+        printf("\"stage_ms\":{\"transform\":%.3f,\"setup\":%.3f,\"raster\":%.3f,\"resolve\":%.3f,"
+               "\"shade\":%.3f},",
+               smed[0], smed[1], smed[2], smed[3], smed[4]);
+        printf("\"skipped\":{\"instances\":%llu,\"instance_triangles\":%llu,\"outside\":%llu,\"back\":%llu,"
+               "\"empty\":%llu,\"nonfinite\":%llu,\"clipped\":%llu,\"bands_empty\":%llu,\"bands\":%llu},"
+               "\"flushes\":%llu,",
+               (unsigned long long)st.instances_culled, (unsigned long long)st.triangles_culled,
+               (unsigned long long)st.triangles_outside, (unsigned long long)st.triangles_back,
+               (unsigned long long)st.triangles_empty, (unsigned long long)st.triangles_nonfinite,
+               (unsigned long long)st.triangles_clipped, (unsigned long long)st.bands_empty,
+               (unsigned long long)st.bands, (unsigned long long)st.flushes);
+        printf("\"isa\":\"%s\",\"kernel\":\"%s\",\"threads\":%d,\"peak_rss_mb\":%.1f,\"frame_ms\":[",
+               illum_isa_name(st.isa), st.kernel, st.threads, ru.ru_maxrss / 1024.0);
+        for (long k = 0; k < frames; k++) printf("%s%.3f", k ? "," : "", ms[k]);
+        printf("]}\n");
+        free(sorted);
+    }
+    free(ms);
+    for (int s = 0; s < 5; s++) free(stage[s]);
+    illum_renderer_destroy(r);
+    illum_scene_destroy(scene);
+    return status;
+}

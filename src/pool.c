@@ -1,0 +1,143 @@
+/*
+ * pool — worker threads (see pool.h): a generation counter under a mutex
+ * starts a job, a count of finished workers ends it.
+ */
+#include "pool.h"
+
+#include <string.h>
+
+#ifndef ILLUM_THREADS
+#define ILLUM_THREADS 1
+#endif
+
+#if ILLUM_THREADS
+#include <pthread.h>
+#include <unistd.h>
+#endif
+
+struct pool {
+    int n;
+#if ILLUM_THREADS
+    pthread_t threads[POOL_MAX_WORKERS];
+    pthread_mutex_t lock;
+    pthread_cond_t start, done;
+    unsigned generation;
+    int finished;
+    bool quit;
+    pool_job job;
+    void *arg;
+    struct worker_arg {
+        struct pool *p;
+        int id;
+    } args[POOL_MAX_WORKERS];
+#endif
+};
+
+int pool_workers(const pool *p) {
+    return p->n;
+}
+
+#if ILLUM_THREADS
+static void *worker_main(void *varg) {
+    struct worker_arg *wa = varg;
+    pool *p = wa->p;
+    unsigned seen = 0;
+    for (;;) {
+        pthread_mutex_lock(&p->lock);
+        while (p->generation == seen && !p->quit) pthread_cond_wait(&p->start, &p->lock);
+        if (p->quit) {
+            pthread_mutex_unlock(&p->lock);
+            return NULL;
+        }
+        seen = p->generation;
+        pool_job job = p->job;
+        void *arg = p->arg;
+        pthread_mutex_unlock(&p->lock);
+        job(arg, wa->id);
+        pthread_mutex_lock(&p->lock);
+        if (++p->finished == p->n - 1) pthread_cond_signal(&p->done);
+        pthread_mutex_unlock(&p->lock);
+    }
+}
+
+int pool_cpus(void) {
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    return n < 1 ? 1 : n > POOL_MAX_WORKERS ? POOL_MAX_WORKERS : (int)n;
+}
+
+illum_result pool_create(int n, const illum_allocator *a, pool **out) {
+    *out = NULL;
+    if (n < 1 || n > POOL_MAX_WORKERS) return ILLUM_INVALID_ARGUMENT;
+    pool *p = illum_alloc(a, sizeof *p);
+    if (!p) return ILLUM_OUT_OF_MEMORY;
+    memset(p, 0, sizeof *p);
+    p->n = 1;
+    pthread_mutex_init(&p->lock, NULL);
+    pthread_cond_init(&p->start, NULL);
+    pthread_cond_init(&p->done, NULL);
+    for (int i = 1; i < n; i++) {
+        p->args[i] = (struct worker_arg){p, i};
+        if (pthread_create(&p->threads[i], NULL, worker_main, &p->args[i]) != 0) {
+            pool_destroy(p, a);
+            return ILLUM_OUT_OF_MEMORY;
+        }
+        p->n = i + 1;
+    }
+    *out = p;
+    return ILLUM_OK;
+}
+
+void pool_destroy(pool *p, const illum_allocator *a) {
+    if (!p) return;
+    pthread_mutex_lock(&p->lock);
+    p->quit = true;
+    pthread_cond_broadcast(&p->start);
+    pthread_mutex_unlock(&p->lock);
+    for (int i = 1; i < p->n; i++) pthread_join(p->threads[i], NULL);
+    pthread_mutex_destroy(&p->lock);
+    pthread_cond_destroy(&p->start);
+    pthread_cond_destroy(&p->done);
+    illum_free(a, p);
+}
+
+void pool_run(pool *p, pool_job job, void *arg) {
+    if (p->n > 1) {
+        pthread_mutex_lock(&p->lock);
+        p->job = job;
+        p->arg = arg;
+        p->finished = 0;
+        p->generation++;
+        pthread_cond_broadcast(&p->start);
+        pthread_mutex_unlock(&p->lock);
+    }
+    job(arg, 0);
+    if (p->n > 1) {
+        pthread_mutex_lock(&p->lock);
+        while (p->finished < p->n - 1) pthread_cond_wait(&p->done, &p->lock);
+        pthread_mutex_unlock(&p->lock);
+    }
+}
+#else
+int pool_cpus(void) {
+    return 1;
+}
+
+illum_result pool_create(int n, const illum_allocator *a, pool **out) {
+    *out = NULL;
+    if (n < 1 || n > POOL_MAX_WORKERS) return ILLUM_INVALID_ARGUMENT;
+    pool *p = illum_alloc(a, sizeof *p);
+    if (!p) return ILLUM_OUT_OF_MEMORY;
+    p->n = 1;
+    *out = p;
+    return ILLUM_OK;
+}
+
+void pool_destroy(pool *p, const illum_allocator *a) {
+    illum_free(a, p);
+}
+
+void pool_run(pool *p, pool_job job, void *arg) {
+    (void)p;
+    job(arg, 0);
+}
+#endif
