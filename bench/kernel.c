@@ -60,6 +60,7 @@ static inline vf vf_sqrt(vf a) { g_flops += 1; return sqrtf(a); }
 static inline vf vf_fmadd(vf a, vf b, vf c) { g_flops += 2; return fmaf(a, b, c); }
 static inline vf vf_fmsub(vf a, vf b, vf c) { g_flops += 2; return fmaf(a, b, -c); }
 static inline vf vf_fnmadd(vf a, vf b, vf c) { g_flops += 2; return fmaf(-a, b, c); }
+static inline vf vf_mul_err(vf a, vf b, vf p) { g_flops += 2; return fmaf(a, b, -p); }
 static inline vf vf_min(vf a, vf b) { return a < b ? a : b; }
 static inline vf vf_max(vf a, vf b) { return a > b ? a : b; }
 static inline vf vf_abs(vf a) { return fabsf(a); }

@@ -20,6 +20,8 @@
  *   vf_add vf_sub vf_mul vf_div vf_sqrt  IEEE, correctly rounded
  *   vf_fmadd(a,b,c) = a·b+c   vf_fmsub(a,b,c) = a·b−c   vf_fnmadd(a,b,c) = c−a·b
  *                       (fused where the ISA has FMA; SSE2 rounds twice)
+ *   vf_mul_err(a,b,p)   a·b − p exactly, for p = fl(a·b) (an FMA, or
+ *                       Dekker's split product where there is none)
  *   vf_min vf_max       on ordered (non-NaN) operands only
  *   vf_abs
  *   vf_rsqrt_nr(x)      1/√x to ≤ 2⁻²¹ relative for normal x > 0 (the ISA's
@@ -52,18 +54,20 @@
  * up to n·2⁻²² and S ≤ 1.004.) S enters C as I·k_s·S, and I·k_s is part of
  * the class's M, so (*) must stay below that class's M coefficient:
  *
- *   class  log2                               exp2 (r ∈ [−½, ½])    (*) ≤
- *   exact  atanh series, t = f/(m+1) by       1 + r·q₆(r)           2⁻²³·⁵
- *          division, t·g₃(t²): ε_l ≤ 2⁻²²      ε_e ≤ 2⁻²²·⁵            (M coef 2⁻²⁰)
- *   half   f·q₅(f), f = m − 1: ε_l ≤ 2⁻¹⁴·²    1 + r·q₄(r): 2⁻¹⁸·⁴   2⁻¹⁵·⁵ (2⁻¹²)
- *   fast   f·q₄(f):           ε_l ≤ 2⁻¹¹·⁴    1 + r·q₃(r): 2⁻¹³·²   2⁻¹²·⁵ (2⁻⁸)
+ *   class  log2                             exp2 (r ∈ [−½, ½])     (*) ≤
+ *   half   f·q₅(f), f = m − 1: ε_l ≤ 2⁻¹⁴·³  1 + r·q₄(r): 2⁻¹⁸·⁴    2⁻¹⁵·⁶ (M coef 2⁻¹²)
+ *   fast   f·q₄(f):           ε_l ≤ 2⁻¹¹·⁵  1 + r·q₃(r): 2⁻¹³·³    2⁻¹²·⁶ (M coef 2⁻⁸)
  *
- * (polynomial errors are the minimax errors of the fits before rounding
- * the coefficients to float, plus float evaluation, a few 2⁻²⁴; the
- * measured worst errors are in tests/test_light.c's report). As a ULP
- * statement, exact's pow has relative error ≤ ε_e + ln2·|y|·(ε_l + 2⁻²⁴),
- * i.e. ≤ 3 ulp for |y| ≤ 1 and at most ~110 ulp at the underflow edge
- * y ≈ −149 — bounded, and by (*) never more than 2⁻²³·⁵ absolute.
+ * (minimax relative errors of the fits — Lawson iterations on Chebyshev
+ * nodes — before rounding the coefficients to float; test_pow measures
+ * max |S̃ − S| = 2⁻¹⁵·⁶ and 2⁻¹²·⁶, as predicted.) The relative error of
+ * these two grows with |y| (up to ~2⁻⁷ at y ≈ −125 for half); only the
+ * absolute error (*) matters to §8.
+ *
+ *   exact  log2 and n·log2 s as float pairs (lk_pow_exact), so that the
+ *          relative error is ≤ 2 ulp for every unflushed result whatever
+ *          |y| — a ULP-bounded pow, derivation beside lk_pow_exact.
+ *
  * The mantissa m ∈ [√½, √2) comes from the exponent bits (subnormal s is
  * scaled by 2²⁴ first), the result 2^k·p from vf_ldexp; S below 2⁻¹²⁵ is
  * flushed to 0 (no subnormal arithmetic, an absolute error < 2⁻¹²⁵).
@@ -109,7 +113,7 @@ LK_INLINE vf lk_dot(vf ax, vf ay, vf az, vf bx, vf by, vf bz) {
     return vf_fmadd(az, bz, vf_fmadd(ay, by, vf_mul(ax, bx)));
 }
 
-/* log2 x for finite x > 0 (subnormals included). */
+/* log2 x for finite x > 0 (subnormals included); half and fast. */
 LK_INLINE vf lk_log2(vf x, int prec) {
     /* Subnormal x: scale into the normal range, take 24 off the exponent. */
     vm sub = vf_lt(x, vf_set1(FLT_MIN));
@@ -121,17 +125,6 @@ LK_INLINE vf lk_log2(vf x, int prec) {
     vf m = vf_from_bits(vi_sub(bits, vi_sll(k, 23)));
     vf kf = vf_add(vi_to_vf(k), kadj);
     vf f = vf_sub(m, vf_set1(1.0f)); /* exact (Sterbenz) */
-    if (prec == LK_EXACT) {
-        /* log2 m = (2/ln2)·atanh t = t·g(t²), t = (m−1)/(m+1), |t| ≤ 0.1716;
-         * g of degree 3 in u = t² ≤ 0.02944, minimax relative 2⁻³⁰·⁴. */
-        vf t = vf_div(f, vf_add(m, vf_set1(1.0f)));
-        vf u = vf_mul(t, t);
-        vf g = vf_set1(0.4317561004f);
-        g = vf_fmadd(g, u, vf_set1(0.5767136397f));
-        g = vf_fmadd(g, u, vf_set1(0.9617988542f));
-        g = vf_fmadd(g, u, vf_set1(2.8853900818f));
-        return vf_fmadd(t, g, kf);
-    }
     /* log2(1 + f) = f·q(f), f ∈ [√½ − 1, √2 − 1], minimax relative. */
     vf q;
     if (prec == LK_HALF) { /* 2⁻¹⁴·³ */
@@ -149,7 +142,7 @@ LK_INLINE vf lk_log2(vf x, int prec) {
     return vf_fmadd(f, q, kf);
 }
 
-/* 2^y for y ∈ [−125, 127] (a normal result). */
+/* 2^y for y ∈ [−125, 127] (a normal result); half and fast. */
 LK_INLINE vf lk_exp2(vf y, int prec) {
     vi k = vf_round_vi(y);
     vf kf = vi_to_vf(k);
@@ -157,14 +150,7 @@ LK_INLINE vf lk_exp2(vf y, int prec) {
     /* 2^r = 1 + r·q(r), minimax relative (the constant 1 kept exact so
      * that 2^0 = 1 exactly, which n = 0 relies on). */
     vf q;
-    if (prec == LK_EXACT) { /* 2⁻²⁸·⁹ */
-        q = vf_set1(1.535336207e-04f);
-        q = vf_fmadd(q, r, vf_set1(1.339887456e-03f));
-        q = vf_fmadd(q, r, vf_set1(9.618437358e-03f));
-        q = vf_fmadd(q, r, vf_set1(5.550332471e-02f));
-        q = vf_fmadd(q, r, vf_set1(2.402264791e-01f));
-        q = vf_fmadd(q, r, vf_set1(6.931472029e-01f));
-    } else if (prec == LK_HALF) { /* 2⁻¹⁸·⁴ */
+    if (prec == LK_HALF) { /* 2⁻¹⁸·⁴ */
         q = vf_set1(9.582853236e-03f);
         q = vf_fmadd(q, r, vf_set1(5.590642594e-02f));
         q = vf_fmadd(q, r, vf_set1(2.402409862e-01f));
@@ -178,11 +164,85 @@ LK_INLINE vf lk_exp2(vf y, int prec) {
     return vf_ldexp(p, kf, k);
 }
 
+/* exact: S = x^n = 2^(n·log2 x) with log2 x and the product carried as
+ * float pairs (hi + lo), so that the result is within 2 ulp for every
+ * result above the flush threshold, whatever |y|.
+ *
+ *   x = 2^k·m, m ∈ [√½, √2);  log2 m = C·(t + t³/3 + t⁵/5 + …), C = 2/ln 2,
+ *   t = (m − 1)/(m + 1), |t| ≤ 0.1716, u = t² ≤ 0.02944.
+ * t = t_h + t_l: t_h = f·(1/d), d = m + 1 = d_h + d_l (d_h − 1 is exact,
+ * so d_l = m − (d_h − 1) is exact), t_l = (f − t_h·d_h − t_h·d_l)/d with
+ * t_h·d_h − p taken exactly (vf_mul_err). C·t_h exactly as a pair, C =
+ * C_h + C_l; the tail C·t³·(1/3 + u/5 + … + u⁵/13), Taylor, is ≤ 1 % of
+ * log2 m, so its float rounding costs ≤ 2⁻³⁰·⁶ of log2 m, and its
+ * truncation u⁶/15 ≤ 2⁻³⁴·⁶ of log2 m. Two Fast2Sums (|C·t_h| ≥ |tail|;
+ * |k| ≥ 1 > |log2 m| or k = 0) give L = k + log2 m = L_h + L_l with
+ * |L_l| ≤ 2⁻²⁴|L_h|: relative error of L ≤ 2⁻³⁰.
+ *   y = n·L = y_h + y_l, y_h = fl(n·L_h) and its error exactly.
+ * Flushed unless y_h > −125, so |y| ≤ 125 and y's absolute error is
+ * ≤ 125·2⁻³⁰ ≈ 2⁻²³: ≤ 2⁻²³·⁵ relative in 2^y, where |y| is largest.
+ *   2^y: k' = round(y_h), r = (y_h − k') + y_l (one rounding, ≤ 2⁻²⁵ abs),
+ * 2^r = 1 + r·q₆(r) (minimax 2⁻²⁸·⁹, Horner in float ≈ 2⁻²⁴), times 2^k'.
+ * In all ≤ 2⁻²³·⁵ (y) + 2⁻²⁵·ln2 (r) + 2⁻²⁸·⁹ (poly) + 2⁻²⁴ (Horner)
+ * + 2⁻²⁴ (final rounding) ≈ 3.9·2⁻²⁴ relative: ≤ 2 ulp of the exact x^n
+ * (test_light's test_pow measures ≤ 1.7 and asserts ≤ 2). */
+LK_INLINE vf lk_pow_exact(vf x, vf n) {
+    vm sub = vf_lt(x, vf_set1(FLT_MIN));
+    x = vf_select(sub, vf_mul(x, vf_set1(16777216.0f)), x);
+    vi bits = vf_bits(x);
+    vi k = vi_sra(vi_sub(bits, vi_set1(0x3f3504f3)), 23);
+    vf m = vf_from_bits(vi_sub(bits, vi_sll(k, 23)));
+    vf kf = vf_add(vi_to_vf(k), vf_mask(vf_set1(-24.0f), sub));
+    const vf one = vf_set1(1.0f);
+    vf f = vf_sub(m, one);                   /* exact */
+    vf d = vf_add(m, one);
+    vf dl = vf_sub(m, vf_sub(d, one));       /* exact */
+    vf q = vf_div(one, d);
+    vf th = vf_mul(f, q);
+    vf p = vf_mul(th, d);
+    vf res = vf_sub(vf_sub(vf_sub(f, p), vf_mul_err(th, d, p)), vf_mul(th, dl));
+    vf tl = vf_mul(res, q);
+    vf u = vf_mul(th, th);
+    vf tail = vf_set1(0.22195308f);          /* C/13 */
+    tail = vf_fmadd(tail, u, vf_set1(0.26230818033f)); /* C/11 */
+    tail = vf_fmadd(tail, u, vf_set1(0.32059890032f)); /* C/9 */
+    tail = vf_fmadd(tail, u, vf_set1(0.41219857335f)); /* C/7 */
+    tail = vf_fmadd(tail, u, vf_set1(0.57707804441f)); /* C/5 */
+    tail = vf_fmadd(tail, u, vf_set1(0.96179670095f)); /* C/3 */
+    const vf ch = vf_set1(2.885390043258667f), cl = vf_set1(3.851926067e-08f);
+    vf ph = vf_mul(ch, th);
+    vf lo = vf_add(vf_mul_err(ch, th, ph), vf_fmadd(ch, tl, vf_mul(cl, th)));
+    /* the tail at t = t_h + t_l: t³ ≈ t_h·u + 3u·t_l (t_h = f·(1/d) may be
+     * 1.5 ulp off, which t³ would triple) */
+    vf t3 = vf_fmadd(vf_mul(vf_set1(3.0f), u), tl, vf_mul(th, u));
+    lo = vf_fmadd(t3, tail, lo); /* |lo| ≤ 1 % of |ph| */
+    vf sh = vf_add(ph, lo);                  /* Fast2Sum: log2 m = sh + sl */
+    vf sl = vf_add(vf_sub(ph, sh), lo);
+    vf lh = vf_add(kf, sh);                  /* Fast2Sum: L = lh + ll */
+    vf ll = vf_add(vf_add(vf_sub(kf, lh), sh), sl);
+    vf yh = vf_mul(n, lh);
+    vf yl = vf_fmadd(n, ll, vf_mul_err(n, lh, yh));
+    vm big = vf_gt(yh, vf_set1(-125.0f));
+    yh = vf_min(vf_max(yh, vf_set1(-125.0f)), vf_set1(127.0f));
+    vi k2 = vf_round_vi(yh);
+    vf k2f = vi_to_vf(k2);
+    vf r = vf_add(vf_sub(yh, k2f), yl);
+    vf e = vf_set1(1.535336207e-04f); /* 2^r = 1 + r·q₆(r), minimax 2⁻²⁸·⁹ */
+    e = vf_fmadd(e, r, vf_set1(1.339887456e-03f));
+    e = vf_fmadd(e, r, vf_set1(9.618437358e-03f));
+    e = vf_fmadd(e, r, vf_set1(5.550332471e-02f));
+    e = vf_fmadd(e, r, vf_set1(2.402264791e-01f));
+    e = vf_fmadd(e, r, vf_set1(6.931472029e-01f));
+    vf S = vf_ldexp(vf_fmadd(r, e, one), k2f, k2);
+    return vf_mask(S, big);
+}
+
 /* S = max(s, 0)^n with n ∈ [0, 16384] (SHADING.md §1): 0 where s ≤ 0 or
  * s is NaN, except 1 where n = 0. */
 LK_INLINE vf lk_pow(vf s, vf n, vm n0, int prec) {
     vm pos = vf_gt(s, vf_set1(0.0f));
     vf s1 = vf_select(pos, s, vf_set1(1.0f));
+    if (prec == LK_EXACT) return vf_mask(lk_pow_exact(s1, n), vm_or(pos, n0));
     vf y = vf_mul(n, lk_log2(s1, prec));
     /* S < 2⁻¹²⁵ is flushed to 0 — an absolute error below 2⁻¹²⁵, nothing
      * against any class's bound — so that no subnormal is ever produced

@@ -35,6 +35,7 @@ static inline vf vf_sqrt(vf a) { return vsqrtq_f32(a); }
 static inline vf vf_fmadd(vf a, vf b, vf c) { return vfmaq_f32(c, a, b); }
 static inline vf vf_fmsub(vf a, vf b, vf c) { return vnegq_f32(vfmsq_f32(c, a, b)); }
 static inline vf vf_fnmadd(vf a, vf b, vf c) { return vfmsq_f32(c, a, b); }
+static inline vf vf_mul_err(vf a, vf b, vf p) { return vnegq_f32(vfmsq_f32(p, a, b)); }
 static inline vf vf_min(vf a, vf b) { return vminq_f32(a, b); }
 static inline vf vf_max(vf a, vf b) { return vmaxq_f32(a, b); }
 static inline vf vf_abs(vf a) { return vabsq_f32(a); }

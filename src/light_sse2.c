@@ -32,6 +32,19 @@ static inline vf vf_sqrt(vf a) { return _mm_sqrt_ps(a); }
 static inline vf vf_fmadd(vf a, vf b, vf c) { return _mm_add_ps(_mm_mul_ps(a, b), c); }
 static inline vf vf_fmsub(vf a, vf b, vf c) { return _mm_sub_ps(_mm_mul_ps(a, b), c); }
 static inline vf vf_fnmadd(vf a, vf b, vf c) { return _mm_sub_ps(c, _mm_mul_ps(a, b)); }
+/* a·b − p exactly without FMA: Dekker's product, each factor split by
+ * Veltkamp (× 4097) into 12-bit halves whose partial products are exact.
+ * Valid for |a|, |b| < 2¹¹⁴ (the kernel's operands are below 2¹⁵). */
+static inline vf vf_mul_err(vf a, vf b, vf p) {
+    const vf split = _mm_set1_ps(4097.0f);
+    vf ca = _mm_mul_ps(a, split), cb = _mm_mul_ps(b, split);
+    vf ah = _mm_sub_ps(ca, _mm_sub_ps(ca, a)), al = _mm_sub_ps(a, ah);
+    vf bh = _mm_sub_ps(cb, _mm_sub_ps(cb, b)), bl = _mm_sub_ps(b, bh);
+    vf e = _mm_sub_ps(_mm_mul_ps(ah, bh), p);
+    e = _mm_add_ps(e, _mm_mul_ps(ah, bl));
+    e = _mm_add_ps(e, _mm_mul_ps(al, bh));
+    return _mm_add_ps(e, _mm_mul_ps(al, bl));
+}
 static inline vf vf_min(vf a, vf b) { return _mm_min_ps(a, b); }
 static inline vf vf_max(vf a, vf b) { return _mm_max_ps(a, b); }
 static inline vf vf_abs(vf a) { return _mm_and_ps(a, _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff))); }

@@ -853,6 +853,86 @@ static void test_hand(void **state) {
     }
 }
 
+/* ---- pow on its own ---------------------------------------------------- */
+
+/* With N = +Z, orthographic V = +Z, one directional light of intensity 1
+ * whose (deliberately not unit) L is (0, 0, x), k_d = 0, k_s = 1, no
+ * ambient: N·L = x, R·V = 2x − x = x exactly, so the kernel's output is its
+ * pow(x, n) alone. Exact: in ulps of the float result (light_kernel.h
+ * derives ≤ 2 ulp, asserted); half and fast: the absolute error against
+ * the (*) bound of light_kernel.h, 2⁻¹⁵·⁶ and 2⁻¹²·⁵ (asserted at 2⁻¹⁵ and
+ * 2⁻¹²). Results below 2⁻¹²⁵ may be flushed to 0. */
+static double ulp_of(double v) {
+    int e;
+    frexp(v, &e); /* v = f·2^e, f ∈ [½, 1) */
+    return ldexp(1.0, (e - 24 < -149 ? -149 : e - 24));
+}
+
+static void test_pow(void **state) {
+    (void)state;
+    light_batch *b = aligned_alloc(ILLUM_ALIGN, sizeof *b);
+    assert_non_null(b);
+    memset(b, 0, sizeof *b);
+    float nval[LIGHT_BATCH];
+    static const float fixed_n[] = {0.0f, 1.0f, 2.0f, 0.5f, 0.25f, 3.7f, 16384.0f, 100.0f,
+                                    1000.0f, 7.0f, 64.0f, 4096.0f, 0.01f, 1.5f, 12.25f, 333.3f};
+    uint64_t saved = rng_state;
+    rng_state = 777;
+    for (int i = 0; i < LIGHT_BATCH; i++)
+        nval[i] = i < 16 ? fixed_n[i] : (float)rnd_log(0.01, 16384.0);
+    int nx = 0;
+    static float xs[4000];
+    for (int j = 1; j <= 24; j++) xs[nx++] = 1.0f - ldexpf(1.0f, -j);
+    for (int j = 1; j <= 149; j++) xs[nx++] = ldexpf(1.0f, -j);
+    xs[nx++] = 1.0f, xs[nx++] = 1.0f + 0x1p-23f, xs[nx++] = 1.0f + 0x1p-21f;
+    while (nx < 4000) {
+        double r = rnd();
+        xs[nx++] = r < 0.5 ? (float)rnd() : r < 0.8 ? (float)(1.0 - rnd_log(1e-7, 0.5))
+                                          : (float)rnd_log(1e-45, 1.0);
+    }
+    rng_state = saved;
+    for (int i = 0; i < LIGHT_BATCH; i++) {
+        b->nz[i] = 1.0f;
+        b->pz[i] = -1.0f;
+        b->ks[0][i] = b->ks[1][i] = b->ks[2][i] = 1.0f;
+        b->shininess[i] = nval[i];
+    }
+    light_src l = dir_light(0, 0, 1, 1.0f);
+    light_env env = {.count = 1, .lights = &l, .ortho = true};
+    static const illum_isa isas[] = {ILLUM_ISA_SCALAR, ILLUM_ISA_SSE2, ILLUM_ISA_AVX2,
+                                     ILLUM_ISA_AVX512, ILLUM_ISA_NEON};
+    static const illum_precision precs[] = {ILLUM_PRECISION_EXACT, ILLUM_PRECISION_HALF,
+                                            ILLUM_PRECISION_FAST};
+    static const double abs_bound[] = {0.0, 0x1p-15, 0x1p-12};
+    for (size_t ii = 0; ii < sizeof isas / sizeof isas[0]; ii++) {
+        if (!light_isa_supported(isas[ii])) continue;
+        for (size_t pi = 0; pi < 3; pi++) {
+            if (isas[ii] == ILLUM_ISA_SCALAR && pi > 0) continue;
+            light_kernel k;
+            light_kernel_select(isas[ii], precs[pi], &env, &k);
+            double worst_ulp = 0, worst_abs = 0, wx = 0, wn = 0;
+            for (int xi = 0; xi < nx; xi++) {
+                l.dir[2] = xs[xi];
+                k.fn(&env, b, LIGHT_BATCH);
+                for (int i = 0; i < LIGHT_BATCH; i++) {
+                    double want = pow((double)xs[xi], (double)nval[i]);
+                    double got = b->out[0][i];
+                    if (want < 0x1p-124 && got == 0.0) continue; /* flushed */
+                    double ulps = fabs(got - want) / ulp_of(want);
+                    if (!(ulps <= worst_ulp)) worst_ulp = ulps, wx = xs[xi], wn = nval[i];
+                    if (fabs(got - want) > worst_abs) worst_abs = fabs(got - want);
+                }
+            }
+            print_message("pow %-7s %-5s max %.2f ulp (x = %.9g, n = %.9g), max abs error 2^%.1f\n",
+                          illum_isa_name(isas[ii]), prec_name(precs[pi]), worst_ulp, wx, wn,
+                          log2(worst_abs > 0 ? worst_abs : 0x1p-200));
+            if (precs[pi] == ILLUM_PRECISION_EXACT) assert_true(worst_ulp <= 2.0);
+            else assert_true(worst_abs <= abs_bound[pi]);
+        }
+    }
+    free(b);
+}
+
 /* ---- Suite set-up ------------------------------------------------------ */
 
 static int setup_suite(void **state) {
@@ -886,11 +966,12 @@ int main(void) {
                                             ILLUM_PRECISION_FAST};
     static row rows[1 + 4 * 3];
     static char names[1 + 4 * 3][32];
-    struct CMUnitTest tests[3 + 1 + 4 * 3];
+    struct CMUnitTest tests[4 + 1 + 4 * 3];
     int nt = 0;
     tests[nt++] = (struct CMUnitTest)cmocka_unit_test(test_isa_names);
     tests[nt++] = (struct CMUnitTest)cmocka_unit_test(test_select);
     tests[nt++] = (struct CMUnitTest)cmocka_unit_test(test_hand);
+    tests[nt++] = (struct CMUnitTest)cmocka_unit_test(test_pow);
     int nr = 0;
     rows[nr] = (row){.isa = ILLUM_ISA_SCALAR, .prec = ILLUM_PRECISION_EXACT};
     snprintf(names[nr], sizeof names[nr], "reference/scalar/exact");
