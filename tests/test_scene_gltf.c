@@ -961,6 +961,214 @@ static void test_external_files(void **state) {
     rmdir(dir);
 }
 
+
+/* ---- Rendering ---------------------------------------------------------- */
+
+static const illum_shading MODES[3] = {ILLUM_SHADING_FLAT, ILLUM_SHADING_GOURAUD,
+                                       ILLUM_SHADING_PHONG};
+static const char *const MODE_NAMES[3] = {"flat", "gouraud", "phong"};
+
+/* Renders s; returns a copy of the RGBA floats (caller frees). */
+static float *render(const illum_scene *s, int w, int h, illum_shading mode, bool reference) {
+    illum_renderer *r;
+    illum_renderer_desc d = {.width = w, .height = h, .shading = mode, .reference = reference};
+    assert_int_equal(illum_renderer_create(&d, &r), ILLUM_OK);
+    assert_int_equal(illum_render(r, s), ILLUM_OK);
+    illum_image img;
+    illum_renderer_image(r, &img);
+    assert_int_equal(img.width, w);
+    assert_int_equal(img.height, h);
+    size_t n = (size_t)w * (size_t)h * 4;
+    float *copy = malloc(n * sizeof(float));
+    memcpy(copy, img.rgba, n * sizeof(float));
+    illum_renderer_destroy(r);
+    return copy;
+}
+
+/* An upper bound, over the whole scene, of the per-pixel terms of the half
+ * class (SHADING.md §8): M = k_a I_a + Σ I_i (k_d + k_s) and Σ_s = Σ I_i k_s,
+ * with I_i at its largest (a point or spot light at the distance of the
+ * nearest mesh box; window and cone at most 1), and the largest n. */
+static void half_bound(const illum_scene *s, double tol[3]) {
+    double imax[64][3];
+    size_t nl = s->light_count ? s->light_count : 1;
+    assert_true(nl <= 64);
+    for (size_t i = 0; i < nl; i++) {
+        const illum_light *l = s->light_count ? &s->lights[i] : NULL;
+        double att = 1.0;
+        if (l && l->type != ILLUM_LIGHT_DIRECTIONAL) {
+            double dmin2 = INFINITY;
+            for (size_t k = 0; k < s->mesh_count; k++) {
+                const scene_mesh *m = &s->meshes[k];
+                double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+                for (uint32_t v = 0; v < m->vertex_count; v++)
+                    for (int r = 0; r < 3; r++) {
+                        const float *p = &m->positions[3 * v], *t = m->transform;
+                        double w = (double)t[r] * p[0] + (double)t[4 + r] * p[1] +
+                                   (double)t[8 + r] * p[2] + t[12 + r];
+                        lo[r] = fmin(lo[r], w), hi[r] = fmax(hi[r], w);
+                    }
+                double d2 = 0.0;
+                for (int r = 0; r < 3; r++) {
+                    double q = l->position[r];
+                    double e = q < lo[r] ? lo[r] - q : q > hi[r] ? q - hi[r] : 0.0;
+                    d2 += e * e;
+                }
+                dmin2 = fmin(dmin2, d2);
+            }
+            att = 1.0 / fmax(dmin2, 1e-8);
+        }
+        for (int c = 0; c < 3; c++)
+            imax[i][c] = l ? (double)l->color[c] * l->intensity * att : 1.0;
+    }
+    double n_max = 0.0, M[3] = {0, 0, 0}, S[3] = {0, 0, 0};
+    for (size_t k = 0; k < s->material_count; k++) {
+        const illum_material *m = &s->materials[k];
+        n_max = fmax(n_max, fmin(fmax(m->shininess, 0.0), 16384.0));
+        for (int c = 0; c < 3; c++) {
+            double mm = fabs(m->ka[c]) * s->ambient[c], ss = 0.0;
+            for (size_t i = 0; i < nl; i++) {
+                mm += imax[i][c] * (fabs(m->kd[c]) + fabs(m->ks[c]));
+                ss += imax[i][c] * fabs(m->ks[c]);
+            }
+            M[c] = fmax(M[c], mm);
+            S[c] = fmax(S[c], ss);
+        }
+    }
+    for (int c = 0; c < 3; c++) tol[c] = ldexp(M[c], -12) + ldexp(n_max * S[c], -18);
+}
+
+/* Renders s in every mode, normal and reference path: no NaN, identical
+ * coverage; Phong within the half bound. Returns the covered fraction. */
+static double check_against_reference(const illum_scene *s, const char *what, int w, int h) {
+    double tol[3];
+    half_bound(s, tol);
+    size_t n = (size_t)w * (size_t)h;
+    double covered = 0.0;
+    for (int m = 0; m < 3; m++) {
+        float *img = render(s, w, h, MODES[m], false), *ref = render(s, w, h, MODES[m], true);
+        double max_err = 0.0, sum2 = 0.0, cov = 0.0;
+        size_t over = 0;
+        for (size_t p = 0; p < n; p++) {
+            const float *a = &img[4 * p], *b = &ref[4 * p];
+            for (int c = 0; c < 4; c++) {
+                if (isnan(a[c]) || isnan(b[c])) print_error("%s %s: NaN at pixel %zu\n", what, MODE_NAMES[m], p);
+                assert_false(isnan(a[c]) || isnan(b[c]));
+            }
+            if (a[3] != b[3]) print_error("%s %s: coverage differs at pixel %zu\n", what, MODE_NAMES[m], p);
+            assert_true(a[3] == b[3]);
+            if (a[3] == 0.0f) continue;
+            cov += a[3];
+            for (int c = 0; c < 3; c++) {
+                double e = fabs((double)a[c] - b[c]);
+                max_err = fmax(max_err, e);
+                sum2 += e * e;
+                if (MODES[m] == ILLUM_SHADING_PHONG && e > tol[c]) over++;
+            }
+        }
+        printf("  %-28s %-8s covered %5.1f%%  max |C - C_ref| %.3g  rms %.3g  (Phong bound %.3g)\n",
+               what, MODE_NAMES[m], 100.0 * cov / (double)n, max_err,
+               cov > 0 ? sqrt(sum2 / (3 * cov)) : 0.0, fmax(tol[0], fmax(tol[1], tol[2])));
+        if (over) print_error("%s: %zu Phong channels beyond the half bound\n", what, over);
+        assert_int_equal(over, 0);
+        covered = cov / (double)n;
+        free(img);
+        free(ref);
+    }
+    return covered;
+}
+
+/* Each committed scene of scenes/ (ILLUM_SCENES), each of its glTF scenes. */
+static void check_committed(const char *dir, const char *name, void *count) {
+    char path[2048];
+    snprintf(path, sizeof path, "%.1000s/%.1000s", dir, name);
+    for (unsigned sc = 1;; sc++) {
+        capture cap = {0};
+        illum_gltf_options o = {.scene = sc, .logger = {capture_fn, &cap}};
+        illum_scene *s;
+        illum_result r = illum_scene_load_gltf(path, &o, &s);
+        if (r == ILLUM_NOT_FOUND && sc > 1) break;
+        if (r != ILLUM_OK || cap.warnings) print_error("%s: %s\n%s", name, illum_result_str(r), cap.text);
+        assert_int_equal(r, ILLUM_OK);
+        assert_int_equal(cap.warnings, 0);
+        assert_true(s->has_camera);
+        char what[256];
+        snprintf(what, sizeof what, "%.200s #%u", name, sc - 1);
+        double cov = check_against_reference(s, what, 320, 180);
+        assert_true(cov > 0.05); /* the camera sees the scene */
+        illum_scene_destroy(s);
+        ++*(int *)count;
+    }
+}
+
+/* mirrored.glb, scene 1: a shape and its mirror image about x = 0, the eye
+ * and a light on that plane. Right must be left mirrored — in coverage and
+ * colour — which holds only when the mirrored node's winding is flipped and
+ * its normals point outward (faceted: face normals). */
+static void test_mirror_symmetry(void **state) {
+    (void)state;
+    const char *dir = getenv("ILLUM_SCENES");
+    char path[1024];
+    snprintf(path, sizeof path, "%s/mirrored.glb", dir && *dir ? dir : "scenes");
+    illum_gltf_options o = {.scene = 2};
+    illum_scene *s;
+    if (illum_scene_load_gltf(path, &o, &s) != ILLUM_OK) {
+        printf("skipped: not found: %s\n", path);
+        return;
+    }
+    const int w = 320, h = 180;
+    for (int m = 0; m < 3; m++) {
+        float *img = render(s, w, h, MODES[m], false);
+        size_t both = 0, one = 0, bad = 0;
+        double peak = 0.0;
+        for (int i = 0; i < w * h * 4; i++) peak = fmax(peak, img[i]);
+        for (int y = 0; y < h; y++)
+            for (int x = 0; x < w / 2; x++) {
+                const float *a = &img[4 * (y * w + x)], *b = &img[4 * (y * w + w - 1 - x)];
+                if (a[3] != b[3]) {
+                    one++;
+                    continue;
+                }
+                if (a[3] == 0.0f) continue;
+                both++;
+                for (int c = 0; c < 3; c++)
+                    if (fabs(a[c] - b[c]) > 1e-4 * peak) bad++;
+            }
+        printf("  mirror %-8s %zu pixel pairs covered, %zu covered on one side only, %zu "
+               "colours differ\n", MODE_NAMES[m], both, one, bad);
+        assert_true(both > 1000);
+        assert_true(one * 100 <= both); /* ties of the top-left rule only */
+        assert_true(bad * 100 <= both);
+        free(img);
+    }
+    illum_scene_destroy(s);
+}
+
+static void test_committed_scenes(void **state) {
+    (void)state;
+    const char *dir = getenv("ILLUM_SCENES");
+    if (!dir || !*dir) dir = "scenes";
+    DIR *d = opendir(dir);
+    if (!d) {
+        printf("skipped: not found: %s (run from the repository root or set ILLUM_SCENES)\n", dir);
+        return;
+    }
+    struct dirent *e;
+    char names[64][256];
+    int n = 0, rendered = 0;
+    while ((e = readdir(d)) && n < 64) {
+        size_t len = strlen(e->d_name);
+        if ((len > 5 && !strcmp(e->d_name + len - 5, ".gltf")) ||
+            (len > 4 && !strcmp(e->d_name + len - 4, ".glb")))
+            snprintf(names[n++], sizeof names[0], "%s", e->d_name);
+    }
+    closedir(d);
+    qsort(names, (size_t)n, sizeof names[0], (int (*)(const void *, const void *))strcmp);
+    for (int i = 0; i < n; i++) check_committed(dir, names[i], &rendered);
+    assert_true(n >= 5);
+    assert_true(rendered >= n);
+}
+
 /* ---- External models --------------------------------------------------- */
 
 /* The folder of the external models, or NULL (and a note) when absent. */
@@ -1046,6 +1254,18 @@ static void check_model(const char *dir, const char *rel, void *index) {
            (unsigned long long)info.triangles, want, cap.warnings);
     if (want < 0) printf("  note: %s has no entry in index.json\n", rel);
     else assert_int_equal(info.triangles, (uint64_t)want);
+    /* Renders in every mode, small: no error, no NaN. */
+    for (int m = 0; m < 3; m++) {
+        float *img = render(s, 160, 90, MODES[m], false);
+        double cov = 0.0;
+        for (size_t p = 0; p < 160 * 90 * 4; p++) {
+            if (isnan(img[p])) print_error("%s %s: NaN\n", rel, MODE_NAMES[m]);
+            assert_false(isnan(img[p]));
+            if (p % 4 == 3) cov += img[p];
+        }
+        if (m == 0) printf("  %-64s covers %.1f%% of 160 x 90\n", "", 100.0 * cov / (160 * 90));
+        free(img);
+    }
     illum_scene_destroy(s);
 }
 
@@ -1085,6 +1305,8 @@ int main(void) {
         cmocka_unit_test(test_skipped_with_one_warning),
         cmocka_unit_test(test_nonfinite_positions_warn_once),
         cmocka_unit_test(test_external_files),
+        cmocka_unit_test(test_committed_scenes),
+        cmocka_unit_test(test_mirror_symmetry),
         cmocka_unit_test(test_ext_models),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
