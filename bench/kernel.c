@@ -21,6 +21,9 @@
  * mul, div, sqrt and the rsqrt estimate count 1, FMA 2; compares, selects,
  * logic and integer ops 0. The Newton step counts as the AVX2/SSE2 one
  * (5 flops + the estimate). Flops per pixel / ns per pixel = GFLOP/s.
+ * The scalar rows (light_scalar.c, libm powf; precision "exact" in the
+ * JSON, the class its tests hold it to) are given the exact body's count,
+ * the same formula — an estimate, as libm's powf is not counted.
  *
  * Peak: clock × lanes × 2 (FMA) × 2 FMA ports — the clock from
  * /proc/cpuinfo ("cpu MHz", nominal; --ghz overrides), two FMA pipes as
@@ -318,7 +321,8 @@ int main(int argc, char **argv) {
                     "\"ns_per_pixel\": %.4f, \"ns_min\": %.4f, \"ns_max\": %.4f, "
                     "\"speedup_vs_scalar\": %.3f, \"flops_per_pixel\": %.1f, \"gflops\": %.3f, "
                     "\"peak_gflops\": %.2f, \"peak_fraction\": %.4f, \"variant\": \"%s\"}%s\n",
-                    illum_isa_name(c->isa), pn, c->lights, c->ns, c->samples[0],
+                    illum_isa_name(c->isa), c->isa == ILLUM_ISA_SCALAR ? "exact" : pn,
+                    c->lights, c->ns, c->samples[0],
                     c->samples[rounds - 1], speed, c->flops_pp, gflops, peak, gflops / peak,
                     c->k.variant, i + 1 < nc ? "," : "");
     }
