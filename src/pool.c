@@ -1,10 +1,55 @@
 /*
  * pool — worker threads (see pool.h): a generation counter under a mutex
  * starts a job, a count of finished workers ends it.
+ *
+ * Every job runs with subnormals flushed (x86: MXCSR FTZ and DAZ; aarch64:
+ * FPCR.FZ), on the threads for their whole life and on the caller (worker
+ * 0) for the duration of the job, its own mode restored afterwards. So no
+ * worker meets a microcode assist, and all workers compute alike whatever
+ * their count. ILLUM_FTZ=0 in the environment at pool_create leaves the
+ * mode alone (tests compare the images with and without the flush).
  */
 #include "pool.h"
 
+#include <stdlib.h>
 #include <string.h>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <xmmintrin.h>
+#define FP_FLUSH_BITS 0x8040u /* MXCSR FTZ (bit 15) | DAZ (bit 6) */
+static unsigned long fp_flush_enter(void) {
+    unsigned old = _mm_getcsr();
+    _mm_setcsr(old | FP_FLUSH_BITS);
+    return old;
+}
+static void fp_flush_leave(unsigned long old) {
+    _mm_setcsr((unsigned)old);
+}
+#elif defined(__aarch64__)
+#define FP_FLUSH_BITS (1ul << 24) /* FPCR.FZ */
+static unsigned long fp_flush_enter(void) {
+    unsigned long old;
+    __asm__ volatile("mrs %0, fpcr" : "=r"(old));
+    __asm__ volatile("msr fpcr, %0" : : "r"(old | FP_FLUSH_BITS));
+    return old;
+}
+static void fp_flush_leave(unsigned long old) {
+    __asm__ volatile("msr fpcr, %0" : : "r"(old));
+}
+#else
+static unsigned long fp_flush_enter(void) {
+    return 0;
+}
+static void fp_flush_leave(unsigned long old) {
+    (void)old;
+}
+#endif
+
+/* The flush unless ILLUM_FTZ=0. */
+static bool flush_wanted(void) {
+    const char *e = getenv("ILLUM_FTZ");
+    return !(e && strcmp(e, "0") == 0);
+}
 
 #ifndef ILLUM_THREADS
 #define ILLUM_THREADS 1
@@ -17,6 +62,7 @@
 
 struct pool {
     int n;
+    bool ftz;
 #if ILLUM_THREADS
     pthread_t threads[POOL_MAX_WORKERS];
     pthread_mutex_t lock;
@@ -42,6 +88,7 @@ static void *worker_main(void *varg) {
     struct worker_arg *wa = varg;
     pool *p = wa->p;
     unsigned seen = 0;
+    if (p->ftz) fp_flush_enter(); /* for the thread's life */
     for (;;) {
         pthread_mutex_lock(&p->lock);
         while (p->generation == seen && !p->quit) pthread_cond_wait(&p->start, &p->lock);
@@ -72,6 +119,7 @@ illum_result pool_create(int n, const illum_allocator *a, pool **out) {
     if (!p) return ILLUM_OUT_OF_MEMORY;
     memset(p, 0, sizeof *p);
     p->n = 1;
+    p->ftz = flush_wanted();
     pthread_mutex_init(&p->lock, NULL);
     pthread_cond_init(&p->start, NULL);
     pthread_cond_init(&p->done, NULL);
@@ -110,7 +158,9 @@ void pool_run(pool *p, pool_job job, void *arg) {
         pthread_cond_broadcast(&p->start);
         pthread_mutex_unlock(&p->lock);
     }
+    unsigned long mode = p->ftz ? fp_flush_enter() : 0;
     job(arg, 0);
+    if (p->ftz) fp_flush_leave(mode);
     if (p->n > 1) {
         pthread_mutex_lock(&p->lock);
         while (p->finished < p->n - 1) pthread_cond_wait(&p->done, &p->lock);
@@ -128,6 +178,7 @@ illum_result pool_create(int n, const illum_allocator *a, pool **out) {
     pool *p = illum_alloc(a, sizeof *p);
     if (!p) return ILLUM_OUT_OF_MEMORY;
     p->n = 1;
+    p->ftz = flush_wanted();
     *out = p;
     return ILLUM_OK;
 }
@@ -137,7 +188,8 @@ void pool_destroy(pool *p, const illum_allocator *a) {
 }
 
 void pool_run(pool *p, pool_job job, void *arg) {
-    (void)p;
+    unsigned long mode = p->ftz ? fp_flush_enter() : 0;
     job(arg, 0);
+    if (p->ftz) fp_flush_leave(mode);
 }
 #endif
