@@ -61,7 +61,7 @@
  * (minimax relative errors of the fits — Lawson iterations on Chebyshev
  * nodes — before rounding the coefficients to float; test_pow measures
  * max |S̃ − S| = 2⁻¹⁵·⁶ and 2⁻¹²·⁶, as predicted.) The relative error of
- * these two grows with |y| (up to ~2⁻⁷ at y ≈ −125 for half); only the
+ * these two grows with |y| (up to ~2⁻⁸ at y ≈ −125 for half); only the
  * absolute error (*) matters to §8.
  *
  *   exact  log2 and n·log2 s as float pairs (lk_pow_exact), so that the
