@@ -220,7 +220,7 @@ static const char *pname(illum_precision p) {
 
 int main(int argc, char **argv) {
     const char *json = NULL;
-    int rounds = 15;
+    int rounds = 21;
     double ghz = cpu_ghz();
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--json") && i + 1 < argc) json = argv[++i];
