@@ -24,7 +24,8 @@ DEB_PACKAGES = build-essential pkg-config libopenexr-dev libcglm-dev libcmocka-d
 
 WARN     = -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes -Wmissing-prototypes
 CPPFLAGS = -Iinclude -Isrc $(shell pkg-config --cflags cglm)
-CFLAGS   = -std=c11 $(OPT) -g $(WARN) -D_POSIX_C_SOURCE=200809L
+# -fno-math-errno: no libm call for sqrt and lrint (illum never reads errno).
+CFLAGS   = -std=c11 $(OPT) -g $(WARN) -D_POSIX_C_SOURCE=200809L -fno-math-errno
 CXXFLAGS = -std=c++17 $(OPT) -g -Wall -Wextra -Wpedantic
 ifneq ($(SANITIZE),)
 SANFLAGS = -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
@@ -61,6 +62,7 @@ $(BUILD)/light_sse2.o:   ISAFLAGS = -msse2
 $(BUILD)/light_avx2.o:   ISAFLAGS = -mavx2 -mfma
 $(BUILD)/light_avx512.o: ISAFLAGS = -mavx512f -mavx2 -mfma
 $(BUILD)/exr.o:          EXTRA_CFLAGS = $(EXR_CFLAGS)
+$(BUILD)/exr_read.o:     EXTRA_CFLAGS = $(EXR_CFLAGS)
 $(BUILD)/png.o:          EXTRA_CFLAGS = $(PNG_CFLAGS)
 
 .PHONY: all lib run test check test-asan test-clang deps install clean

@@ -51,3 +51,9 @@ void fb_clear_rows(fb *f, int y0, int y1) {
     if (f->z)
         for (size_t i = 0; i < n; i++) f->z[i0 + i] = INFINITY;
 }
+
+void fb_clear_visibility(fb *f, int y0, int y1) {
+    size_t i0 = (size_t)y0 * (size_t)f->width, n = (size_t)(y1 - y0) * (size_t)f->width;
+    memset(f->depth + i0, 0, n * sizeof(float));
+    memset(f->id + i0, 0xff, n * sizeof(uint32_t));
+}

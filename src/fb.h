@@ -32,4 +32,8 @@ void fb_free(fb *f, const illum_allocator *a);
 /* Empties rows [y0, y1) of every plane. */
 void fb_clear_rows(fb *f, int y0, int y1);
 
+/* Empties rows [y0, y1) of the visibility buffer (depth, id) only: the
+ * colour and Z of those rows are written whole by the last resolve. */
+void fb_clear_visibility(fb *f, int y0, int y1);
+
 #endif

@@ -14,11 +14,10 @@
 
 static inline void interp_edges(const tri *t, int px, int py, int64_t e[3]) {
     int64_t X = (int64_t)px * FIXED_ONE + FIXED_HALF, Y = (int64_t)py * FIXED_ONE + FIXED_HALF;
-    for (int i = 0; i < 3; i++) {
-        int a = (i + 1) % 3, b = (i + 2) % 3;
-        e[i] = ((int64_t)t->x[b] - t->x[a]) * (Y - t->y[a]) -
-               ((int64_t)t->y[b] - t->y[a]) * (X - t->x[a]);
-    }
+    int64_t x0 = t->x[0], y0 = t->y[0], x1 = t->x[1], y1 = t->y[1], x2 = t->x[2], y2 = t->y[2];
+    e[0] = (x2 - x1) * (Y - y1) - (y2 - y1) * (X - x1); /* opposite v0 */
+    e[1] = (x0 - x2) * (Y - y2) - (y0 - y2) * (X - x2); /* opposite v1 */
+    e[2] = (x1 - x0) * (Y - y0) - (y1 - y0) * (X - x0); /* opposite v2 */
 }
 
 static inline void interp_weights(const tri *t, const float inv_w[3], int px, int py, float l[3]) {

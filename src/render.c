@@ -43,7 +43,7 @@ typedef struct worker {
     uint32_t *offs;      /* per chunk: nbands + 1 offsets into bins */
     size_t offs_count, offs_cap;
     setup_stats setup;
-    uint64_t fragments, resolved, lit, vertices_lit;
+    uint64_t fragments, covered, lit, vertices_lit, bands_empty;
     double t_xform, t_setup, t_raster, t_resolve;
     illum_result error;
 } worker;
@@ -81,7 +81,8 @@ struct illum_renderer {
     uint32_t big_mesh;   /* the mesh whose vertices are in shared */
     xform_mesh big_xm;
     atomic_size_t next;
-    bool cleared;
+    bool cleared; /* the visibility buffer was cleared this frame */
+    bool final;   /* this flush is the frame's last */
 };
 
 void illum_renderer_desc_defaults(illum_renderer_desc *d) {
@@ -286,7 +287,7 @@ static void job_raster(void *arg, int w) {
         if (b >= (size_t)r->nbands) break;
         int y0 = (int)b * BAND_ROWS, y1 = y0 + BAND_ROWS > r->desc.height ? r->desc.height : y0 + BAND_ROWS;
         double t0 = now_ms();
-        if (!r->cleared) fb_clear_rows(&r->fb, y0, y1);
+        if (!r->cleared) fb_clear_visibility(&r->fb, y0, y1);
         for (size_t c = 0; c < r->chunk_count; c++) {
             const chunk *ch = &r->chunks[c];
             const worker *owner = &r->workers[ch->worker];
@@ -301,7 +302,12 @@ static void job_raster(void *arg, int w) {
         if (r->ids)
             memcpy(r->ids + (size_t)y0 * r->desc.width, r->fb.id + (size_t)y0 * r->desc.width,
                    sizeof(uint32_t) * (size_t)(y1 - y0) * r->desc.width);
-        wk->resolved += shade_resolve(&sc, &r->fb, y0, y1);
+        uint64_t covered;
+        shade_resolve(&sc, &r->fb, y0, y1, r->final, &covered);
+        if (r->final) {
+            wk->covered += covered;
+            wk->bands_empty += covered == 0;
+        }
         wk->t_raster += t1 - t0;
         wk->t_resolve += now_ms() - t1;
     }
@@ -427,7 +433,8 @@ static void gather_stats(illum_renderer *r, double t_frame0, double t_geom, doub
         st->triangles_nonfinite += wk->setup.nonfinite;
         st->triangles_clipped += wk->setup.clipped;
         st->fragments += wk->fragments;
-        st->pixels_covered += wk->resolved;
+        st->pixels_covered += wk->covered;
+        st->bands_empty += wk->bands_empty;
         st->pixels_shaded += wk->lit;
         st->vertices_lit += wk->vertices_lit;
         xf += wk->t_xform, su += wk->t_setup, ra += wk->t_raster, re += wk->t_resolve;
@@ -447,16 +454,6 @@ static void gather_stats(illum_renderer *r, double t_frame0, double t_geom, doub
     st->kernel = r->desc.reference ? "reference (double)" : r->kernel.variant;
 }
 
-static void count_empty_bands(illum_renderer *r) {
-    for (int b = 0; b < r->nbands; b++) {
-        int y0 = b * BAND_ROWS, y1 = y0 + BAND_ROWS > r->desc.height ? r->desc.height : y0 + BAND_ROWS;
-        const uint32_t *id = r->fb.id + (size_t)y0 * r->desc.width;
-        size_t n = (size_t)(y1 - y0) * r->desc.width, k = 0;
-        while (k < n && id[k] == FB_EMPTY) k++;
-        r->stats.bands_empty += k == n;
-    }
-}
-
 illum_result illum_render(illum_renderer *r, const illum_scene *scene) {
     if (!r || !scene) return ILLUM_INVALID_ARGUMENT;
     const illum_renderer_desc *d = &r->desc;
@@ -465,7 +462,7 @@ illum_result illum_render(illum_renderer *r, const illum_scene *scene) {
     for (int w = 0; w < r->nworkers; w++) {
         worker *wk = &r->workers[w];
         wk->setup = (setup_stats){0};
-        wk->fragments = wk->resolved = wk->lit = wk->vertices_lit = 0;
+        wk->fragments = wk->covered = wk->lit = wk->vertices_lit = wk->bands_empty = 0;
         wk->t_xform = wk->t_setup = wk->t_raster = wk->t_resolve = 0.0;
         wk->error = ILLUM_OK;
     }
@@ -497,10 +494,10 @@ illum_result illum_render(illum_renderer *r, const illum_scene *scene) {
         return res;
     }
     double t_flush0 = now_ms();
+    r->final = true;
     flush(r);
-    double t2 = now_ms();
-    count_empty_bands(r);
-    double t3 = now_ms();
+    r->final = false;
+    double t2 = now_ms(), t3 = t2;
     if (d->shading == ILLUM_SHADING_PHONG && !d->reference) run(r, job_light);
     double t4 = now_ms();
     gather_stats(r, t0, t1 - t0, t2 - t_flush0, t4 - t3);

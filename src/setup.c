@@ -15,6 +15,8 @@ void setup_guard_band(int width, int height, double *gx, double *gy) {
     *gy = 2.0 * (GUARD_PIXELS - 1) / height - 1.0;
 }
 
+_Static_assert(FIXED_ONE == 256, "xform_project snaps to 8 fractional bits");
+
 size_t setup_attr_size(illum_shading s) {
     switch (s) {
     case ILLUM_SHADING_FLAT: return sizeof(attr_flat);
@@ -84,7 +86,7 @@ static const float *face_normal(source *s, const xform_mesh *xm) {
 
 /* A per-vertex attribute plane at a record vertex: a copy, or the weighted
  * sum for a clipped vertex. */
-static float at(const float *plane, const source *s, const svert *v) {
+static inline float at(const float *plane, const source *s, const svert *v) {
     if (v->k >= 0) return plane[s->idx[v->k]];
     return (float)(v->b[0] * plane[s->idx[0]] + v->b[1] * plane[s->idx[1]] + v->b[2] * plane[s->idx[2]]);
 }
@@ -253,15 +255,27 @@ illum_result setup_triangles(setup_ctx *ctx, const scene_mesh *m, const xform_me
             ctx->stats.outside++;
             continue;
         }
+        bool fast = !((c0 | c1 | c2) & XFORM_NEEDS_CLIP);
+        if (fast) { /* cull before anything else is gathered */
+            int64_t x0 = xv->sx[idx[0]], y0 = xv->sy[idx[0]];
+            int64_t area = (xv->sx[idx[1]] - x0) * (xv->sy[idx[2]] - y0) -
+                           (xv->sx[idx[2]] - x0) * (xv->sy[idx[1]] - y0);
+            if (area == 0 || (area > 0 && !mat->double_sided)) {
+                if (area == 0) ctx->stats.empty++;
+                else ctx->stats.back++;
+                continue;
+            }
+        }
         source s = {.idx = {idx[0], idx[1], idx[2]},
                     .vn_ok = xv->normal_ok[idx[0]] && xv->normal_ok[idx[1]] && xv->normal_ok[idx[2]]};
         for (int k = 0; k < 3; k++) s.model[k] = &m->positions[3 * idx[k]];
         illum_result r = ILLUM_OK;
-        if (!((c0 | c1 | c2) & XFORM_NEEDS_CLIP)) {
+        if (fast) {
             svert v[3];
             for (int k = 0; k < 3; k++) {
                 uint32_t i = idx[k];
-                v[k] = (svert){.x = xv->sx[i], .y = xv->sy[i], .d = xv->d[i], .inv_w = xv->inv_w[i], .k = k};
+                v[k].x = xv->sx[i], v[k].y = xv->sy[i], v[k].d = xv->d[i], v[k].inv_w = xv->inv_w[i];
+                v[k].k = k; /* b unused: the vertex is the source's own */
             }
             r = emit(ctx, xm, xv, &s, mat, m->material, (const svert *const[3]){&v[0], &v[1], &v[2]});
         } else {

@@ -90,20 +90,30 @@ static void resolve_flat(const tri *t, const attr_flat *a, int x, int y, float *
     }
 }
 
-uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1) {
+uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1, bool final, uint64_t *covered) {
     const size_t stride = setup_attr_size(ctx->shading);
-    uint64_t resolved = 0;
+    uint64_t resolved = 0, before = 0;
     for (int y = y0; y < y1; y++) {
         size_t row = (size_t)y * (size_t)f->width;
         for (int x = 0; x < f->width; x++) {
             size_t i = row + (size_t)x;
             uint32_t id = f->id[i];
-            if (id >= FB_RESOLVED) continue;
+            float *rgba = &f->rgba[4 * i], *z = f->z ? &f->z[i] : NULL;
+            if (id == FB_RESOLVED) {
+                before++;
+                continue;
+            }
+            if (id == FB_EMPTY) {
+                if (final) {
+                    rgba[0] = rgba[1] = rgba[2] = rgba[3] = 0.0f;
+                    if (z) *z = INFINITY;
+                }
+                continue;
+            }
             const tri_arena *ar = &ctx->arenas[id >> RECORD_INDEX_BITS];
             size_t k = id & RECORD_MAX;
             const tri *t = &ar->tris[k];
             const void *a = ar->attrs + k * stride;
-            float *rgba = &f->rgba[4 * i], *z = f->z ? &f->z[i] : NULL;
             if (ctx->shading == ILLUM_SHADING_FLAT) resolve_flat(t, a, x, y, rgba, z);
             else if (ctx->shading == ILLUM_SHADING_GOURAUD) resolve_gouraud(ctx, t, a, x, y, rgba, z);
             else if (ctx->reference) resolve_phong_ref(ctx, t, a, x, y, rgba, z);
@@ -113,6 +123,7 @@ uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1) {
             resolved++;
         }
     }
+    *covered = before + resolved;
     return resolved;
 }
 

@@ -30,8 +30,10 @@ typedef struct shade_ctx {
     const light_env *env;    /* reference Phong */
 } shade_ctx;
 
-/* Resolves rows [y0, y1); returns the pixels resolved. */
-uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1);
+/* Resolves rows [y0, y1); returns the pixels resolved. The last resolve of
+ * a frame (final) also writes the colour (0) and Z (+inf) of the pixels
+ * nothing covers, and counts in *covered the pixels covered in all. */
+uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1, bool final, uint64_t *covered);
 
 /* Phong (fast path): lights the resolved pixels of rows [y0, y1) through q;
  * returns how many. */

@@ -48,31 +48,6 @@ void xform_view_init(const illum_camera *cam, int width, int height, xform_view 
     }
 }
 
-unsigned xform_outcode(const xform_view *v, const double c[4]) {
-    if (!isfinite(c[0]) || !isfinite(c[1]) || !isfinite(c[2]) || !isfinite(c[3]))
-        return XFORM_NONFINITE | XFORM_NEEDS_CLIP;
-    unsigned code = 0;
-    if (c[3] - c[2] < 0.0) code |= XFORM_NEAR;
-    if (c[2] < 0.0) code |= XFORM_FAR;
-    if (c[0] < -c[3]) code |= XFORM_LEFT;
-    if (c[0] > c[3]) code |= XFORM_RIGHT;
-    if (c[1] < -c[3]) code |= XFORM_BOTTOM;
-    if (c[1] > c[3]) code |= XFORM_TOP;
-    if (fabs(c[0]) > v->gx * c[3] || fabs(c[1]) > v->gy * c[3]) code |= XFORM_GUARD;
-    return code;
-}
-
-void xform_project(const xform_view *v, const double c[4], int32_t *x, int32_t *y, double *d,
-                   double *inv_w) {
-    double iw = 1.0 / c[3];
-    double xi = (c[0] * iw + 1.0) * 0.5 * v->width;
-    double yi = (1.0 - c[1] * iw) * 0.5 * v->height;
-    *x = (int32_t)llrint(xi * FIXED_ONE);
-    *y = (int32_t)llrint(yi * FIXED_ONE);
-    *d = c[2] * iw;
-    *inv_w = iw;
-}
-
 bool xform_sphere_outside(const xform_view *v, const double mv[16], const float centre[3],
                           float radius) {
     double c[3], scale = 0.0;
@@ -120,6 +95,11 @@ void xform_mesh_init(const xform_view *v, const scene_mesh *m, xform_mesh *out) 
     double s = det != 0.0 ? 1.0 / det : 1.0;
     for (int r = 0; r < 3; r++)
         for (int c = 0; c < 3; c++) out->nm[3 * c + r] = cof[r][c] * s;
+    /* For the float transform of vertex normals: M_n scaled to unit largest
+     * column (their length does not matter, overflow does). */
+    double big = 0.0;
+    for (int k = 0; k < 9; k++) big = fmax(big, fabs(out->nm[k]));
+    for (int k = 0; k < 9; k++) out->nmf[k] = (float)(big > 0.0 ? out->nm[k] / big : out->nm[k]);
     out->det_sign = det < 0.0 ? -1.0 : 1.0;
 }
 
@@ -135,22 +115,27 @@ static void nm_apply(const double nm[9], const double in[3], double out[3]) {
     for (int r = 0; r < 3; r++) out[r] = nm[r] * in[0] + nm[3 + r] * in[1] + nm[6 + r] * in[2];
 }
 
-void xform_vertices(const xform_view *v, const xform_mesh *xm, const scene_mesh *m,
-                    uint32_t first, uint32_t end, xform_verts *out) {
-    const double *mv = xm->mv;
+/* Positions: view space, clip space, outcode, and the projection of each
+ * vertex that needs no clipping. The matrix lives in locals so that the
+ * stores cannot be taken to alias it. */
+static void xform_positions(const xform_view *v, const double mv[16], const float *restrict pos,
+                            uint32_t first, uint32_t end, xform_verts *restrict out) {
+    const double m0 = mv[0], m1 = mv[1], m2 = mv[2], m4 = mv[4], m5 = mv[5], m6 = mv[6];
+    const double m8 = mv[8], m9 = mv[9], m10 = mv[10], m12 = mv[12], m13 = mv[13], m14 = mv[14];
+    const double sx = v->sx, sy = v->sy, za = v->za, zb = v->zb;
+    const bool ortho = v->ortho;
+    float *restrict vx = out->vx, *restrict vy = out->vy, *restrict vz = out->vz;
+    float *restrict cx = out->cx, *restrict cy = out->cy, *restrict cz = out->cz, *restrict cw = out->cw;
     for (uint32_t i = first; i < end; i++) {
-        const float *p = &m->positions[3 * i];
-        double q[3];
-        for (int r = 0; r < 3; r++)
-            q[r] = mv[r] * p[0] + mv[4 + r] * p[1] + mv[8 + r] * p[2] + mv[12 + r];
-        out->vx[i] = (float)q[0], out->vy[i] = (float)q[1], out->vz[i] = (float)q[2];
-        out->cx[i] = (float)(q[0] * v->sx);
-        out->cy[i] = (float)(q[1] * v->sy);
-        out->cz[i] = (float)(q[2] * v->za + v->zb);
-        out->cw[i] = v->ortho ? 1.0f : (float)-q[2];
-        double c[4] = {out->cx[i], out->cy[i], out->cz[i], out->cw[i]};
+        double px = pos[3 * i], py = pos[3 * i + 1], pz = pos[3 * i + 2];
+        double qx = m0 * px + m4 * py + m8 * pz + m12;
+        double qy = m1 * px + m5 * py + m9 * pz + m13;
+        double qz = m2 * px + m6 * py + m10 * pz + m14;
+        vx[i] = (float)qx, vy[i] = (float)qy, vz[i] = (float)qz;
+        double c[4] = {(float)(qx * sx), (float)(qy * sy), (float)(qz * za + zb), ortho ? 1.0f : (float)-qz};
+        cx[i] = (float)c[0], cy[i] = (float)c[1], cz[i] = (float)c[2], cw[i] = (float)c[3];
         unsigned code = xform_outcode(v, c);
-        if (!isfinite(out->vx[i]) || !isfinite(out->vy[i]) || !isfinite(out->vz[i]))
+        if (!isfinite(vx[i]) || !isfinite(vy[i]) || !isfinite(vz[i]))
             code |= XFORM_NONFINITE | XFORM_NEEDS_CLIP;
         out->code[i] = (uint8_t)code;
         if (!(code & XFORM_NEEDS_CLIP)) {
@@ -159,22 +144,33 @@ void xform_vertices(const xform_view *v, const xform_mesh *xm, const scene_mesh 
             out->d[i] = (float)d;
             out->inv_w[i] = (float)iw;
         }
-
-        bool ok = false;
-        double n[3] = {0.0, 0.0, 0.0};
-        if (m->normals) {
-            const float *nn = &m->normals[3 * i];
-            double in[3] = {nn[0], nn[1], nn[2]};
-            double len2 = in[0] * in[0] + in[1] * in[1] + in[2] * in[2];
-            if (isfinite(len2) && len2 >= 1e-12) {
-                nm_apply(xm->nm, in, n);
-                ok = unit3(n);
-            }
-        }
-        if (!ok) n[0] = n[1] = n[2] = 0.0;
-        out->nx[i] = (float)n[0], out->ny[i] = (float)n[1], out->nz[i] = (float)n[2];
-        out->normal_ok[i] = ok;
     }
+}
+
+/* Normals in float (they are stored in float): M_n scaled (xform_mesh),
+ * then normalised; a normal shorter than 1e-6 or not finite is marked bad. */
+static void xform_normals(const xform_mesh *xm, const float *restrict nrm, uint32_t first,
+                          uint32_t end, xform_verts *restrict out) {
+    const float a0 = xm->nmf[0], a1 = xm->nmf[1], a2 = xm->nmf[2], a3 = xm->nmf[3], a4 = xm->nmf[4];
+    const float a5 = xm->nmf[5], a6 = xm->nmf[6], a7 = xm->nmf[7], a8 = xm->nmf[8];
+    float *restrict nx = out->nx, *restrict ny = out->ny, *restrict nz = out->nz;
+    uint8_t *restrict ok = out->normal_ok;
+    for (uint32_t i = first; i < end; i++) {
+        float x = nrm ? nrm[3 * i] : 0.0f, y = nrm ? nrm[3 * i + 1] : 0.0f, z = nrm ? nrm[3 * i + 2] : 0.0f;
+        float len2 = x * x + y * y + z * z;
+        float tx = a0 * x + a3 * y + a6 * z, ty = a1 * x + a4 * y + a7 * z, tz = a2 * x + a5 * y + a8 * z;
+        float t2 = tx * tx + ty * ty + tz * tz;
+        bool good = len2 >= 1e-12f && len2 <= 1e30f && t2 > 0.0f && t2 <= 3e38f;
+        float inv = good ? 1.0f / sqrtf(t2) : 0.0f;
+        nx[i] = tx * inv, ny[i] = ty * inv, nz[i] = tz * inv;
+        ok[i] = good;
+    }
+}
+
+void xform_vertices(const xform_view *v, const xform_mesh *xm, const scene_mesh *m,
+                    uint32_t first, uint32_t end, xform_verts *out) {
+    xform_positions(v, xm->mv, m->positions, first, end, out);
+    xform_normals(xm, m->normals, first, end, out);
 }
 
 void xform_verts_free(xform_verts *v, const illum_allocator *a) {

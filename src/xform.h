@@ -16,6 +16,8 @@
 
 #include "scene.h"
 
+#include <math.h>
+
 typedef struct xform_view {
     double view[16];  /* world → view */
     double sx, sy;    /* projection scale of x and y */
@@ -38,12 +40,28 @@ enum {
     XFORM_NEEDS_CLIP = XFORM_NEAR | XFORM_FAR | XFORM_GUARD
 };
 
-unsigned xform_outcode(const xform_view *v, const double c[4]);
+static inline unsigned xform_outcode(const xform_view *v, const double c[4]) {
+    if (!isfinite(c[0]) || !isfinite(c[1]) || !isfinite(c[2]) || !isfinite(c[3]))
+        return XFORM_NONFINITE | XFORM_NEEDS_CLIP;
+    unsigned code = (c[3] - c[2] < 0.0 ? XFORM_NEAR : 0u) | (c[2] < 0.0 ? XFORM_FAR : 0u) |
+                    (c[0] < -c[3] ? XFORM_LEFT : 0u) | (c[0] > c[3] ? XFORM_RIGHT : 0u) |
+                    (c[1] < -c[3] ? XFORM_BOTTOM : 0u) | (c[1] > c[3] ? XFORM_TOP : 0u);
+    if (fabs(c[0]) > v->gx * c[3] || fabs(c[1]) > v->gy * c[3]) code |= XFORM_GUARD;
+    return code;
+}
 
-/* Divide and viewport: snapped fixed-point image position, depth d and
- * 1 / w of a clip-space vertex with w > 0 inside the guard band. */
-void xform_project(const xform_view *v, const double c[4], int32_t *x, int32_t *y, double *d,
-                   double *inv_w);
+/* Divide and viewport: snapped fixed-point image position (8 fractional
+ * bits, setup.h), depth d and 1 / w of a clip-space vertex with w > 0
+ * inside the guard band. */
+static inline void xform_project(const xform_view *v, const double c[4], int32_t *x, int32_t *y,
+                                 double *d, double *inv_w) {
+    double iw = 1.0 / c[3];
+    /* 256 = FIXED_ONE of setup.h (asserted there) */
+    *x = (int32_t)llrint((c[0] * iw + 1.0) * 0.5 * v->width * 256.0);
+    *y = (int32_t)llrint((1.0 - c[1] * iw) * 0.5 * v->height * 256.0);
+    *d = c[2] * iw;
+    *inv_w = iw;
+}
 
 /* Is the world-space sphere (centre, radius) of a mesh with model-view mv
  * outside the frustum? */
@@ -54,6 +72,7 @@ bool xform_sphere_outside(const xform_view *v, const double mv[16], const float 
 typedef struct xform_mesh {
     double mv[16];
     double nm[9];    /* column-major 3 × 3 */
+    float nmf[9];    /* the same scaled to largest element 1, for vertex normals */
     double det_sign; /* +1, or −1 for a mirroring transform */
 } xform_mesh;
 
