@@ -487,6 +487,59 @@ static void test_glb(void **state) {
     }
 }
 
+/* Random bytes over a JSON file with a bit of everything: an error or a
+ * scene, never a crash or a read out of bounds (ASan). */
+static void test_json_mutations(void **state) {
+    (void)state;
+    bin b = tri_bin();
+    uint16_t idx[3] = {0, 1, 2};
+    put(&b, idx, sizeof idx);
+    char *json = make_json(
+        "{" ASSET ",\"scene\":0,\"scenes\":[{\"nodes\":[0,2],\"extras\":{\"illum\":{\"ambient\":[1,1,1]}}}],"
+        "\"buffers\":[@BUF@],\"bufferViews\":[{\"buffer\":0,\"byteLength\":36},"
+        "{\"buffer\":0,\"byteOffset\":36,\"byteLength\":36,\"byteStride\":12},"
+        "{\"buffer\":0,\"byteOffset\":72,\"byteLength\":6}],\"accessors\":["
+        "{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"},"
+        "{\"bufferView\":1,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\",\"sparse\":{\"count\":1,"
+        "\"indices\":{\"bufferView\":2,\"componentType\":5123},\"values\":{\"bufferView\":0}}},"
+        "{\"bufferView\":2,\"componentType\":5123,\"count\":3,\"type\":\"SCALAR\"}],"
+        "\"materials\":[{\"extras\":{\"illum\":{\"kd\":[1,0,0],\"shininess\":3}}}],"
+        "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0,\"NORMAL\":1},\"indices\":2,"
+        "\"material\":0,\"mode\":5}]}],"
+        "\"cameras\":[{\"type\":\"perspective\",\"perspective\":{\"yfov\":1,\"znear\":0.1}}],"
+        "\"extensions\":{\"KHR_lights_punctual\":{\"lights\":[{\"type\":\"spot\",\"range\":3,\"spot\":{}}]}},"
+        "\"nodes\":[{\"mesh\":0,\"children\":[1],\"scale\":[1,-1,1]},{\"camera\":0,\"translation\":[0,0,3]},"
+        "{\"rotation\":[0,0,0,1],\"extensions\":{\"KHR_lights_punctual\":{\"light\":0}}}]}",
+        &b);
+    size_t n = strlen(json);
+    illum_scene *s;
+    assert_int_equal(illum_scene_load_gltf_memory(json, n, NULL, "m.gltf", NULL, &s), ILLUM_OK);
+    assert_int_equal(s->light_count, 1);
+    assert_true(s->has_camera);
+    illum_scene_destroy(s);
+    char *copy = malloc(n);
+    static const char alphabet[] = "0123456789-.e[]{}\",:\"9";
+    srand(11);
+    int ok = 0;
+    for (int k = 0; k < 4000; k++) {
+        memcpy(copy, json, n);
+        for (int m = 1 + rand() % 3; m-- > 0;) {
+            size_t at = (size_t)rand() % n;
+            copy[at] = rand() % 2 ? alphabet[rand() % (int)(sizeof alphabet - 1)] : (char)rand();
+        }
+        s = NULL;
+        if (illum_scene_load_gltf_memory(copy, n, NULL, "m.gltf", NULL, &s) == ILLUM_OK) {
+            ok++;
+            illum_scene_destroy(s);
+        } else {
+            assert_null(s);
+        }
+    }
+    printf("  %d of 4000 mutated files still loaded\n", ok);
+    free(copy);
+    free(json);
+}
+
 /* ---- What a file means ------------------------------------------------- */
 
 static void test_minimal_triangle(void **state) {
@@ -1294,6 +1347,7 @@ int main(void) {
         cmocka_unit_test(test_external_buffer_from_memory),
         cmocka_unit_test(test_unsupported_required_extension),
         cmocka_unit_test(test_glb),
+        cmocka_unit_test(test_json_mutations),
         cmocka_unit_test(test_minimal_triangle),
         cmocka_unit_test(test_index_types_and_modes),
         cmocka_unit_test(test_interleaved_sparse_normalized),
