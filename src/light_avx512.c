@@ -72,4 +72,15 @@ static inline vf vf_ldexp(vf p, vf kf, vi k) {
     return _mm512_scalef_ps(p, kf);
 }
 
+/* x = 2^k·m, m ∈ [√½, √2): vgetmantps gives m ∈ [1, 2) and vgetexpps k,
+ * both exact and subnormal-aware; m ≥ √2 is halved (exact) and k raised. */
+#define VF_HAVE_FREXP 1
+static inline void vf_frexp_sqrt2(vf x, vf *m, vf *kf) {
+    vf mm = _mm512_getmant_ps(x, _MM_MANT_NORM_1_2, _MM_MANT_SIGN_src);
+    vf e = _mm512_getexp_ps(x);
+    __mmask16 hi = _mm512_cmp_ps_mask(mm, _mm512_set1_ps(1.41421356f), _CMP_GE_OQ);
+    *m = _mm512_mask_mul_ps(mm, hi, mm, _mm512_set1_ps(0.5f));
+    *kf = _mm512_mask_add_ps(e, hi, e, _mm512_set1_ps(1.0f));
+}
+
 #include "light_kernel.h"

@@ -35,6 +35,8 @@
  *   vi_to_vf
  *   vf_ldexp(p, kf, k)  p · 2^k for k ∈ [−126, 127] and p ∈ [½, 2) with a
  *                       normal result (k given as float kf and as int k)
+ *   vf_frexp_sqrt2      optional (VF_HAVE_FREXP): x = 2^k·m, m ∈ [√½, √2);
+ *                       the generic one below works from the bits
  *
  * ---- Accuracy classes (SHADING.md §8) ----
  *
@@ -68,8 +70,8 @@
  *          relative error is ≤ 2 ulp for every unflushed result whatever
  *          |y| — a ULP-bounded pow, derivation beside lk_pow_exact.
  *
- * The mantissa m ∈ [√½, √2) comes from the exponent bits (subnormal s is
- * scaled by 2²⁴ first), the result 2^k·p from vf_ldexp; S below 2⁻¹²⁵ is
+ * The mantissa m ∈ [√½, √2) comes from vf_frexp_sqrt2 (subnormal s
+ * included), the result 2^k·p from vf_ldexp; S below 2⁻¹²⁵ is
  * flushed to 0 (no subnormal arithmetic, an absolute error < 2⁻¹²⁵).
  * 0^0 = 1, s ≤ 0 with n > 0 gives 0 (SHADING.md §1).
  *
@@ -113,17 +115,25 @@ LK_INLINE vf lk_dot(vf ax, vf ay, vf az, vf bx, vf by, vf bz) {
     return vf_fmadd(az, bz, vf_fmadd(ay, by, vf_mul(ax, bx)));
 }
 
+#ifndef VF_HAVE_FREXP
+/* x = 2^k·m, m ∈ [√½, √2), for finite x > 0, subnormals included: k from
+ * the exponent bits relative to √½ (a subnormal x is scaled by 2²⁴ first).
+ * An ISA with a better way defines VF_HAVE_FREXP and its own. */
+LK_INLINE void vf_frexp_sqrt2(vf x, vf *m, vf *kf) {
+    vm sub = vf_lt(x, vf_set1(FLT_MIN));
+    x = vf_select(sub, vf_mul(x, vf_set1(16777216.0f)), x);
+    vi bits = vf_bits(x);
+    vi k = vi_sra(vi_sub(bits, vi_set1(0x3f3504f3)), 23);
+    *m = vf_from_bits(vi_sub(bits, vi_sll(k, 23)));
+    *kf = vf_add(vi_to_vf(k), vf_mask(vf_set1(-24.0f), sub));
+}
+#endif
+
 /* log2 x for finite x > 0 (subnormals included); half and fast. */
 LK_INLINE vf lk_log2(vf x, int prec) {
     /* Subnormal x: scale into the normal range, take 24 off the exponent. */
-    vm sub = vf_lt(x, vf_set1(FLT_MIN));
-    x = vf_select(sub, vf_mul(x, vf_set1(16777216.0f)), x);
-    vf kadj = vf_mask(vf_set1(-24.0f), sub);
-    /* x = 2^k · m, m ∈ [√½, √2): k from the bits relative to √½. */
-    vi bits = vf_bits(x);
-    vi k = vi_sra(vi_sub(bits, vi_set1(0x3f3504f3)), 23);
-    vf m = vf_from_bits(vi_sub(bits, vi_sll(k, 23)));
-    vf kf = vf_add(vi_to_vf(k), kadj);
+    vf m, kf;
+    vf_frexp_sqrt2(x, &m, &kf);
     vf f = vf_sub(m, vf_set1(1.0f)); /* exact (Sterbenz) */
     /* log2(1 + f) = f·q(f), f ∈ [√½ − 1, √2 − 1], minimax relative. */
     vf q;
@@ -187,12 +197,8 @@ LK_INLINE vf lk_exp2(vf y, int prec) {
  * + 2⁻²⁴ (final rounding) ≈ 3.9·2⁻²⁴ relative: ≤ 2 ulp of the exact x^n
  * (test_light's test_pow measures ≤ 1.7 and asserts ≤ 2). */
 LK_INLINE vf lk_pow_exact(vf x, vf n) {
-    vm sub = vf_lt(x, vf_set1(FLT_MIN));
-    x = vf_select(sub, vf_mul(x, vf_set1(16777216.0f)), x);
-    vi bits = vf_bits(x);
-    vi k = vi_sra(vi_sub(bits, vi_set1(0x3f3504f3)), 23);
-    vf m = vf_from_bits(vi_sub(bits, vi_sll(k, 23)));
-    vf kf = vf_add(vi_to_vf(k), vf_mask(vf_set1(-24.0f), sub));
+    vf m, kf;
+    vf_frexp_sqrt2(x, &m, &kf);
     const vf one = vf_set1(1.0f);
     vf f = vf_sub(m, one);                   /* exact */
     vf d = vf_add(m, one);
