@@ -32,6 +32,7 @@
 #define CHUNK_TRIS 8192           /* triangles a chunk (the unit of setup) */
 #define JOB_CHUNKS 64             /* chunks a geometry job */
 #define FLUSH_RECORDS (1u << 20)  /* records of all workers that trigger a flush */
+#define RESOLVE_BY_RECORD 256     /* box size (pixels) up to which a record resolves itself */
 #define MAX_SIZE 16384
 
 /* What each worker owns. */
@@ -302,6 +303,21 @@ static void job_raster(void *arg, int w) {
         if (r->ids)
             memcpy(r->ids + (size_t)y0 * r->desc.width, r->fb.id + (size_t)y0 * r->desc.width,
                    sizeof(uint32_t) * (size_t)(y1 - y0) * r->desc.width);
+        /* Small records resolve in record order (their boxes are cheap to
+         * walk); whatever is left, pixel by pixel. */
+        const size_t stride = setup_attr_size(r->desc.shading);
+        for (size_t c = 0; c < r->chunk_count; c++) {
+            const chunk *ch = &r->chunks[c];
+            const worker *owner = &r->workers[ch->worker];
+            const uint32_t *offs = owner->offs + ch->offs;
+            for (uint32_t k = offs[b]; k < offs[b + 1]; k++) {
+                uint32_t idx = owner->bins.index[k];
+                const tri *t = &owner->arena.tris[idx];
+                if ((t->col1 - t->col0) * (t->row1 - t->row0) <= RESOLVE_BY_RECORD)
+                    shade_resolve_record(&sc, &r->fb, t, owner->arena.attrs + idx * stride,
+                                         record_id(ch->worker, idx), y0, y1);
+            }
+        }
         uint64_t covered;
         shade_resolve(&sc, &r->fb, y0, y1, r->final, &covered);
         if (r->final) {

@@ -90,6 +90,29 @@ static void resolve_flat(const tri *t, const attr_flat *a, int x, int y, float *
     }
 }
 
+/* One pixel i = (x, y) won by record t: attributes into the G-buffer or
+ * the colour, and the pixel marked resolved. */
+static void resolve_pixel(const shade_ctx *ctx, fb *f, const tri *t, const void *a, int x, int y,
+                          size_t i) {
+    float *rgba = &f->rgba[4 * i], *z = f->z ? &f->z[i] : NULL;
+    if (ctx->shading == ILLUM_SHADING_FLAT) resolve_flat(t, a, x, y, rgba, z);
+    else if (ctx->shading == ILLUM_SHADING_GOURAUD) resolve_gouraud(ctx, t, a, x, y, rgba, z);
+    else if (ctx->reference) resolve_phong_ref(ctx, t, a, x, y, rgba, z);
+    else resolve_phong(t, a, x, y, f, i);
+    rgba[3] = 1.0f;
+    f->id[i] = FB_RESOLVED;
+}
+
+void shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const void *attrs,
+                          uint32_t id, int y0, int y1) {
+    int r0 = t->row0 > y0 ? t->row0 : y0, r1 = t->row1 < y1 ? t->row1 : y1;
+    for (int y = r0; y < r1; y++) {
+        size_t row = (size_t)y * (size_t)f->width;
+        for (int x = t->col0; x < t->col1; x++)
+            if (f->id[row + (size_t)x] == id) resolve_pixel(ctx, f, t, attrs, x, y, row + (size_t)x);
+    }
+}
+
 uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1, bool final, uint64_t *covered) {
     const size_t stride = setup_attr_size(ctx->shading);
     uint64_t resolved = 0, before = 0;
@@ -98,29 +121,20 @@ uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1, bool final, 
         for (int x = 0; x < f->width; x++) {
             size_t i = row + (size_t)x;
             uint32_t id = f->id[i];
-            float *rgba = &f->rgba[4 * i], *z = f->z ? &f->z[i] : NULL;
             if (id == FB_RESOLVED) {
                 before++;
-                continue;
-            }
-            if (id == FB_EMPTY) {
+            } else if (id == FB_EMPTY) {
                 if (final) {
+                    float *rgba = &f->rgba[4 * i];
                     rgba[0] = rgba[1] = rgba[2] = rgba[3] = 0.0f;
-                    if (z) *z = INFINITY;
+                    if (f->z) f->z[i] = INFINITY;
                 }
-                continue;
+            } else {
+                const tri_arena *ar = &ctx->arenas[id >> RECORD_INDEX_BITS];
+                size_t k = id & RECORD_MAX;
+                resolve_pixel(ctx, f, &ar->tris[k], ar->attrs + k * stride, x, y, i);
+                resolved++;
             }
-            const tri_arena *ar = &ctx->arenas[id >> RECORD_INDEX_BITS];
-            size_t k = id & RECORD_MAX;
-            const tri *t = &ar->tris[k];
-            const void *a = ar->attrs + k * stride;
-            if (ctx->shading == ILLUM_SHADING_FLAT) resolve_flat(t, a, x, y, rgba, z);
-            else if (ctx->shading == ILLUM_SHADING_GOURAUD) resolve_gouraud(ctx, t, a, x, y, rgba, z);
-            else if (ctx->reference) resolve_phong_ref(ctx, t, a, x, y, rgba, z);
-            else resolve_phong(t, a, x, y, f, i);
-            rgba[3] = 1.0f;
-            f->id[i] = FB_RESOLVED;
-            resolved++;
         }
     }
     *covered = before + resolved;

@@ -35,6 +35,12 @@ typedef struct shade_ctx {
  * nothing covers, and counts in *covered the pixels covered in all. */
 uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1, bool final, uint64_t *covered);
 
+/* Resolves the pixels of rows [y0, y1) that record id (t, its attributes)
+ * won: the same work as shade_resolve, walking the record's box instead of
+ * the image, so that records are read in order rather than at random. */
+void shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const void *attrs,
+                          uint32_t id, int y0, int y1);
+
 /* Phong (fast path): lights the resolved pixels of rows [y0, y1) through q;
  * returns how many. */
 uint64_t shade_light(const shade_ctx *ctx, light_queue *q, fb *f, int y0, int y1);
