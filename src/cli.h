@@ -12,6 +12,13 @@ int cli_render(int argc, char **argv); /* main.c */
 int cli_info(int argc, char **argv);   /* cli_scene.c: illum info SCENE */
 int cli_gen(int argc, char **argv);    /* cli_scene.c: illum gen NAME OUT.gltf */
 int cli_bench(int argc, char **argv);  /* cli_bench.c: illum bench SCENE … */
+int cli_compare(int argc, char **argv); /* cli_compare.c: illum compare A.exr B.exr */
+int cli_modes(int argc, char **argv);   /* cli_modes.c: illum modes SCENE --out DIR */
+
+/* cli_analytic.c: the --analytic branch of illum render (exit status). */
+int cli_render_analytic(const struct illum_scene *scene, const char *name,
+                        const illum_renderer_desc *desc, const illum_output_options *output,
+                        bool auto_exposure, const char *out, const char *png, bool verbose);
 
 /* Loads SCENE: a .gltf/.glb path, else a built-in name (spheres-S,
  * overdraw-L). scene_index / camera_index as illum_gltf_options. Prints

@@ -22,6 +22,8 @@ static const char USAGE[] =
     "  info SCENE           summary of a scene: meshes, materials, lights, cameras\n"
     "  gen NAME OUT.gltf    write a built-in scene as glTF 2.0\n"
     "  bench [SCENE]        time frames of one configuration (one JSON line)\n"
+    "  compare A.exr B.exr  image error of B against A (max, RMS, PSNR, heatmap)\n"
+    "  modes [SCENE]        contact sheet: flat, Gouraud, Phong, reference, errors\n"
     "\n"
     "SCENE is a .gltf or .glb file, or a built-in scene: spheres-S (S stacks,\n"
     "2 <= S <= 1024) or overdraw-L (1 <= L <= 4096); the default is spheres-64.\n"
@@ -44,6 +46,7 @@ static const char RENDER_USAGE[] =
     "  --isa scalar|sse2|avx2|avx512|neon\n"
     "                              force the kernel's instruction set (default: best)\n"
     "  --reference                 double-precision reference path\n"
+    "  --analytic                  the exact spheres ray-cast in double (sphere scenes)\n"
     "  --threads N                 worker threads, 1..32 (default: online CPUs)\n"
     "  --scene N                   glTF: render scene N instead of the default\n"
     "  --camera N                  glTF: use the N-th camera node\n"
@@ -155,7 +158,7 @@ typedef struct render_opts {
     const char *scene, *out, *png;
     illum_renderer_desc desc;
     illum_output_options output;
-    bool auto_exposure, verbose;
+    bool auto_exposure, verbose, analytic;
     long scene_index, camera_index;
 } render_opts;
 
@@ -188,6 +191,8 @@ static int parse_render(int argc, char **argv, render_opts *o) {
             o->output.clamp = true;
         } else if (!strcmp(a, "--reference")) {
             o->desc.reference = true;
+        } else if (!strcmp(a, "--analytic")) { /* issue 6: cli_analytic.c */
+            o->analytic = true;
         } else if (a[0] == '-' && a[1] == '-') {
             /* every other option takes a value */
             if (!v) return bad("missing value for", a);
@@ -260,6 +265,12 @@ int cli_render(int argc, char **argv) {
     illum_scene *scene = cli_load_scene(o.scene, (unsigned)o.scene_index, (unsigned)o.camera_index,
                                         o.verbose);
     if (!scene) return 1;
+    if (o.analytic) { /* issue 6: the analytic spheres instead of the rasteriser */
+        status = cli_render_analytic(scene, o.scene, &o.desc, &o.output, o.auto_exposure, o.out,
+                                     o.png, o.verbose);
+        illum_scene_destroy(scene);
+        return status;
+    }
     cli_log_state state = {.verbose = o.verbose};
     o.desc.logger = cli_logger(&state);
     o.output.logger = o.desc.logger;
@@ -345,6 +356,8 @@ int main(int argc, char **argv) {
     if (!strcmp(cmd, "info")) return cli_info(argc - 1, argv + 1);
     if (!strcmp(cmd, "gen")) return cli_gen(argc - 1, argv + 1);
     if (!strcmp(cmd, "bench")) return cli_bench(argc - 1, argv + 1);
+    if (!strcmp(cmd, "compare")) return cli_compare(argc - 1, argv + 1);
+    if (!strcmp(cmd, "modes")) return cli_modes(argc - 1, argv + 1);
     fprintf(stderr, "illum: error: unknown command: %s (illum --help)\n", cmd);
     return 2;
 }
