@@ -327,6 +327,25 @@ illum_result illum_image_write_exr(const illum_image *image, const char *path,
 illum_result illum_image_write_png(const illum_image *image, const char *path,
                                    const illum_output_options *options);
 
+/* Reads a single-part scan-line OpenEXR file (issue 6: `illum compare`):
+ * channels R, G, B (half or float, required), A and Z (optional; A = 1
+ * everywhere when absent, depth NULL without Z), row 0 the top of the data
+ * window, half values widened exactly. On success *image owns its planes:
+ * free them with illum_image_release. Results: ILLUM_INVALID_ARGUMENT,
+ * ILLUM_IO_ERROR (missing or unreadable file), ILLUM_PARSE_ERROR (not
+ * OpenEXR, corrupt chunks), ILLUM_UNSUPPORTED (tiled, deep or multi-part
+ * files, subsampled or UINT channels, no RGB), ILLUM_TOO_LARGE,
+ * ILLUM_OUT_OF_MEMORY; the logger gets one line naming the file. *image is
+ * zeroed on failure. Thread-safe for separate images. */
+illum_result illum_image_read_exr(const char *path, const illum_logger *logger,
+                                  illum_image *image);
+
+/* Frees the planes of an image that illum_image_read_exr (or another
+ * function documented to hand over its planes) filled, and zeroes it.
+ * Accepts NULL and a zeroed image. Never call it on illum_renderer_image's
+ * image: the renderer owns that one. */
+void illum_image_release(illum_image *image);
+
 /* ---- glTF 2.0 (libillum.a; not part of an embedded core) --------------- */
 
 typedef struct illum_gltf_options {
