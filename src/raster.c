@@ -4,6 +4,7 @@
 #include "raster.h"
 
 #include <stdbool.h>
+#include <string.h>
 
 /* ⌈a / b⌉ and ⌊a / b⌋ for b > 0. */
 static int64_t ceil_div(int64_t a, int64_t b) {
@@ -48,6 +49,54 @@ static int64_t row_centre(int y) {
 }
 
 /* Rows [r0, r1) of one record along edges a→b (left) and c→d (right). */
+/* The depth test along one span [x0, x1) of a row, SPAN_LANES pixels at a
+ * time (GCC/clang vector extensions: one vector op per lane group on any
+ * ISA), the tail one by one; both compute d exactly alike:
+ * base + zdx · (x_centre − x0) with the same float operations. */
+#define SPAN_LANES 8
+typedef float span_vf __attribute__((vector_size(4 * SPAN_LANES)));
+typedef int32_t span_vi __attribute__((vector_size(4 * SPAN_LANES)));
+
+static float depth_at(const tri *t, float base, int64_t x) {
+    float fx = (float)(x * FIXED_ONE + FIXED_HALF - t->x[0]) * (1.0f / FIXED_ONE);
+    return base + t->zdx * fx;
+}
+
+static uint64_t span_depth(const tri *t, uint32_t id, float base, int64_t x0, int64_t x1,
+                           float *depth, uint32_t *ids) {
+    uint64_t passed = 0;
+    int64_t x = x0;
+    if (x1 - x0 >= SPAN_LANES) {
+        span_vi lane;
+        for (int k = 0; k < SPAN_LANES; k++) lane[k] = k * FIXED_ONE;
+        const span_vi idv = (span_vi){0} + (int32_t)id;
+        for (; x + SPAN_LANES <= x1; x += SPAN_LANES) {
+            /* |x·256 + 128 − x0| < 2^24 (setup.h): exact in int32 and float */
+            span_vi xi = (int32_t)(x * FIXED_ONE + FIXED_HALF - t->x[0]) + lane;
+            span_vf dz = base + t->zdx * (__builtin_convertvector(xi, span_vf) * (1.0f / FIXED_ONE));
+            span_vf old;
+            span_vi oid;
+            memcpy(&old, depth + x, sizeof old);
+            memcpy(&oid, ids + x, sizeof oid);
+            span_vi pass = dz > old; /* −1 where nearer */
+            span_vi nd = ((span_vi)dz & pass) | ((span_vi)old & ~pass);
+            span_vi ni = (idv & pass) | (oid & ~pass);
+            memcpy(depth + x, &nd, sizeof nd);
+            memcpy(ids + x, &ni, sizeof ni);
+            for (int k = 0; k < SPAN_LANES; k++) passed += (uint64_t)(pass[k] & 1);
+        }
+    }
+    for (; x < x1; x++) {
+        float dz = depth_at(t, base, x);
+        if (dz > depth[x]) {
+            depth[x] = dz;
+            ids[x] = id;
+            passed++;
+        }
+    }
+    return passed;
+}
+
 static uint64_t span_rows(const tri *t, uint32_t id, int a, int b, int c, int d, int r0, int r1,
                           fb *f) {
     if (r0 >= r1) return 0;
@@ -61,17 +110,8 @@ static uint64_t span_rows(const tri *t, uint32_t id, int a, int b, int c, int d,
         if (x0 >= x1) continue;
         float fy = (float)(row_centre(y) - t->y[0]) * (1.0f / FIXED_ONE);
         float base = t->z0 + t->zdy * fy;
-        float *depth = f->depth + (size_t)y * (size_t)w;
-        uint32_t *ids = f->id + (size_t)y * (size_t)w;
-        for (int64_t x = x0; x < x1; x++) {
-            float fx = (float)(x * FIXED_ONE + FIXED_HALF - t->x[0]) * (1.0f / FIXED_ONE);
-            float dz = base + t->zdx * fx;
-            if (dz > depth[x]) {
-                depth[x] = dz;
-                ids[x] = id;
-                passed++;
-            }
-        }
+        passed += span_depth(t, id, base, x0, x1, f->depth + (size_t)y * (size_t)w,
+                             f->id + (size_t)y * (size_t)w);
     }
     return passed;
 }
@@ -151,8 +191,7 @@ static uint64_t raster_small(const tri *t, uint32_t id, int r0, int r1, fb *f) {
         uint32_t *ids = f->id + (size_t)y * (size_t)w;
         for (int x = t->col0; x < t->col1; x++, e0 += ef.dx[0], e1 += ef.dx[1], e2 += ef.dx[2]) {
             if ((e0 & e1 & e2) >= 0) continue; /* not all negative: outside */
-            float fx = (float)((int64_t)x * FIXED_ONE + FIXED_HALF - t->x[0]) * (1.0f / FIXED_ONE);
-            float dz = base + t->zdx * fx;
+            float dz = depth_at(t, base, x);
             if (dz > depth[x]) {
                 depth[x] = dz;
                 ids[x] = id;
