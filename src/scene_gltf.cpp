@@ -309,6 +309,7 @@ class loader {
     void read_floats(int a, int want_comps, const char *what, std::vector<float> *out);
     void read_indices(int a, uint32_t vertex_count, std::vector<uint32_t> *out);
     const decoded *decode(int mesh, int prim);
+    void compact(decoded *d);
     uint32_t material_index(int m);
     void add_materials();
     mat4 local_matrix(int n);
@@ -796,6 +797,35 @@ void loader::read_indices(int a, uint32_t vertex_count, std::vector<uint32_t> *o
     }
 }
 
+/* Drops the vertices no triangle uses, keeping the others in their order
+ * (primitives that share one big vertex accessor — a strip per row, say —
+ * would otherwise each copy all of it). Only when that saves half of them
+ * or more: a mesh with a few stray vertices (the seam of a UV sphere) stays
+ * exactly as written, so the writer's files round-trip bit for bit. */
+void loader::compact(decoded *d) {
+    size_t nv = d->pos.size() / 3;
+    std::vector<uint32_t> map(nv, UINT32_MAX);
+    for (uint32_t i : d->idx) map[i] = 0;
+    uint32_t used = 0;
+    for (uint32_t &m : map)
+        if (m == 0) m = used++;
+    if (used > nv / 2) return;
+    for (size_t v = 0; v < nv; v++) {
+        if (map[v] == UINT32_MAX) continue;
+        for (int c = 0; c < 3; c++) {
+            d->pos[3 * map[v] + (size_t)c] = d->pos[3 * v + (size_t)c];
+            if (!d->nrm.empty()) d->nrm[3 * map[v] + (size_t)c] = d->nrm[3 * v + (size_t)c];
+        }
+    }
+    d->pos.resize(3 * (size_t)used);
+    d->pos.shrink_to_fit();
+    if (!d->nrm.empty()) {
+        d->nrm.resize(3 * (size_t)used);
+        d->nrm.shrink_to_fit();
+    }
+    for (uint32_t &i : d->idx) i = map[i];
+}
+
 /* POSITION, NORMAL and indices of one triangle primitive, as a triangle
  * list (strips and fans unrolled, glTF §3.7.2.1); NULL when skipped. */
 const decoded *loader::decode(int mesh, int prim) {
@@ -820,11 +850,6 @@ const decoded *loader::decode(int mesh, int prim) {
                       prim, model_.accessors[(size_t)na->second].count, nv);
             read_floats(na->second, 3, "NORMAL", &d->nrm);
         }
-        for (float v : d->pos)
-            if (!std::isfinite(v)) {
-                warn_once(W_NONFINITE, "non-finite vertex positions (their triangles are not drawn)");
-                break;
-            }
         if (pr.attributes.count("COLOR_0")) warn_once(W_COLOR, "vertex colours (COLOR_0) ignored");
         if (!pr.targets.empty()) warn_once(W_MORPH, "morph targets ignored (base shape drawn)");
 
@@ -858,6 +883,12 @@ const decoded *loader::decode(int mesh, int prim) {
                 }
             }
         }
+        compact(d.get());
+        for (float v : d->pos)
+            if (!std::isfinite(v)) {
+                warn_once(W_NONFINITE, "non-finite vertex positions (their triangles are not drawn)");
+                break;
+            }
     }
     const decoded *r = d.get();
     cache_[key] = std::move(d);

@@ -624,6 +624,45 @@ static void test_index_types_and_modes(void **state) {
         }
 }
 
+/* Two primitives that share one vertex accessor of 8 vertices, each using
+ * 3 of them: each mesh keeps only its own, in their order. */
+static void test_shared_vertices_compacted(void **state) {
+    (void)state;
+    float pos[24];
+    for (int i = 0; i < 24; i++) pos[i] = (float)i;
+    uint8_t idx[6] = {6, 1, 3, 7, 0, 5};
+    bin b = {0};
+    put(&b, pos, sizeof pos);
+    size_t off = put(&b, idx, sizeof idx);
+    char j[2048];
+    snprintf(j, sizeof j,
+             "{" ASSET ",\"buffers\":[@BUF@],\"bufferViews\":[{\"buffer\":0,\"byteLength\":96},"
+             "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":6}],\"accessors\":["
+             "{\"bufferView\":0,\"componentType\":5126,\"count\":8,\"type\":\"VEC3\"},"
+             "{\"bufferView\":1,\"componentType\":5121,\"count\":3,\"type\":\"SCALAR\"},"
+             "{\"bufferView\":1,\"byteOffset\":3,\"componentType\":5121,\"count\":3,\"type\":\"SCALAR\"}],"
+             "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"indices\":1},"
+             "{\"attributes\":{\"POSITION\":0},\"indices\":2}]}],\"nodes\":[{\"mesh\":0}]}",
+             off);
+    capture cap = {0};
+    illum_scene *s;
+    assert_int_equal(load(j, &b, &cap, &s), ILLUM_OK);
+    assert_int_equal(s->mesh_count, 2);
+    const scene_mesh *m = &s->meshes[0];
+    assert_int_equal(m->vertex_count, 3);
+    const float p0[9] = {3, 4, 5, 9, 10, 11, 18, 19, 20}; /* vertices 1, 3, 6 */
+    const uint32_t i0[3] = {2, 0, 1};
+    assert_memory_equal(m->positions, p0, sizeof p0);
+    assert_memory_equal(m->indices, i0, sizeof i0);
+    m = &s->meshes[1];
+    const float p1[9] = {0, 1, 2, 15, 16, 17, 21, 22, 23}; /* vertices 0, 5, 7 */
+    const uint32_t i1[3] = {2, 0, 1};
+    assert_int_equal(m->vertex_count, 3);
+    assert_memory_equal(m->positions, p1, sizeof p1);
+    assert_memory_equal(m->indices, i1, sizeof i1);
+    illum_scene_destroy(s);
+}
+
 static void test_interleaved_sparse_normalized(void **state) {
     (void)state;
     /* Interleaved position + normal, stride 24; then a sparse override of
@@ -1350,6 +1389,7 @@ int main(void) {
         cmocka_unit_test(test_json_mutations),
         cmocka_unit_test(test_minimal_triangle),
         cmocka_unit_test(test_index_types_and_modes),
+        cmocka_unit_test(test_shared_vertices_compacted),
         cmocka_unit_test(test_interleaved_sparse_normalized),
         cmocka_unit_test(test_transforms_and_winding),
         cmocka_unit_test(test_scenes),
