@@ -355,26 +355,39 @@ typedef struct illum_gltf_options {
     illum_logger logger;
 } illum_gltf_options;
 
-/* Loads a .gltf (external or data-URI buffers) or .glb file. Results:
- * ILLUM_IO_ERROR (missing or unreadable file or buffer), ILLUM_PARSE_ERROR
- * (malformed JSON or GLB, out-of-bounds accessor or view, index out of
- * range, a missing reference, a cycle in the node graph),
- * ILLUM_UNSUPPORTED (a required extension illum lacks), ILLUM_NOT_FOUND
- * (no such scene or camera index), ILLUM_OUT_OF_MEMORY. The logger gets a
- * message naming the file and the problem. */
+/* Loads a .gltf (external or data-URI buffers) or .glb file into a new
+ * scene (*out, the caller's to destroy; NULL on failure). options may be
+ * NULL (defaults, no logger). What is read and what is skipped (with one
+ * warning each: points and lines, textures, skins, morph targets): see
+ * scenes/README-gltf.md. Results: ILLUM_INVALID_ARGUMENT (NULL path or
+ * out), ILLUM_IO_ERROR (missing or unreadable file or buffer),
+ * ILLUM_PARSE_ERROR (malformed JSON or GLB, out-of-bounds accessor or view,
+ * index out of range, a missing reference, a cycle in the node graph or a
+ * node with two parents), ILLUM_UNSUPPORTED (a required extension illum
+ * lacks), ILLUM_NOT_FOUND (no such scene or camera index), ILLUM_TOO_LARGE
+ * (a file over 4 GiB, more than 8 GiB of geometry), ILLUM_OUT_OF_MEMORY.
+ * The logger gets a message naming the file and the problem. Separate
+ * calls may run on separate threads. */
 illum_result illum_scene_load_gltf(const char *path, const illum_gltf_options *options,
                                    illum_scene **out);
 
 /* The same from bytes in memory (.glb or .gltf JSON; detected from the
- * magic). External buffers are looked up in base_dir (NULL: none allowed);
- * name is used in messages. */
+ * magic), which are only read during the call. External buffers are looked
+ * up in base_dir (NULL: none allowed, ILLUM_IO_ERROR); name is used in
+ * messages (NULL: "(memory)"). */
 illum_result illum_scene_load_gltf_memory(const void *data, size_t size, const char *base_dir,
                                           const char *name, const illum_gltf_options *options,
                                           illum_scene **out);
 
-/* Writes scene as glTF 2.0: path (.gltf) and its buffer beside it (.bin),
- * lights as KHR_lights_punctual, the camera as a node, materials with
- * extras.illum. Temporary files and rename, as the image writers. */
+/* Writes scene as glTF 2.0: path (.gltf) and its buffer beside it (.bin:
+ * path with .gltf replaced), lights as KHR_lights_punctual, the camera as a
+ * node, materials with extras.illum, the ambient in the scene's
+ * extras.illum. illum_scene_load_gltf reads it back as the same scene, bit
+ * for bit (but a rotated camera, within float rounding); meshes without
+ * triangles are left out. Temporary files and rename, as the image
+ * writers. Results: ILLUM_INVALID_ARGUMENT (NULL or empty path, a
+ * non-finite material, light, transform or ambient value, which JSON cannot
+ * hold), ILLUM_IO_ERROR, ILLUM_OUT_OF_MEMORY. logger may be NULL. */
 illum_result illum_scene_write_gltf(const illum_scene *scene, const char *path,
                                     const illum_logger *logger);
 
