@@ -302,6 +302,67 @@ typedef struct illum_stats {
 
 void illum_renderer_stats(const illum_renderer *renderer, illum_stats *stats);
 
+/* ---- Display formats (libillum.a and the embedded core) ----------------
+ *
+ * Rows of an image converted into the caller's own buffer — a display's
+ * framebuffer or a band buffer — in the format the display takes. Every
+ * format applies SHADING.md §7 first: RGB × 2^EV, then the clamp to [0, 1]
+ * when options->clamp is set; A (coverage) is never exposed. */
+
+typedef enum illum_pixel_format {
+    ILLUM_PIXEL_FORMAT_DEFAULT = 0, /* = ILLUM_PIXEL_FORMAT_RGBA32F */
+    /* 16 bytes a pixel: float R G B A, the exposed value rounded once. */
+    ILLUM_PIXEL_FORMAT_RGBA32F,
+    /* 8 bytes: IEEE binary16 R G B A by round-to-nearest-even (overflow
+     * +inf), the same values as a half-float EXR. */
+    ILLUM_PIXEL_FORMAT_RGBA16F,
+    /* 4 bytes: R G B as sRGB codes (IEC 61966-2-1, rounded to nearest: the
+     * PNG preview's codes), A = coverage × 255 rounded (linear). */
+    ILLUM_PIXEL_FORMAT_RGBA8_SRGB,
+    /* 2 bytes: one uint16_t in the host's byte order, R in bits 15–11, G in
+     * 10–5, B in 4–0, each the sRGB value rounded to 5 / 6 bits (panels
+     * take gamma-encoded codes; linear 5-bit codes would crush every
+     * shadow onto one or two steps). No alpha. Swap the bytes for a panel
+     * that wants them big-endian. */
+    ILLUM_PIXEL_FORMAT_RGB565,
+    ILLUM_PIXEL_FORMAT_COUNT
+} illum_pixel_format;
+
+/* Bytes a pixel of format takes (16, 8, 4, 2); 0 for a value out of
+ * range. */
+size_t illum_pixel_format_size(illum_pixel_format format);
+
+struct illum_output_options; /* the Output section below */
+
+/* Converts rows [y0, y1) of image into dst: row y goes to
+ * (char *)dst + (y − y0) · stride, width · illum_pixel_format_size(format)
+ * bytes of it; the bytes between rows are left untouched, and dst needs
+ * no particular alignment. options may be NULL (EV 0, no clamp); only its
+ * exposure, clamp and logger are read.
+ *
+ * dither (RGBA8_SRGB and RGB565; ignored for the float formats): an
+ * ordered 8 × 8 Bayer dither between the two codes around each value
+ * instead of rounding to the nearest, so that smooth gradients do not
+ * band — over a flat field the mean light equals the value to within
+ * 1/128 of a code step. The threshold of a pixel depends on its absolute
+ * position in the image, so bands converted one by one (a band callback)
+ * give the same bytes as one call over the whole image. NaN gives code 0,
+ * values at or above 1 the top code, in both modes.
+ *
+ * No allocation; about 2 KiB of stack; safe to call from several threads
+ * at once (on separate destination rows). Each call builds a small code
+ * table (up to ~800 evaluations of pow), so convert bands of a few
+ * thousand pixels or more.
+ *
+ * ILLUM_INVALID_ARGUMENT (logged to options->logger): image or its pixels
+ * NULL, a size out of range, rows not within [0, height] or y0 > y1, an
+ * unknown format, a non-finite exposure, dst NULL, a stride less than one
+ * row. y0 = y1 writes nothing and returns ILLUM_OK. */
+illum_result illum_image_convert(const illum_image *image, int y0, int y1,
+                                 illum_pixel_format format,
+                                 const struct illum_output_options *options, bool dither,
+                                 void *dst, size_t stride);
+
 /* ---- Output (libillum.a; not part of an embedded core) ------------------ */
 
 typedef struct illum_output_options {
