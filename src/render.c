@@ -82,6 +82,8 @@ struct illum_renderer {
     uint32_t big_mesh;   /* the mesh whose vertices are in shared */
     xform_mesh big_xm;
     atomic_size_t next;
+    size_t flush_records; /* FLUSH_RECORDS, or less for tests */
+    size_t job_chunks;    /* JOB_CHUNKS, or less for tests */
     bool cleared; /* the visibility buffer was cleared this frame */
     bool final;   /* this flush is the frame's last */
 };
@@ -123,6 +125,8 @@ illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_render
     memset(r, 0, sizeof *r);
     r->desc = d;
     r->nbands = (d.height + BAND_ROWS - 1) / BAND_ROWS;
+    r->flush_records = FLUSH_RECORDS;
+    r->job_chunks = JOB_CHUNKS;
     bool gbuffer = d.shading == ILLUM_SHADING_PHONG && !d.reference;
     bool ok = pool_create(d.threads, a, &r->pool) == ILLUM_OK &&
               fb_init(&r->fb, d.width, d.height, d.depth, gbuffer, a) == ILLUM_OK;
@@ -384,7 +388,7 @@ static illum_result run_setup(illum_renderer *r) {
     run(r, job_setup);
     r->job_first = r->chunk_count;
     illum_result res = worker_errors(r);
-    if (res == ILLUM_OK && pending_records(r) >= FLUSH_RECORDS) {
+    if (res == ILLUM_OK && pending_records(r) >= r->flush_records) {
         flush(r);
         drop_records(r);
     }
@@ -397,7 +401,7 @@ static illum_result queue_chunk(illum_renderer *r, uint32_t mesh, uint32_t first
                     sizeof(chunk)))
         return ILLUM_OUT_OF_MEMORY;
     r->chunks[r->chunk_count++] = (chunk){.mesh = mesh, .first = first, .end = end, .own_vertices = own};
-    return r->chunk_count - r->job_first >= JOB_CHUNKS ? run_setup(r) : ILLUM_OK;
+    return r->chunk_count - r->job_first >= r->job_chunks ? run_setup(r) : ILLUM_OK;
 }
 
 static illum_result geometry(illum_renderer *r) {
@@ -536,6 +540,11 @@ illum_result render_keep_ids(illum_renderer *r) {
         r->ids = illum_alloc(&r->desc.allocator,
                              sizeof(uint32_t) * (size_t)r->desc.width * (size_t)r->desc.height);
     return r->ids ? ILLUM_OK : ILLUM_OUT_OF_MEMORY;
+}
+
+void render_set_flush(illum_renderer *r, size_t records, size_t job_chunks) {
+    r->flush_records = records;
+    r->job_chunks = job_chunks;
 }
 
 const uint32_t *render_ids(const illum_renderer *r) {

@@ -12,6 +12,11 @@
 illum_result render_keep_ids(illum_renderer *r);
 const uint32_t *render_ids(const illum_renderer *r);
 
+/* Flush (raster and resolve) when this many records are pending after a
+ * setup job of job_chunks chunks, instead of FLUSH_RECORDS and JOB_CHUNKS:
+ * to test that flushing changes no pixel. */
+void render_set_flush(illum_renderer *r, size_t records, size_t job_chunks);
+
 /* The records of the last flush of the last frame, in draw order, and one
  * by its id. */
 size_t render_record_count(const illum_renderer *r);

@@ -240,6 +240,41 @@ static illum_result emit(setup_ctx *ctx, const xform_mesh *xm, const xform_verts
     return ILLUM_OK;
 }
 
+/* The pixel-centre rows or columns a span [lo, hi] of fixed-point
+ * coordinates covers, clamped to [0, n): the first and one past the last. */
+static void centre_range(int32_t lo, int32_t hi, int n, int32_t *first, int32_t *end) {
+    *first = clamp32(ceil_div((int64_t)lo - FIXED_HALF, FIXED_ONE), 0, n);
+    *end = clamp32(ceil_div((int64_t)hi - FIXED_HALF, FIXED_ONE), 0, n);
+}
+
+/* The sub-pixel fast path: does a triangle (not zero area) surely cover no
+ * pixel centre — an empty box, or a box of one pixel whose centre the edge
+ * functions put outside (the tie rule of raster.h, edges taken in the
+ * record's orientation: reversed for a back face)? Larger boxes: false. */
+static bool misses_every_centre(const int32_t X[3], const int32_t Y[3], bool back, int W, int H) {
+    int32_t xlo = X[0], xhi = X[0], ylo = Y[0], yhi = Y[0];
+    for (int k = 1; k < 3; k++) {
+        xlo = X[k] < xlo ? X[k] : xlo, xhi = X[k] > xhi ? X[k] : xhi;
+        ylo = Y[k] < ylo ? Y[k] : ylo, yhi = Y[k] > yhi ? Y[k] : yhi;
+    }
+    int32_t c0, c1, r0, r1;
+    centre_range(xlo, xhi, W, &c0, &c1);
+    centre_range(ylo, yhi, H, &r0, &r1);
+    if (c0 >= c1 || r0 >= r1) return true;
+    if (c1 - c0 != 1 || r1 - r0 != 1) return false;
+    int64_t px = (int64_t)c0 * FIXED_ONE + FIXED_HALF, py = (int64_t)r0 * FIXED_ONE + FIXED_HALF;
+    const int order[2][3] = {{0, 1, 2}, {0, 2, 1}};
+    const int *o = order[back];
+    for (int k = 0; k < 3; k++) {
+        int a = o[k], b = o[(k + 1) % 3];
+        int64_t ey = (int64_t)Y[b] - Y[a];
+        if (ey == 0) continue; /* horizontal: the rows decided */
+        int64_t e = ((int64_t)X[b] - X[a]) * (py - Y[a]) - ey * (px - X[a]);
+        if (e > 0 || (e == 0 && ey < 0)) return true;
+    }
+    return false;
+}
+
 illum_result setup_triangles(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
                              const xform_verts *xv, uint32_t first, uint32_t end) {
     const illum_material *mat = &ctx->materials[m->material];
@@ -257,12 +292,16 @@ illum_result setup_triangles(setup_ctx *ctx, const scene_mesh *m, const xform_me
         }
         bool fast = !((c0 | c1 | c2) & XFORM_NEEDS_CLIP);
         if (fast) { /* cull before anything else is gathered */
-            int64_t x0 = xv->sx[idx[0]], y0 = xv->sy[idx[0]];
-            int64_t area = (xv->sx[idx[1]] - x0) * (xv->sy[idx[2]] - y0) -
-                           (xv->sx[idx[2]] - x0) * (xv->sy[idx[1]] - y0);
-            if (area == 0 || (area > 0 && !mat->double_sided)) {
-                if (area == 0) ctx->stats.empty++;
-                else ctx->stats.back++;
+            const int32_t X[3] = {xv->sx[idx[0]], xv->sx[idx[1]], xv->sx[idx[2]]};
+            const int32_t Y[3] = {xv->sy[idx[0]], xv->sy[idx[1]], xv->sy[idx[2]]};
+            int64_t area = ((int64_t)X[1] - X[0]) * ((int64_t)Y[2] - Y[0]) -
+                           ((int64_t)X[2] - X[0]) * ((int64_t)Y[1] - Y[0]);
+            if (area > 0 && !mat->double_sided) {
+                ctx->stats.back++;
+                continue;
+            }
+            if (area == 0 || misses_every_centre(X, Y, area > 0, view->width, view->height)) {
+                ctx->stats.empty++;
                 continue;
             }
         }
@@ -284,7 +323,7 @@ illum_result setup_triangles(setup_ctx *ctx, const scene_mesh *m, const xform_me
             double in[3][4];
             for (int k = 0; k < 3; k++) {
                 uint32_t i = idx[k];
-                in[k][0] = xv->cx[i], in[k][1] = xv->cy[i], in[k][2] = xv->cz[i], in[k][3] = xv->cw[i];
+                xform_clip(view, xv->vx[i], xv->vy[i], xv->vz[i], in[k]);
             }
             clip_vert poly[CLIP_MAX_VERTS];
             int n = clip_triangle(in, view->gx, view->gy, poly);

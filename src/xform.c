@@ -122,18 +122,15 @@ static void xform_positions(const xform_view *v, const double mv[16], const floa
                             uint32_t first, uint32_t end, xform_verts *restrict out) {
     const double m0 = mv[0], m1 = mv[1], m2 = mv[2], m4 = mv[4], m5 = mv[5], m6 = mv[6];
     const double m8 = mv[8], m9 = mv[9], m10 = mv[10], m12 = mv[12], m13 = mv[13], m14 = mv[14];
-    const double sx = v->sx, sy = v->sy, za = v->za, zb = v->zb;
-    const bool ortho = v->ortho;
     float *restrict vx = out->vx, *restrict vy = out->vy, *restrict vz = out->vz;
-    float *restrict cx = out->cx, *restrict cy = out->cy, *restrict cz = out->cz, *restrict cw = out->cw;
     for (uint32_t i = first; i < end; i++) {
         double px = pos[3 * i], py = pos[3 * i + 1], pz = pos[3 * i + 2];
         double qx = m0 * px + m4 * py + m8 * pz + m12;
         double qy = m1 * px + m5 * py + m9 * pz + m13;
         double qz = m2 * px + m6 * py + m10 * pz + m14;
         vx[i] = (float)qx, vy[i] = (float)qy, vz[i] = (float)qz;
-        double c[4] = {(float)(qx * sx), (float)(qy * sy), (float)(qz * za + zb), ortho ? 1.0f : (float)-qz};
-        cx[i] = (float)c[0], cy[i] = (float)c[1], cz[i] = (float)c[2], cw[i] = (float)c[3];
+        double c[4];
+        xform_clip(v, vx[i], vy[i], vz[i], c);
         unsigned code = xform_outcode(v, c);
         if (!isfinite(vx[i]) || !isfinite(vy[i]) || !isfinite(vz[i]))
             code |= XFORM_NONFINITE | XFORM_NEEDS_CLIP;
@@ -174,8 +171,8 @@ void xform_vertices(const xform_view *v, const xform_mesh *xm, const scene_mesh 
 }
 
 void xform_verts_free(xform_verts *v, const illum_allocator *a) {
-    float **planes[] = {&v->vx, &v->vy, &v->vz, &v->nx, &v->ny, &v->nz, &v->cx,
-                        &v->cy, &v->cz, &v->cw, &v->d,  &v->inv_w, &v->col[0], &v->col[1]};
+    float **planes[] = {&v->vx, &v->vy, &v->vz, &v->nx,    &v->ny,
+                        &v->nz, &v->d,  &v->inv_w, &v->col[0], &v->col[1]};
     for (size_t i = 0; i < sizeof planes / sizeof *planes; i++) illum_free(a, *planes[i]);
     illum_free(a, v->sx);
     illum_free(a, v->sy);
@@ -188,7 +185,7 @@ bool xform_verts_reserve(xform_verts *v, size_t n, const illum_allocator *a) {
     if (n <= v->cap) return true;
     xform_verts_free(v, a);
     float **planes[] = {&v->vx, &v->vy, &v->vz, &v->nx, &v->ny, &v->nz,
-                        &v->cx, &v->cy, &v->cz, &v->cw, &v->d,  &v->inv_w};
+                        &v->d,  &v->inv_w};
     bool ok = true;
     for (size_t i = 0; i < sizeof planes / sizeof *planes; i++)
         ok = (*planes[i] = illum_alloc(a, n * sizeof(float))) && ok;

@@ -40,6 +40,15 @@ enum {
     XFORM_NEEDS_CLIP = XFORM_NEAR | XFORM_FAR | XFORM_GUARD
 };
 
+/* Clip space from a vertex's float view-space position (xform_verts keeps
+ * only that: setup's clipper recomputes the same values from it). */
+static inline void xform_clip(const xform_view *v, float x, float y, float z, double c[4]) {
+    c[0] = (float)(x * v->sx);
+    c[1] = (float)(y * v->sy);
+    c[2] = (float)(z * v->za + v->zb);
+    c[3] = v->ortho ? 1.0f : -z;
+}
+
 static inline unsigned xform_outcode(const xform_view *v, const double c[4]) {
     if (!isfinite(c[0]) || !isfinite(c[1]) || !isfinite(c[2]) || !isfinite(c[3]))
         return XFORM_NONFINITE | XFORM_NEEDS_CLIP;
@@ -82,7 +91,6 @@ void xform_mesh_init(const xform_view *v, const scene_mesh *m, xform_mesh *out);
 typedef struct xform_verts {
     float *vx, *vy, *vz;         /* view space */
     float *nx, *ny, *nz;         /* view space, unit; 0 where bad */
-    float *cx, *cy, *cz, *cw;    /* clip space */
     uint8_t *normal_ok;
     float *col[2];               /* Gouraud colour, 3 floats a vertex: [0] with the
                                     normal, [1] with it flipped (double-sided) */

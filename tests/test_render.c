@@ -252,12 +252,49 @@ static void edge_cases(void **state) {
     illum_scene_destroy(s);
 }
 
+/* The same image, bit for bit, for any number of threads and however often
+ * the records are flushed; in every mode, with depth. */
+static void threads_and_flushes_change_nothing(void **state) {
+    (void)state;
+    illum_scene *s;
+    assert_int_equal(illum_scene_generate("spheres-12", NULL, &s), ILLUM_OK);
+    for (int mode = ILLUM_SHADING_FLAT; mode <= ILLUM_SHADING_PHONG; mode++) {
+        illum_renderer_desc d = {.width = 200, .height = 120, .depth = true,
+                                 .shading = (illum_shading)mode, .threads = 1};
+        illum_renderer *base = support_render(s, &d);
+        illum_image a, b;
+        illum_renderer_image(base, &a);
+        illum_stats sa, sb;
+        illum_renderer_stats(base, &sa);
+        assert_int_equal(sa.flushes, 1);
+        for (int threads = 1; threads <= 4; threads++)
+            for (size_t flush = 0; flush < 2; flush++) {
+                d.threads = threads;
+                illum_renderer *r;
+                assert_int_equal(illum_renderer_create(&d, &r), ILLUM_OK);
+                if (flush) render_set_flush(r, 500, 2);
+                assert_int_equal(illum_render(r, s), ILLUM_OK);
+                illum_renderer_image(r, &b);
+                illum_renderer_stats(r, &sb);
+                if (flush) assert_true(sb.flushes > 3);
+                assert_memory_equal(a.rgba, b.rgba, sizeof(float) * 4 * 200 * 120);
+                assert_memory_equal(a.depth, b.depth, sizeof(float) * 200 * 120);
+                assert_int_equal(sa.fragments, sb.fragments);
+                assert_int_equal(sa.triangles_front, sb.triangles_front);
+                illum_renderer_destroy(r);
+            }
+        illum_renderer_destroy(base);
+    }
+    illum_scene_destroy(s);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(edge_cases),
         cmocka_unit_test(phong_matches_reference),
         cmocka_unit_test(gouraud_matches_reference_at_vertices),
         cmocka_unit_test(flat_constant_per_triangle),
+        cmocka_unit_test(threads_and_flushes_change_nothing),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
