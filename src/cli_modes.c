@@ -227,9 +227,9 @@ int cli_modes(int argc, char **argv) {
         if (cmp[k].rgb_both.max > top) top = cmp[k].rgb_both.max;
     }
     sheet_scale scale;
-    sheet_scale_for(top, COMPARE_HEATMAP_STOPS, &scale);
+    sheet_scale_for(top, 16, &scale); /* 16 stops: Gouraud's missed highlights and Phong's float noise on one scale */
 
-    int w = desc.width, h = desc.height, ts = w >= 960 ? 2 : 1;
+    int w = desc.width, h = desc.height, ts = 4 * w >= 1920 ? 2 : 1;
     sheet_layout L;
     sheet_canvas c = {0};
     static const uint8_t bg[3] = {24, 24, 24}, ink[3] = {235, 235, 235}, dim[3] = {160, 160, 160};
