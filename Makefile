@@ -203,38 +203,26 @@ endif
 #                      ms per frame and image error → build/bench/error.csv,
 #                      build/bench/error.png (not part of make test; ~10 min)
 #   make check-peer    the Phong image of spheres-64 against the llvmpipe
-#                      peer's (glpeer) → build/peer/compare.json, heatmap PNG
+#                      peer's (glpeer) → build/peer-check/ (JSON, heatmap)
 #   make modes-board   the contact sheet of the built-in board → out/modes/
 
 $(BUILD)/exr_read.o: EXTRA_CFLAGS = $(EXR_CFLAGS)
 
-BENCH_ERROR_PIP = matplotlib
-PEER_DIR        ?= ../shared/peers
-PEER_BUILD      = $(BUILD)/peer
-PEER_PACKAGES   = g++ make pkg-config libegl-dev libgl-dev libopengl-dev libegl-mesa0 \
-                  libgl1-mesa-dri libtinygltf-dev libstb-dev libopenexr-dev
-BENCH_ERROR_ARGS ?=
+ERROR_PIP           = matplotlib
+ERROR_PEER_SRC      ?= ../shared/peers
+ERROR_PEER_PACKAGES = g++ make pkg-config libegl-dev libgl-dev libopengl-dev libegl-mesa0 \
+                      libgl1-mesa-dri libtinygltf-dev libstb-dev libopenexr-dev
+BENCH_ERROR_ARGS    ?=
 
-.PHONY: bench-error check-peer modes-board peer-deps
+.PHONY: bench-error check-peer modes-board
 bench-error: all
-	@python3 -c "import matplotlib" 2>/dev/null || python3 -m pip install -q $(BENCH_ERROR_PIP)
+	@python3 -c "import matplotlib" 2>/dev/null || python3 -m pip install -q $(ERROR_PIP)
 	python3 bench/error.py --illum $(BUILD)/illum --out $(BUILD)/bench $(BENCH_ERROR_ARGS)
 
-peer-deps:
-	@missing=""; for p in $(PEER_PACKAGES); do \
-	    dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' \
-	        || missing="$$missing $$p"; \
-	done; \
-	if [ -n "$$missing" ]; then \
-	    echo "installing Debian packages:$$missing"; \
-	    if [ "$$(id -u)" = 0 ]; then sudo=; else sudo=sudo; fi; \
-	    $$sudo apt-get update -qq && \
-	    DEBIAN_FRONTEND=noninteractive $$sudo apt-get install -y -qq $$missing; \
-	fi
-
-check-peer: all peer-deps
-	$(MAKE) --no-print-directory -C $(PEER_DIR)/gl O=$(abspath $(PEER_BUILD))
-	sh bench/check_peer.sh $(BUILD)/illum $(PEER_BUILD)/glpeer $(PEER_BUILD)
+check-peer: all
+	@$(MAKE) --no-print-directory deps DEB_PACKAGES="$(ERROR_PEER_PACKAGES)"
+	$(MAKE) --no-print-directory -C $(ERROR_PEER_SRC)/gl O=$(abspath $(BUILD)/peer)
+	sh bench/check_peer.sh $(BUILD)/illum $(BUILD)/peer/glpeer $(BUILD)/peer-check
 
 modes-board: all
 	$(BUILD)/illum modes spheres-64 --out $(OUT)/modes
