@@ -25,7 +25,7 @@ static const char INFO_USAGE[] =
     "  --scene N      glTF: scene N (from 0) instead of the default\n"
     "  --camera N     glTF: the N-th camera node (from 0, in node order)\n"
     "  --all          list every mesh and material (default: the first 32)\n"
-    "  -v, --verbose  also the loader's notes\n"
+    "  -v, --verbose  accepted (the loader's notes are always shown)\n"
     "  -h, --help     this text\n";
 
 static const char GEN_USAGE[] =
@@ -74,7 +74,7 @@ static void print_meshes(const illum_scene *s, bool all) {
                      (double)t[8] * ((double)t[1] * t[6] - (double)t[5] * t[2]);
         printf("  %3zu  %8u  %9u  %8u  %-7s  %s", i, m->vertex_count, m->triangle_count,
                m->material, m->normals ? "yes" : "no (faceted)",
-               identity ? "identity" : det < 0 ? "mirrored, translation " : "translation ");
+               identity ? "identity" : det < 0 ? "mirroring matrix, translation " : "matrix, translation ");
         if (!identity) print3(&t[12]);
         printf("\n");
     }
@@ -234,7 +234,10 @@ int cli_info(int argc, char **argv) {
         fprintf(stderr, "illum: error: which scene? (illum info --help)\n");
         return 2;
     }
-    illum_scene *s = cli_load_scene(name, scene, camera, verbose);
+    /* The loader's notes (which scene of how many, which camera node of how
+     * many) belong to what info shows: always on. */
+    (void)verbose;
+    illum_scene *s = cli_load_scene(name, scene, camera, true);
     if (!s) return 1;
     illum_scene_info info;
     illum_scene_get_info(s, &info);

@@ -1181,7 +1181,7 @@ void loader::build(illum_scene *s) {
                   return a.first < b.first;
               });
     if (opt_.camera > cameras.size())
-        error(ILLUM_NOT_FOUND, "no camera node %u (the scene has %zu)", opt_.camera - 1,
+        error(ILLUM_NOT_FOUND, "no camera %u (the scene has %zu camera nodes)", opt_.camera - 1,
               cameras.size());
     if (!cameras.empty()) {
         size_t c = opt_.camera ? opt_.camera - 1 : 0;
@@ -1212,10 +1212,12 @@ void loader::build(illum_scene *s) {
     else if (!model_.skins.empty()) warn("skins ignored");
     if (model_.animations.size()) info("%zu animations ignored", model_.animations.size());
     if (model_.scenes.size() > 1)
-        info("scene %d of %zu (--scene N picks another)", scene_index, model_.scenes.size());
+        info("scene %d of scenes 0 … %zu (--scene N picks another)", scene_index,
+             model_.scenes.size() - 1);
     if (cameras.size() > 1)
-        info("camera node %d of %zu camera nodes (--camera N picks another)",
-             cameras[opt_.camera ? opt_.camera - 1 : 0].first, cameras.size());
+        info("camera %u of cameras 0 … %zu (node %d; --camera N picks another)",
+             opt_.camera ? opt_.camera - 1 : 0, cameras.size() - 1,
+             cameras[opt_.camera ? opt_.camera - 1 : 0].first);
 }
 
 illum_result loader::run(const unsigned char *data, size_t size, const char *base_dir,
@@ -1258,10 +1260,14 @@ extern "C" illum_result illum_scene_load_gltf_memory(const void *data, size_t si
                                                      const char *base_dir, const char *name,
                                                      const illum_gltf_options *options,
                                                      illum_scene **out) {
-    if (!out) return ILLUM_INVALID_ARGUMENT;
-    *out = nullptr;
-    if (!data && size) return ILLUM_INVALID_ARGUMENT;
     illum_gltf_options opt = options ? *options : illum_gltf_options{};
+    if (!out || (!data && size)) {
+        illum_log(&opt.logger, ILLUM_LOG_ERROR, "%s: %s", name ? name : "(memory)",
+                  !out ? "no place for the scene (out is NULL)" : "no data (NULL with a size)");
+        if (out) *out = nullptr;
+        return ILLUM_INVALID_ARGUMENT;
+    }
+    *out = nullptr;
     try {
         loader l(name, &opt.logger, opt);
         return l.run(static_cast<const unsigned char *>(data), size, base_dir, out);
@@ -1272,10 +1278,13 @@ extern "C" illum_result illum_scene_load_gltf_memory(const void *data, size_t si
 
 extern "C" illum_result illum_scene_load_gltf(const char *path, const illum_gltf_options *options,
                                               illum_scene **out) {
-    if (!out) return ILLUM_INVALID_ARGUMENT;
-    *out = nullptr;
-    if (!path) return ILLUM_INVALID_ARGUMENT;
     illum_gltf_options opt = options ? *options : illum_gltf_options{};
+    if (!out || !path) {
+        illum_log(&opt.logger, ILLUM_LOG_ERROR, "glTF: %s is NULL", !path ? "the path" : "out");
+        if (out) *out = nullptr;
+        return ILLUM_INVALID_ARGUMENT;
+    }
+    *out = nullptr;
     try {
         std::vector<unsigned char> bytes;
         std::string err;
