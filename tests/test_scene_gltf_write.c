@@ -349,6 +349,7 @@ static void test_builtin_spheres(void **state) {
     (void)state;
     round_trip_builtin("spheres-4", 64ull * 4 * 4 * 3, 192, 108);
     round_trip_builtin("spheres-16", 61440, 320, 180);
+    round_trip_builtin("spheres-64", 1032192, 480, 270); /* BENCH.md's count */
     /* The 64 spheres share one normal and one index accessor. */
     char p[256];
     snprintf(p, sizeof p, "%s/spheres-16.bin", tmpdir);
