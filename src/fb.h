@@ -1,9 +1,15 @@
 /*
- * fb — the framebuffer planes of a frame: the visibility buffer (reversed-Z
- * depth and the record id of the nearest triangle, written by raster),
- * then colour RGBA (written by the shading pass; A = coverage) and the
- * optional view-space depth Z. Row 0 is the top; pixel (x, y) is at
- * index y · width + x in every plane.
+ * fb — the framebuffer planes of a frame. Row 0 is the top; pixel (x, y)
+ * is at index y · width + x in every plane.
+ *
+ *   visibility  depth (reversed-Z d of the nearest fragment) and id (its
+ *               record), written by raster;
+ *   G-buffer    what resolve interpolated for each covered pixel, kept
+ *               until the frame's last pass: Phong (fast path) the normal
+ *               g[0..2], the position g[3..5] and the material gmat; every
+ *               other mode and the reference path the colour g[0..2];
+ *   output      colour rgba (A = coverage; NULL when bands go to a
+ *               callback) and the view-space depth z (NULL unless asked).
  */
 #ifndef ILLUM_FB_H
 #define ILLUM_FB_H
@@ -11,29 +17,36 @@
 #include "common.h"
 
 #define FB_EMPTY UINT32_MAX           /* nothing drawn */
-#define FB_RESOLVED (UINT32_MAX - 1)  /* covered; attributes already resolved */
+#define FB_RESOLVED (UINT32_MAX - 1)  /* covered; attributes in the G-buffer */
 
 typedef struct fb {
     int width, height;
-    float *depth;  /* d of the nearest fragment; 0 (the far plane) where empty */
-    uint32_t *id;  /* its record, FB_EMPTY or FB_RESOLVED */
-    float *rgba;   /* 4 floats a pixel */
-    float *z;      /* NULL unless asked for */
-    /* The G-buffer of the Phong pass: interpolated normal and position, and
-     * the material, per resolved pixel; NULL in other modes. */
-    float *gn[3], *gp[3];
+    float *depth;
+    uint32_t *id;
+    float *g[6];
     uint32_t *gmat;
+    float *rgba;
+    float *z;
 } fb;
 
-illum_result fb_init(fb *f, int width, int height, bool z, bool gbuffer,
-                     const illum_allocator *a);
+/* The planes a frame needs: G-buffer planes (3 or 6, with gmat for 6),
+ * the colour plane or not, the Z plane or not. */
+typedef struct fb_layout {
+    int g_planes;
+    bool rgba, z;
+} fb_layout;
+
+/* Bytes a pixel for layout l. */
+size_t fb_bytes_per_pixel(const fb_layout *l);
+
+illum_result fb_init(fb *f, int width, int height, const fb_layout *l, const illum_allocator *a);
 void fb_free(fb *f, const illum_allocator *a);
 
-/* Empties rows [y0, y1) of every plane. */
-void fb_clear_rows(fb *f, int y0, int y1);
-
-/* Empties rows [y0, y1) of the visibility buffer (depth, id) only: the
- * colour and Z of those rows are written whole by the last resolve. */
+/* Empties rows [y0, y1) of the visibility buffer; the other planes of
+ * those rows are written whole by the frame's last pass. */
 void fb_clear_visibility(fb *f, int y0, int y1);
+
+/* Empties rows [y0, y1) of the output planes too (a failed frame). */
+void fb_clear_rows(fb *f, int y0, int y1);
 
 #endif

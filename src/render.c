@@ -3,17 +3,26 @@
  *
  *   scene → xform (per mesh: view, clip, outcodes, projection; Gouraud:
  *           vertex lighting)
- *         → setup (chunks of triangles in draw order → records, binned to
- *           bands of rows; flat: face lighting)
+ *         → setup (chunks of triangles in draw order → records in each
+ *           worker's fixed arena, binned to bands of rows; flat: face
+ *           lighting)
  *         → raster (band by band, chunks in draw order → visibility buffer)
- *         → resolve (interpolation into the G-buffer or the colour)
- *           … setup, raster and resolve repeat whenever the records pass
- *           FLUSH_RECORDS, so their memory stays bounded …
- *         → light (Phong: each visible pixel once, from the G-buffer) → fb
+ *         → resolve (interpolation into the G-buffer)
+ *           … setup, raster and resolve repeat whenever an arena fills, so
+ *           memory does not grow with the scene (llvmpipe flushes its bins
+ *           alike) …
+ *         → finish (band by band: Phong lights each visible pixel once;
+ *           the colour goes to the image or to the band callback)
  *
  * Work is split so that nothing depends on the number of workers: chunks
- * are fixed ranges of triangles, bands fixed ranges of rows, and each band
- * takes the chunks in draw order. Images are bit-identical for any count.
+ * are fixed ranges of triangles, bands fixed ranges of rows, each band
+ * takes the chunks in draw order, and a flush happens at the same chunk
+ * whoever set it up. Images are bit-identical for any count.
+ *
+ * Memory: illum_renderer_create allocates everything whose size follows
+ * from the descriptor; illum_renderer_reserve what a scene adds (its
+ * largest mesh's vertices, its lights). A reserved scene renders without
+ * allocating.
  */
 #include "render.h"
 #include "fb.h"
@@ -29,11 +38,20 @@
 #include <string.h>
 #include <time.h>
 
-#define CHUNK_TRIS 8192           /* triangles a chunk (the unit of setup) */
-#define JOB_CHUNKS 64             /* chunks a geometry job */
-#define FLUSH_RECORDS (1u << 20)  /* records of all workers that trigger a flush */
-#define RESOLVE_BY_RECORD 256     /* box size (pixels) up to which a record resolves itself */
+#define CHUNK_TRIS 4096          /* triangles a chunk (the unit of setup) */
+#define CHUNK_RECORDS (CHUNK_TRIS * SETUP_MAX_RECORDS_PER_TRIANGLE) /* at most */
+#define JOB_CHUNKS 64            /* chunks a setup job */
+#define ARENA_RECORDS (1u << 18) /* records a worker holds before a flush */
+#define MAX_CHUNKS 2048          /* chunks between flushes */
+#define MAX_BANDS 128            /* bands are at least 16 rows, more on tall images */
+#define RESOLVE_BY_RECORD 256    /* box size (pixels) up to which a record resolves itself */
 #define MAX_SIZE 16384
+
+/* Bins a worker holds: room for a whole chunk whose every record spans
+ * every band, twice over. */
+static size_t bin_capacity(int nbands) {
+    return 2 * (size_t)CHUNK_RECORDS * (size_t)nbands;
+}
 
 /* What each worker owns. */
 typedef struct worker {
@@ -42,14 +60,15 @@ typedef struct worker {
     tri_arena arena;
     tri_bins bins;
     uint32_t *offs;      /* per chunk: nbands + 1 offsets into bins */
-    size_t offs_count, offs_cap;
+    size_t offs_count;
+    float *band_rgba;    /* band output: one band's colour */
     setup_stats setup;
     uint64_t fragments, covered, lit, vertices_lit, bands_empty;
     double t_xform, t_setup, t_raster, t_resolve;
     illum_result error;
 } worker;
 
-/* A chunk: triangles [first, end) of a mesh; small meshes are one chunk
+/* A chunk: triangles [first, end) of a mesh; a small mesh is one chunk
  * that transforms its own vertices. */
 typedef struct chunk {
     uint32_t mesh, first, end;
@@ -64,7 +83,7 @@ struct illum_renderer {
     illum_renderer_desc desc;
     fb fb;
     pool *pool;
-    int nworkers, nbands;
+    int nworkers, nbands, band_rows;
     worker *workers;
     xform_verts shared;  /* the vertices of the big mesh being set up */
     light_src *lights;
@@ -73,19 +92,18 @@ struct illum_renderer {
     light_kernel kernel;
     illum_stats stats;
     uint32_t *ids;       /* render_keep_ids: record ids before resolve */
+    size_t flush_records, job_chunks; /* FLUSH/JOB sizes, smaller in tests */
     /* the frame in flight */
     const illum_scene *scene;
     xform_view view;
     light_env env;
     chunk *chunks;       /* since the last flush, in draw order */
-    size_t chunk_count, chunk_cap, job_first;
+    size_t chunk_count, job_first;
     uint32_t big_mesh;   /* the mesh whose vertices are in shared */
     xform_mesh big_xm;
     atomic_size_t next;
-    size_t flush_records; /* FLUSH_RECORDS, or less for tests */
-    size_t job_chunks;    /* JOB_CHUNKS, or less for tests */
-    bool cleared; /* the visibility buffer was cleared this frame */
-    bool final;   /* this flush is the frame's last */
+    bool cleared;        /* the visibility buffer was cleared this frame */
+    bool stale;          /* the arenas hold flushed records, dropped before setup */
 };
 
 void illum_renderer_desc_defaults(illum_renderer_desc *d) {
@@ -103,41 +121,131 @@ static double now_ms(void) {
     return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
-/* ---- Lifetime ---------------------------------------------------------- */
+/* ---- Sizes -------------------------------------------------------------- */
+
+static bool desc_valid(const illum_renderer_desc *d) {
+    return d->width >= 1 && d->height >= 1 && d->width <= MAX_SIZE && d->height <= MAX_SIZE &&
+           d->threads >= 1 && d->threads <= POOL_MAX_WORKERS &&
+           (unsigned)d->shading < ILLUM_SHADING_COUNT && (unsigned)d->specular < ILLUM_SPECULAR_COUNT &&
+           (unsigned)d->precision < ILLUM_PRECISION_COUNT && (unsigned)d->isa < ILLUM_ISA_COUNT;
+}
+
+static fb_layout layout_of(const illum_renderer_desc *d) {
+    bool gbuffer6 = d->shading == ILLUM_SHADING_PHONG && !d->reference;
+    return (fb_layout){.g_planes = gbuffer6 ? 6 : 3, .rgba = d->band_fn == NULL, .z = d->depth};
+}
+
+static int band_rows_of(int height) {
+    int rows = (height + MAX_BANDS - 1) / MAX_BANDS;
+    return rows < 16 ? 16 : rows;
+}
+
+/* Bytes a transformed vertex (xform_verts planes for mode s). */
+static size_t bytes_per_vertex(illum_shading s) {
+    return 8 * sizeof(float) + 2 * sizeof(int32_t) + 2 + (s == ILLUM_SHADING_GOURAUD ? 6 * sizeof(float) : 0);
+}
+
+/* The largest vertex count of the meshes that are set up from the shared
+ * vertex planes (the others fit a worker's own). */
+static size_t small_mesh(const scene_mesh *m) {
+    return m->triangle_count <= CHUNK_TRIS && m->vertex_count <= 2 * CHUNK_TRIS;
+}
+
+static size_t shared_vertices(const illum_scene *s) {
+    size_t n = 0;
+    for (size_t i = 0; s && i < s->mesh_count; i++)
+        if (!small_mesh(&s->meshes[i]) && s->meshes[i].vertex_count > n) n = s->meshes[i].vertex_count;
+    return n;
+}
+
+static void footprint(const illum_renderer_desc *d, int nworkers, const illum_scene *s,
+                      illum_footprint *f) {
+    fb_layout l = layout_of(d);
+    int rows = band_rows_of(d->height), nbands = (d->height + rows - 1) / rows;
+    size_t bins = bin_capacity(nbands);
+    *f = (illum_footprint){0};
+    f->bytes_per_pixel = fb_bytes_per_pixel(&l);
+    f->records = (size_t)nworkers * ARENA_RECORDS;
+    f->bytes_per_record = sizeof(tri) + setup_attr_size(d->shading) +
+                          (bins * sizeof(uint32_t) + ARENA_RECORDS - 1) / ARENA_RECORDS;
+    f->bytes_per_vertex = bytes_per_vertex(d->shading);
+    f->vertices = shared_vertices(s);
+    f->fixed = sizeof(struct illum_renderer) + MAX_CHUNKS * sizeof(chunk) +
+               (size_t)nworkers * (sizeof(worker) + sizeof(light_queue) +
+                                   2 * CHUNK_TRIS * f->bytes_per_vertex +
+                                   MAX_CHUNKS * (size_t)(nbands + 1) * sizeof(uint32_t) +
+                                   (d->band_fn ? (size_t)rows * d->width * 4 * sizeof(float) : 0)) +
+               (s ? light_env_count(s) * (sizeof(light_src) + sizeof(light_src_d)) : 0);
+    f->total = f->bytes_per_pixel * (size_t)d->width * (size_t)d->height +
+               f->bytes_per_record * f->records + f->bytes_per_vertex * f->vertices + f->fixed;
+}
+
+illum_result illum_renderer_footprint(const illum_renderer_desc *desc, const illum_scene *scene,
+                                      illum_footprint *out) {
+    illum_renderer_desc d = desc ? *desc : (illum_renderer_desc){0};
+    illum_renderer_desc_defaults(&d);
+    if (!desc_valid(&d) || !out) return ILLUM_INVALID_ARGUMENT;
+    footprint(&d, d.threads, scene, out);
+    return ILLUM_OK;
+}
+
+/* ---- Lifetime ----------------------------------------------------------- */
+
+static bool worker_init(illum_renderer *r, worker *wk) {
+    const illum_allocator *a = &r->desc.allocator;
+    size_t attr = setup_attr_size(r->desc.shading);
+    wk->queue = illum_alloc(a, sizeof(light_queue));
+    wk->arena.tris = illum_alloc(a, ARENA_RECORDS * sizeof(tri));
+    wk->arena.attrs = illum_alloc(a, ARENA_RECORDS * attr);
+    wk->arena.cap = ARENA_RECORDS;
+    wk->bins.cap = bin_capacity(r->nbands);
+    wk->bins.index = illum_alloc(a, wk->bins.cap * sizeof(uint32_t));
+    wk->offs = illum_alloc(a, MAX_CHUNKS * (size_t)(r->nbands + 1) * sizeof(uint32_t));
+    if (r->desc.band_fn)
+        wk->band_rgba = illum_alloc(a, (size_t)r->band_rows * r->desc.width * 4 * sizeof(float));
+    return wk->queue && wk->arena.tris && wk->arena.attrs && wk->bins.index && wk->offs &&
+           (!r->desc.band_fn || wk->band_rgba) &&
+           xform_verts_reserve(&wk->verts, 2 * CHUNK_TRIS, a);
+}
 
 illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_renderer **out) {
     *out = NULL;
     illum_renderer_desc d = desc ? *desc : (illum_renderer_desc){0};
     illum_renderer_desc_defaults(&d);
-    if (d.width < 1 || d.height < 1 || d.width > MAX_SIZE || d.height > MAX_SIZE ||
-        d.threads < 1 || d.threads > POOL_MAX_WORKERS ||
-        (unsigned)d.shading >= ILLUM_SHADING_COUNT || (unsigned)d.specular >= ILLUM_SPECULAR_COUNT ||
-        (unsigned)d.precision >= ILLUM_PRECISION_COUNT || (unsigned)d.isa >= ILLUM_ISA_COUNT) {
+    if (!desc_valid(&d)) {
         illum_log(&d.logger, ILLUM_LOG_ERROR,
                   "renderer: size %d x %d out of 1 … %d, threads %d out of 1 … %d, or an unknown "
                   "mode, specular model, precision or ISA",
                   d.width, d.height, MAX_SIZE, d.threads, POOL_MAX_WORKERS);
         return ILLUM_INVALID_ARGUMENT;
     }
+    illum_footprint fp;
+    footprint(&d, d.threads, NULL, &fp);
+    if (d.memory_budget && fp.total > d.memory_budget) {
+        illum_log(&d.logger, ILLUM_LOG_ERROR, "renderer: needs %zu bytes, the budget is %zu",
+                  fp.total, d.memory_budget);
+        return ILLUM_TOO_LARGE;
+    }
     const illum_allocator *a = &d.allocator;
     illum_renderer *r = illum_alloc(a, sizeof *r);
     if (!r) return ILLUM_OUT_OF_MEMORY;
     memset(r, 0, sizeof *r);
     r->desc = d;
-    r->nbands = (d.height + BAND_ROWS - 1) / BAND_ROWS;
-    r->flush_records = FLUSH_RECORDS;
+    r->band_rows = band_rows_of(d.height);
+    r->nbands = (d.height + r->band_rows - 1) / r->band_rows;
+    r->flush_records = (size_t)ARENA_RECORDS * (size_t)d.threads;
     r->job_chunks = JOB_CHUNKS;
-    bool gbuffer = d.shading == ILLUM_SHADING_PHONG && !d.reference;
+    fb_layout l = layout_of(&d);
     bool ok = pool_create(d.threads, a, &r->pool) == ILLUM_OK &&
-              fb_init(&r->fb, d.width, d.height, d.depth, gbuffer, a) == ILLUM_OK;
+              fb_init(&r->fb, d.width, d.height, &l, a) == ILLUM_OK &&
+              (r->chunks = illum_alloc(a, MAX_CHUNKS * sizeof(chunk))) != NULL;
     if (ok) {
         r->nworkers = pool_workers(r->pool);
         ok = (r->workers = illum_alloc(a, sizeof(worker) * (size_t)r->nworkers)) != NULL;
     }
     if (ok) {
         memset(r->workers, 0, sizeof(worker) * (size_t)r->nworkers);
-        for (int w = 0; w < r->nworkers; w++)
-            ok = (r->workers[w].queue = illum_alloc(a, sizeof(light_queue))) && ok;
+        for (int w = 0; w < r->nworkers; w++) ok = worker_init(r, &r->workers[w]) && ok;
     }
     if (!ok) {
         illum_renderer_destroy(r);
@@ -159,6 +267,7 @@ void illum_renderer_destroy(illum_renderer *r) {
         tri_arena_free(&wk->arena, &a);
         illum_free(&a, wk->bins.index);
         illum_free(&a, wk->offs);
+        illum_free(&a, wk->band_rgba);
     }
     illum_free(&a, r->workers);
     xform_verts_free(&r->shared, &a);
@@ -170,18 +279,31 @@ void illum_renderer_destroy(illum_renderer *r) {
     illum_free(&a, r);
 }
 
-static bool reserve_lights(illum_renderer *r, size_t n) {
-    if (n <= r->light_cap) return true;
+illum_result illum_renderer_reserve(illum_renderer *r, const illum_scene *scene) {
+    if (!r || !scene) return ILLUM_INVALID_ARGUMENT;
     const illum_allocator *a = &r->desc.allocator;
-    illum_free(a, r->lights);
-    illum_free(a, r->lights_d);
-    r->lights = illum_alloc(a, n * sizeof *r->lights);
-    r->lights_d = illum_alloc(a, n * sizeof *r->lights_d);
-    r->light_cap = r->lights && r->lights_d ? n : 0;
-    return r->light_cap != 0;
+    illum_footprint fp;
+    footprint(&r->desc, r->nworkers, scene, &fp);
+    if (r->desc.memory_budget && fp.total > r->desc.memory_budget) {
+        illum_log(&r->desc.logger, ILLUM_LOG_ERROR,
+                  "render: the scene needs %zu bytes (%zu vertices of its largest mesh), "
+                  "the budget is %zu", fp.total, fp.vertices, r->desc.memory_budget);
+        return ILLUM_TOO_LARGE;
+    }
+    if (!xform_verts_reserve(&r->shared, shared_vertices(scene), a)) return ILLUM_OUT_OF_MEMORY;
+    size_t n = light_env_count(scene);
+    if (n > r->light_cap) {
+        illum_free(a, r->lights);
+        illum_free(a, r->lights_d);
+        r->lights = illum_alloc(a, n * sizeof *r->lights);
+        r->lights_d = illum_alloc(a, n * sizeof *r->lights_d);
+        r->light_cap = r->lights && r->lights_d ? n : 0;
+        if (!r->light_cap) return ILLUM_OUT_OF_MEMORY;
+    }
+    return ILLUM_OK;
 }
 
-/* ---- Jobs -------------------------------------------------------------- */
+/* ---- Jobs --------------------------------------------------------------- */
 
 /* Gouraud: vertices [first, end) with a usable normal lit once (twice for a
  * double-sided material: with the normal flipped for its back faces). */
@@ -225,21 +347,19 @@ static void job_vertices(void *arg, int w) {
 
 static illum_result setup_chunk(illum_renderer *r, int w, chunk *c) {
     worker *wk = &r->workers[w];
-    const illum_allocator *a = &r->desc.allocator;
     const scene_mesh *m = &r->scene->meshes[c->mesh];
     xform_mesh own;
     const xform_mesh *xm = &r->big_xm;
     const xform_verts *v = &r->shared;
     double t0 = now_ms();
     if (c->own_vertices) {
-        if (!xform_verts_reserve(&wk->verts, m->vertex_count, a)) return ILLUM_OUT_OF_MEMORY;
         xform_mesh_init(&r->view, m, &own);
         vertex_work(r, wk, m, &own, &wk->verts, 0, m->vertex_count);
         xm = &own, v = &wk->verts;
     }
     double t1 = now_ms();
     setup_ctx sc = {.view = &r->view, .shading = r->desc.shading, .materials = r->scene->materials,
-                    .queue = wk->queue, .alloc = a, .out = &wk->arena};
+                    .queue = wk->queue, .alloc = &r->desc.allocator, .out = &wk->arena};
     c->worker = w;
     c->rec_first = wk->arena.count;
     illum_result res = setup_triangles(&sc, m, xm, v, c->first, c->end);
@@ -249,27 +369,29 @@ static illum_result setup_chunk(illum_renderer *r, int w, chunk *c) {
     wk->setup.front += s->front, wk->setup.nonfinite += s->nonfinite;
     wk->setup.outside += s->outside, wk->setup.back += s->back;
     wk->setup.empty += s->empty, wk->setup.clipped += s->clipped;
-    if (res == ILLUM_OK) {
-        c->offs = wk->offs_count;
-        size_t need = wk->offs_count + (size_t)r->nbands + 1;
-        if (!illum_grow(a, (void **)&wk->offs, &wk->offs_cap, need, sizeof(uint32_t)) ||
-            !setup_bin(&wk->arena, c->rec_first, c->rec_end, r->nbands, wk->offs + c->offs,
-                       &wk->bins, a))
-            res = ILLUM_OUT_OF_MEMORY;
-        else
-            wk->offs_count = need;
-    }
+    c->offs = wk->offs_count;
+    if (res == ILLUM_OK && !setup_bin(&wk->arena, c->rec_first, c->rec_end, r->band_rows, r->nbands,
+                                      wk->offs + c->offs, &wk->bins))
+        res = ILLUM_OUT_OF_MEMORY; /* cannot happen: room was checked */
+    wk->offs_count += (size_t)r->nbands + 1;
     double t2 = now_ms();
     wk->t_xform += t1 - t0;
     wk->t_setup += t2 - t1;
     return res;
 }
 
-/* Chunks [job_first, chunk_count), taken in turn by whichever worker is free. */
+/* Does a worker have room for one more chunk (records and bins)? */
+static bool room(const illum_renderer *r, const worker *wk) {
+    return wk->arena.cap - wk->arena.count >= CHUNK_RECORDS &&
+           wk->bins.cap - wk->bins.count >= (size_t)CHUNK_RECORDS * (size_t)r->nbands;
+}
+
+/* Chunks from job_first on, taken in turn by whichever worker is free; a
+ * worker without room for another stops (the frame then flushes). */
 static void job_setup(void *arg, int w) {
     illum_renderer *r = arg;
     worker *wk = &r->workers[w];
-    for (;;) {
+    while (room(r, wk)) {
         size_t k = r->job_first + atomic_fetch_add(&r->next, 1);
         if (k >= r->chunk_count) break;
         illum_result res = setup_chunk(r, w, &r->chunks[k]);
@@ -277,8 +399,14 @@ static void job_setup(void *arg, int w) {
     }
 }
 
+static int band_end(const illum_renderer *r, int y0) {
+    int y1 = y0 + r->band_rows;
+    return y1 > r->desc.height ? r->desc.height : y1;
+}
+
 /* Bands taken in turn: raster every binned record, chunk by chunk in draw
- * order, then resolve the band. */
+ * order, then resolve the band (small records in record order, the rest
+ * pixel by pixel). Chunks [0, job_first) are set up. */
 static void job_raster(void *arg, int w) {
     illum_renderer *r = arg;
     worker *wk = &r->workers[w];
@@ -287,13 +415,14 @@ static void job_raster(void *arg, int w) {
     tri_arena arenas[POOL_MAX_WORKERS];
     for (int k = 0; k < r->nworkers; k++) arenas[k] = r->workers[k].arena;
     sc.arenas = arenas;
+    const size_t stride = setup_attr_size(r->desc.shading);
     for (;;) {
         size_t b = atomic_fetch_add(&r->next, 1);
         if (b >= (size_t)r->nbands) break;
-        int y0 = (int)b * BAND_ROWS, y1 = y0 + BAND_ROWS > r->desc.height ? r->desc.height : y0 + BAND_ROWS;
+        int y0 = (int)b * r->band_rows, y1 = band_end(r, y0);
         double t0 = now_ms();
         if (!r->cleared) fb_clear_visibility(&r->fb, y0, y1);
-        for (size_t c = 0; c < r->chunk_count; c++) {
+        for (size_t c = 0; c < r->job_first; c++) {
             const chunk *ch = &r->chunks[c];
             const worker *owner = &r->workers[ch->worker];
             const uint32_t *offs = owner->offs + ch->offs;
@@ -307,10 +436,7 @@ static void job_raster(void *arg, int w) {
         if (r->ids)
             memcpy(r->ids + (size_t)y0 * r->desc.width, r->fb.id + (size_t)y0 * r->desc.width,
                    sizeof(uint32_t) * (size_t)(y1 - y0) * r->desc.width);
-        /* Small records resolve in record order (their boxes are cheap to
-         * walk); whatever is left, pixel by pixel. */
-        const size_t stride = setup_attr_size(r->desc.shading);
-        for (size_t c = 0; c < r->chunk_count; c++) {
+        for (size_t c = 0; c < r->job_first; c++) {
             const chunk *ch = &r->chunks[c];
             const worker *owner = &r->workers[ch->worker];
             const uint32_t *offs = owner->offs + ch->offs;
@@ -322,27 +448,34 @@ static void job_raster(void *arg, int w) {
                                          record_id(ch->worker, idx), y0, y1);
             }
         }
-        uint64_t covered;
-        shade_resolve(&sc, &r->fb, y0, y1, r->final, &covered);
-        if (r->final) {
-            wk->covered += covered;
-            wk->bands_empty += covered == 0;
-        }
+        shade_resolve(&sc, &r->fb, y0, y1);
         wk->t_raster += t1 - t0;
         wk->t_resolve += now_ms() - t1;
     }
 }
 
-/* Phong: light each resolved pixel, band by band. */
-static void job_light(void *arg, int w) {
+/* The last pass, band by band: colours (Phong: the kernel, once a pixel)
+ * into the image, or into the worker's band buffer for the callback. */
+static void job_finish(void *arg, int w) {
     illum_renderer *r = arg;
     worker *wk = &r->workers[w];
-    shade_ctx sc = {.shading = r->desc.shading, .materials = r->scene->materials};
+    shade_ctx sc = {.shading = r->desc.shading, .reference = r->desc.reference,
+                    .materials = r->scene->materials};
     for (;;) {
         size_t b = atomic_fetch_add(&r->next, 1);
         if (b >= (size_t)r->nbands) break;
-        int y0 = (int)b * BAND_ROWS, y1 = y0 + BAND_ROWS > r->desc.height ? r->desc.height : y0 + BAND_ROWS;
-        wk->lit += shade_light(&sc, wk->queue, &r->fb, y0, y1);
+        int y0 = (int)b * r->band_rows, y1 = band_end(r, y0);
+        size_t row0 = (size_t)y0 * (size_t)r->desc.width;
+        float *out = r->desc.band_fn ? wk->band_rgba : r->fb.rgba + 4 * row0;
+        uint64_t lit, covered = shade_finish(&sc, wk->queue, &r->fb, y0, y1, out, &lit);
+        wk->covered += covered;
+        wk->lit += lit;
+        wk->bands_empty += covered == 0;
+        if (r->desc.band_fn) {
+            illum_image band = {.width = r->desc.width, .height = y1 - y0, .rgba = out,
+                                .depth = r->fb.z ? r->fb.z + row0 : NULL};
+            r->desc.band_fn(r->desc.band_user, &band, y0, y1);
+        }
     }
 }
 
@@ -357,7 +490,7 @@ static illum_result worker_errors(illum_renderer *r) {
     return ILLUM_OK;
 }
 
-/* ---- The frame --------------------------------------------------------- */
+/* ---- The frame ---------------------------------------------------------- */
 
 static size_t pending_records(const illum_renderer *r) {
     size_t n = 0;
@@ -365,43 +498,55 @@ static size_t pending_records(const illum_renderer *r) {
     return n;
 }
 
-/* Drops the records, bins and chunks (after a flush, or at frame start). */
-static void drop_records(illum_renderer *r) {
-    for (int w = 0; w < r->nworkers; w++) {
-        worker *wk = &r->workers[w];
-        wk->arena.count = 0;
-        wk->bins.count = 0;
-        wk->offs_count = 0;
-    }
-    r->chunk_count = r->job_first = 0;
-}
-
+/* Rasterises and resolves the chunks set up so far, then drops them; the
+ * chunks queued but not set up move to the front. */
 static void flush(illum_renderer *r) {
     run(r, job_raster);
     r->cleared = true;
+    r->stale = true; /* kept until more setup needs the room (tests read them) */
     r->stats.flushes++;
+    memmove(r->chunks, r->chunks + r->job_first, (r->chunk_count - r->job_first) * sizeof(chunk));
+    r->chunk_count -= r->job_first;
+    r->job_first = 0;
 }
 
-/* Sets up the chunks queued since job_first. */
-static illum_result run_setup(illum_renderer *r) {
-    if (r->job_first == r->chunk_count) return ILLUM_OK;
-    run(r, job_setup);
-    r->job_first = r->chunk_count;
-    illum_result res = worker_errors(r);
-    if (res == ILLUM_OK && pending_records(r) >= r->flush_records) {
-        flush(r);
-        drop_records(r);
+static bool any_worker_full(const illum_renderer *r) {
+    for (int w = 0; w < r->nworkers; w++)
+        if (!room(r, &r->workers[w])) return true;
+    return false;
+}
+
+static void drop_records(illum_renderer *r) {
+    for (int w = 0; w < r->nworkers; w++) {
+        worker *wk = &r->workers[w];
+        wk->arena.count = wk->bins.count = wk->offs_count = 0;
     }
-    return res;
+    r->stale = false;
+}
+
+/* Sets up every queued chunk, flushing whenever a worker runs out of room. */
+static illum_result run_setup(illum_renderer *r) {
+    while (r->job_first < r->chunk_count) {
+        if (r->stale) drop_records(r);
+        run(r, job_setup);
+        size_t taken = atomic_load(&r->next), left = r->chunk_count - r->job_first;
+        r->job_first += taken < left ? taken : left;
+        illum_result res = worker_errors(r);
+        if (res != ILLUM_OK) return res;
+        if (r->job_first < r->chunk_count || any_worker_full(r) ||
+            pending_records(r) >= r->flush_records)
+            flush(r);
+    }
+    return ILLUM_OK;
 }
 
 static illum_result queue_chunk(illum_renderer *r, uint32_t mesh, uint32_t first, uint32_t end,
                                 bool own) {
-    if (!illum_grow(&r->desc.allocator, (void **)&r->chunks, &r->chunk_cap, r->chunk_count + 1,
-                    sizeof(chunk)))
-        return ILLUM_OUT_OF_MEMORY;
     r->chunks[r->chunk_count++] = (chunk){.mesh = mesh, .first = first, .end = end, .own_vertices = own};
-    return r->chunk_count - r->job_first >= r->job_chunks ? run_setup(r) : ILLUM_OK;
+    illum_result res = ILLUM_OK;
+    if (r->chunk_count - r->job_first >= r->job_chunks) res = run_setup(r);
+    if (res == ILLUM_OK && r->chunk_count >= MAX_CHUNKS - r->job_chunks) flush(r);
+    return res;
 }
 
 static illum_result geometry(illum_renderer *r) {
@@ -418,14 +563,12 @@ static illum_result geometry(illum_renderer *r) {
             continue;
         }
         illum_result res;
-        if (m->triangle_count <= CHUNK_TRIS && m->vertex_count <= 2 * CHUNK_TRIS) {
+        if (small_mesh(m)) {
             res = queue_chunk(r, (uint32_t)i, 0, m->triangle_count, true);
         } else {
             /* A big mesh: its chunks share one vertex pass, so set up what is
              * queued first, then transform it on every worker. */
             if ((res = run_setup(r)) != ILLUM_OK) return res;
-            if (!xform_verts_reserve(&r->shared, m->vertex_count, &r->desc.allocator))
-                return ILLUM_OUT_OF_MEMORY;
             r->big_mesh = (uint32_t)i;
             r->big_xm = xm;
             run(r, job_vertices);
@@ -441,7 +584,7 @@ static illum_result geometry(illum_renderer *r) {
 }
 
 static void gather_stats(illum_renderer *r, double t_frame0, double t_geom, double t_flush,
-                         double t_light) {
+                         double t_finish) {
     illum_stats *st = &r->stats;
     double xf = 0, su = 0, ra = 0, re = 0;
     for (int w = 0; w < r->nworkers; w++) {
@@ -454,19 +597,22 @@ static void gather_stats(illum_renderer *r, double t_frame0, double t_geom, doub
         st->triangles_clipped += wk->setup.clipped;
         st->fragments += wk->fragments;
         st->pixels_covered += wk->covered;
-        st->bands_empty += wk->bands_empty;
         st->pixels_shaded += wk->lit;
         st->vertices_lit += wk->vertices_lit;
+        st->bands_empty += wk->bands_empty;
         xf += wk->t_xform, su += wk->t_setup, ra += wk->t_raster, re += wk->t_resolve;
     }
     if (r->desc.shading == ILLUM_SHADING_FLAT) st->triangles_lit = st->triangles_front;
     if (r->desc.reference && r->desc.shading == ILLUM_SHADING_PHONG) st->pixels_shaded = st->pixels_covered;
-    /* Wall time of the interleaved stages, split by the workers' shares. */
-    st->transform_ms = xf + su > 0 ? t_geom * xf / (xf + su) : 0;
-    st->setup_ms = t_geom - st->transform_ms;
-    st->raster_ms = ra + re > 0 ? t_flush * ra / (ra + re) : 0;
-    st->resolve_ms = t_flush - st->raster_ms;
-    st->shade_ms = t_light;
+    /* Wall time of the interleaved stages, split by the workers' shares
+     * (flushes inside the setup phase count as raster and resolve). */
+    double geom = xf + su > 0 ? t_geom : 0;
+    st->transform_ms = xf + su > 0 ? geom * xf / (xf + su + ra + re) : 0;
+    st->setup_ms = xf + su > 0 ? geom * su / (xf + su + ra + re) : 0;
+    double rr = t_flush + (t_geom - st->transform_ms - st->setup_ms);
+    st->raster_ms = ra + re > 0 ? rr * ra / (ra + re) : 0;
+    st->resolve_ms = ra + re > 0 ? rr - st->raster_ms : 0;
+    st->shade_ms = t_finish;
     st->total_ms = now_ms() - t_frame0;
     st->bands = (uint64_t)r->nbands;
     st->threads = r->nworkers;
@@ -479,6 +625,8 @@ illum_result illum_render(illum_renderer *r, const illum_scene *scene) {
     const illum_renderer_desc *d = &r->desc;
     double t0 = now_ms();
     memset(&r->stats, 0, sizeof r->stats);
+    illum_result res = illum_renderer_reserve(r, scene);
+    if (res != ILLUM_OK) return res;
     for (int w = 0; w < r->nworkers; w++) {
         worker *wk = &r->workers[w];
         wk->setup = (setup_stats){0};
@@ -487,20 +635,20 @@ illum_result illum_render(illum_renderer *r, const illum_scene *scene) {
         wk->error = ILLUM_OK;
     }
     drop_records(r);
+    r->chunk_count = r->job_first = 0;
     r->scene = scene;
     r->cleared = false;
 
     illum_camera cam;
     scene_camera(scene, (double)d->width / d->height, &cam);
     xform_view_init(&cam, d->width, d->height, &r->view);
-    if (!reserve_lights(r, light_env_count(scene))) return ILLUM_OUT_OF_MEMORY;
     light_env_build(scene, r->view.view, d->specular == ILLUM_SPECULAR_BLINN, r->view.ortho,
                     r->lights, r->lights_d, &r->env);
     light_kernel_select(d->isa, d->precision, &r->env, &r->kernel);
     for (int w = 0; w < r->nworkers; w++)
         light_queue_init(r->workers[w].queue, &r->env, r->kernel.fn, d->reference);
 
-    illum_result res = geometry(r);
+    res = geometry(r);
     double t1 = now_ms();
     uint64_t nonfinite = 0;
     for (int w = 0; w < r->nworkers; w++) nonfinite += r->workers[w].setup.nonfinite;
@@ -508,19 +656,15 @@ illum_result illum_render(illum_renderer *r, const illum_scene *scene) {
         illum_log(&d->logger, ILLUM_LOG_WARNING, "%llu triangles dropped: non-finite positions",
                   (unsigned long long)nonfinite);
     if (res != ILLUM_OK) {
-        illum_log(&d->logger, ILLUM_LOG_ERROR, "render: out of memory for the triangle records");
-        drop_records(r);
+        illum_log(&d->logger, ILLUM_LOG_ERROR, "render: %s", illum_result_str(res));
         fb_clear_rows(&r->fb, 0, d->height);
         return res;
     }
-    double t_flush0 = now_ms();
-    r->final = true;
-    flush(r);
-    r->final = false;
-    double t2 = now_ms(), t3 = t2;
-    if (d->shading == ILLUM_SHADING_PHONG && !d->reference) run(r, job_light);
-    double t4 = now_ms();
-    gather_stats(r, t0, t1 - t0, t2 - t_flush0, t4 - t3);
+    flush(r); /* the last chunks; also clears the visibility of an empty frame */
+    double t2 = now_ms();
+    run(r, job_finish);
+    double t3 = now_ms();
+    gather_stats(r, t0, t1 - t0, t2 - t1, t3 - t2);
     return ILLUM_OK;
 }
 
@@ -533,7 +677,7 @@ void illum_renderer_stats(const illum_renderer *r, illum_stats *stats) {
     *stats = r->stats;
 }
 
-/* ---- For tests (render.h) ---------------------------------------------- */
+/* ---- For tests (render.h) ----------------------------------------------- */
 
 illum_result render_keep_ids(illum_renderer *r) {
     if (!r->ids)
@@ -551,16 +695,16 @@ const uint32_t *render_ids(const illum_renderer *r) {
     return r->ids;
 }
 
+/* The records of the last flush stay in the arenas until the next frame
+ * (worker by worker, not in draw order). */
 size_t render_record_count(const illum_renderer *r) {
     return pending_records(r);
 }
 
 const tri *render_record(const illum_renderer *r, size_t k) {
-    for (size_t c = 0; c < r->chunk_count; c++) {
-        const chunk *ch = &r->chunks[c];
-        size_t n = ch->rec_end - ch->rec_first;
-        if (k < n) return &r->workers[ch->worker].arena.tris[ch->rec_first + k];
-        k -= n;
+    for (int w = 0; w < r->nworkers; w++) {
+        if (k < r->workers[w].arena.count) return &r->workers[w].arena.tris[k];
+        k -= r->workers[w].arena.count;
     }
     return NULL;
 }

@@ -17,8 +17,8 @@ const uint32_t *render_ids(const illum_renderer *r);
  * to test that flushing changes no pixel. */
 void render_set_flush(illum_renderer *r, size_t records, size_t job_chunks);
 
-/* The records of the last flush of the last frame, in draw order, and one
- * by its id. */
+/* The records of the last flush of the last frame (worker by worker, not
+ * in draw order), and one by its id. */
 size_t render_record_count(const illum_renderer *r);
 const tri *render_record(const illum_renderer *r, size_t k);
 const tri *render_record_by_id(const illum_renderer *r, uint32_t id);

@@ -16,6 +16,7 @@ void setup_guard_band(int width, int height, double *gx, double *gy) {
 }
 
 _Static_assert(FIXED_ONE == 256, "xform_project snaps to 8 fractional bits");
+_Static_assert(SETUP_MAX_RECORDS_PER_TRIANGLE == CLIP_MAX_VERTS - 2, "a fan of the clipped polygon");
 
 size_t setup_attr_size(illum_shading s) {
     switch (s) {
@@ -41,18 +42,10 @@ static int32_t clamp32(int64_t v, int32_t lo, int32_t hi) {
     return v < lo ? lo : (v > hi ? hi : (int32_t)v);
 }
 
-/* Room for one more record. Queued colours point into the attributes:
- * they are written before anything moves. */
+/* Room for one more record: the arena has a fixed capacity, which render.c
+ * checks before handing a worker a chunk (setup_chunk_max_records). */
 static bool reserve(setup_ctx *ctx) {
-    tri_arena *a = ctx->out;
-    if (a->count < a->cap) return true;
-    light_queue_flush(ctx->queue);
-    size_t cap_t = a->cap, cap_a = a->cap, size = setup_attr_size(ctx->shading);
-    /* If only the first array grows, the old capacity stays true of both. */
-    bool ok = illum_grow(ctx->alloc, (void **)&a->tris, &cap_t, a->count + 1, sizeof(tri)) &&
-              illum_grow(ctx->alloc, (void **)&a->attrs, &cap_a, a->count + 1, size);
-    if (ok) a->cap = cap_t < cap_a ? cap_t : cap_a;
-    return ok;
+    return ctx->out->count < ctx->out->cap;
 }
 
 /* What one source triangle brings to each of its records; the face
@@ -343,25 +336,24 @@ illum_result setup_triangles(setup_ctx *ctx, const scene_mesh *m, const xform_me
     return ILLUM_OK;
 }
 
-bool setup_bin(const tri_arena *a, size_t first, size_t end, int nbands, uint32_t *offs,
-               tri_bins *bins, const illum_allocator *al) {
+bool setup_bin(const tri_arena *a, size_t first, size_t end, int band_rows, int nbands,
+               uint32_t *offs, tri_bins *bins) {
     for (int b = 0; b <= nbands; b++) offs[b] = 0;
     size_t total = 0;
     for (size_t i = first; i < end; i++) {
         const tri *t = &a->tris[i];
-        int b0 = t->row0 / BAND_ROWS, b1 = (t->row1 - 1) / BAND_ROWS;
+        int b0 = t->row0 / band_rows, b1 = (t->row1 - 1) / band_rows;
         for (int b = b0; b <= b1; b++) offs[b + 1]++;
         total += (size_t)(b1 - b0 + 1);
     }
-    if (!illum_grow(al, (void **)&bins->index, &bins->cap, bins->count + total, sizeof(uint32_t)))
-        return false;
+    if (bins->count + total > bins->cap) return false;
     uint32_t base = (uint32_t)bins->count;
     offs[0] = base;
     for (int b = 0; b < nbands; b++) offs[b + 1] += offs[b];
-    /* fill: a cursor per band, kept in the next band's slot until done */
+    /* fill: a cursor per band, kept in the band's own start slot */
     for (size_t i = first; i < end; i++) {
         const tri *t = &a->tris[i];
-        int b0 = t->row0 / BAND_ROWS, b1 = (t->row1 - 1) / BAND_ROWS;
+        int b0 = t->row0 / band_rows, b1 = (t->row1 - 1) / band_rows;
         for (int b = b0; b <= b1; b++) bins->index[offs[b]++] = (uint32_t)i;
     }
     /* the cursors now sit at each band's end: shift back */

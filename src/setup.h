@@ -107,25 +107,29 @@ typedef struct setup_ctx {
     setup_stats stats;
 } setup_ctx;
 
-/* Binning: the image is cut into bands of BAND_ROWS rows. For a run of
+/* Binning: the image is cut into bands of band_rows rows. For a run of
  * records [first, end) of one arena, setup_bin appends each record's index
  * once per band it touches, band by band, and writes nbands + 1 offsets:
- * band b's indices are index[offs[b] … offs[b + 1]). */
-#define BAND_ROWS 16
-
+ * band b's indices are index[offs[b] … offs[b + 1]). The bins have a fixed
+ * capacity: false (nothing appended) when they would overflow. */
 typedef struct tri_bins {
     uint32_t *index;
     size_t count, cap;
 } tri_bins;
 
-bool setup_bin(const tri_arena *a, size_t first, size_t end, int nbands, uint32_t *offs,
-               tri_bins *bins, const illum_allocator *al);
+bool setup_bin(const tri_arena *a, size_t first, size_t end, int band_rows, int nbands,
+               uint32_t *offs, tri_bins *bins);
 
 /* The guard band for an image size. */
 void setup_guard_band(int width, int height, double *gx, double *gy);
 
+/* A triangle makes at most this many records (a clipped polygon of
+ * CLIP_MAX_VERTS vertices, fanned). */
+#define SETUP_MAX_RECORDS_PER_TRIANGLE 7
+
 /* Sets up triangles [first, end) of mesh m. ILLUM_OUT_OF_MEMORY when the
- * records cannot grow (what was appended stays valid). */
+ * arena is full (what was appended stays valid); a caller that leaves room
+ * for SETUP_MAX_RECORDS_PER_TRIANGLE records a triangle never sees it. */
 illum_result setup_triangles(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
                              const xform_verts *xv, uint32_t first, uint32_t end);
 

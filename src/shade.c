@@ -28,7 +28,7 @@ static void record_normal(const attr_phong *a, double n[3]) {
 }
 
 static void resolve_phong_ref(const shade_ctx *ctx, const tri *t, const attr_phong *a, int x,
-                              int y, float *rgba, float *z) {
+                              int y, float rgb[3], float *z) {
     double l[3];
     interp_weights_d(t, a->inv_w, x, y, l);
     const illum_material *m = &ctx->materials[a->material];
@@ -43,7 +43,7 @@ static void resolve_phong_ref(const shade_ctx *ctx, const tri *t, const attr_pho
     }
     double c[3];
     light_ref(ctx->env, &pt, c);
-    for (int k = 0; k < 3; k++) rgba[k] = (float)c[k];
+    for (int k = 0; k < 3; k++) rgb[k] = (float)c[k];
     if (z) *z = (float)-pt.p[2];
 }
 
@@ -58,31 +58,31 @@ static void resolve_phong(const tri *t, const attr_phong *a, int x, int y, fb *f
         for (int k = 0; k < 3; k++) n[k] = (float)nd[k];
     }
     for (int k = 0; k < 3; k++) {
-        f->gn[k][i] = n[k];
-        f->gp[k][i] = p[k];
+        f->g[k][i] = n[k];
+        f->g[3 + k][i] = p[k];
     }
     f->gmat[i] = a->material;
     if (f->z) f->z[i] = -p[2];
 }
 
 static void resolve_gouraud(const shade_ctx *ctx, const tri *t, const attr_gouraud *a, int x,
-                            int y, float *rgba, float *z) {
+                            int y, float rgb[3], float *z) {
     if (ctx->reference) {
         double l[3], c[3];
         interp_weights_d(t, a->inv_w, x, y, l);
         interp3_d(l, a->col, c);
-        for (int k = 0; k < 3; k++) rgba[k] = (float)c[k];
+        for (int k = 0; k < 3; k++) rgb[k] = (float)c[k];
         if (z) *z = (float)(l[0] * a->zv[0] + l[1] * a->zv[1] + l[2] * a->zv[2]);
     } else {
         float l[3];
         interp_weights(t, a->inv_w, x, y, l);
-        interp3(l, a->col, rgba);
+        interp3(l, a->col, rgb);
         if (z) *z = l[0] * a->zv[0] + l[1] * a->zv[1] + l[2] * a->zv[2];
     }
 }
 
-static void resolve_flat(const tri *t, const attr_flat *a, int x, int y, float *rgba, float *z) {
-    for (int k = 0; k < 3; k++) rgba[k] = a->col[k];
+static void resolve_flat(const tri *t, const attr_flat *a, int x, int y, float rgb[3], float *z) {
+    for (int k = 0; k < 3; k++) rgb[k] = a->col[k];
     if (z) {
         double l[3];
         interp_weights_d(t, a->inv_w, x, y, l);
@@ -90,16 +90,20 @@ static void resolve_flat(const tri *t, const attr_flat *a, int x, int y, float *
     }
 }
 
-/* One pixel i = (x, y) won by record t: attributes into the G-buffer or
- * the colour, and the pixel marked resolved. */
+/* One pixel i = (x, y) won by record t: its attributes into the G-buffer
+ * (and Z), and the pixel marked resolved. */
 static void resolve_pixel(const shade_ctx *ctx, fb *f, const tri *t, const void *a, int x, int y,
                           size_t i) {
-    float *rgba = &f->rgba[4 * i], *z = f->z ? &f->z[i] : NULL;
-    if (ctx->shading == ILLUM_SHADING_FLAT) resolve_flat(t, a, x, y, rgba, z);
-    else if (ctx->shading == ILLUM_SHADING_GOURAUD) resolve_gouraud(ctx, t, a, x, y, rgba, z);
-    else if (ctx->reference) resolve_phong_ref(ctx, t, a, x, y, rgba, z);
-    else resolve_phong(t, a, x, y, f, i);
-    rgba[3] = 1.0f;
+    float *z = f->z ? &f->z[i] : NULL;
+    if (ctx->shading == ILLUM_SHADING_PHONG && !ctx->reference) {
+        resolve_phong(t, a, x, y, f, i);
+    } else {
+        float rgb[3];
+        if (ctx->shading == ILLUM_SHADING_FLAT) resolve_flat(t, a, x, y, rgb, z);
+        else if (ctx->shading == ILLUM_SHADING_GOURAUD) resolve_gouraud(ctx, t, a, x, y, rgb, z);
+        else resolve_phong_ref(ctx, t, a, x, y, rgb, z);
+        for (int k = 0; k < 3; k++) f->g[k][i] = rgb[k];
+    }
     f->id[i] = FB_RESOLVED;
 }
 
@@ -113,47 +117,47 @@ void shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const void 
     }
 }
 
-uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1, bool final, uint64_t *covered) {
+void shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1) {
     const size_t stride = setup_attr_size(ctx->shading);
-    uint64_t resolved = 0, before = 0;
     for (int y = y0; y < y1; y++) {
         size_t row = (size_t)y * (size_t)f->width;
         for (int x = 0; x < f->width; x++) {
             size_t i = row + (size_t)x;
             uint32_t id = f->id[i];
-            if (id == FB_RESOLVED) {
-                before++;
-            } else if (id == FB_EMPTY) {
-                if (final) {
-                    float *rgba = &f->rgba[4 * i];
-                    rgba[0] = rgba[1] = rgba[2] = rgba[3] = 0.0f;
-                    if (f->z) f->z[i] = INFINITY;
-                }
+            if (id >= FB_RESOLVED) continue;
+            const tri_arena *ar = &ctx->arenas[id >> RECORD_INDEX_BITS];
+            size_t k = id & RECORD_MAX;
+            resolve_pixel(ctx, f, &ar->tris[k], ar->attrs + k * stride, x, y, i);
+        }
+    }
+}
+
+uint64_t shade_finish(const shade_ctx *ctx, light_queue *q, fb *f, int y0, int y1, float *rgba,
+                      uint64_t *lit) {
+    const bool phong = ctx->shading == ILLUM_SHADING_PHONG && !ctx->reference;
+    uint64_t covered = 0;
+    for (int y = y0; y < y1; y++) {
+        size_t row = (size_t)y * (size_t)f->width;
+        float *out = rgba + (size_t)(y - y0) * (size_t)f->width * 4;
+        for (int x = 0; x < f->width; x++, out += 4) {
+            size_t i = row + (size_t)x;
+            if (f->id[i] != FB_RESOLVED) {
+                out[0] = out[1] = out[2] = out[3] = 0.0f;
+                if (f->z) f->z[i] = INFINITY;
+                continue;
+            }
+            covered++;
+            out[3] = 1.0f;
+            if (phong) {
+                float n[3] = {f->g[0][i], f->g[1][i], f->g[2][i]};
+                float p[3] = {f->g[3][i], f->g[4][i], f->g[5][i]};
+                light_queue_push(q, n, p, &ctx->materials[f->gmat[i]], out);
             } else {
-                const tri_arena *ar = &ctx->arenas[id >> RECORD_INDEX_BITS];
-                size_t k = id & RECORD_MAX;
-                resolve_pixel(ctx, f, &ar->tris[k], ar->attrs + k * stride, x, y, i);
-                resolved++;
+                out[0] = f->g[0][i], out[1] = f->g[1][i], out[2] = f->g[2][i];
             }
         }
     }
-    *covered = before + resolved;
-    return resolved;
-}
-
-uint64_t shade_light(const shade_ctx *ctx, light_queue *q, fb *f, int y0, int y1) {
-    uint64_t lit = 0;
-    for (int y = y0; y < y1; y++) {
-        size_t row = (size_t)y * (size_t)f->width;
-        for (int x = 0; x < f->width; x++) {
-            size_t i = row + (size_t)x;
-            if (f->id[i] != FB_RESOLVED) continue;
-            float n[3] = {f->gn[0][i], f->gn[1][i], f->gn[2][i]};
-            float p[3] = {f->gp[0][i], f->gp[1][i], f->gp[2][i]};
-            light_queue_push(q, n, p, &ctx->materials[f->gmat[i]], &f->rgba[4 * i]);
-            lit++;
-        }
-    }
     light_queue_flush(q);
-    return lit;
+    *lit = phong ? covered : 0;
+    return covered;
 }

@@ -6,12 +6,12 @@
  * Out: fb rgba (A = 1 where covered), fb z when asked for.
  *
  * resolve: every pixel whose id names a record has its attributes
- *   interpolated perspective-correctly (interp.h) — Phong: the normal,
- *   renormalised later by the kernel, the position and the material into the
- *   G-buffer; Gouraud: the colour; flat: the record's colour — and is marked
- *   FB_RESOLVED, so the records can be dropped (setup.h flushes in chunks).
- * light: Phong only; each resolved pixel goes once through the kernel from
- *   the G-buffer, whatever the overdraw was.
+ *   interpolated perspective-correctly (interp.h) into the G-buffer (fb.h)
+ *   — Phong: the normal (renormalised later by the kernel), the position
+ *   and the material; Gouraud: the colour; flat: the record's colour — and
+ *   is marked FB_RESOLVED, so the records can be dropped (render.c flushes).
+ * finish: the colour of every pixel, once per frame; Phong's resolved
+ *   pixels go through the kernel here, once each, whatever the overdraw.
  * The reference path does each interpolation and the lighting in double at
  * resolve.
  */
@@ -30,10 +30,8 @@ typedef struct shade_ctx {
     const light_env *env;    /* reference Phong */
 } shade_ctx;
 
-/* Resolves rows [y0, y1); returns the pixels resolved. The last resolve of
- * a frame (final) also writes the colour (0) and Z (+inf) of the pixels
- * nothing covers, and counts in *covered the pixels covered in all. */
-uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1, bool final, uint64_t *covered);
+/* Resolves rows [y0, y1): each pixel whose id names a record. */
+void shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1);
 
 /* Resolves the pixels of rows [y0, y1) that record id (t, its attributes)
  * won: the same work as shade_resolve, walking the record's box instead of
@@ -41,8 +39,12 @@ uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1, bool final, 
 void shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const void *attrs,
                           uint32_t id, int y0, int y1);
 
-/* Phong (fast path): lights the resolved pixels of rows [y0, y1) through q;
- * returns how many. */
-uint64_t shade_light(const shade_ctx *ctx, light_queue *q, fb *f, int y0, int y1);
+/* The frame's last pass over rows [y0, y1): the colour of each resolved
+ * pixel (Phong: the kernel, through q, from the G-buffer; otherwise the
+ * resolved colour) with A = 1, and 0 (Z +inf) where nothing is drawn, into
+ * rgba (rows y0 … y1 − 1, 4 floats a pixel). Returns the covered pixels;
+ * *lit the ones the kernel ran for. */
+uint64_t shade_finish(const shade_ctx *ctx, light_queue *q, fb *f, int y0, int y1, float *rgba,
+                      uint64_t *lit);
 
 #endif

@@ -236,6 +236,15 @@ typedef enum illum_isa {
 /* "scalar", "sse2", …; "default" for ILLUM_ISA_DEFAULT. */
 const char *illum_isa_name(illum_isa isa);
 
+/* An image: linear scene-referred colour, unexposed and unclamped. The
+ * renderer's (illum_renderer_image) stays valid until its next illum_render
+ * or destroy. */
+typedef struct illum_image {
+    int width, height;
+    const float *rgba;  /* width·height·4 floats, row 0 at the top; A = coverage */
+    const float *depth; /* width·height floats, +inf where empty; NULL unless desc.depth */
+} illum_image;
+
 typedef struct illum_renderer illum_renderer;
 
 typedef struct illum_renderer_desc {
@@ -249,6 +258,14 @@ typedef struct illum_renderer_desc {
     int threads;           /* worker threads, 1 … 32; 0: the number of online CPUs */
     illum_logger logger;
     illum_allocator allocator;
+    size_t memory_budget;  /* bytes the renderer may hold in all; 0: no limit */
+    /* Band output: when set, the renderer keeps no full-frame colour (or Z)
+     * plane; each band of rows is handed over when it is final, with an
+     * image of just those rows (rgba and depth start at row y0), on the
+     * thread of a worker — one band at a time per worker, any order. The
+     * image of illum_renderer_image() then has rgba = NULL. */
+    void (*band_fn)(void *user, const illum_image *band, int y0, int y1);
+    void *band_user;
 } illum_renderer_desc;
 
 /* Replaces each zero field of desc by its default. */
@@ -259,19 +276,44 @@ void illum_renderer_desc_defaults(illum_renderer_desc *desc);
 illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_renderer **out);
 void illum_renderer_destroy(illum_renderer *renderer);
 
-/* Renders one frame of scene. ILLUM_OUT_OF_MEMORY leaves the image cleared.
- * Bad geometry (non-finite positions, zero-area triangles) draws nothing and
- * is no error. */
+/* Renders one frame of scene. Bad geometry (non-finite positions, zero-area
+ * triangles) draws nothing and is no error. ILLUM_TOO_LARGE, before
+ * anything is drawn, when the frame would need more memory than
+ * desc.memory_budget; ILLUM_OUT_OF_MEMORY when an allocation fails (the
+ * image is then cleared). */
 illum_result illum_render(illum_renderer *renderer, const illum_scene *scene);
 
-/* The last frame: linear scene-referred colour, unexposed and unclamped.
- * The pointers stay valid until the next illum_render or destroy. */
-typedef struct illum_image {
-    int width, height;
-    const float *rgba;  /* width·height·4 floats, row 0 at the top; A = coverage */
-    const float *depth; /* width·height floats, +inf where empty; NULL unless desc.depth */
-} illum_image;
+/* Memory. A renderer holds: per pixel, the visibility buffer (depth, record
+ * id), the resolved attributes (G-buffer) and the colour and Z planes asked
+ * for; per worker thread, a fixed arena of triangle records (flushed to the
+ * visibility buffer whenever it fills, so it does not grow with the scene)
+ * and its bins; and, depending on the scene, one transformed copy of its
+ * largest mesh's vertices and its lights. illum_renderer_create allocates
+ * all but the scene-dependent part; illum_renderer_reserve (or the first
+ * frame of a scene) allocates that. Once a scene is reserved, rendering it
+ * allocates nothing. */
+typedef struct illum_footprint {
+    size_t bytes_per_pixel;   /* visibility, G-buffer, colour, Z */
+    size_t bytes_per_record;  /* a triangle record with its attributes and bins */
+    size_t records;           /* record capacity of all workers together */
+    size_t bytes_per_vertex;  /* a transformed vertex */
+    size_t vertices;          /* of the scene's largest mesh (0 without a scene) */
+    size_t fixed;             /* queues, pools, chunk tables, lights */
+    size_t total;             /* everything */
+} illum_footprint;
 
+/* What a renderer of desc would hold for scene (may be NULL: no scene
+ * part). ILLUM_INVALID_ARGUMENT for a desc illum_renderer_create refuses. */
+illum_result illum_renderer_footprint(const illum_renderer_desc *desc, const illum_scene *scene,
+                                      illum_footprint *out);
+
+/* Allocates what rendering scene needs, so that illum_render(renderer,
+ * scene) allocates nothing. ILLUM_TOO_LARGE over the budget,
+ * ILLUM_OUT_OF_MEMORY. */
+illum_result illum_renderer_reserve(illum_renderer *renderer, const illum_scene *scene);
+
+
+/* The last frame (rgba NULL with a band callback). */
 void illum_renderer_image(const illum_renderer *renderer, illum_image *image);
 
 /* What the last frame did: counts, what each skip removed, and the
