@@ -205,7 +205,7 @@ static bool worker_init(illum_renderer *r, worker *wk) {
         wk->band_rgba = illum_alloc(a, (size_t)r->band_rows * r->desc.width * 4 * sizeof(float));
     return wk->queue && wk->arena.tris && wk->arena.attrs && wk->bins.index && wk->offs &&
            (!r->desc.band_fn || wk->band_rgba) &&
-           xform_verts_reserve(&wk->verts, 2 * CHUNK_TRIS, a);
+           xform_verts_reserve(&wk->verts, 2 * CHUNK_TRIS, r->desc.shading == ILLUM_SHADING_GOURAUD, a);
 }
 
 illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_renderer **out) {
@@ -290,7 +290,8 @@ illum_result illum_renderer_reserve(illum_renderer *r, const illum_scene *scene)
                   "the budget is %zu", fp.total, fp.vertices, r->desc.memory_budget);
         return ILLUM_TOO_LARGE;
     }
-    if (!xform_verts_reserve(&r->shared, shared_vertices(scene), a)) return ILLUM_OUT_OF_MEMORY;
+    if (!xform_verts_reserve(&r->shared, shared_vertices(scene), r->desc.shading == ILLUM_SHADING_GOURAUD, a))
+        return ILLUM_OUT_OF_MEMORY;
     size_t n = light_env_count(scene);
     if (n > r->light_cap) {
         illum_free(a, r->lights);

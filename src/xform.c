@@ -181,7 +181,7 @@ void xform_verts_free(xform_verts *v, const illum_allocator *a) {
     memset(v, 0, sizeof *v);
 }
 
-bool xform_verts_reserve(xform_verts *v, size_t n, const illum_allocator *a) {
+bool xform_verts_reserve(xform_verts *v, size_t n, bool gouraud, const illum_allocator *a) {
     if (n <= v->cap) return true;
     xform_verts_free(v, a);
     float **planes[] = {&v->vx, &v->vy, &v->vz, &v->nx, &v->ny, &v->nz,
@@ -189,7 +189,7 @@ bool xform_verts_reserve(xform_verts *v, size_t n, const illum_allocator *a) {
     bool ok = true;
     for (size_t i = 0; i < sizeof planes / sizeof *planes; i++)
         ok = (*planes[i] = illum_alloc(a, n * sizeof(float))) && ok;
-    for (int k = 0; k < 2; k++) ok = (v->col[k] = illum_alloc(a, 3 * n * sizeof(float))) && ok;
+    for (int k = 0; gouraud && k < 2; k++) ok = (v->col[k] = illum_alloc(a, 3 * n * sizeof(float))) && ok;
     ok = (v->sx = illum_alloc(a, n * sizeof(int32_t))) && ok;
     ok = (v->sy = illum_alloc(a, n * sizeof(int32_t))) && ok;
     ok = (v->code = illum_alloc(a, n)) && ok;

@@ -105,8 +105,9 @@ typedef struct xform_verts {
 void xform_vertices(const xform_view *v, const xform_mesh *xm, const scene_mesh *m,
                     uint32_t first, uint32_t end, xform_verts *out);
 
-/* The planes of xform_verts, for allocation: float planes, then the rest. */
-bool xform_verts_reserve(xform_verts *v, size_t n, const illum_allocator *a);
+/* Room for n vertices in every plane (contents not kept); the colour planes
+ * only with gouraud. */
+bool xform_verts_reserve(xform_verts *v, size_t n, bool gouraud, const illum_allocator *a);
 void xform_verts_free(xform_verts *v, const illum_allocator *a);
 
 /* The face normal of SHADING.md §2 in view space, unit, oriented to the side

@@ -1,0 +1,172 @@
+/*
+ * memory — the renderer's memory contract (illum.h "Memory"): everything
+ * through the allocator hooks, nothing allocated while a reserved scene
+ * renders, the footprint query against what is really allocated, the
+ * budget refused before a frame starts, and band output equal to the full
+ * image without a full-frame colour plane.
+ */
+#include "render.h"
+#include "support.h"
+
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+/* A counting allocator: a header before each block holds its size. */
+typedef struct counter {
+    size_t allocs, frees, live, peak;
+} counter;
+
+static void *count_alloc(void *user, size_t size) {
+    counter *c = user;
+    unsigned char *p = aligned_alloc(64, (size + 64 + 63) / 64 * 64);
+    if (!p) return NULL;
+    memcpy(p, &size, sizeof size);
+    c->allocs++;
+    c->live += size;
+    if (c->live > c->peak) c->peak = c->live;
+    return p + 64;
+}
+
+static void count_free(void *user, void *ptr) {
+    counter *c = user;
+    unsigned char *p = (unsigned char *)ptr - 64;
+    size_t size;
+    memcpy(&size, p, sizeof size);
+    c->frees++;
+    c->live -= size;
+    free(p);
+}
+
+static illum_allocator hooks(counter *c) {
+    return (illum_allocator){.alloc = count_alloc, .free = count_free, .user = c};
+}
+
+static void reserved_scene_renders_without_allocating(void **state) {
+    (void)state;
+    illum_scene *s;
+    assert_int_equal(illum_scene_generate("spheres-40", NULL, &s), ILLUM_OK); /* big meshes */
+    for (int mode = ILLUM_SHADING_FLAT; mode <= ILLUM_SHADING_PHONG; mode++) {
+        counter c = {0};
+        illum_renderer *r;
+        illum_renderer_desc d = {.width = 320, .height = 180, .shading = (illum_shading)mode,
+                                 .depth = true, .threads = 2, .allocator = hooks(&c)};
+        assert_int_equal(illum_renderer_create(&d, &r), ILLUM_OK);
+        assert_int_equal(illum_renderer_reserve(r, s), ILLUM_OK);
+        illum_footprint fp;
+        assert_int_equal(illum_renderer_footprint(&d, s, &fp), ILLUM_OK);
+        /* the footprint is what was allocated, within the small change of
+         * the pool and the allocator's rounding */
+        if (c.live > fp.total) fail_msg("allocated %zu, footprint %zu (pixel %zu record %zu x %zu vertex %zu x %zu fixed %zu)", c.live, fp.total, fp.bytes_per_pixel, fp.bytes_per_record, fp.records, fp.bytes_per_vertex, fp.vertices, fp.fixed);
+        assert_true(c.live >= fp.total / 10 * 9);
+        size_t before = c.allocs;
+        render_set_flush(r, 1000, 2); /* flushes too allocate nothing */
+        for (int f = 0; f < 3; f++) assert_int_equal(illum_render(r, s), ILLUM_OK);
+        assert_int_equal(c.allocs, before);
+        illum_stats st;
+        illum_renderer_stats(r, &st);
+        assert_true(st.flushes > 2 && st.pixels_covered > 1000);
+        illum_renderer_destroy(r);
+        assert_int_equal(c.live, 0);
+        assert_int_equal(c.allocs, c.frees);
+    }
+    illum_scene_destroy(s);
+}
+
+static void budget_is_refused_before_the_frame(void **state) {
+    (void)state;
+    illum_renderer_desc d = {.width = 64, .height = 48, .threads = 1};
+    illum_footprint none, with;
+    assert_int_equal(illum_renderer_footprint(&d, NULL, &none), ILLUM_OK);
+    assert_true(none.bytes_per_pixel >= 4 + 4 + 16 + 28);
+    illum_renderer *r;
+    d.memory_budget = none.total - 1;
+    assert_int_equal(illum_renderer_create(&d, &r), ILLUM_TOO_LARGE);
+    assert_null(r);
+    illum_scene *s;
+    assert_int_equal(illum_scene_generate("spheres-64", NULL, &s), ILLUM_OK);
+    assert_int_equal(illum_renderer_footprint(&d, s, &with), ILLUM_OK);
+    assert_int_equal(with.vertices, 65 * 129);
+    assert_true(with.total > none.total);
+    d.memory_budget = with.total - 1;
+    assert_int_equal(illum_renderer_create(&d, &r), ILLUM_OK);
+    assert_int_equal(illum_render(r, s), ILLUM_TOO_LARGE);
+    illum_renderer_destroy(r);
+    d.memory_budget = with.total;
+    assert_int_equal(illum_renderer_create(&d, &r), ILLUM_OK);
+    assert_int_equal(illum_render(r, s), ILLUM_OK);
+    illum_renderer_destroy(r);
+    illum_scene_destroy(s);
+    assert_int_equal(illum_renderer_footprint(&(illum_renderer_desc){.width = -3}, NULL, &none),
+                     ILLUM_INVALID_ARGUMENT);
+}
+
+/* Bands collected into a full image. */
+typedef struct collect {
+    float *rgba, *depth;
+    int width, height, calls;
+    unsigned char *seen;
+} collect;
+
+static void on_band(void *user, const illum_image *band, int y0, int y1) {
+    collect *c = user;
+    assert_int_equal(band->width, c->width);
+    assert_int_equal(band->height, y1 - y0);
+    for (int y = y0; y < y1; y++) {
+        assert_int_equal(c->seen[y], 0);
+        c->seen[y] = 1;
+    }
+    size_t n = (size_t)(y1 - y0) * c->width;
+    memcpy(c->rgba + (size_t)y0 * c->width * 4, band->rgba, n * 4 * sizeof(float));
+    memcpy(c->depth + (size_t)y0 * c->width, band->depth, n * sizeof(float));
+    c->calls++;
+}
+
+static void bands_equal_the_full_image(void **state) {
+    (void)state;
+    illum_scene *s;
+    assert_int_equal(illum_scene_generate("spheres-10", NULL, &s), ILLUM_OK);
+    enum { W = 200, H = 150 };
+    for (int mode = ILLUM_SHADING_FLAT; mode <= ILLUM_SHADING_PHONG; mode++) {
+        illum_renderer_desc d = {.width = W, .height = H, .depth = true, .shading = (illum_shading)mode};
+        illum_renderer *full = support_render(s, &d);
+        illum_image a;
+        illum_renderer_image(full, &a);
+        collect c = {.rgba = calloc(W * H * 4, sizeof(float)), .depth = calloc(W * H, sizeof(float)),
+                     .width = W, .height = H, .seen = calloc(H, 1)};
+        d.band_fn = on_band, d.band_user = &c, d.threads = 2;
+        illum_renderer *banded;
+        assert_int_equal(illum_renderer_create(&d, &banded), ILLUM_OK);
+        assert_int_equal(illum_render(banded, s), ILLUM_OK);
+        illum_image b;
+        illum_renderer_image(banded, &b);
+        assert_null(b.rgba);
+        for (int y = 0; y < H; y++) assert_int_equal(c.seen[y], 1);
+        assert_true(c.calls >= H / 16);
+        assert_memory_equal(a.rgba, c.rgba, sizeof(float) * W * H * 4);
+        assert_memory_equal(a.depth, c.depth, sizeof(float) * W * H);
+        illum_footprint f1, f2;
+        illum_renderer_desc plain = d;
+        plain.band_fn = NULL;
+        assert_int_equal(illum_renderer_footprint(&d, s, &f1), ILLUM_OK);
+        assert_int_equal(illum_renderer_footprint(&plain, s, &f2), ILLUM_OK);
+        assert_int_equal(f2.bytes_per_pixel - f1.bytes_per_pixel, 16); /* no colour plane */
+        free(c.rgba), free(c.depth), free(c.seen);
+        illum_renderer_destroy(full);
+        illum_renderer_destroy(banded);
+    }
+    illum_scene_destroy(s);
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(budget_is_refused_before_the_frame),
+        cmocka_unit_test(reserved_scene_renders_without_allocating),
+        cmocka_unit_test(bands_equal_the_full_image),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
