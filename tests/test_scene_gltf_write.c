@@ -365,6 +365,68 @@ static void test_builtin_overdraw(void **state) {
     round_trip_builtin("overdraw-8", 16, 160, 90);
 }
 
+/* The program (ILLUM, set by make check): illum gen and illum info. */
+static int run(const char *cmd, char *out, size_t cap) {
+    FILE *p = popen(cmd, "r");
+    assert_non_null(p);
+    size_t n = fread(out, 1, cap - 1, p);
+    out[n] = 0;
+    return pclose(p);
+}
+
+static void test_cli(void **state) {
+    (void)state;
+    const char *illum = getenv("ILLUM");
+    if (!illum || access(illum, X_OK) != 0) {
+        printf("skipped: no program (set ILLUM, as make check does)\n");
+        return;
+    }
+    char cmd[1024], out[65536], p[256];
+    tmp_path(p, sizeof p, "s8.gltf");
+    snprintf(cmd, sizeof cmd, "%s gen spheres-8 %s 2>&1", illum, p);
+    assert_int_equal(run(cmd, out, sizeof out), 0);
+    assert_non_null(strstr(out, "14336 triangles")); /* 64 · 4 S (S − 1) */
+    assert_int_equal(count_files(), 2);
+    illum_scene *s = reload(p);
+    illum_scene_info info;
+    illum_scene_get_info(s, &info);
+    assert_int_equal(info.triangles, 14336);
+    assert_int_equal(info.lights, 3);
+    illum_scene_destroy(s);
+
+    snprintf(cmd, sizeof cmd, "%s info %s 2>&1", illum, p);
+    assert_int_equal(run(cmd, out, sizeof out), 0);
+    assert_non_null(strstr(out, "64 meshes, 14336 triangles"));
+    assert_non_null(strstr(out, "perspective, vertical field of view 40°"));
+    assert_non_null(strstr(out, "point       colour (1, 0.9, 0.8) × 60  at (4, 4, 6)"));
+    assert_non_null(strstr(out, "(0.6, 0.25, 0.2)"));
+    assert_non_null(strstr(out, "eye (0, 0, 14)"));
+    snprintf(cmd, sizeof cmd, "%s info overdraw-3 --all 2>&1", illum);
+    assert_int_equal(run(cmd, out, sizeof out), 0);
+    assert_non_null(strstr(out, "1 meshes, 6 triangles"));
+    snprintf(cmd, sizeof cmd, "%s info --help 2>&1", illum);
+    assert_int_equal(run(cmd, out, sizeof out), 0);
+    assert_non_null(strstr(out, "usage: illum info"));
+    snprintf(cmd, sizeof cmd, "%s gen --help 2>&1", illum);
+    assert_int_equal(run(cmd, out, sizeof out), 0);
+    assert_non_null(strstr(out, "usage: illum gen"));
+
+    /* Failures: a message, a non-zero status, no file. */
+    tmp_path(p, sizeof p, "bad.gltf");
+    snprintf(cmd, sizeof cmd, "%s gen spheres-1 %s 2>&1", illum, p);
+    assert_int_not_equal(run(cmd, out, sizeof out), 0);
+    assert_non_null(strstr(out, "spheres-1"));
+    assert_int_equal(count_files(), 2);
+    snprintf(cmd, sizeof cmd, "%s info %s/none.gltf 2>&1", illum, tmpdir);
+    assert_int_not_equal(run(cmd, out, sizeof out), 0);
+    assert_non_null(strstr(out, "none.gltf"));
+    snprintf(cmd, sizeof cmd, "%s info %s/s8.gltf --scene 1 2>&1", illum, tmpdir);
+    assert_int_not_equal(run(cmd, out, sizeof out), 0);
+    assert_non_null(strstr(out, "no scene 1"));
+    snprintf(cmd, sizeof cmd, "%s info 2>&1", illum);
+    assert_int_not_equal(run(cmd, out, sizeof out), 0);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup_teardown(test_null_arguments, setup_dir, remove_dir),
@@ -373,6 +435,7 @@ int main(void) {
         cmocka_unit_test_setup_teardown(test_round_trip, setup_dir, remove_dir),
         cmocka_unit_test_setup_teardown(test_builtin_spheres, setup_dir, remove_dir),
         cmocka_unit_test_setup_teardown(test_builtin_overdraw, setup_dir, remove_dir),
+        cmocka_unit_test_setup_teardown(test_cli, setup_dir, remove_dir),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
