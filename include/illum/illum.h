@@ -118,6 +118,9 @@ typedef struct illum_mesh {
     uint32_t material;      /* index from illum_scene_add_material */
     float transform[16];    /* model → world; all zero means identity */
 } illum_mesh;
+/* Front faces are counter-clockwise as seen after the transform: a mesh
+ * under a mirroring transform (negative determinant) needs its triangles'
+ * order reversed, as glTF requires and illum's importer does. */
 
 typedef enum illum_light_type {
     ILLUM_LIGHT_DEFAULT = 0, /* = ILLUM_LIGHT_DIRECTIONAL */
