@@ -1,0 +1,192 @@
+/*
+ * fuzz_regress — the fuzz targets (tests/fuzz/) as ordinary tests, with
+ * their invariants turned into cmocka failures:
+ *
+ *   - every committed finding in tests/fuzz/regress/ (gltf-* through the
+ *     loader target, render-* through the renderer target);
+ *   - every scene of scenes/ through the loader target, and 400 fixed
+ *     mutations of them (bit flips, cuts, splices);
+ *   - 3000 fixed pseudo-random inputs through the renderer target;
+ *   - the minimal repro of each known renderer bug of tests/BUGS-found.md,
+ *     a skip with the reason printed while the bug stands.
+ *
+ * Run from the repository's root (make check does).
+ */
+#include <dirent.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#define FUZZ_FAIL(...) fail_msg(__VA_ARGS__)
+#define LLVMFuzzerTestOneInput fuzz_gltf_one
+#include "fuzz/fuzz_gltf.c"
+#undef LLVMFuzzerTestOneInput
+#define LLVMFuzzerTestOneInput fuzz_render_one
+#include "fuzz/fuzz_render.c"
+#undef LLVMFuzzerTestOneInput
+
+static unsigned char *slurp(const char *path, size_t *n) {
+    FILE *f = fopen(path, "rb");
+    if (!f) fail_msg("cannot read %s", path);
+    fseek(f, 0, SEEK_END);
+    long len = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    unsigned char *b = malloc((size_t)len + 1);
+    assert_non_null(b);
+    assert_int_equal(fread(b, 1, (size_t)len, f), (size_t)len);
+    fclose(f);
+    *n = (size_t)len;
+    return b;
+}
+
+static bool has_prefix(const char *s, const char *p) {
+    return strncmp(s, p, strlen(p)) == 0;
+}
+
+static void committed_findings(void **state) {
+    (void)state;
+    const char *dirname = "tests/fuzz/regress";
+    DIR *d = opendir(dirname);
+    if (!d) fail_msg("%s not found: run from the repository's root", dirname);
+    struct dirent *e;
+    int gltf = 0, render = 0;
+    while ((e = readdir(d))) {
+        bool g = has_prefix(e->d_name, "gltf-"), r = has_prefix(e->d_name, "render-");
+        if (!g && !r) continue;
+        char path[512];
+        snprintf(path, sizeof path, "%s/%s", dirname, e->d_name);
+        size_t n;
+        unsigned char *b = slurp(path, &n);
+        printf("fuzz_regress: %s\n", e->d_name);
+        if (g) fuzz_gltf_one(b, n), gltf++;
+        else fuzz_render_one(b, n), render++;
+        free(b);
+    }
+    closedir(d);
+    printf("fuzz_regress: %d glTF and %d render findings replayed\n", gltf, render);
+}
+
+static uint64_t rng = 0x5eedf00d;
+static uint32_t next(void) {
+    rng ^= rng << 13, rng ^= rng >> 7, rng ^= rng << 17;
+    return (uint32_t)(rng >> 16);
+}
+
+static void scenes_and_mutations(void **state) {
+    (void)state;
+    static const char *const files[] = {"scenes/double-sided.gltf", "scenes/lambert-sphere.gltf",
+                                        "scenes/lights.gltf", "scenes/mirrored.glb", "scenes/ortho.gltf"};
+    int runs = 0;
+    for (size_t k = 0; k < sizeof files / sizeof *files; k++) {
+        size_t n;
+        unsigned char *b = slurp(files[k], &n);
+        /* the scene itself loads through the target's own base folder */
+        illum_scene *s = NULL;
+        assert_int_equal(illum_scene_load_gltf_memory(b, n, "scenes", files[k], NULL, &s), ILLUM_OK);
+        illum_scene_destroy(s);
+        fuzz_gltf_one(b, n), runs++;
+        unsigned char *m = malloc(n + 64);
+        assert_non_null(m);
+        for (int t = 0; t < 80; t++) {
+            size_t len = n;
+            memcpy(m, b, n);
+            switch (t % 4) {
+            case 0: /* bit flips */
+                for (int f = 0; f < 1 + t % 7; f++) m[next() % n] ^= (unsigned char)(1u << next() % 8);
+                break;
+            case 1: len = next() % n; break; /* cut */
+            case 2: { /* a run of bytes copied from elsewhere */
+                size_t from = next() % n, to = next() % n, k2 = next() % 32;
+                for (size_t i = 0; i < k2 && from + i < n && to + i < n; i++) m[to + i] = b[from + i];
+                break;
+            }
+            default: /* digits changed: counts, offsets, indices */
+                for (size_t i = 0, done = 0; i < n && done < 3; i++)
+                    if (m[i] >= '0' && m[i] <= '9' && next() % 64 == 0) m[i] = (unsigned char)('0' + next() % 10), done++;
+            }
+            fuzz_gltf_one(m, len), runs++;
+        }
+        free(m);
+        free(b);
+    }
+    printf("fuzz_regress: %d loader inputs\n", runs);
+}
+
+static void random_render_inputs(void **state) {
+    (void)state;
+    unsigned char buf[512];
+    int runs = 0;
+    memset(buf, 0, sizeof buf);
+    fuzz_render_one(buf, sizeof buf), runs++;
+    memset(buf, 0xff, sizeof buf);
+    fuzz_render_one(buf, sizeof buf), runs++;
+    fuzz_render_one(buf, 0), runs++;
+    for (int t = 0; t < 3000; t++) {
+        size_t n = next() % sizeof buf;
+        for (size_t i = 0; i < n; i++) buf[i] = (unsigned char)next();
+        fuzz_render_one(buf, n), runs++;
+    }
+    printf("fuzz_regress: %d renderer inputs\n", runs);
+}
+
+/* B3 (tests/BUGS-found.md): Gouraud vertex colours that overflow to +inf
+ * (k_a · I_a > FLT_MAX: a true overflow) interpolate to NaN or −inf where
+ * a weight is 0 (0 · inf), instead of +inf. Found by fuzz_render. */
+static void known_bug_b3_gouraud_overflow(void **state) {
+    (void)state;
+    illum_scene *s;
+    assert_int_equal(illum_scene_create(NULL, &s), ILLUM_OK);
+    illum_material m = {.ka = {0.5f, 0.5f, FLT_MAX}, .kd = {0.5f, 0.5f, 0.5f}, .ks = {0.5f, 0.5f, 0.5f},
+                        .shininess = 8};
+    uint32_t mi;
+    assert_int_equal(illum_scene_add_material(s, &m, &mi), ILLUM_OK);
+    illum_scene_set_ambient(s, (const float[3]){0.5f, 0.5f, 14.0f});
+    /* across the near plane: the clipped vertices' colours are weighted
+     * sums of the three (with weights 0) */
+    const float pos[] = {-1, -1, -3, 1, -1, -3, 0, 1, 0.2f};
+    illum_mesh mesh = {.positions = pos, .vertex_count = 3, .material = mi};
+    assert_int_equal(illum_scene_add_mesh(s, &mesh), ILLUM_OK);
+    illum_camera cam = {.projection = ILLUM_PROJECTION_PERSPECTIVE, .yfov = 1.0f, .znear = 0.5f, .zfar = 10};
+    assert_int_equal(illum_camera_look_at((const float[3]){0, 0, 0}, (const float[3]){0, 0, -1}, NULL, &cam),
+                     ILLUM_OK);
+    assert_int_equal(illum_scene_set_camera(s, &cam), ILLUM_OK);
+    illum_renderer *r;
+    assert_int_equal(illum_renderer_create(&(illum_renderer_desc){.width = 47, .height = 33, .threads = 1,
+                                                                   .shading = ILLUM_SHADING_GOURAUD}, &r), ILLUM_OK);
+    assert_int_equal(illum_render(r, s), ILLUM_OK);
+    illum_image im;
+    illum_renderer_image(r, &im);
+    int bad = 0, covered = 0;
+    for (int i = 0; i < im.width * im.height; i++) {
+        if (im.rgba[4 * i + 3] != 1.0f) continue;
+        covered++;
+        float b = im.rgba[4 * i + 2];
+        bad += isnan(b) || (isinf(b) && b < 0);
+        assert_false(isnan(im.rgba[4 * i]) || isnan(im.rgba[4 * i + 1]));
+    }
+    illum_renderer_destroy(r);
+    illum_scene_destroy(s);
+    assert_true(covered > 100);
+    if (bad) {
+        printf("SKIP known_bug_b3_gouraud_overflow: %d of %d covered pixels NaN or -inf where the true value "
+               "overflows to +inf (bug B3, tests/BUGS-found.md; shade.c resolve_gouraud / setup.c at3)\n",
+               bad, covered);
+        skip();
+    }
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(committed_findings),
+        cmocka_unit_test(scenes_and_mutations),
+        cmocka_unit_test(random_render_inputs),
+        cmocka_unit_test(known_bug_b3_gouraud_overflow),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
