@@ -245,3 +245,79 @@ bench-peer: all
 
 print-cflags:
 	@echo "$(CC) $(CFLAGS) $(OPT)"
+
+# ---- Robustness (issue 7): stress, fuzzing, memcheck ------------------------
+#
+#   make stress      test_stress with large counts (10,000 random transforms of
+#                    a closed mesh, 20 × every other family) plus the
+#                    16384 × 16384 frame and the 50-million-triangle mesh, with
+#                    peak memory; not part of make test (which runs the same
+#                    binary with bounded counts)
+#   make fuzz        the libFuzzer targets tests/fuzz/fuzz_{gltf,render}.c
+#                    (clang, ASan + UBSan), each FUZZ_TIME seconds with seed
+#                    FUZZ_SEED, corpus seeded from scenes/ and the small files
+#                    of ../shared/scenes/ext; crashes in build/fuzz/artifacts/
+#   make memcheck    one render under valgrind memcheck (errors and definite
+#                    or indirect leaks fail)
+
+STRESS_TRANSFORMS ?= 10000
+STRESS_SCALE      ?= 20
+FUZZ_TIME         ?= 60
+FUZZ_SEED         ?= 1
+FUZZ_BUILD        ?= build/fuzz
+FUZZ_TARGETS       = gltf render
+FUZZ_PACKAGES      = clang libclang-rt-14-dev
+FUZZ_SEED_FILES    = $(wildcard scenes/*.gltf scenes/*.glb ../shared/scenes/ext/*/*.gltf \
+                       ../shared/scenes/ext/*/*.glb)
+FUZZ_SAN           = -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer \
+                     -fno-sanitize-recover=all
+
+.PHONY: stress fuzz fuzz-build memcheck
+stress: $(BUILD)/tests/test_stress
+	ILLUM_STRESS_TRANSFORMS=$(STRESS_TRANSFORMS) ILLUM_STRESS_SCALE=$(STRESS_SCALE) \
+	    ILLUM_STRESS_BIG=1 $(BUILD)/tests/test_stress
+
+# The regression test includes both targets.
+$(BUILD)/tests/test_fuzz_regress: tests/fuzz/fuzz_gltf.c tests/fuzz/fuzz_render.c tests/fuzz/fuzz_check.h
+
+fuzz-build:
+	@$(MAKE) --no-print-directory deps DEB_PACKAGES="$(FUZZ_PACKAGES)"
+	@$(MAKE) --no-print-directory BUILD=$(FUZZ_BUILD) CC=clang CXX=clang++ SANITIZE=1 \
+	    OPT="-O1 -fsanitize=fuzzer-no-link" lib
+	@for t in $(FUZZ_TARGETS); do \
+	    clang $(CPPFLAGS) -std=c11 -O1 -g $(WARN) -D_POSIX_C_SOURCE=200809L $(FUZZ_SAN) \
+	        -c -o $(FUZZ_BUILD)/fuzz_$$t.o tests/fuzz/fuzz_$$t.c || exit 1; \
+	    clang++ $(FUZZ_SAN) -o $(FUZZ_BUILD)/fuzz_$$t $(FUZZ_BUILD)/fuzz_$$t.o \
+	        $(FUZZ_BUILD)/libillum.a $(LIBS) || exit 1; \
+	done
+
+fuzz: fuzz-build
+	@mkdir -p $(FUZZ_BUILD)/artifacts
+	@for t in $(FUZZ_TARGETS); do \
+	    rm -rf $(FUZZ_BUILD)/seeds-$$t; mkdir -p $(FUZZ_BUILD)/seeds-$$t $(FUZZ_BUILD)/corpus-$$t; \
+	    for f in tests/fuzz/regress/$$t-*; do [ -f "$$f" ] && cp "$$f" $(FUZZ_BUILD)/seeds-$$t/; done; \
+	    if [ $$t = gltf ]; then \
+	        for f in $(FUZZ_SEED_FILES); do \
+	            [ $$(wc -c < "$$f") -le 65536 ] && cp "$$f" $(FUZZ_BUILD)/seeds-$$t/; \
+	        done; \
+	        dict=-dict=tests/fuzz/gltf.dict; max=65536; \
+	    else dict=; max=4096; fi; \
+	    echo "== fuzz_$$t: $(FUZZ_TIME) s, seed $(FUZZ_SEED), $$(ls $(FUZZ_BUILD)/seeds-$$t | wc -l) seeds"; \
+	    ILLUM_FTZ=1 $(FUZZ_BUILD)/fuzz_$$t -seed=$(FUZZ_SEED) -max_total_time=$(FUZZ_TIME) \
+	        -timeout=30 -rss_limit_mb=6144 -max_len=$$max $$dict -print_final_stats=1 \
+	        -artifact_prefix=$(FUZZ_BUILD)/artifacts/$$t- \
+	        $(FUZZ_BUILD)/corpus-$$t $(FUZZ_BUILD)/seeds-$$t 2>$(FUZZ_BUILD)/fuzz_$$t.log; \
+	    st=$$?; grep -E '^(stat::|#[0-9]+ +DONE)|ERROR|SUMMARY' $(FUZZ_BUILD)/fuzz_$$t.log; \
+	    if [ $$st != 0 ]; then tail -40 $(FUZZ_BUILD)/fuzz_$$t.log; exit $$st; fi; \
+	done
+
+memcheck: all
+	@$(MAKE) --no-print-directory deps DEB_PACKAGES="valgrind"
+	@mkdir -p $(BUILD)/memcheck
+	valgrind --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite,indirect \
+	    --show-leak-kinds=definite,indirect $(BUILD)/illum render spheres-12 --size 96x64 \
+	    --threads 2 --mode phong --depth --out $(BUILD)/memcheck/spheres.exr \
+	    --png $(BUILD)/memcheck/spheres.png
+	valgrind --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite,indirect \
+	    --show-leak-kinds=definite,indirect $(BUILD)/illum render scenes/lights.gltf --size 64x48 \
+	    --threads 1 --mode gouraud --out $(BUILD)/memcheck/lights.exr
