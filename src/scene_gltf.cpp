@@ -1090,7 +1090,8 @@ void loader::build(illum_scene *s) {
     /* Which scene: the default (else scene 0, else every root node). */
     std::vector<int> roots;
     int scene_index = -1;
-    if (model_.defaultScene >= 0 && (size_t)model_.defaultScene >= model_.scenes.size())
+    if (model_.defaultScene < -1 ||
+        (model_.defaultScene >= 0 && (size_t)model_.defaultScene >= model_.scenes.size()))
         error(ILLUM_PARSE_ERROR, "the default scene %d does not exist (%zu scenes)",
               model_.defaultScene, model_.scenes.size());
     if (opt_.scene) {

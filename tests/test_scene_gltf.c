@@ -212,6 +212,9 @@ static void test_bad_references(void **state) {
     expect_fail("{" ASSET "," TRI_VIEWS "," TRI_MESH ",\"scene\":2,\"scenes\":[{\"nodes\":[0]}],"
                 "\"nodes\":[{\"mesh\":0}]}",
                 &b, ILLUM_PARSE_ERROR, "default scene 2");
+    expect_fail("{" ASSET "," TRI_VIEWS "," TRI_MESH ",\"scene\":-4,\"scenes\":[{\"nodes\":[0]}],"
+                "\"nodes\":[{\"mesh\":0}]}",
+                &b, ILLUM_PARSE_ERROR, "default scene -4");
     expect_fail("{" ASSET "," TRI_VIEWS
                 ",\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":9}}]}],"
                 "\"nodes\":[{\"mesh\":0}]}",
