@@ -25,6 +25,8 @@ static const char USAGE[] =
     "  --heatmap OUT.png   colour map of the error (log2 scale) with its legend\n"
     "  --tolerance T       exit status 1 when the maximum RGB error exceeds T\n"
     "  --json              one JSON object instead of the table\n"
+    "  --list N            also the N pixels of largest error (0..1000): position,\n"
+    "                      both RGBA values; with --tolerance, the count above it\n"
     "  -h, --help          this text\n"
     "\n"
     "Exit status: 0 within the tolerance, 1 beyond it, 2 usage or file errors.\n";
@@ -67,8 +69,14 @@ static void json_stats(const char *name, const compare_stats *s) {
     printf("}");
 }
 
+typedef struct worst_list {
+    compare_pixel *px;
+    size_t n;
+    uint64_t above, above_mismatch;
+} worst_list;
+
 static void print_json(const char *pa, const char *pb, const compare_result *r, double tol,
-                       bool has_tol, bool pass) {
+                       bool has_tol, bool pass, const worst_list *wl) {
     printf("{\"a\":");
     json_string(pa);
     printf(",\"b\":");
@@ -98,7 +106,29 @@ static void print_json(const char *pa, const char *pb, const compare_result *r, 
     printf("},\"tolerance\":");
     if (has_tol) json_number(tol);
     else printf("null");
-    printf(",\"pass\":%s}\n", pass ? "true" : "false");
+    printf(",\"pass\":%s", pass ? "true" : "false");
+    if (has_tol)
+        printf(",\"over_tolerance\":%llu,\"over_tolerance_mismatch\":%llu",
+               (unsigned long long)wl->above, (unsigned long long)wl->above_mismatch);
+    if (wl->px) {
+        printf(",\"worst\":[");
+        for (size_t k = 0; k < wl->n; k++) {
+            const compare_pixel *p = &wl->px[k];
+            printf("%s{\"x\":%d,\"y\":%d,\"error\":", k ? "," : "", p->x, p->y);
+            json_number(p->error);
+            for (int s = 0; s < 2; s++) {
+                printf(",\"%c\":[", s ? 'b' : 'a');
+                for (int c = 0; c < 4; c++) {
+                    if (c) putchar(',');
+                    json_number(s ? p->b[c] : p->a[c]);
+                }
+                putchar(']');
+            }
+            putchar('}');
+        }
+        putchar(']');
+    }
+    printf("}\n");
 }
 
 static void print_table(const char *pa, const char *pb, const compare_result *r) {
@@ -121,6 +151,7 @@ int cli_compare(int argc, char **argv) {
     const char *paths[2] = {NULL, NULL}, *heatmap = NULL;
     double tol = 0.0;
     bool has_tol = false, json = false;
+    long list = -1;
     int npaths = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -133,6 +164,14 @@ int cli_compare(int argc, char **argv) {
             if (!v) return bad("missing value for", a);
             if (!ends_with(v, ".png")) return bad("--heatmap must name a .png file", v);
             heatmap = v, i++;
+        } else if (!strcmp(a, "--list")) {
+            if (!v) return bad("missing value for", a);
+            char *end;
+            errno = 0;
+            list = strtol(v, &end, 10);
+            if (errno || end == v || *end || list < 0 || list > 1000)
+                return bad("--list takes 0 to 1000", v);
+            i++;
         } else if (!strcmp(a, "--tolerance")) {
             if (!v) return bad("missing value for", a);
             char *end;
@@ -180,15 +219,34 @@ int cli_compare(int argc, char **argv) {
                 status = 2;
             }
         }
+        worst_list wl = {0};
+        if (status == 0 && (list >= 0 || has_tol)) {
+            wl.px = list > 0 ? calloc((size_t)list, sizeof *wl.px) : NULL;
+            if (list > 0 && !wl.px) {
+                fprintf(stderr, "illum: error: %s: out of memory\n", paths[1]);
+                status = 2;
+            } else {
+                wl.n = compare_worst(&img[0], &img[1], wl.px ? (size_t)list : 0, has_tol ? tol : INFINITY,
+                                     wl.px, &wl.above, &wl.above_mismatch);
+            }
+        }
         if (status == 0) {
-            if (json) print_json(paths[0], paths[1], &res, tol, has_tol, pass);
+            if (json) print_json(paths[0], paths[1], &res, tol, has_tol, pass, &wl);
             else {
                 print_table(paths[0], paths[1], &res);
                 if (has_tol)
-                    printf("  tolerance %g: %s\n", tol, pass ? "within" : "EXCEEDED");
+                    printf("  tolerance %g: %s, %llu pixels above it (%llu of them coverage mismatches)\n",
+                           tol, pass ? "within" : "EXCEEDED", (unsigned long long)wl.above,
+                           (unsigned long long)wl.above_mismatch);
+                for (size_t k = 0; k < wl.n; k++)
+                    printf("  (%4d, %4d) error %.6g  A (%.6g, %.6g, %.6g, %g)  B (%.6g, %.6g, %.6g, %g)\n",
+                           wl.px[k].x, wl.px[k].y, wl.px[k].error, wl.px[k].a[0], wl.px[k].a[1],
+                           wl.px[k].a[2], wl.px[k].a[3], wl.px[k].b[0], wl.px[k].b[1], wl.px[k].b[2],
+                           wl.px[k].b[3]);
             }
             status = pass ? 0 : 1;
         }
+        free(wl.px);
     }
     illum_image_release(&img[0]);
     illum_image_release(&img[1]);

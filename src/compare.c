@@ -11,6 +11,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 static bool covered(const float *px) {
     return px[3] > 0.0f; /* NaN is not covered */
@@ -107,6 +108,39 @@ illum_result compare_error_map(const illum_image *a, const illum_image *b, float
         }
     }
     return ILLUM_OK;
+}
+
+size_t compare_worst(const illum_image *a, const illum_image *b, size_t n, double threshold,
+                     compare_pixel *out, uint64_t *above, uint64_t *above_mismatch) {
+    uint64_t count = 0, count_mismatch = 0;
+    size_t kept = 0;
+    if (!same_size(a, b)) n = 0;
+    size_t pixels = same_size(a, b) ? (size_t)a->width * (size_t)a->height : 0;
+    for (size_t i = 0; i < pixels; i++) {
+        const float *pa = a->rgba + 4 * i, *pb = b->rgba + 4 * i;
+        bool ca = covered(pa), cb = covered(pb);
+        if (!ca && !cb) continue;
+        double e = 0.0;
+        for (int c = 0; c < 3; c++) {
+            double d = err(pa[c], pb[c]);
+            if (!(d <= e)) e = d;
+        }
+        if (e > threshold) count++, count_mismatch += ca != cb;
+        if (n == 0 || (kept == n && !(e > out[n - 1].error))) continue;
+        /* insertion into the sorted list; an equal error stays behind the earlier pixel */
+        size_t k = kept < n ? kept++ : n - 1;
+        while (k > 0 && e > out[k - 1].error) {
+            out[k] = out[k - 1];
+            k--;
+        }
+        out[k] = (compare_pixel){.x = (int)(i % (size_t)a->width), .y = (int)(i / (size_t)a->width),
+                                 .error = e};
+        memcpy(out[k].a, pa, sizeof out[k].a);
+        memcpy(out[k].b, pb, sizeof out[k].b);
+    }
+    if (above) *above = count;
+    if (above_mismatch) *above_mismatch = count_mismatch;
+    return kept;
 }
 
 illum_result compare_write_heatmap(const illum_image *a, const illum_image *b,

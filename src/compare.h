@@ -51,6 +51,21 @@ double compare_psnr(double mse);
  * where neither does. err holds width · height floats. Sizes as above. */
 illum_result compare_error_map(const illum_image *a, const illum_image *b, float *err);
 
+/* A pixel of the comparison, for listing the worst ones. */
+typedef struct compare_pixel {
+    int x, y;
+    double error;  /* max over RGB */
+    float a[4], b[4]; /* the two RGBA values */
+} compare_pixel;
+
+/* The n pixels (covered in either image) of largest error, largest first,
+ * ties in row-major order, into out[0 … returned count − 1]; *above (may
+ * be NULL) the count of pixels whose error exceeds threshold and
+ * *above_mismatch how many of those are covered in one image only.
+ * Returns 0 for images of different sizes. */
+size_t compare_worst(const illum_image *a, const illum_image *b, size_t n, double threshold,
+                     compare_pixel *out, uint64_t *above, uint64_t *above_mismatch);
+
 /* The heatmap PNG: the error map on a log2 colour scale ending at the
  * power of 2 at or above the largest error (12 stops), the figures as a
  * title line, the legend below. Written to a temporary file and renamed.

@@ -155,6 +155,37 @@ static void test_known_errors(void **state) {
     free(pa), free(pb);
 }
 
+static void test_worst_pixels(void **state) {
+    (void)state;
+    illum_image a, b, c;
+    float *pa, *pb;
+    crafted_pair(&a, &b, &pa, &pb);
+    compare_pixel w[4];
+    uint64_t above = 99, above_mismatch = 99;
+    assert_int_equal(compare_worst(&a, &b, 2, 0.1, w, &above, &above_mismatch), 2);
+    assert_int_equal(above, 3); /* 0.5, 0.25 and 0.125 */
+    assert_int_equal(above_mismatch, 1);
+    assert_true(w[0].x == 3 && w[0].y == 2 && w[0].error == 0.5);
+    assert_true(w[0].a[3] == 1.0f && w[0].b[3] == 0.0f);
+    assert_true(w[1].x == 1 && w[1].y == 0 && w[1].error == 0.25);
+    assert_true(w[1].b[0] == 0.75f);
+    /* more room than pixels above 0: all 11 covered ones come back, sorted,
+     * equal errors in row-major order */
+    compare_pixel all[16];
+    assert_int_equal(compare_worst(&a, &b, 16, 0.25, all, &above, NULL), 11);
+    assert_int_equal(above, 1);
+    for (int k = 1; k < 11; k++) assert_true(all[k - 1].error >= all[k].error);
+    assert_true(all[2].error == 0.125 && all[3].error == 0.0 && all[3].x == 0 && all[3].y == 0);
+    assert_true(all[4].x == 2 && all[4].y == 0);
+    /* nothing listed, still counted; other sizes give nothing */
+    assert_int_equal(compare_worst(&a, &b, 0, 0.0, NULL, &above, &above_mismatch), 0);
+    assert_int_equal(above, 3);
+    float *pc = flat_image(3, 4, 0.5f, &c);
+    assert_int_equal(compare_worst(&a, &c, 4, 0.0, w, &above, NULL), 0);
+    assert_int_equal(above, 0);
+    free(pa), free(pb), free(pc);
+}
+
 static void test_identical_and_empty(void **state) {
     (void)state;
     illum_image a, b;
@@ -326,6 +357,14 @@ static void test_cli(void **state) {
     unsigned w, h;
     path_in(p, sizeof p, "h.png");
     assert_true(png_size(p, &w, &h));
+    assert_int_equal(run("compare a.exr b.exr --json --tolerance 0.1 --list 2"), 1);
+    read_file("out.txt", buf, sizeof buf);
+    assert_non_null(strstr(buf, "\"over_tolerance\":3,\"over_tolerance_mismatch\":1,"));
+    assert_non_null(strstr(buf, "\"worst\":[{\"x\":3,\"y\":2,\"error\":0.5,\"a\":[0.5,0.5,0.5,1],\"b\":[0,0,0,0]},"
+                                "{\"x\":1,\"y\":0,\"error\":0.25,"));
+    assert_int_equal(run("compare a.exr b.exr --list 3"), 0);
+    read_file("out.txt", buf, sizeof buf);
+    assert_non_null(strstr(buf, "(   3,    2) error 0.5"));
     assert_int_equal(run("compare a.exr a.exr --json"), 0);
     read_file("out.txt", buf, sizeof buf);
     assert_non_null(strstr(buf, "\"psnr\":null")); /* +inf is not JSON */
@@ -338,6 +377,8 @@ static void test_cli(void **state) {
         "compare a.exr b.exr --tolerance abc --heatmap x.png",
         "compare a.exr b.exr --heatmap x.jpg",
         "compare a.exr b.exr --bogus",
+        "compare a.exr b.exr --list 1001 --heatmap x.png",
+        "compare a.exr b.exr --list -1 --heatmap x.png",
         "compare a.exr missing.exr --heatmap x.png",
         "compare out.txt b.exr --heatmap x.png",
         "compare a.exr b.exr --heatmap /nonexistent-dir/x.png",
@@ -362,6 +403,7 @@ int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_error_paths),
         cmocka_unit_test(test_known_errors),
+        cmocka_unit_test(test_worst_pixels),
         cmocka_unit_test(test_identical_and_empty),
         cmocka_unit_test(test_inf_and_nan),
         cmocka_unit_test(test_exr_round_trip),
