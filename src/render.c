@@ -34,6 +34,7 @@
 #include "shade.h"
 #include "xform.h"
 
+#include <math.h>
 #include <stdatomic.h>
 #include <string.h>
 #include <time.h>
@@ -61,7 +62,8 @@ typedef struct worker {
     tri_bins bins;
     uint32_t *offs;      /* per chunk: nbands + 1 offsets into bins */
     size_t offs_count;
-    float *band_rgba;    /* band output: one band's colour */
+    float *band_rgba;    /* one band's samples' colour (band output or SSAA) */
+    float *band_out;     /* one band's pixels (band output with SSAA) */
     setup_stats setup;
     uint64_t fragments, covered, lit, vertices_lit, bands_empty;
     double t_xform, t_setup, t_raster, t_resolve;
@@ -84,6 +86,8 @@ struct illum_renderer {
     fb fb;
     pool *pool;
     int nworkers, nbands, band_rows;
+    int n, w, h;         /* SSAA factor and the sample grid (n·width × n·height) */
+    float *out_rgba, *out_z; /* with SSAA: the pixels (rgba NULL with band output) */
     worker *workers;
     xform_verts shared;  /* the vertices of the big mesh being set up */
     light_src *lights;
@@ -113,6 +117,7 @@ void illum_renderer_desc_defaults(illum_renderer_desc *d) {
     if (!d->specular) d->specular = ILLUM_SPECULAR_PHONG;
     if (!d->precision) d->precision = ILLUM_PRECISION_HALF;
     if (!d->threads) d->threads = pool_cpus();
+    if (!d->ssaa) d->ssaa = 1;
 }
 
 static double now_ms(void) {
@@ -124,7 +129,8 @@ static double now_ms(void) {
 /* ---- Sizes -------------------------------------------------------------- */
 
 static bool desc_valid(const illum_renderer_desc *d) {
-    return d->width >= 1 && d->height >= 1 && d->width <= MAX_SIZE && d->height <= MAX_SIZE &&
+    return d->width >= 1 && d->height >= 1 && d->ssaa >= 1 && d->ssaa <= 8 &&
+           (long)d->width * d->ssaa <= MAX_SIZE && (long)d->height * d->ssaa <= MAX_SIZE &&
            d->threads >= 1 && d->threads <= POOL_MAX_WORKERS &&
            (unsigned)d->shading < ILLUM_SHADING_COUNT && (unsigned)d->specular < ILLUM_SPECULAR_COUNT &&
            (unsigned)d->precision < ILLUM_PRECISION_COUNT && (unsigned)d->isa < ILLUM_ISA_COUNT;
@@ -135,9 +141,12 @@ static fb_layout layout_of(const illum_renderer_desc *d) {
     return (fb_layout){.g_planes = gbuffer6 ? 6 : 3, .rgba = d->band_fn == NULL, .z = d->depth};
 }
 
-static int band_rows_of(int height) {
+/* Rows of a band of the sample grid: at least 16, few enough bands, and a
+ * multiple of the SSAA factor n (a band makes whole pixel rows). */
+static int band_rows_of(int height, int n) {
     int rows = (height + MAX_BANDS - 1) / MAX_BANDS;
-    return rows < 16 ? 16 : rows;
+    rows = rows < 16 ? 16 : rows;
+    return (rows + n - 1) / n * n;
 }
 
 /* Bytes a transformed vertex (xform_verts planes for mode s). */
@@ -161,10 +170,14 @@ static size_t shared_vertices(const illum_scene *s) {
 static void footprint(const illum_renderer_desc *d, int nworkers, const illum_scene *s,
                       illum_footprint *f) {
     fb_layout l = layout_of(d);
-    int rows = band_rows_of(d->height), nbands = (d->height + rows - 1) / rows;
+    const size_t n = (size_t)d->ssaa, W = (size_t)d->width, H = (size_t)d->height;
+    if (n > 1) l.rgba = false; /* samples' colour only band by band */
+    int rows = band_rows_of((int)(H * n), (int)n), nbands = ((int)(H * n) + rows - 1) / rows;
     size_t bins = bin_capacity(nbands);
+    bool band_buffers = d->band_fn || n > 1;
     *f = (illum_footprint){0};
-    f->bytes_per_pixel = fb_bytes_per_pixel(&l);
+    f->bytes_per_pixel = n * n * fb_bytes_per_pixel(&l) +
+                         (n > 1 ? (d->band_fn ? 0 : 4 * sizeof(float)) + (d->depth ? sizeof(float) : 0) : 0);
     f->records = (size_t)nworkers * ARENA_RECORDS;
     f->bytes_per_record = sizeof(tri) + setup_attr_size(d->shading) +
                           (bins * sizeof(uint32_t) + ARENA_RECORDS - 1) / ARENA_RECORDS;
@@ -174,10 +187,11 @@ static void footprint(const illum_renderer_desc *d, int nworkers, const illum_sc
                (size_t)nworkers * (sizeof(worker) + sizeof(light_queue) +
                                    2 * CHUNK_TRIS * f->bytes_per_vertex +
                                    MAX_CHUNKS * (size_t)(nbands + 1) * sizeof(uint32_t) +
-                                   (d->band_fn ? (size_t)rows * d->width * 4 * sizeof(float) : 0)) +
+                                   (band_buffers ? (size_t)rows * W * n * 4 * sizeof(float) : 0) +
+                                   (d->band_fn && n > 1 ? (size_t)rows / n * W * 4 * sizeof(float) : 0)) +
                (s ? light_env_count(s) * (sizeof(light_src) + sizeof(light_src_d)) : 0);
-    f->total = f->bytes_per_pixel * (size_t)d->width * (size_t)d->height +
-               f->bytes_per_record * f->records + f->bytes_per_vertex * f->vertices + f->fixed;
+    f->total = f->bytes_per_pixel * W * H + f->bytes_per_record * f->records +
+               f->bytes_per_vertex * f->vertices + f->fixed;
 }
 
 illum_result illum_renderer_footprint(const illum_renderer_desc *desc, const illum_scene *scene,
@@ -201,11 +215,21 @@ static bool worker_init(illum_renderer *r, worker *wk) {
     wk->bins.cap = bin_capacity(r->nbands);
     wk->bins.index = illum_alloc(a, wk->bins.cap * sizeof(uint32_t));
     wk->offs = illum_alloc(a, MAX_CHUNKS * (size_t)(r->nbands + 1) * sizeof(uint32_t));
-    if (r->desc.band_fn)
-        wk->band_rgba = illum_alloc(a, (size_t)r->band_rows * r->desc.width * 4 * sizeof(float));
+    bool band_buffers = r->desc.band_fn || r->n > 1, band_out = r->desc.band_fn && r->n > 1;
+    if (band_buffers) wk->band_rgba = illum_alloc(a, (size_t)r->band_rows * r->w * 4 * sizeof(float));
+    if (band_out)
+        wk->band_out = illum_alloc(a, (size_t)(r->band_rows / r->n) * r->desc.width * 4 * sizeof(float));
     return wk->queue && wk->arena.tris && wk->arena.attrs && wk->bins.index && wk->offs &&
-           (!r->desc.band_fn || wk->band_rgba) &&
+           (!band_buffers || wk->band_rgba) && (!band_out || wk->band_out) &&
            xform_verts_reserve(&wk->verts, 2 * CHUNK_TRIS, r->desc.shading == ILLUM_SHADING_GOURAUD, a);
+}
+
+/* An empty image (after create, or a failed frame). */
+static void clear_image(illum_renderer *r) {
+    fb_clear_rows(&r->fb, 0, r->h);
+    size_t pixels = (size_t)r->desc.width * (size_t)r->desc.height;
+    if (r->out_rgba) memset(r->out_rgba, 0, pixels * 4 * sizeof(float));
+    for (size_t i = 0; r->out_z && i < pixels; i++) r->out_z[i] = INFINITY;
 }
 
 illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_renderer **out) {
@@ -231,14 +255,19 @@ illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_render
     if (!r) return ILLUM_OUT_OF_MEMORY;
     memset(r, 0, sizeof *r);
     r->desc = d;
-    r->band_rows = band_rows_of(d.height);
-    r->nbands = (d.height + r->band_rows - 1) / r->band_rows;
+    r->n = d.ssaa, r->w = d.width * d.ssaa, r->h = d.height * d.ssaa;
+    r->band_rows = band_rows_of(r->h, r->n);
+    r->nbands = (r->h + r->band_rows - 1) / r->band_rows;
     r->flush_records = (size_t)ARENA_RECORDS * (size_t)d.threads;
     r->job_chunks = JOB_CHUNKS;
     fb_layout l = layout_of(&d);
+    if (r->n > 1) l.rgba = false;
+    size_t pixels = (size_t)d.width * (size_t)d.height;
     bool ok = pool_create(d.threads, a, &r->pool) == ILLUM_OK &&
-              fb_init(&r->fb, d.width, d.height, &l, a) == ILLUM_OK &&
+              fb_init(&r->fb, r->w, r->h, &l, a) == ILLUM_OK &&
               (r->chunks = illum_alloc(a, MAX_CHUNKS * sizeof(chunk))) != NULL;
+    if (ok && r->n > 1 && !d.band_fn) ok = (r->out_rgba = illum_alloc(a, pixels * 4 * sizeof(float))) != NULL;
+    if (ok && r->n > 1 && d.depth) ok = (r->out_z = illum_alloc(a, pixels * sizeof(float))) != NULL;
     if (ok) {
         r->nworkers = pool_workers(r->pool);
         ok = (r->workers = illum_alloc(a, sizeof(worker) * (size_t)r->nworkers)) != NULL;
@@ -251,7 +280,7 @@ illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_render
         illum_renderer_destroy(r);
         return ILLUM_OUT_OF_MEMORY;
     }
-    fb_clear_rows(&r->fb, 0, d.height);
+    clear_image(r);
     *out = r;
     return ILLUM_OK;
 }
@@ -268,7 +297,10 @@ void illum_renderer_destroy(illum_renderer *r) {
         illum_free(&a, wk->bins.index);
         illum_free(&a, wk->offs);
         illum_free(&a, wk->band_rgba);
+        illum_free(&a, wk->band_out);
     }
+    illum_free(&a, r->out_rgba);
+    illum_free(&a, r->out_z);
     illum_free(&a, r->workers);
     xform_verts_free(&r->shared, &a);
     fb_free(&r->fb, &a);
@@ -402,7 +434,7 @@ static void job_setup(void *arg, int w) {
 
 static int band_end(const illum_renderer *r, int y0) {
     int y1 = y0 + r->band_rows;
-    return y1 > r->desc.height ? r->desc.height : y1;
+    return y1 > r->h ? r->h : y1;
 }
 
 /* Bands taken in turn: raster every binned record, chunk by chunk in draw
@@ -435,8 +467,8 @@ static void job_raster(void *arg, int w) {
         }
         double t1 = now_ms();
         if (r->ids)
-            memcpy(r->ids + (size_t)y0 * r->desc.width, r->fb.id + (size_t)y0 * r->desc.width,
-                   sizeof(uint32_t) * (size_t)(y1 - y0) * r->desc.width);
+            memcpy(r->ids + (size_t)y0 * r->w, r->fb.id + (size_t)y0 * r->w,
+                   sizeof(uint32_t) * (size_t)(y1 - y0) * r->w);
         for (size_t c = 0; c < r->job_first; c++) {
             const chunk *ch = &r->chunks[c];
             const worker *owner = &r->workers[ch->worker];
@@ -455,27 +487,62 @@ static void job_raster(void *arg, int w) {
     }
 }
 
-/* The last pass, band by band: colours (Phong: the kernel, once a pixel)
- * into the image, or into the worker's band buffer for the callback. */
+/* SSAA: pixel rows [y0 / n, y1 / n) from the sample rows [y0, y1) — the
+ * mean colour and coverage, the nearest Z — into rgba and z (those rows). */
+static void downsample(const illum_renderer *r, int y0, int y1, const float *samples, float *rgba,
+                       float *z) {
+    const int n = r->n, W = r->desc.width;
+    const float inv = 1.0f / (float)(n * n);
+    for (int py = 0; py < (y1 - y0) / n; py++)
+        for (int px = 0; px < W; px++) {
+            float sum[4] = {0, 0, 0, 0}, near = INFINITY;
+            for (int j = 0; j < n; j++) {
+                const float *row = samples + ((size_t)(py * n + j) * r->w + (size_t)px * n) * 4;
+                for (int i = 0; i < n; i++)
+                    for (int c = 0; c < 4; c++) sum[c] += row[4 * i + c];
+                if (z) {
+                    const float *zr = r->fb.z + (size_t)(y0 + py * n + j) * r->w + (size_t)px * n;
+                    for (int i = 0; i < n; i++) near = zr[i] < near ? zr[i] : near;
+                }
+            }
+            float *o = rgba + ((size_t)py * W + px) * 4;
+            for (int c = 0; c < 4; c++) o[c] = sum[c] * inv;
+            if (z) z[(size_t)py * W + px] = near;
+        }
+}
+
+/* The last pass, band by band: colours (Phong: the kernel, once a sample)
+ * into the image, or into the worker's band buffer for SSAA and the band
+ * callback. */
 static void job_finish(void *arg, int w) {
     illum_renderer *r = arg;
     worker *wk = &r->workers[w];
-    shade_ctx sc = {.shading = r->desc.shading, .reference = r->desc.reference,
-                    .materials = r->scene->materials};
+    const illum_renderer_desc *d = &r->desc;
+    shade_ctx sc = {.shading = d->shading, .reference = d->reference,
+                    .materials = r->scene->materials,
+                    .background = {d->background[0], d->background[1], d->background[2]}};
     for (;;) {
         size_t b = atomic_fetch_add(&r->next, 1);
         if (b >= (size_t)r->nbands) break;
         int y0 = (int)b * r->band_rows, y1 = band_end(r, y0);
-        size_t row0 = (size_t)y0 * (size_t)r->desc.width;
-        float *out = r->desc.band_fn ? wk->band_rgba : r->fb.rgba + 4 * row0;
+        size_t row0 = (size_t)y0 * (size_t)r->w;
+        float *out = wk->band_rgba ? wk->band_rgba : r->fb.rgba + 4 * row0;
         uint64_t lit, covered = shade_finish(&sc, wk->queue, &r->fb, y0, y1, out, &lit);
         wk->covered += covered;
         wk->lit += lit;
         wk->bands_empty += covered == 0;
-        if (r->desc.band_fn) {
-            illum_image band = {.width = r->desc.width, .height = y1 - y0, .rgba = out,
-                                .depth = r->fb.z ? r->fb.z + row0 : NULL};
-            r->desc.band_fn(r->desc.band_user, &band, y0, y1);
+        /* the band's pixels: rows [p0, p1) of the image */
+        int p0 = y0 / r->n, p1 = y1 / r->n;
+        const float *pix = out, *pz = r->fb.z ? r->fb.z + row0 : NULL;
+        if (r->n > 1) {
+            float *dst = d->band_fn ? wk->band_out : r->out_rgba + (size_t)p0 * d->width * 4;
+            float *zdst = r->out_z ? r->out_z + (size_t)p0 * d->width : NULL;
+            downsample(r, y0, y1, out, dst, zdst);
+            pix = dst, pz = zdst;
+        }
+        if (d->band_fn) {
+            illum_image band = {.width = d->width, .height = p1 - p0, .rgba = pix, .depth = pz};
+            d->band_fn(d->band_user, &band, p0, p1);
         }
     }
 }
@@ -642,7 +709,7 @@ illum_result illum_render(illum_renderer *r, const illum_scene *scene) {
 
     illum_camera cam;
     scene_camera(scene, (double)d->width / d->height, &cam);
-    xform_view_init(&cam, d->width, d->height, &r->view);
+    xform_view_init(&cam, r->w, r->h, &r->view);
     light_env_build(scene, r->view.view, d->specular == ILLUM_SPECULAR_BLINN, r->view.ortho,
                     r->lights, r->lights_d, &r->env);
     light_kernel_select(d->isa, d->precision, &r->env, &r->kernel);
@@ -658,7 +725,7 @@ illum_result illum_render(illum_renderer *r, const illum_scene *scene) {
                   (unsigned long long)nonfinite);
     if (res != ILLUM_OK) {
         illum_log(&d->logger, ILLUM_LOG_ERROR, "render: %s", illum_result_str(res));
-        fb_clear_rows(&r->fb, 0, d->height);
+        clear_image(r);
         return res;
     }
     flush(r); /* the last chunks; also clears the visibility of an empty frame */
@@ -671,7 +738,8 @@ illum_result illum_render(illum_renderer *r, const illum_scene *scene) {
 
 void illum_renderer_image(const illum_renderer *r, illum_image *image) {
     *image = (illum_image){.width = r->desc.width, .height = r->desc.height,
-                           .rgba = r->fb.rgba, .depth = r->fb.z};
+                           .rgba = r->n > 1 ? r->out_rgba : r->fb.rgba,
+                           .depth = r->n > 1 ? r->out_z : r->fb.z};
 }
 
 void illum_renderer_stats(const illum_renderer *r, illum_stats *stats) {
@@ -683,7 +751,7 @@ void illum_renderer_stats(const illum_renderer *r, illum_stats *stats) {
 illum_result render_keep_ids(illum_renderer *r) {
     if (!r->ids)
         r->ids = illum_alloc(&r->desc.allocator,
-                             sizeof(uint32_t) * (size_t)r->desc.width * (size_t)r->desc.height);
+                             sizeof(uint32_t) * (size_t)r->w * (size_t)r->h);
     return r->ids ? ILLUM_OK : ILLUM_OUT_OF_MEMORY;
 }
 

@@ -179,6 +179,18 @@ void illum_scene_get_info(const illum_scene *s, illum_scene_info *info) {
         info->vertices += s->meshes[i].vertex_count;
         info->triangles += s->meshes[i].triangle_count;
     }
+    double c[3], r;
+    scene_bounds(s, c, &r);
+    for (int k = 0; k < 3; k++) info->centre[k] = (float)c[k];
+    info->radius = (float)r;
+}
+
+void illum_scene_clear_camera(illum_scene *s) {
+    s->has_camera = false;
+}
+
+void illum_scene_clear_lights(illum_scene *s) {
+    s->light_count = 0;
 }
 
 illum_result illum_camera_look_at(const float eye[3], const float target[3], const float up[3],

@@ -142,7 +142,8 @@ uint64_t shade_finish(const shade_ctx *ctx, light_queue *q, fb *f, int y0, int y
         for (int x = 0; x < f->width; x++, out += 4) {
             size_t i = row + (size_t)x;
             if (f->id[i] != FB_RESOLVED) {
-                out[0] = out[1] = out[2] = out[3] = 0.0f;
+                out[0] = ctx->background[0], out[1] = ctx->background[1];
+                out[2] = ctx->background[2], out[3] = 0.0f;
                 if (f->z) f->z[i] = INFINITY;
                 continue;
             }

@@ -25,6 +25,7 @@
 typedef struct shade_ctx {
     illum_shading shading;
     bool reference;
+    float background[3];     /* finish: the colour of uncovered pixels */
     const illum_material *materials;
     const tri_arena *arenas; /* per worker, indexed by the record id's worker */
     const light_env *env;    /* reference Phong */
@@ -41,7 +42,8 @@ void shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const void 
 
 /* The frame's last pass over rows [y0, y1): the colour of each resolved
  * pixel (Phong: the kernel, through q, from the G-buffer; otherwise the
- * resolved colour) with A = 1, and 0 (Z +inf) where nothing is drawn, into
+ * resolved colour) with A = 1, and the background with A = 0 (Z +inf) where
+ * nothing is drawn, into
  * rgba (rows y0 … y1 − 1, 4 floats a pixel). Returns the covered pixels;
  * *lit the ones the kernel ran for. */
 uint64_t shade_finish(const shade_ctx *ctx, light_queue *q, fb *f, int y0, int y1, float *rgba,

@@ -131,8 +131,11 @@ static void bands_equal_the_full_image(void **state) {
     illum_scene *s;
     assert_int_equal(illum_scene_generate("spheres-10", NULL, &s), ILLUM_OK);
     enum { W = 200, H = 150 };
-    for (int mode = ILLUM_SHADING_FLAT; mode <= ILLUM_SHADING_PHONG; mode++) {
-        illum_renderer_desc d = {.width = W, .height = H, .depth = true, .shading = (illum_shading)mode};
+    for (int mode = ILLUM_SHADING_FLAT; mode <= ILLUM_SHADING_PHONG + 1; mode++) {
+        /* the last round: Phong with 2 × 2 supersampling */
+        int ssaa = mode > ILLUM_SHADING_PHONG ? 2 : 1;
+        illum_renderer_desc d = {.width = W, .height = H, .depth = true, .ssaa = ssaa,
+                                 .shading = (illum_shading)(mode > ILLUM_SHADING_PHONG ? ILLUM_SHADING_PHONG : mode)};
         illum_renderer *full = support_render(s, &d);
         illum_image a;
         illum_renderer_image(full, &a);
@@ -146,7 +149,7 @@ static void bands_equal_the_full_image(void **state) {
         illum_renderer_image(banded, &b);
         assert_null(b.rgba);
         for (int y = 0; y < H; y++) assert_int_equal(c.seen[y], 1);
-        assert_true(c.calls >= H / 16);
+        assert_true(c.calls >= H / 16 / ssaa);
         assert_memory_equal(a.rgba, c.rgba, sizeof(float) * W * H * 4);
         assert_memory_equal(a.depth, c.depth, sizeof(float) * W * H);
         illum_footprint f1, f2;
@@ -155,6 +158,7 @@ static void bands_equal_the_full_image(void **state) {
         assert_int_equal(illum_renderer_footprint(&d, s, &f1), ILLUM_OK);
         assert_int_equal(illum_renderer_footprint(&plain, s, &f2), ILLUM_OK);
         assert_int_equal(f2.bytes_per_pixel - f1.bytes_per_pixel, 16); /* no colour plane */
+
         free(c.rgba), free(c.depth), free(c.seen);
         illum_renderer_destroy(full);
         illum_renderer_destroy(banded);

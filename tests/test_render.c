@@ -288,6 +288,96 @@ static void threads_and_flushes_change_nothing(void **state) {
     illum_scene_destroy(s);
 }
 
+/* SSAA N × N equals the box filter of the image rendered N times larger
+ * (same camera: the samples are that image's pixel centres): the mean
+ * colour with the background where a sample is empty, A the covered
+ * fraction, Z the nearest sample; with band output too. */
+static void ssaa_is_the_box_filter_of_a_larger_render(void **state) {
+    (void)state;
+    illum_scene *s;
+    assert_int_equal(illum_scene_generate("spheres-8", NULL, &s), ILLUM_OK);
+    enum { PW = 48, PH = 27 };
+    const float bg[3] = {0.25f, 0.5f, 0.75f};
+    for (int n = 2; n <= 4; n += 2) {
+        illum_renderer_desc big = {.width = PW * n, .height = PH * n, .depth = true,
+                                   .background = {bg[0], bg[1], bg[2]}};
+        illum_renderer *rb = support_render(s, &big);
+        illum_renderer_desc small = {.width = PW, .height = PH, .depth = true, .ssaa = n,
+                                     .background = {bg[0], bg[1], bg[2]}};
+        illum_renderer *rs = support_render(s, &small);
+        illum_image a, b;
+        illum_renderer_image(rb, &a);
+        illum_renderer_image(rs, &b);
+        assert_int_equal(b.width, PW);
+        int partial = 0;
+        for (int y = 0; y < PH; y++)
+            for (int x = 0; x < PW; x++) {
+                double sum[4] = {0, 0, 0, 0}, near = INFINITY;
+                for (int j = 0; j < n; j++)
+                    for (int i = 0; i < n; i++) {
+                        size_t q = (size_t)(y * n + j) * PW * n + (size_t)(x * n + i);
+                        for (int c = 0; c < 4; c++) sum[c] += a.rgba[4 * q + c];
+                        near = fmin(near, a.depth[q]);
+                    }
+                const float *p = &b.rgba[4 * ((size_t)y * PW + x)];
+                for (int c = 0; c < 4; c++)
+                    assert_true(fabs(p[c] - sum[c] / (n * n)) <= 1e-6 * (1.0 + fabs(sum[c])));
+                assert_true(b.depth[(size_t)y * PW + x] == (float)near);
+                partial += p[3] > 0.0f && p[3] < 1.0f;
+                if (p[3] == 0.0f)
+                    for (int c = 0; c < 3; c++) assert_true(p[c] == bg[c]);
+            }
+        assert_true(partial > 50); /* edges are antialiased */
+        illum_renderer_destroy(rb), illum_renderer_destroy(rs);
+    }
+    illum_renderer_desc bad = {.width = 5000, .ssaa = 4};
+    illum_renderer *r;
+    assert_int_equal(illum_renderer_create(&bad, &r), ILLUM_INVALID_ARGUMENT); /* 20000 samples wide */
+    bad = (illum_renderer_desc){.ssaa = 9};
+    assert_int_equal(illum_renderer_create(&bad, &r), ILLUM_INVALID_ARGUMENT);
+    illum_scene_destroy(s);
+}
+
+/* Re-rendering: one loaded scene, two cameras, against a scene per camera;
+ * and lights changed between frames. */
+static void rerender_matches_separate_scenes(void **state) {
+    (void)state;
+    illum_camera cams[2] = {{.yfov = 0.6f, .znear = 0.5f, .zfar = 50.0f},
+                            {.projection = ILLUM_PROJECTION_ORTHOGRAPHIC, .ymag = 3.0f, .znear = 0.5f, .zfar = 50.0f}};
+    assert_int_equal(illum_camera_look_at((const float[3]){2, 3, 12}, (const float[3]){0, 0, 0}, NULL, &cams[0]), ILLUM_OK);
+    assert_int_equal(illum_camera_look_at((const float[3]){-8, 1, 6}, (const float[3]){0, 0.5f, 0}, NULL, &cams[1]), ILLUM_OK);
+    illum_scene *shared;
+    assert_int_equal(illum_scene_generate("spheres-6", NULL, &shared), ILLUM_OK);
+    illum_renderer_desc d = {.width = 96, .height = 64, .depth = true};
+    illum_renderer *r;
+    assert_int_equal(illum_renderer_create(&d, &r), ILLUM_OK);
+    for (int k = 0; k < 2; k++) {
+        assert_int_equal(illum_scene_set_camera(shared, &cams[k]), ILLUM_OK);
+        assert_int_equal(illum_render(r, shared), ILLUM_OK);
+        illum_scene *own;
+        assert_int_equal(illum_scene_generate("spheres-6", NULL, &own), ILLUM_OK);
+        assert_int_equal(illum_scene_set_camera(own, &cams[k]), ILLUM_OK);
+        illum_renderer *ro = support_render(own, &d);
+        illum_image a, b;
+        illum_renderer_image(r, &a);
+        illum_renderer_image(ro, &b);
+        assert_memory_equal(a.rgba, b.rgba, sizeof(float) * 4 * 96 * 64);
+        assert_memory_equal(a.depth, b.depth, sizeof(float) * 96 * 64);
+        illum_renderer_destroy(ro);
+        illum_scene_destroy(own);
+    }
+    /* the default camera and light, then back */
+    illum_scene_clear_camera(shared);
+    illum_scene_clear_lights(shared);
+    assert_int_equal(illum_render(r, shared), ILLUM_OK);
+    illum_scene_info info;
+    illum_scene_get_info(shared, &info);
+    assert_false(info.has_camera);
+    assert_int_equal(info.lights, 0);
+    illum_renderer_destroy(r);
+    illum_scene_destroy(shared);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(edge_cases),
@@ -295,6 +385,8 @@ int main(void) {
         cmocka_unit_test(gouraud_matches_reference_at_vertices),
         cmocka_unit_test(flat_constant_per_triangle),
         cmocka_unit_test(threads_and_flushes_change_nothing),
+        cmocka_unit_test(ssaa_is_the_box_filter_of_a_larger_render),
+        cmocka_unit_test(rerender_matches_separate_scenes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -192,7 +192,22 @@ typedef struct illum_scene_info {
     uint32_t meshes, materials, lights;
     uint64_t vertices, triangles;
     bool has_camera;
+    float centre[3], radius; /* the bounding sphere of SHADING.md §5 (world) */
 } illum_scene_info;
+
+/* Re-rendering. A scene is built or parsed once and can be rendered any
+ * number of times, by any renderers. Camera, lights and ambient can change
+ * between frames without touching the meshes: every frame rebuilds the
+ * view-space lights, the matrices and the kernel choice from them, and
+ * keeps nothing of the previous frame but buffers. Mode, size, precision,
+ * ISA, supersampling and threads belong to the renderer: for another one,
+ * make another renderer (cheap next to parsing) and keep the scene. */
+
+/* Back to the default camera of SHADING.md §5 (framing the whole scene). */
+void illum_scene_clear_camera(illum_scene *scene);
+
+/* No lights (a frame then uses the default light of SHADING.md §5). */
+void illum_scene_clear_lights(illum_scene *scene);
 
 void illum_scene_get_info(const illum_scene *scene, illum_scene_info *info);
 
@@ -269,6 +284,12 @@ typedef struct illum_renderer_desc {
      * image of illum_renderer_image() then has rgba = NULL. */
     void (*band_fn)(void *user, const illum_image *band, int y0, int y1);
     void *band_user;
+    /* Supersampling N × N (SHADING.md §9): samples at (x + (i + ½)/N,
+     * y + (j + ½)/N), each covered and shaded as a pixel centre; the pixel
+     * is their mean in linear space, A the covered fraction, Z the nearest
+     * sample's depth. 0 or 1: none; at most 8, and N · size ≤ 16384. */
+    int ssaa;
+    float background[3];   /* colour where nothing is covered (A stays 0) */
 } illum_renderer_desc;
 
 /* Replaces each zero field of desc by its default. */
