@@ -228,6 +228,58 @@ static void known_bug_b4_light_overflow(void **state) {
     }
 }
 
+/* B5 (tests/BUGS-found.md): one vertex of a triangle 1e20 or more from
+ * the eye (orthographic camera, clipped at the far plane and the guard
+ * band) — the covered pixels differ from the same triangle with the vertex
+ * at 1e6 to 1e10 along the same direction (a sub-pixel change of the
+ * clipped shape), and Z leaves [near, far]. Found by fuzz_render. */
+static void known_bug_b5_huge_vertex(void **state) {
+    (void)state;
+    const float view[16] = {-0.97107172f, -0.00380083616f, -0.238757864f, 0, 0, 0.9998734f, -0.0159171913f, 0,
+                            0.238788113f, -0.0154567342f, -0.970948696f, 0, 0.350222528f, 0.443937719f,
+                            -3.52565789f, 1};
+    const float far[] = {1e6f, 1e10f, 1e20f, 1e34f};
+    long cov[4];
+    int outside = 0;
+    for (int k = 0; k < 4; k++) {
+        illum_scene *s;
+        assert_int_equal(illum_scene_create(NULL, &s), ILLUM_OK);
+        illum_material m = {.ka = {0.1f, 0.1f, 0.1f}, .kd = {0.5f, 0.5f, 0.5f}, .double_sided = true};
+        uint32_t mi;
+        assert_int_equal(illum_scene_add_material(s, &m, &mi), ILLUM_OK);
+        float B = far[k];
+        const float pos[9] = {-0.5f, -0.5f, 13.066f, 14.386f, -0.5f, -27.243f, B, B, B};
+        illum_mesh mesh = {.positions = pos, .vertex_count = 3, .material = mi};
+        assert_int_equal(illum_scene_add_mesh(s, &mesh), ILLUM_OK);
+        illum_camera cam = {.projection = ILLUM_PROJECTION_ORTHOGRAPHIC, .ymag = 0.5f, .znear = 0.5f, .zfar = 13.878f};
+        memcpy(cam.view, view, sizeof view);
+        assert_int_equal(illum_scene_set_camera(s, &cam), ILLUM_OK);
+        illum_renderer *r;
+        assert_int_equal(illum_renderer_create(&(illum_renderer_desc){.width = 2, .height = 16, .threads = 1,
+                                                                       .shading = ILLUM_SHADING_FLAT,
+                                                                       .depth = true}, &r), ILLUM_OK);
+        assert_int_equal(illum_render(r, s), ILLUM_OK);
+        illum_image im;
+        illum_renderer_image(r, &im);
+        cov[k] = 0;
+        for (int i = 0; i < 32; i++) {
+            if (im.rgba[4 * i + 3] != 1.0f) continue;
+            cov[k]++;
+            outside += !(im.depth[i] >= 0.5f * 0.999f && im.depth[i] <= 13.878f * 1.001f);
+        }
+        illum_renderer_destroy(r);
+        illum_scene_destroy(s);
+    }
+    assert_true(cov[0] > 10);
+    assert_int_equal(cov[0], cov[1]);
+    if (cov[2] != cov[0] || cov[3] != cov[0] || outside) {
+        printf("SKIP known_bug_b5_huge_vertex: covered %ld, %ld, %ld, %ld pixels for the far vertex at 1e6, 1e10, "
+               "1e20, 1e34; %d pixels with Z outside [near, far] (bug B5, tests/BUGS-found.md)\n",
+               cov[0], cov[1], cov[2], cov[3], outside);
+        skip();
+    }
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(committed_findings),
@@ -235,6 +287,7 @@ int main(void) {
         cmocka_unit_test(random_render_inputs),
         cmocka_unit_test(known_bug_b3_gouraud_overflow),
         cmocka_unit_test(known_bug_b4_light_overflow),
+        cmocka_unit_test(known_bug_b5_huge_vertex),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
