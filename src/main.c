@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 static const char USAGE[] =
@@ -48,6 +49,15 @@ static const char RENDER_USAGE[] =
     "  --reference                 double-precision reference path\n"
     "  --analytic                  the exact spheres ray-cast in double (sphere scenes)\n"
     "  --threads N                 worker threads, 1..32 (default: online CPUs)\n"
+    "  --ssaa N                    N x N supersampling, 1..8 (default 1)\n"
+    "  --background R,G,B          colour where nothing is drawn (default 0,0,0)\n"
+    "  --look-from X,Y,Z           camera position (default: the scene's camera)\n"
+    "  --look-at X,Y,Z             point looked at (default: the scene's centre)\n"
+    "  --up X,Y,Z                  up direction (default 0,1,0)\n"
+    "  --fov DEG                   vertical field of view, perspective\n"
+    "  --ortho HEIGHT              orthographic, view HEIGHT units tall\n"
+    "  --fit                       the default camera, framing the whole scene\n"
+    "  --orbit N                   N frames circling the scene: --out DIR/\n"
     "  --scene N                   glTF: render scene N instead of the default\n"
     "  --camera N                  glTF: use the N-th camera node\n"
     "  -v, --verbose               print the scene, the kernel and per-stage times\n"
@@ -154,13 +164,102 @@ static double now_ms(void) {
     return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
+/* Camera options: each only where given. */
+typedef struct camera_opts {
+    bool fit, has_from, has_at, has_up;
+    float from[3], at[3], up[3];
+    float fov_deg;      /* 0: keep */
+    float ortho_height; /* 0: keep the projection */
+} camera_opts;
+
 typedef struct render_opts {
     const char *scene, *out, *png;
     illum_renderer_desc desc;
     illum_output_options output;
     bool auto_exposure, verbose, analytic;
-    long scene_index, camera_index;
+    long scene_index, camera_index, orbit;
+    camera_opts cam;
 } render_opts;
+
+/* "X,Y,Z" → three finite floats. */
+static bool parse_vec3(const char *s, float out[3]) {
+    char buf[128];
+    if (!s || strlen(s) >= sizeof buf) return false;
+    strcpy(buf, s);
+    char *p = buf;
+    for (int k = 0; k < 3; k++) {
+        char *comma = strchr(p, ',');
+        if ((k < 2) != (comma != NULL)) return false;
+        if (comma) *comma = '\0';
+        if (!parse_float(p, &out[k])) return false;
+        p = comma ? comma + 1 : p;
+    }
+    return true;
+}
+
+static float len3(const float v[3]) {
+    return sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
+
+/* The eye of a rigid view matrix: −Rᵀ t. */
+static void eye_of(const float view[16], float eye[3]) {
+    for (int c = 0; c < 3; c++)
+        eye[c] = -(view[4 * c] * view[12] + view[4 * c + 1] * view[13] + view[4 * c + 2] * view[14]);
+}
+
+/* A camera at eye looking at target, near and far around the scene's
+ * bounding sphere as in SHADING.md §5; the projection of base. */
+static illum_result aim(const illum_camera *base, const illum_scene_info *si, const float eye[3],
+                        const float target[3], const float up[3], illum_camera *cam) {
+    *cam = *base;
+    illum_result r = illum_camera_look_at(eye, target, up, cam);
+    if (r != ILLUM_OK) return r;
+    float d[3] = {si->centre[0] - eye[0], si->centre[1] - eye[1], si->centre[2] - eye[2]};
+    float delta = len3(d), rho = si->radius;
+    cam->znear = delta - 1.5f * rho > 0.001f * delta ? delta - 1.5f * rho : 0.001f * delta;
+    if (!(cam->znear > 0.0f)) cam->znear = 0.001f * (rho > 0.0f ? rho : 1.0f);
+    cam->zfar = delta + 1.5f * rho;
+    if (!(cam->zfar > cam->znear)) cam->zfar = cam->znear * 2.0f + 1.0f;
+    return ILLUM_OK;
+}
+
+/* Applies the camera options to scene (for an image of the given aspect). */
+static int apply_camera(illum_scene *scene, const camera_opts *c, float aspect) {
+    if (c->fit) illum_scene_clear_camera(scene);
+    illum_scene_info si;
+    illum_scene_get_info(scene, &si);
+    illum_camera cam;
+    illum_scene_get_camera(scene, aspect, &cam);
+    if (c->has_from || c->has_at || c->has_up) {
+        float eye[3], at[3], up[3] = {0.0f, 1.0f, 0.0f};
+        eye_of(cam.view, eye);
+        memcpy(at, si.centre, sizeof at);
+        if (c->has_from) memcpy(eye, c->from, sizeof eye);
+        if (c->has_at) memcpy(at, c->at, sizeof at);
+        if (c->has_up) memcpy(up, c->up, sizeof up);
+        if (aim(&cam, &si, eye, at, up, &cam) != ILLUM_OK) {
+            fprintf(stderr, "illum: error: --look-from, --look-at and --up give no view direction "
+                            "(eye on the target, or up along the view)\n");
+            return 2;
+        }
+    }
+    if (c->fov_deg > 0.0f) {
+        cam.projection = ILLUM_PROJECTION_PERSPECTIVE;
+        cam.yfov = c->fov_deg * (float)(3.14159265358979323846 / 180.0);
+    }
+    if (c->ortho_height > 0.0f) {
+        cam.projection = ILLUM_PROJECTION_ORTHOGRAPHIC;
+        cam.ymag = 0.5f * c->ortho_height;
+        if (cam.zfar == 0.0f) cam.zfar = cam.znear + 4.0f * si.radius;
+    }
+    if (c->fit && !c->has_from && !c->has_at && !c->has_up && c->fov_deg == 0.0f && c->ortho_height == 0.0f)
+        return 0; /* the default camera itself */
+    if (illum_scene_set_camera(scene, &cam) != ILLUM_OK) {
+        fprintf(stderr, "illum: error: the camera options give no valid camera\n");
+        return 2;
+    }
+    return 0;
+}
 
 static int bad(const char *what, const char *value) {
     fprintf(stderr, "illum: error: %s%s%s (illum render --help)\n", what, value ? ": " : "",
@@ -191,6 +290,8 @@ static int parse_render(int argc, char **argv, render_opts *o) {
             o->output.clamp = true;
         } else if (!strcmp(a, "--reference")) {
             o->desc.reference = true;
+        } else if (!strcmp(a, "--fit")) {
+            o->cam.fit = true;
         } else if (!strcmp(a, "--analytic")) { /* issue 6: cli_analytic.c */
             o->analytic = true;
         } else if (a[0] == '-' && a[1] == '-') {
@@ -224,6 +325,29 @@ static int parse_render(int argc, char **argv, render_opts *o) {
                 long n;
                 if (!parse_int(v, 1, 32, &n)) return bad("--threads takes 1 to 32", v);
                 o->desc.threads = (int)n;
+            } else if (!strcmp(a, "--ssaa")) {
+                long n;
+                if (!parse_int(v, 1, 8, &n)) return bad("--ssaa takes 1 to 8", v);
+                o->desc.ssaa = (int)n;
+            } else if (!strcmp(a, "--background")) {
+                if (!parse_vec3(v, o->desc.background)) return bad("--background takes R,G,B", v);
+            } else if (!strcmp(a, "--look-from")) {
+                if (!parse_vec3(v, o->cam.from)) return bad("--look-from takes X,Y,Z", v);
+                o->cam.has_from = true;
+            } else if (!strcmp(a, "--look-at")) {
+                if (!parse_vec3(v, o->cam.at)) return bad("--look-at takes X,Y,Z", v);
+                o->cam.has_at = true;
+            } else if (!strcmp(a, "--up")) {
+                if (!parse_vec3(v, o->cam.up) || len3(o->cam.up) == 0.0f) return bad("--up takes X,Y,Z, not zero", v);
+                o->cam.has_up = true;
+            } else if (!strcmp(a, "--fov")) {
+                if (!parse_float(v, &o->cam.fov_deg) || !(o->cam.fov_deg > 0.0f && o->cam.fov_deg < 180.0f))
+                    return bad("--fov takes degrees between 0 and 180", v);
+            } else if (!strcmp(a, "--ortho")) {
+                if (!parse_float(v, &o->cam.ortho_height) || !(o->cam.ortho_height > 0.0f))
+                    return bad("--ortho takes the view height, > 0", v);
+            } else if (!strcmp(a, "--orbit")) {
+                if (!parse_int(v, 1, 100000, &o->orbit)) return bad("--orbit takes a frame count, 1 to 100000", v);
             } else if (!strcmp(a, "--scene")) {
                 if (!parse_int(v, 0, 1000000, &o->scene_index)) return bad("--scene takes an index", v);
                 o->scene_index++;
@@ -241,9 +365,84 @@ static int parse_render(int argc, char **argv, render_opts *o) {
             return bad("more than one scene given", a);
         }
     }
+    if (o->orbit) {
+        if (o->png) return bad("--orbit writes EXR frames only; --png does not apply", o->png);
+        if (!ends_with(o->out, "/")) return bad("--orbit needs --out DIR/ (a folder, ending in /)", o->out);
+        return 0;
+    }
     if (!ends_with(o->out, ".exr")) return bad("--out must name a .exr file", o->out);
     if (o->png && !ends_with(o->png, ".png")) return bad("--png must name a .png file", o->png);
     return 0;
+}
+
+static int cmp_ms(const void *a, const void *b);
+
+/* --orbit N: N frames with the camera circling the vertical axis through
+ * the scene's centre, at its distance and height, looking at the centre;
+ * DIR/frame-0000.exr …, a progress bar on stderr, the time per frame. */
+static int render_orbit(const render_opts *o, illum_scene *scene, illum_renderer *r) {
+    char dir[4096];
+    snprintf(dir, sizeof dir, "%s", o->out);
+    if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
+        fprintf(stderr, "illum: error: %s: cannot make the folder (%s)\n", dir, strerror(errno));
+        return 1;
+    }
+    illum_renderer_desc d = o->desc;
+    illum_renderer_desc_defaults(&d);
+    illum_scene_info si;
+    illum_scene_get_info(scene, &si);
+    illum_camera base;
+    illum_scene_get_camera(scene, (float)d.width / (float)d.height, &base);
+    float eye[3];
+    eye_of(base.view, eye);
+    float rel[3] = {eye[0] - si.centre[0], eye[1] - si.centre[1], eye[2] - si.centre[2]};
+    float radius = sqrtf(rel[0] * rel[0] + rel[2] * rel[2]), phase = atan2f(rel[0], rel[2]);
+    if (radius == 0.0f) radius = len3(rel) > 0.0f ? len3(rel) : 1.0f;
+    double *ms = malloc(sizeof(double) * (size_t)o->orbit), total = 0.0;
+    if (!ms) return 1;
+    int status = 0;
+    for (long k = 0; k < o->orbit && status == 0; k++) {
+        float a = phase + 2.0f * (float)3.14159265358979323846 * (float)k / (float)o->orbit;
+        float at_eye[3] = {si.centre[0] + radius * sinf(a), eye[1], si.centre[2] + radius * cosf(a)};
+        illum_camera cam;
+        if (aim(&base, &si, at_eye, si.centre, NULL, &cam) != ILLUM_OK ||
+            illum_scene_set_camera(scene, &cam) != ILLUM_OK) {
+            fprintf(stderr, "illum: error: frame %ld: no camera (the eye is on the axis)\n", k);
+            status = 1;
+            break;
+        }
+        double t0 = now_ms();
+        illum_result res = illum_render(r, scene);
+        ms[k] = now_ms() - t0;
+        total += ms[k];
+        char path[4200];
+        snprintf(path, sizeof path, "%sframe-%04ld.exr", dir, k);
+        illum_image img;
+        illum_renderer_image(r, &img);
+        illum_output_options out = o->output;
+        if (o->auto_exposure && res == ILLUM_OK) out.exposure = illum_image_auto_exposure(&img);
+        if (res == ILLUM_OK) res = illum_image_write_exr(&img, path, &out);
+        if (res != ILLUM_OK) {
+            fprintf(stderr, "\nillum: error: %s: %s\n", path, illum_result_str(res));
+            status = 1;
+        }
+        int done = (int)(40 * (k + 1) / o->orbit);
+        fprintf(stderr, "\rillum: orbit [%.*s%*s] %ld/%ld", done, "########################################",
+                40 - done, "", k + 1, o->orbit);
+    }
+    fputc('\n', stderr);
+    if (status == 0) {
+        qsort(ms, (size_t)o->orbit, sizeof *ms, cmp_ms);
+        printf("%s: %ld frames, %.1f ms a frame (median), %.1f ms (mean), %.2f s in all\n", dir,
+               o->orbit, ms[o->orbit / 2], total / (double)o->orbit, total / 1e3);
+    }
+    free(ms);
+    return status;
+}
+
+static int cmp_ms(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
 }
 
 static const char *mode_name(illum_shading s) {
@@ -255,7 +454,7 @@ int cli_render(int argc, char **argv) {
     int status = parse_render(argc, argv, &o);
     if (status) return status < 0 ? 0 : status;
     if (!o.scene) o.scene = "spheres-64";
-    const char *outputs[2] = {o.out, o.png};
+    const char *outputs[2] = {o.orbit ? NULL : o.out, o.png};
     for (int i = 0; i < 2; i++)
         if (outputs[i] && !writable_dir(outputs[i])) {
             fprintf(stderr, "illum: error: %s: cannot write there (%s)\n", outputs[i], strerror(errno));
@@ -271,11 +470,25 @@ int cli_render(int argc, char **argv) {
         illum_scene_destroy(scene);
         return status;
     }
+    {
+        illum_renderer_desc d = o.desc;
+        illum_renderer_desc_defaults(&d);
+        if ((status = apply_camera(scene, &o.cam, (float)d.width / (float)d.height)) != 0) {
+            illum_scene_destroy(scene);
+            return status;
+        }
+    }
     cli_log_state state = {.verbose = o.verbose};
     o.desc.logger = cli_logger(&state);
     o.output.logger = o.desc.logger;
     illum_renderer *r = NULL;
     illum_result res = illum_renderer_create(&o.desc, &r);
+    if (res == ILLUM_OK && o.orbit) {
+        status = render_orbit(&o, scene, r);
+        illum_renderer_destroy(r);
+        illum_scene_destroy(scene);
+        return status;
+    }
     if (res == ILLUM_OK) res = illum_render(r, scene);
     if (res != ILLUM_OK) {
         if (!state.errors)

@@ -185,6 +185,10 @@ void illum_scene_get_info(const illum_scene *s, illum_scene_info *info) {
     info->radius = (float)r;
 }
 
+void illum_scene_get_camera(const illum_scene *s, float aspect, illum_camera *camera) {
+    scene_camera(s, aspect, camera);
+}
+
 void illum_scene_clear_camera(illum_scene *s) {
     s->has_camera = false;
 }

@@ -203,6 +203,10 @@ typedef struct illum_scene_info {
  * ISA, supersampling and threads belong to the renderer: for another one,
  * make another renderer (cheap next to parsing) and keep the scene. */
 
+/* The camera a frame of the given aspect (width / height) uses: the
+ * scene's, or the default of SHADING.md §5. */
+void illum_scene_get_camera(const illum_scene *scene, float aspect, illum_camera *camera);
+
 /* Back to the default camera of SHADING.md §5 (framing the whole scene). */
 void illum_scene_clear_camera(illum_scene *scene);
 
