@@ -719,6 +719,7 @@ static void w0_and_behind_eye(void **state) {
         for (int k = 0; k < 3; k++) {
             v[k][0] = 6 * support_rand(&rng) - 3, v[k][1] = 6 * support_rand(&rng) - 3;
             v[k][2] = 5 * support_rand(&rng) - 3.5;
+            if (i % 10 == 9) v[k][2] = 0.01 + 2 * support_rand(&rng); /* wholly behind */
             nbehind += v[k][2] > 0;
         }
         crossing += nbehind == 1 || nbehind == 2;

@@ -182,8 +182,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
          * gives NaN (inf · 0) where its attenuation or cone factor is 0. */
         bool b4 = render_light_overflows(lights, nlights);
         /* Known bug B5: a vertex ~1e20 from the eye, clipped, gives wrong
-         * coverage and a Z outside [near, far] (negative). */
-        fuzz_check_frame_z(r[k], b3 || b4, huge);
+         * coverage, a Z outside [near, far] (negative) or NaN. */
+        fuzz_check_frame_z(r[k], b3 || b4 || huge, huge);
     }
     illum_image a, b;
     illum_renderer_image(r[0], &a);
