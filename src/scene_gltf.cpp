@@ -156,6 +156,12 @@ const tinygltf::Value &member(const tinygltf::Value &v, const char *key) {
 
 /* ---- Little-endian reads ---------------------------------------------- */
 
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+constexpr bool HOST_LITTLE_ENDIAN = true; /* glTF's byte order: copy as it is */
+#else
+constexpr bool HOST_LITTLE_ENDIAN = false;
+#endif
+
 uint32_t rd_u32(const unsigned char *p) {
     return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
 }
@@ -747,10 +753,13 @@ void loader::read_floats(int a, int want_comps, const char *what, std::vector<fl
         const unsigned char *base =
             model_.buffers[(size_t)bv.buffer].data.data() + bv.byteOffset + acc.byteOffset;
         size_t stride = bv.byteStride ? bv.byteStride : elem;
-        for (size_t i = 0; i < count; i++)
-            for (int c = 0; c < nc; c++)
-                (*out)[i * (size_t)nc + (size_t)c] =
-                    read_component(base + i * stride + (size_t)(c * cs), ct, acc.normalized);
+        if (HOST_LITTLE_ENDIAN && ct == TINYGLTF_COMPONENT_TYPE_FLOAT && stride == elem)
+            std::memcpy(out->data(), base, count * elem); /* the common case, as stored */
+        else
+            for (size_t i = 0; i < count; i++)
+                for (int c = 0; c < nc; c++)
+                    (*out)[i * (size_t)nc + (size_t)c] =
+                        read_component(base + i * stride + (size_t)(c * cs), ct, acc.normalized);
     }
     if (acc.sparse.isSparse) {
         const auto &sp = acc.sparse;
@@ -788,13 +797,14 @@ void loader::read_indices(int a, uint32_t vertex_count, std::vector<uint32_t> *o
     size_t stride = bv.byteStride ? bv.byteStride : cs;
     take((uint64_t)count * sizeof(uint32_t));
     out->resize(count);
-    for (size_t i = 0; i < count; i++) {
-        uint32_t v = read_index(base + i * stride, ct);
-        if (v >= vertex_count)
-            error(ILLUM_PARSE_ERROR, "accessor %d: index %u (element %zu) beyond %u vertices", a, v,
-                  i, vertex_count);
-        (*out)[i] = v;
-    }
+    if (HOST_LITTLE_ENDIAN && cs == 4 && stride == 4)
+        std::memcpy(out->data(), base, count * 4); /* checked below */
+    else
+        for (size_t i = 0; i < count; i++) (*out)[i] = read_index(base + i * stride, ct);
+    for (size_t i = 0; i < count; i++)
+        if ((*out)[i] >= vertex_count)
+            error(ILLUM_PARSE_ERROR, "accessor %d: index %u (element %zu) beyond %u vertices", a,
+                  (*out)[i], i, vertex_count);
 }
 
 /* Drops the vertices no triangle uses, keeping the others in their order
