@@ -583,11 +583,20 @@ static long sphere_check(double s, const double centre[3], const float eye[3], d
     double dist = 0;
     for (int k = 0; k < 3; k++) dist += ((double)eye[k] - centre[k]) * ((double)eye[k] - centre[k]);
     dist = sqrt(dist);
+    /* vertices and eye rounded to float: up to an ulp of the largest
+     * coordinate off the true sphere */
+    double reach = fmax(fmax(fabs(centre[0]), fabs(centre[1])), fabs(centre[2])) + s;
+    double slack = 1e-4 * dist + reach * FLT_EPSILON;
+    /* Rounded that coarsely (1/16 unit at 1e6) the surface may fold near
+     * the poles: still closed, so every pixel is written an even number
+     * of times; else convex: 0 or 2. */
+    bool rounded = reach * FLT_EPSILON > 1e-3 * s;
     for (int p = 0; p < W * H; p++) {
-        if (count[p] != 0 && count[p] != 2) fail_msg("%s: pixel %d written %d times", what, p, count[p]);
+        if (rounded ? count[p] % 2 != 0 : count[p] != 0 && count[p] != 2)
+            fail_msg("%s: pixel %d written %d times", what, p, count[p]);
         if (count[p] && im.rgba[4 * p + 3] != 1.0f) fail_msg("%s: pixel %d written, not covered", what, p);
         if (im.rgba[4 * p + 3] == 1.0f &&
-            !(im.depth[p] <= dist * (1 + 1e-4) && im.depth[p] >= (dist - s) * (1 - 1e-4)))
+            !(im.depth[p] <= dist + slack && im.depth[p] >= dist - s - slack))
             fail_msg("%s: pixel %d: Z %.9g outside the near hemisphere [%g, %g]", what, p,
                      (double)im.depth[p], dist - s, dist);
     }
