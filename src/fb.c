@@ -8,7 +8,7 @@
 
 size_t fb_bytes_per_pixel(const fb_layout *l) {
     return sizeof(float) + sizeof(uint32_t) + (size_t)l->g_planes * sizeof(float) +
-           (l->g_planes == 6 ? sizeof(uint32_t) : 0) + (l->rgba ? 4 * sizeof(float) : 0) +
+           (l->g_planes >= 6 ? sizeof(uint32_t) : 0) + (l->rgba ? 4 * sizeof(float) : 0) +
            (l->z ? sizeof(float) : 0);
 }
 
@@ -19,7 +19,7 @@ illum_result fb_init(fb *f, int width, int height, const fb_layout *l, const ill
     bool ok = (f->depth = illum_alloc(a, n * sizeof(float))) != NULL;
     ok = (f->id = illum_alloc(a, n * sizeof(uint32_t))) && ok;
     for (int k = 0; k < l->g_planes; k++) ok = (f->g[k] = illum_alloc(a, n * sizeof(float))) && ok;
-    if (l->g_planes == 6) ok = (f->gmat = illum_alloc(a, n * sizeof(uint32_t))) && ok;
+    if (l->g_planes >= 6) ok = (f->gmat = illum_alloc(a, n * sizeof(uint32_t))) && ok;
     if (l->rgba) ok = (f->rgba = illum_alloc(a, n * 4 * sizeof(float))) && ok;
     if (l->z) ok = (f->z = illum_alloc(a, n * sizeof(float))) && ok;
     if (!ok) {
@@ -32,7 +32,7 @@ illum_result fb_init(fb *f, int width, int height, const fb_layout *l, const ill
 void fb_free(fb *f, const illum_allocator *a) {
     illum_free(a, f->depth);
     illum_free(a, f->id);
-    for (int k = 0; k < 6; k++) illum_free(a, f->g[k]);
+    for (int k = 0; k < 9; k++) illum_free(a, f->g[k]);
     illum_free(a, f->gmat);
     illum_free(a, f->rgba);
     illum_free(a, f->z);
@@ -51,4 +51,17 @@ void fb_clear_rows(fb *f, int y0, int y1) {
     if (f->rgba) memset(f->rgba + 4 * i0, 0, 4 * n * sizeof(float));
     if (f->z)
         for (size_t i = 0; i < n; i++) f->z[i0 + i] = INFINITY;
+}
+
+bool fb_tints(fb *f, bool on, const illum_allocator *a) {
+    size_t n = (size_t)f->width * (size_t)f->height;
+    for (int k = 6; k < 9; k++) {
+        if (!on) {
+            illum_free(a, f->g[k]);
+            f->g[k] = NULL;
+        } else if (!f->g[k] && !(f->g[k] = illum_alloc(a, n * sizeof(float)))) {
+            return false;
+        }
+    }
+    return true;
 }

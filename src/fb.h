@@ -6,8 +6,9 @@
  *               record), written by raster;
  *   G-buffer    what resolve interpolated for each covered pixel, kept
  *               until the frame's last pass: Phong (fast path) the normal
- *               g[0..2], the position g[3..5] and the material gmat; every
- *               other mode and the reference path the colour g[0..2];
+ *               g[0..2], the position g[3..5], the material gmat and, with
+ *               vertex colours, the colour tint g[6..8]; every other mode
+ *               and the reference path the colour g[0..2];
  *   output      colour rgba (A = coverage; NULL when bands go to a
  *               callback) and the view-space depth z (NULL unless asked).
  */
@@ -23,13 +24,13 @@ typedef struct fb {
     int width, height;
     float *depth;
     uint32_t *id;
-    float *g[6];
+    float *g[9];
     uint32_t *gmat;
     float *rgba;
     float *z;
 } fb;
 
-/* The planes a frame needs: G-buffer planes (3 or 6, with gmat for 6),
+/* The planes a frame needs: G-buffer planes (3, 6 or 9; gmat from 6 on),
  * the colour plane or not, the Z plane or not. */
 typedef struct fb_layout {
     int g_planes;
@@ -41,6 +42,9 @@ size_t fb_bytes_per_pixel(const fb_layout *l);
 
 illum_result fb_init(fb *f, int width, int height, const fb_layout *l, const illum_allocator *a);
 void fb_free(fb *f, const illum_allocator *a);
+
+/* Adds (on) or drops the tint planes g[6..8] of a 6-plane G-buffer. */
+bool fb_tints(fb *f, bool on, const illum_allocator *a);
 
 /* Empties rows [y0, y1) of the visibility buffer; the other planes of
  * those rows are written whole by the frame's last pass. */

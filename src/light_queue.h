@@ -14,6 +14,8 @@
 
 typedef struct light_queue {
     light_batch batch;
+    float emissive[LIGHT_BATCH][3]; /* added after the kernel (SHADING.md §9) */
+    bool any_emissive;
     float *dst[LIGHT_BATCH];
     int n;
     const light_env *env;
@@ -24,10 +26,12 @@ typedef struct light_queue {
 
 void light_queue_init(light_queue *q, const light_env *env, light_batch_fn fn, bool reference);
 
-/* Queues the point (normal n, view-space position p, material m); its
- * colour goes to dst[0..2] by the next flush at the latest. */
+/* Queues the point (normal n, view-space position p, material m, vertex
+ * colour tint multiplying k_d and k_a, or NULL); its colour C (with the
+ * material's emission added) goes to dst[0..2] by the next flush at the
+ * latest. */
 void light_queue_push(light_queue *q, const float n[3], const float p[3],
-                      const illum_material *m, float *dst);
+                      const illum_material *m, const float *tint, float *dst);
 
 void light_queue_flush(light_queue *q);
 

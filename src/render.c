@@ -87,6 +87,7 @@ struct illum_renderer {
     pool *pool;
     int nworkers, nbands, band_rows;
     int n, w, h;         /* SSAA factor and the sample grid (n·width × n·height) */
+    bool tints;          /* Phong with vertex colours: records and G-buffer carry them */
     float *out_rgba, *out_z; /* with SSAA: the pixels (rgba NULL with band output) */
     worker *workers;
     xform_verts shared;  /* the vertices of the big mesh being set up */
@@ -179,7 +180,9 @@ static void footprint(const illum_renderer_desc *d, int nworkers, const illum_sc
     f->bytes_per_pixel = n * n * fb_bytes_per_pixel(&l) +
                          (n > 1 ? (d->band_fn ? 0 : 4 * sizeof(float)) + (d->depth ? sizeof(float) : 0) : 0);
     f->records = (size_t)nworkers * ARENA_RECORDS;
-    f->bytes_per_record = sizeof(tri) + setup_attr_size(d->shading) +
+    bool tints = d->shading == ILLUM_SHADING_PHONG && s && scene_has_colors(s);
+    if (tints && !d->reference) f->bytes_per_pixel += n * n * 3 * sizeof(float);
+    f->bytes_per_record = sizeof(tri) + setup_attr_size(d->shading, tints) +
                           (bins * sizeof(uint32_t) + ARENA_RECORDS - 1) / ARENA_RECORDS;
     f->bytes_per_vertex = bytes_per_vertex(d->shading);
     f->vertices = shared_vertices(s);
@@ -207,7 +210,7 @@ illum_result illum_renderer_footprint(const illum_renderer_desc *desc, const ill
 
 static bool worker_init(illum_renderer *r, worker *wk) {
     const illum_allocator *a = &r->desc.allocator;
-    size_t attr = setup_attr_size(r->desc.shading);
+    size_t attr = setup_attr_size(r->desc.shading, false);
     wk->queue = illum_alloc(a, sizeof(light_queue));
     wk->arena.tris = illum_alloc(a, ARENA_RECORDS * sizeof(tri));
     wk->arena.attrs = illum_alloc(a, ARENA_RECORDS * attr);
@@ -324,6 +327,20 @@ illum_result illum_renderer_reserve(illum_renderer *r, const illum_scene *scene)
     }
     if (!xform_verts_reserve(&r->shared, shared_vertices(scene), r->desc.shading == ILLUM_SHADING_GOURAUD, a))
         return ILLUM_OUT_OF_MEMORY;
+    bool tints = r->desc.shading == ILLUM_SHADING_PHONG && scene_has_colors(scene);
+    if (tints != r->tints) { /* the records' layout changes: new arenas */
+        size_t size = ARENA_RECORDS * setup_attr_size(r->desc.shading, tints);
+        for (int w = 0; w < r->nworkers; w++) {
+            illum_free(a, r->workers[w].arena.attrs);
+            if (!(r->workers[w].arena.attrs = illum_alloc(a, size))) {
+                r->workers[w].arena.cap = 0;
+                return ILLUM_OUT_OF_MEMORY;
+            }
+            r->workers[w].arena.cap = ARENA_RECORDS;
+        }
+        if (!r->desc.reference && !fb_tints(&r->fb, tints, a)) return ILLUM_OUT_OF_MEMORY;
+        r->tints = tints;
+    }
     size_t n = light_env_count(scene);
     if (n > r->light_cap) {
         illum_free(a, r->lights);
@@ -341,14 +358,15 @@ illum_result illum_renderer_reserve(illum_renderer *r, const illum_scene *scene)
 /* Gouraud: vertices [first, end) with a usable normal lit once (twice for a
  * double-sided material: with the normal flipped for its back faces). */
 static void light_vertices(light_queue *q, xform_verts *v, const illum_material *mat,
-                           uint32_t first, uint32_t end) {
+                           const float *colors, uint32_t first, uint32_t end) {
     for (uint32_t i = first; i < end; i++) {
         if (!v->normal_ok[i]) continue;
         float n[3] = {v->nx[i], v->ny[i], v->nz[i]}, p[3] = {v->vx[i], v->vy[i], v->vz[i]};
-        light_queue_push(q, n, p, mat, &v->col[0][3 * i]);
+        const float *tint = colors ? &colors[3 * i] : NULL;
+        light_queue_push(q, n, p, mat, tint, &v->col[0][3 * i]);
         if (mat->double_sided) {
             float nb[3] = {-n[0], -n[1], -n[2]};
-            light_queue_push(q, nb, p, mat, &v->col[1][3 * i]);
+            light_queue_push(q, nb, p, mat, tint, &v->col[1][3 * i]);
         }
     }
     light_queue_flush(q);
@@ -360,7 +378,7 @@ static void vertex_work(illum_renderer *r, worker *wk, const scene_mesh *m, cons
     xform_vertices(&r->view, xm, m, first, end, v);
     if (r->desc.shading == ILLUM_SHADING_GOURAUD) {
         uint64_t before = wk->queue->evaluated;
-        light_vertices(wk->queue, v, &r->scene->materials[m->material], first, end);
+        light_vertices(wk->queue, v, &r->scene->materials[m->material], m->colors, first, end);
         wk->vertices_lit += wk->queue->evaluated - before;
     }
 }
@@ -391,7 +409,8 @@ static illum_result setup_chunk(illum_renderer *r, int w, chunk *c) {
         xm = &own, v = &wk->verts;
     }
     double t1 = now_ms();
-    setup_ctx sc = {.view = &r->view, .shading = r->desc.shading, .materials = r->scene->materials,
+    setup_ctx sc = {.view = &r->view, .shading = r->desc.shading, .tints = r->tints,
+                    .materials = r->scene->materials,
                     .queue = wk->queue, .alloc = &r->desc.allocator, .out = &wk->arena};
     c->worker = w;
     c->rec_first = wk->arena.count;
@@ -443,12 +462,12 @@ static int band_end(const illum_renderer *r, int y0) {
 static void job_raster(void *arg, int w) {
     illum_renderer *r = arg;
     worker *wk = &r->workers[w];
-    shade_ctx sc = {.shading = r->desc.shading, .reference = r->desc.reference,
+    shade_ctx sc = {.shading = r->desc.shading, .reference = r->desc.reference, .tints = r->tints,
                     .materials = r->scene->materials, .env = &r->env};
     tri_arena arenas[POOL_MAX_WORKERS];
     for (int k = 0; k < r->nworkers; k++) arenas[k] = r->workers[k].arena;
     sc.arenas = arenas;
-    const size_t stride = setup_attr_size(r->desc.shading);
+    const size_t stride = setup_attr_size(r->desc.shading, r->tints);
     for (;;) {
         size_t b = atomic_fetch_add(&r->next, 1);
         if (b >= (size_t)r->nbands) break;
@@ -518,7 +537,7 @@ static void job_finish(void *arg, int w) {
     illum_renderer *r = arg;
     worker *wk = &r->workers[w];
     const illum_renderer_desc *d = &r->desc;
-    shade_ctx sc = {.shading = d->shading, .reference = d->reference,
+    shade_ctx sc = {.shading = d->shading, .reference = d->reference, .tints = r->tints,
                     .materials = r->scene->materials,
                     .background = {d->background[0], d->background[1], d->background[2]}};
     for (;;) {

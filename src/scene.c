@@ -26,6 +26,7 @@ void illum_scene_destroy(illum_scene *s) {
     for (size_t i = 0; i < s->mesh_count; i++) {
         free(s->meshes[i].positions);
         free(s->meshes[i].normals);
+        free(s->meshes[i].colors);
         free(s->meshes[i].indices);
     }
     free(s->meshes);
@@ -123,10 +124,12 @@ illum_result illum_scene_add_mesh(illum_scene *s, const illum_mesh *m) {
     size_t vbytes = (size_t)m->vertex_count * 3 * sizeof(float);
     mesh.positions = copy(m->positions, vbytes);
     mesh.normals = m->normals ? copy(m->normals, vbytes) : NULL;
+    mesh.colors = m->colors ? copy(m->colors, vbytes) : NULL;
     mesh.indices = malloc(index_count * sizeof(uint32_t) + 1);
-    if (!mesh.positions || (m->normals && !mesh.normals) || !mesh.indices) {
+    if (!mesh.positions || (m->normals && !mesh.normals) || (m->colors && !mesh.colors) || !mesh.indices) {
         free(mesh.positions);
         free(mesh.normals);
+        free(mesh.colors);
         free(mesh.indices);
         return ILLUM_OUT_OF_MEMORY;
     }
@@ -168,6 +171,12 @@ illum_result illum_scene_set_camera(illum_scene *s, const illum_camera *c) {
 
 void illum_scene_set_ambient(illum_scene *s, const float rgb[3]) {
     for (int c = 0; c < 3; c++) s->ambient[c] = rgb[c];
+}
+
+bool scene_has_colors(const illum_scene *s) {
+    for (size_t i = 0; i < s->mesh_count; i++)
+        if (s->meshes[i].colors) return true;
+    return false;
 }
 
 void illum_scene_get_info(const illum_scene *s, illum_scene_info *info) {

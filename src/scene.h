@@ -16,6 +16,7 @@
 typedef struct scene_mesh {
     float *positions;   /* 3 per vertex, model space */
     float *normals;     /* 3 per vertex, or NULL */
+    float *colors;      /* 3 per vertex (COLOR_0), or NULL */
     uint32_t *indices;  /* 3 per triangle */
     uint32_t vertex_count;
     uint32_t triangle_count;
@@ -37,6 +38,9 @@ struct illum_scene {
     illum_camera camera;
     float ambient[3];
 };
+
+/* Does any mesh carry vertex colours? */
+bool scene_has_colors(const illum_scene *scene);
 
 /* The world-space bounding sphere of every drawn vertex (SHADING.md §5):
  * centre of the bounding box, radius the largest distance to a vertex;

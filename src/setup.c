@@ -18,11 +18,11 @@ void setup_guard_band(int width, int height, double *gx, double *gy) {
 _Static_assert(FIXED_ONE == 256, "xform_project snaps to 8 fractional bits");
 _Static_assert(SETUP_MAX_RECORDS_PER_TRIANGLE == CLIP_MAX_VERTS - 2, "a fan of the clipped polygon");
 
-size_t setup_attr_size(illum_shading s) {
+size_t setup_attr_size(illum_shading s, bool tints) {
     switch (s) {
     case ILLUM_SHADING_FLAT: return sizeof(attr_flat);
     case ILLUM_SHADING_GOURAUD: return sizeof(attr_gouraud);
-    default: return sizeof(attr_phong);
+    default: return sizeof(attr_phong) + (tints ? 9 * sizeof(float) : 0);
     }
 }
 
@@ -52,6 +52,7 @@ static bool reserve(setup_ctx *ctx) {
  * normal and centroid are computed when first needed. */
 typedef struct source {
     uint32_t idx[3];
+    const float *colors; /* the mesh's vertex colours, or NULL */
     bool clipped;
     bool vn_ok;     /* all three vertex normals usable */
     bool nf_done;
@@ -100,6 +101,11 @@ static void position(const xform_verts *xv, const source *s, const svert *v, flo
     p[0] = at(xv->vx, s, v), p[1] = at(xv->vy, s, v), p[2] = at(xv->vz, s, v);
 }
 
+/* The vertex colour of source vertex k, or NULL. */
+static const float *tint_of(const source *s, int k) {
+    return s->colors ? &s->colors[3 * s->idx[k]] : NULL;
+}
+
 /* Gouraud with the face normal: the colours at the three source vertices,
  * evaluated now, then interpolated to the record's (clipped) vertices. */
 static void face_lit(setup_ctx *ctx, const xform_verts *xv, const source *s, const float n[3],
@@ -108,7 +114,7 @@ static void face_lit(setup_ctx *ctx, const xform_verts *xv, const source *s, con
     for (int k = 0; k < 3; k++) {
         uint32_t i = s->idx[k];
         float p[3] = {xv->vx[i], xv->vy[i], xv->vz[i]};
-        light_queue_push(ctx->queue, n, p, mat, lit[k]);
+        light_queue_push(ctx->queue, n, p, mat, tint_of(s, k), lit[k]);
     }
     light_queue_flush(ctx->queue);
     for (int j = 0; j < 3; j++)
@@ -137,7 +143,12 @@ static void write_attrs(setup_ctx *ctx, const xform_mesh *xm, const xform_verts 
             pf[c] = (float)(((double)plane[i0] + plane[i1] + plane[i2]) / 3.0);
             nf[c] = flip * n[c];
         }
-        light_queue_push(ctx->queue, nf, pf, mat, a->col);
+        float mean[3];
+        if (s->colors)
+            for (int c = 0; c < 3; c++)
+                mean[c] = (float)(((double)s->colors[3 * s->idx[0] + c] + s->colors[3 * s->idx[1] + c] +
+                                   s->colors[3 * s->idx[2] + c]) / 3.0);
+        light_queue_push(ctx->queue, nf, pf, mat, s->colors ? mean : NULL, a->col);
     } else if (ctx->shading == ILLUM_SHADING_GOURAUD) {
         attr_gouraud *a = out;
         for (int j = 0; j < 3; j++) {
@@ -153,7 +164,7 @@ static void write_attrs(setup_ctx *ctx, const xform_mesh *xm, const xform_verts 
                 for (int j = 0; j < 3; j++) {
                     float p[3];
                     position(xv, s, v[j], p);
-                    light_queue_push(ctx->queue, nf, p, mat, a->col[j]);
+                    light_queue_push(ctx->queue, nf, p, mat, tint_of(s, v[j]->k), a->col[j]);
                 }
             } else {
                 face_lit(ctx, xv, s, nf, mat, v, a->col);
@@ -172,6 +183,11 @@ static void write_attrs(setup_ctx *ctx, const xform_mesh *xm, const xform_verts 
                 a->nrm[j][0] = flip * at(xv->nx, s, v[j]);
                 a->nrm[j][1] = flip * at(xv->ny, s, v[j]);
                 a->nrm[j][2] = flip * at(xv->nz, s, v[j]);
+            }
+            if (ctx->tints) {
+                static const float white[3] = {1.0f, 1.0f, 1.0f};
+                if (s->colors) at3(s->colors, s, v[j], attr_tints(a)[j]);
+                else memcpy(attr_tints(a)[j], white, sizeof white);
             }
         }
     }
@@ -226,7 +242,7 @@ static illum_result emit(setup_ctx *ctx, const xform_mesh *xm, const xform_verts
     if (!reserve(ctx)) return ILLUM_OUT_OF_MEMORY;
     tri_arena *a = ctx->out;
     a->tris[a->count] = t;
-    void *attrs = a->attrs + a->count * setup_attr_size(ctx->shading);
+    void *attrs = a->attrs + a->count * setup_attr_size(ctx->shading, ctx->tints);
     a->count++;
     ctx->stats.front++;
     write_attrs(ctx, xm, xv, s, mat, material, back, v, attrs);
@@ -298,7 +314,7 @@ illum_result setup_triangles(setup_ctx *ctx, const scene_mesh *m, const xform_me
                 continue;
             }
         }
-        source s = {.idx = {idx[0], idx[1], idx[2]},
+        source s = {.idx = {idx[0], idx[1], idx[2]}, .colors = m->colors,
                     .vn_ok = xv->normal_ok[idx[0]] && xv->normal_ok[idx[1]] && xv->normal_ok[idx[2]]};
         for (int k = 0; k < 3; k++) s.model[k] = &m->positions[3 * idx[k]];
         illum_result r = ILLUM_OK;

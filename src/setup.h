@@ -66,8 +66,15 @@ typedef struct attr_flat {
     float zv[3];
 } attr_flat;
 
-/* The size of a record's attributes in mode s. */
-size_t setup_attr_size(illum_shading s);
+/* Phong with vertex colours: after the attr_phong of a record, the colour
+ * (COLOR_0) at each of its vertices, float[3][3]. */
+static inline float (*attr_tints(void *phong_attrs))[3] {
+    return (float (*)[3])((unsigned char *)phong_attrs + sizeof(attr_phong));
+}
+
+/* The size of a record's attributes in mode s (tints: Phong with vertex
+ * colours; the other modes light with the colours in setup). */
+size_t setup_attr_size(illum_shading s, bool tints);
 
 /* A record's id in the visibility buffer: its worker and its index in
  * that worker's arena. Arenas are flushed long before 2^27 records. */
@@ -100,6 +107,7 @@ typedef struct setup_stats {
 typedef struct setup_ctx {
     const xform_view *view;
     illum_shading shading;
+    bool tints;                  /* Phong records carry vertex colours */
     const illum_material *materials;
     light_queue *queue;
     const illum_allocator *alloc;

@@ -36,18 +36,21 @@ static void resolve_phong_ref(const shade_ctx *ctx, const tri *t, const attr_pho
     interp3_d(l, a->nrm, pt.n);
     interp3_d(l, a->pos, pt.p);
     if (!usable_normal(pt.n[0] * pt.n[0] + pt.n[1] * pt.n[1] + pt.n[2] * pt.n[2])) record_normal(a, pt.n);
+    double tint[3] = {1.0, 1.0, 1.0};
+    if (ctx->tints) interp3_d(l, (const float (*)[3])attr_tints((void *)a), tint);
     for (int k = 0; k < 3; k++) {
-        pt.ka[k] = m->ka[k];
-        pt.kd[k] = m->kd[k];
+        pt.ka[k] = m->ka[k] * tint[k];
+        pt.kd[k] = m->kd[k] * tint[k];
         pt.ks[k] = m->ks[k];
     }
     double c[3];
     light_ref(ctx->env, &pt, c);
-    for (int k = 0; k < 3; k++) rgb[k] = (float)c[k];
+    for (int k = 0; k < 3; k++) rgb[k] = (float)(c[k] + m->emissive[k]);
     if (z) *z = (float)-pt.p[2];
 }
 
-static void resolve_phong(const tri *t, const attr_phong *a, int x, int y, fb *f, size_t i) {
+static void resolve_phong(const tri *t, const attr_phong *a, bool tints, int x, int y, fb *f,
+                          size_t i) {
     float l[3], n[3], p[3];
     interp_weights(t, a->inv_w, x, y, l);
     interp3(l, a->nrm, n);
@@ -62,6 +65,11 @@ static void resolve_phong(const tri *t, const attr_phong *a, int x, int y, fb *f
         f->g[3 + k][i] = p[k];
     }
     f->gmat[i] = a->material;
+    if (tints) {
+        float c[3];
+        interp3(l, (const float (*)[3])attr_tints((void *)a), c);
+        for (int k = 0; k < 3; k++) f->g[6 + k][i] = c[k];
+    }
     if (f->z) f->z[i] = -p[2];
 }
 
@@ -96,7 +104,7 @@ static void resolve_pixel(const shade_ctx *ctx, fb *f, const tri *t, const void 
                           size_t i) {
     float *z = f->z ? &f->z[i] : NULL;
     if (ctx->shading == ILLUM_SHADING_PHONG && !ctx->reference) {
-        resolve_phong(t, a, x, y, f, i);
+        resolve_phong(t, a, ctx->tints, x, y, f, i);
     } else {
         float rgb[3];
         if (ctx->shading == ILLUM_SHADING_FLAT) resolve_flat(t, a, x, y, rgb, z);
@@ -118,7 +126,7 @@ void shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const void 
 }
 
 void shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1) {
-    const size_t stride = setup_attr_size(ctx->shading);
+    const size_t stride = setup_attr_size(ctx->shading, ctx->tints);
     for (int y = y0; y < y1; y++) {
         size_t row = (size_t)y * (size_t)f->width;
         for (int x = 0; x < f->width; x++) {
@@ -152,7 +160,9 @@ uint64_t shade_finish(const shade_ctx *ctx, light_queue *q, fb *f, int y0, int y
             if (phong) {
                 float n[3] = {f->g[0][i], f->g[1][i], f->g[2][i]};
                 float p[3] = {f->g[3][i], f->g[4][i], f->g[5][i]};
-                light_queue_push(q, n, p, &ctx->materials[f->gmat[i]], out);
+                float tint[3];
+                if (ctx->tints) tint[0] = f->g[6][i], tint[1] = f->g[7][i], tint[2] = f->g[8][i];
+                light_queue_push(q, n, p, &ctx->materials[f->gmat[i]], ctx->tints ? tint : NULL, out);
             } else {
                 out[0] = f->g[0][i], out[1] = f->g[1][i], out[2] = f->g[2][i];
             }

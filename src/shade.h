@@ -25,6 +25,7 @@
 typedef struct shade_ctx {
     illum_shading shading;
     bool reference;
+    bool tints;              /* Phong records carry vertex colours (setup.h) */
     float background[3];     /* finish: the colour of uncovered pixels */
     const illum_material *materials;
     const tri_arena *arenas; /* per worker, indexed by the record id's worker */

@@ -378,6 +378,65 @@ static void rerender_matches_separate_scenes(void **state) {
     illum_scene_destroy(shared);
 }
 
+/* Emission and vertex colours (SHADING.md §9) against hand-computed pixels:
+ * a quad facing an orthographic camera, one directional light straight on
+ * (N·L = 1), k_s = 0, so C = tint · k_a I_a + tint · k_d + E exactly, with
+ * the tint interpolated across the quad (flat: the mean of the triangle). */
+static void emission_and_vertex_colours(void **state) {
+    (void)state;
+    enum { QW = 64, QH = 32 };
+    const float pos[12] = {-2, -1, -1, 2, -1, -1, 2, 1, -1, -2, 1, -1};
+    const float nrm[12] = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
+    const float col[12] = {1, 0, 0, 0, 0, 1, 0, 0, 1, 1, 0, 0}; /* red left, blue right */
+    const uint32_t idx[6] = {0, 1, 2, 0, 2, 3};
+    for (int mode = ILLUM_SHADING_FLAT; mode <= ILLUM_SHADING_PHONG; mode++)
+        for (int ref = 0; ref < 2; ref++) {
+            illum_scene *s;
+            assert_int_equal(illum_scene_create(NULL, &s), ILLUM_OK);
+            illum_material m = {.ka = {0.5f, 0.5f, 0.5f}, .kd = {0.5f, 0.5f, 0.5f}, .shininess = 8,
+                                .emissive = {0.1f, 0.2f, 0.3f}};
+            uint32_t mi;
+            assert_int_equal(illum_scene_add_material(s, &m, &mi), ILLUM_OK);
+            illum_mesh mesh = {.positions = pos, .normals = nrm, .colors = col, .indices = idx,
+                               .vertex_count = 4, .index_count = 6};
+            assert_int_equal(illum_scene_add_mesh(s, &mesh), ILLUM_OK);
+            illum_light l = {.type = ILLUM_LIGHT_DIRECTIONAL, .color = {1, 1, 1}, .intensity = 1,
+                             .direction = {0, 0, -1}};
+            assert_int_equal(illum_scene_add_light(s, &l), ILLUM_OK);
+            illum_scene_set_ambient(s, (const float[3]){0.1f, 0.1f, 0.1f});
+            illum_camera cam = {.projection = ILLUM_PROJECTION_ORTHOGRAPHIC, .ymag = 1.0f, .znear = 0.5f,
+                                .zfar = 2.0f};
+            assert_int_equal(illum_camera_look_at((const float[3]){0, 0, 0}, (const float[3]){0, 0, -1},
+                                                  NULL, &cam), ILLUM_OK);
+            assert_int_equal(illum_scene_set_camera(s, &cam), ILLUM_OK);
+            illum_renderer *r = support_render(s, &(illum_renderer_desc){
+                .width = QW, .height = QH, .shading = (illum_shading)mode, .reference = ref});
+            illum_image img;
+            illum_renderer_image(r, &img);
+            for (int y = 0; y < QH; y++)
+                for (int x = 0; x < QW; x++) {
+                    const float *p = &img.rgba[4 * (y * QW + x)];
+                    assert_true(p[3] == 1.0f); /* the quad fills the view */
+                    double t = (x + 0.5) / QW; /* 0 at the left edge, 1 at the right */
+                    double tint[3] = {1 - t, 0, t};
+                    if (mode == ILLUM_SHADING_FLAT) {
+                        /* the triangle's mean: (0,1,2) below the diagonal has 1 red, 2 blue */
+                        bool lower = (double)(QH - y - 0.5) / QH < (x + 0.5) / QW; /* under (0,0)-(1,1) */
+                        double red = lower ? 1.0 / 3 : 2.0 / 3;
+                        tint[0] = red, tint[2] = 1 - red;
+                        if (fabs((double)(QH - y - 0.5) / QH - (x + 0.5) / QW) < 0.04) continue; /* the seam */
+                    }
+                    for (int c = 0; c < 3; c++) {
+                        double want = tint[c] * 0.5 * 0.1 + tint[c] * 0.5 + m.emissive[c];
+                        if (fabs(p[c] - want) > 1e-5)
+                            fail_msg("mode %d ref %d pixel (%d, %d) channel %d: %g, want %g", mode, ref, x, y, c, p[c], want);
+                    }
+                }
+            illum_renderer_destroy(r);
+            illum_scene_destroy(s);
+        }
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(edge_cases),
@@ -387,6 +446,7 @@ int main(void) {
         cmocka_unit_test(threads_and_flushes_change_nothing),
         cmocka_unit_test(ssaa_is_the_box_filter_of_a_larger_render),
         cmocka_unit_test(rerender_matches_separate_scenes),
+        cmocka_unit_test(emission_and_vertex_colours),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -107,11 +107,13 @@ typedef struct illum_material {
     float ks[3];     /* specular reflectance */
     float shininess; /* n, clamped to [0, 16384] at render time */
     bool double_sided;
+    float emissive[3]; /* added to C before exposure (SHADING.md §9); 0: none */
 } illum_material;
 
 typedef struct illum_mesh {
     const float *positions; /* 3 floats a vertex, model space */
     const float *normals;   /* 3 floats a vertex, or NULL (faceted) */
+    const float *colors;    /* 3 floats a vertex (COLOR_0: multiplies k_d and k_a), or NULL */
     const uint32_t *indices; /* 3 a triangle, or NULL: vertices in order */
     uint32_t vertex_count;
     uint32_t index_count;   /* a multiple of 3; ignored without indices */
