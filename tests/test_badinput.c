@@ -158,8 +158,6 @@ static bool all_or_nothing(const char *scene) {
     cases++;
     if (o.sanitizer) fail_msg("`illum %s`: sanitizer report: %s", args, o.first);
     if (o.status == 0) {
-        char want[8192];
-        snprintf(want, sizeof want, "%s", before);
         char p[512];
         path_in(p, sizeof p, "o.exr");
         struct stat sb;

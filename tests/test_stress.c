@@ -922,7 +922,6 @@ static void closed_mesh_random_transforms(void **state) {
                                                                    .shading = ILLUM_SHADING_FLAT}, &r1), ILLUM_OK);
     assert_int_equal(render_keep_ids(r2), ILLUM_OK);
     assert_int_equal(render_keep_ids(r1), ILLUM_OK);
-    long writes = 0;
     for (int trial = 0; trial < n_transforms; trial++) {
         float t[16];
         float shift[3] = {(float)(support_rand(&rng) - 0.5), (float)(support_rand(&rng) - 0.5),
@@ -962,14 +961,12 @@ static void closed_mesh_random_transforms(void **state) {
         }
         if (covered < 50) fail_msg("transform %d covers %ld pixels", trial, covered);
         if (covered != check_frame(r2, false, "closed mesh")) fail_msg("transform %d: coverage", trial);
-        writes += covered;
         illum_scene_destroy(s2);
         illum_scene_destroy(s1);
     }
     illum_renderer_destroy(r2), illum_renderer_destroy(r1);
     for (int k = 0; k < 22; k++) sphere_free(&spheres[k]);
     report("closed mesh, random transforms", n_transforms, t0);
-    (void)writes;
 }
 
 /* Positions not finite or absurdly large: those triangles are dropped, the
@@ -1569,8 +1566,10 @@ int main(void) {
         cmocka_unit_test(flush_to_zero_in_workers),
         cmocka_unit_test(subnormals_same_with_and_without_flush),
         cmocka_unit_test(tiny_frames_and_empty_scenes),
-        cmocka_unit_test(huge_frame),
+        /* the 50M mesh before the big frame: each peak (the process's
+         * high-water mark) is then its own */
         cmocka_unit_test(fifty_million_triangles),
+        cmocka_unit_test(huge_frame),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
