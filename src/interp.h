@@ -39,6 +39,27 @@ static inline void interp_weights_d(const tri *t, const float inv_w[3], int px, 
     for (int i = 0; i < 3; i++) l[i] = w[i] / sum;
 }
 
+/* Colours: Σ λ_i · c_i over the weights > 0 only, so that a colour that
+ * overflowed to +inf at one vertex stays +inf where it weighs, and 0 · inf
+ * (a pixel on the opposite edge) makes no NaN. */
+static inline void interp_colour(const float l[3], const float c[3][3], float out[3]) {
+    for (int k = 0; k < 3; k++) {
+        float sum = 0.0f;
+        for (int i = 0; i < 3; i++)
+            if (l[i] > 0.0f) sum += l[i] * c[i][k];
+        out[k] = sum;
+    }
+}
+
+static inline void interp_colour_d(const double l[3], const float c[3][3], double out[3]) {
+    for (int k = 0; k < 3; k++) {
+        double sum = 0.0;
+        for (int i = 0; i < 3; i++)
+            if (l[i] > 0.0) sum += l[i] * c[i][k];
+        out[k] = sum;
+    }
+}
+
 /* Σ λ_i · a[i][c] for a per-vertex 3-vector. */
 static inline void interp3(const float l[3], const float a[3][3], float out[3]) {
     for (int c = 0; c < 3; c++) out[c] = l[0] * a[0][c] + l[1] * a[1][c] + l[2] * a[2][c];

@@ -85,15 +85,19 @@ static inline float at(const float *plane, const source *s, const svert *v) {
     return (float)(v->b[0] * plane[s->idx[0]] + v->b[1] * plane[s->idx[1]] + v->b[2] * plane[s->idx[2]]);
 }
 
-/* The same for a 3-vector stored 3 floats a vertex. */
+/* A colour stored 3 floats a vertex, at a record vertex: a copy, or the
+ * weighted sum over the weights > 0 only (interp.h: an overflowed colour
+ * stays +inf, and 0 · inf makes no NaN). */
 static void at3(const float *aos, const source *s, const svert *v, float out[3]) {
     for (int c = 0; c < 3; c++) {
         if (v->k >= 0) {
             out[c] = aos[3 * s->idx[v->k] + c];
-        } else {
-            out[c] = (float)(v->b[0] * aos[3 * s->idx[0] + c] + v->b[1] * aos[3 * s->idx[1] + c] +
-                             v->b[2] * aos[3 * s->idx[2] + c]);
+            continue;
         }
+        double sum = 0.0;
+        for (int i = 0; i < 3; i++)
+            if (v->b[i] > 0.0) sum += v->b[i] * aos[3 * s->idx[i] + c];
+        out[c] = (float)sum;
     }
 }
 
@@ -118,10 +122,16 @@ static void face_lit(setup_ctx *ctx, const xform_verts *xv, const source *s, con
     }
     light_queue_flush(ctx->queue);
     for (int j = 0; j < 3; j++)
-        for (int c = 0; c < 3; c++)
-            col[j][c] = v[j]->k >= 0 ? lit[v[j]->k][c]
-                                     : (float)(v[j]->b[0] * lit[0][c] + v[j]->b[1] * lit[1][c] +
-                                               v[j]->b[2] * lit[2][c]);
+        for (int c = 0; c < 3; c++) {
+            if (v[j]->k >= 0) {
+                col[j][c] = lit[v[j]->k][c];
+                continue;
+            }
+            double sum = 0.0; /* the weights > 0 only, as at3 */
+            for (int i = 0; i < 3; i++)
+                if (v[j]->b[i] > 0.0) sum += v[j]->b[i] * lit[i][c];
+            col[j][c] = (float)sum;
+        }
 }
 
 static void write_attrs(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv, source *s,

@@ -78,13 +78,13 @@ static void resolve_gouraud(const shade_ctx *ctx, const tri *t, const attr_goura
     if (ctx->reference) {
         double l[3], c[3];
         interp_weights_d(t, a->inv_w, x, y, l);
-        interp3_d(l, a->col, c);
+        interp_colour_d(l, a->col, c);
         for (int k = 0; k < 3; k++) rgb[k] = (float)c[k];
         if (z) *z = (float)(l[0] * a->zv[0] + l[1] * a->zv[1] + l[2] * a->zv[2]);
     } else {
         float l[3];
         interp_weights(t, a->inv_w, x, y, l);
-        interp3(l, a->col, rgb);
+        interp_colour(l, a->col, rgb);
         if (z) *z = l[0] * a->zv[0] + l[1] * a->zv[1] + l[2] * a->zv[2];
     }
 }
