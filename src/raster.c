@@ -62,6 +62,14 @@ static float depth_at(const tri *t, float base, int64_t x) {
     return base + t->zdx * fx;
 }
 
+/* The depth test of one pixel: 1 when the fragment passed (and was written). */
+static inline uint64_t depth_test(float dz, int64_t x, uint32_t id, float *depth, uint32_t *ids) {
+    if (!(dz > depth[x])) return 0;
+    depth[x] = dz;
+    ids[x] = id;
+    return 1;
+}
+
 static uint64_t span_depth(const tri *t, uint32_t id, float base, int64_t x0, int64_t x1,
                            float *depth, uint32_t *ids) {
     uint64_t passed = 0;
@@ -86,14 +94,7 @@ static uint64_t span_depth(const tri *t, uint32_t id, float base, int64_t x0, in
             for (int k = 0; k < SPAN_LANES; k++) passed += (uint64_t)(pass[k] & 1);
         }
     }
-    for (; x < x1; x++) {
-        float dz = depth_at(t, base, x);
-        if (dz > depth[x]) {
-            depth[x] = dz;
-            ids[x] = id;
-            passed++;
-        }
-    }
+    for (; x < x1; x++) passed += depth_test(depth_at(t, base, x), x, id, depth, ids);
     return passed;
 }
 
@@ -190,13 +191,8 @@ static uint64_t raster_small(const tri *t, uint32_t id, int r0, int r1, fb *f) {
         float *depth = f->depth + (size_t)y * (size_t)w;
         uint32_t *ids = f->id + (size_t)y * (size_t)w;
         for (int x = t->col0; x < t->col1; x++, e0 += ef.dx[0], e1 += ef.dx[1], e2 += ef.dx[2]) {
-            if ((e0 & e1 & e2) >= 0) continue; /* not all negative: outside */
-            float dz = depth_at(t, base, x);
-            if (dz > depth[x]) {
-                depth[x] = dz;
-                ids[x] = id;
-                passed++;
-            }
+            if ((e0 & e1 & e2) < 0) /* all negative: inside */
+                passed += depth_test(depth_at(t, base, x), x, id, depth, ids);
         }
     }
     return passed;

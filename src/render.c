@@ -456,9 +456,46 @@ static int band_end(const illum_renderer *r, int y0) {
     return y1 > r->h ? r->h : y1;
 }
 
-/* Bands taken in turn: raster every binned record, chunk by chunk in draw
- * order, then resolve the band (small records in record order, the rest
- * pixel by pixel). Chunks [0, job_first) are set up. */
+/* Calls visit for every record binned to band b, chunk by chunk in draw
+ * order (chunks [0, job_first) are set up). */
+typedef void (*record_visit)(void *ctx, const tri *t, const void *attrs, uint32_t id);
+
+static void band_records(const illum_renderer *r, size_t b, record_visit visit, void *ctx) {
+    const size_t stride = setup_attr_size(r->desc.shading, r->tints);
+    for (size_t c = 0; c < r->job_first; c++) {
+        const chunk *ch = &r->chunks[c];
+        const worker *owner = &r->workers[ch->worker];
+        const uint32_t *offs = owner->offs + ch->offs;
+        for (uint32_t k = offs[b]; k < offs[b + 1]; k++) {
+            uint32_t idx = owner->bins.index[k];
+            visit(ctx, &owner->arena.tris[idx], owner->arena.attrs + idx * stride,
+                  record_id(ch->worker, idx));
+        }
+    }
+}
+
+typedef struct band_pass {
+    fb *fb;
+    int y0, y1;
+    uint64_t fragments;
+    const shade_ctx *sc;
+} band_pass;
+
+static void raster_record(void *ctx, const tri *t, const void *attrs, uint32_t id) {
+    band_pass *p = ctx;
+    (void)attrs;
+    p->fragments += raster_tri(t, id, p->y0, p->y1, p->fb);
+}
+
+/* Small records resolve in record order (their boxes are cheap to walk);
+ * what is left, shade_resolve takes pixel by pixel. */
+static void resolve_record(void *ctx, const tri *t, const void *attrs, uint32_t id) {
+    band_pass *p = ctx;
+    if ((t->col1 - t->col0) * (t->row1 - t->row0) <= RESOLVE_BY_RECORD)
+        shade_resolve_record(p->sc, p->fb, t, attrs, id, p->y0, p->y1);
+}
+
+/* Bands taken in turn: raster every binned record, then resolve the band. */
 static void job_raster(void *arg, int w) {
     illum_renderer *r = arg;
     worker *wk = &r->workers[w];
@@ -467,40 +504,21 @@ static void job_raster(void *arg, int w) {
     tri_arena arenas[POOL_MAX_WORKERS];
     for (int k = 0; k < r->nworkers; k++) arenas[k] = r->workers[k].arena;
     sc.arenas = arenas;
-    const size_t stride = setup_attr_size(r->desc.shading, r->tints);
     for (;;) {
         size_t b = atomic_fetch_add(&r->next, 1);
         if (b >= (size_t)r->nbands) break;
-        int y0 = (int)b * r->band_rows, y1 = band_end(r, y0);
+        band_pass p = {.fb = &r->fb, .y0 = (int)b * r->band_rows, .sc = &sc};
+        p.y1 = band_end(r, p.y0);
         double t0 = now_ms();
-        if (!r->cleared) fb_clear_visibility(&r->fb, y0, y1);
-        for (size_t c = 0; c < r->job_first; c++) {
-            const chunk *ch = &r->chunks[c];
-            const worker *owner = &r->workers[ch->worker];
-            const uint32_t *offs = owner->offs + ch->offs;
-            for (uint32_t k = offs[b]; k < offs[b + 1]; k++) {
-                uint32_t idx = owner->bins.index[k];
-                wk->fragments += raster_tri(&owner->arena.tris[idx], record_id(ch->worker, idx),
-                                            y0, y1, &r->fb);
-            }
-        }
+        if (!r->cleared) fb_clear_visibility(&r->fb, p.y0, p.y1);
+        band_records(r, b, raster_record, &p);
         double t1 = now_ms();
         if (r->ids)
-            memcpy(r->ids + (size_t)y0 * r->w, r->fb.id + (size_t)y0 * r->w,
-                   sizeof(uint32_t) * (size_t)(y1 - y0) * r->w);
-        for (size_t c = 0; c < r->job_first; c++) {
-            const chunk *ch = &r->chunks[c];
-            const worker *owner = &r->workers[ch->worker];
-            const uint32_t *offs = owner->offs + ch->offs;
-            for (uint32_t k = offs[b]; k < offs[b + 1]; k++) {
-                uint32_t idx = owner->bins.index[k];
-                const tri *t = &owner->arena.tris[idx];
-                if ((t->col1 - t->col0) * (t->row1 - t->row0) <= RESOLVE_BY_RECORD)
-                    shade_resolve_record(&sc, &r->fb, t, owner->arena.attrs + idx * stride,
-                                         record_id(ch->worker, idx), y0, y1);
-            }
-        }
-        shade_resolve(&sc, &r->fb, y0, y1);
+            memcpy(r->ids + (size_t)p.y0 * r->w, r->fb.id + (size_t)p.y0 * r->w,
+                   sizeof(uint32_t) * (size_t)(p.y1 - p.y0) * r->w);
+        band_records(r, b, resolve_record, &p);
+        shade_resolve(&sc, &r->fb, p.y0, p.y1);
+        wk->fragments += p.fragments;
         wk->t_raster += t1 - t0;
         wk->t_resolve += now_ms() - t1;
     }
