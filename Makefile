@@ -122,6 +122,7 @@ test: deps
 	@$(MAKE) --no-print-directory test-asan
 	@$(MAKE) --no-print-directory test-clang
 	@$(MAKE) --no-print-directory test-neon
+	@$(MAKE) --no-print-directory test-core-aarch64
 
 # Every test binary in BUILD, run in turn; stops at the first failure.
 check: $(TESTS) $(BUILD)/illum
@@ -321,3 +322,191 @@ memcheck: all
 	valgrind --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite,indirect \
 	    --show-leak-kinds=definite,indirect $(BUILD)/illum render scenes/lights.gltf --size 64x48 \
 	    --threads 1 --mode gouraud --out $(BUILD)/memcheck/lights.exr
+
+# ---- Embedded core (issue 8) ------------------------------------------------
+#
+#   make core               build/core/libillum-core.a (worker threads) and
+#                           build/core-nothreads/libillum-core.a (ILLUM_THREADS=0:
+#                           the calling thread only, no pthreads), libc + libm
+#   make core-check         both, natively: the symbol checks, then test_fb_format,
+#                           test_core and the README example linked against the
+#                           core alone
+#   make test-core-aarch64  the same for aarch64 (the core with the NEON kernel,
+#                           cross-built with gcc-aarch64-linux-gnu), run under
+#                           qemu-aarch64; after core-check. Part of make test
+#   make core-size          text + data of libillum-core.a at -Os, x86-64 and aarch64
+#
+# Variants are built by a recursive make of core-lib with CORE_BUILD (folder),
+# CORE_CC / CORE_TOOLS (compiler, binutils prefix), CORE_THREADS and CORE_OPT.
+
+# The core is every src/*.c but these. Whoever adds a file-format module, a
+# tool of the CLI or anything that needs a library beyond libc and libm adds
+# it here; the symbol check below fails the build when such a module slips in.
+#   file formats:  exr.c exr_read.c (OpenEXR), png.c (libpng), scene_gltf*
+#                  (scene_gltf.cpp is C++ and never in this wildcard;
+#                  scene_gltf_write.c writes files)
+#   the CLI:       main.c, cli_*.c
+#   tools (issue 6): analytic.c (ray-cast reference), compare.c (image error,
+#                  heatmap PNG), sheet.c (contact sheet, PNG)
+CORE_EXCLUDE = src/exr.c src/exr_read.c src/png.c $(wildcard src/scene_gltf*.c) \
+               src/main.c $(wildcard src/cli_*.c) \
+               src/analytic.c src/compare.c src/sheet.c
+
+CORE_CC      ?= $(CC)
+CORE_TOOLS   ?=
+CORE_BUILD   ?= build/core
+CORE_THREADS ?= 1
+CORE_OPT     ?= -O2
+CORE_ARCH    := $(shell $(CORE_CC) -dumpmachine 2>/dev/null | cut -d- -f1)
+ifeq ($(CORE_ARCH),aarch64)
+CORE_C = $(filter-out $(CORE_EXCLUDE) src/light_sse2.c src/light_avx2.c src/light_avx512.c, \
+                      $(wildcard src/*.c))
+else
+CORE_C = $(filter-out $(CORE_EXCLUDE) src/light_neon.c,$(wildcard src/*.c))
+endif
+CORE_OBJS    = $(CORE_C:src/%.c=$(CORE_BUILD)/%.o)
+CORE_LIB     = $(CORE_BUILD)/libillum-core.a
+CORE_CFLAGS  = -std=c11 $(CORE_OPT) -g $(WARN) -D_POSIX_C_SOURCE=200809L -fno-math-errno \
+               -DILLUM_THREADS=$(CORE_THREADS)
+# pthreads for the threaded variant only (glibc ≥ 2.34 has them in libc,
+# older ones need the flag).
+CORE_LIBS    = -lm $(if $(filter 0,$(CORE_THREADS)),,-lpthread)
+CORE_TESTS   = $(CORE_BUILD)/tests/test_fb_format $(CORE_BUILD)/tests/test_core
+# Run a core binary: directly, or under qemu-user for a cross build.
+CORE_RUN     ?=
+
+$(CORE_BUILD)/light_sse2.o:   CORE_ISAFLAGS = -msse2
+$(CORE_BUILD)/light_avx2.o:   CORE_ISAFLAGS = -mavx2 -mfma
+$(CORE_BUILD)/light_avx512.o: CORE_ISAFLAGS = -mavx512f -mavx2 -mfma
+
+$(CORE_BUILD)/%.o: src/%.c $(wildcard src/*.h include/illum/*.h)
+	@mkdir -p $(@D)
+	$(CORE_CC) $(CPPFLAGS) $(CORE_CFLAGS) $(CORE_ISAFLAGS) -c -o $@ $<
+
+$(CORE_LIB): $(CORE_OBJS)
+	@rm -f $@
+	$(CORE_TOOLS)ar rcs $@ $^
+
+# What the archive may reference: no OpenEXR, libpng, tinygltf or C++
+# symbol (nm), no pthread_* without threads, and every object links into a
+# program with libc and libm alone (--whole-archive: unused objects too).
+core-lib: $(CORE_LIB)
+	@bad=$$($(CORE_TOOLS)nm -u $(CORE_LIB) | awk 'NF { print $$NF }' | sort -u | \
+	    grep -E '^(exr_|png_|_Z|__cxa_|__gxx_|_Unwind_|tinygltf)$(if $(filter 0,$(CORE_THREADS)),|^pthread_)'); \
+	if [ -n "$$bad" ]; then echo "$(CORE_LIB) references what the core must not:" $$bad; exit 1; fi
+	@printf 'int main(void) { return 0; }\n' > $(CORE_BUILD)/linkcheck.c
+	$(CORE_CC) -o $(CORE_BUILD)/linkcheck $(CORE_BUILD)/linkcheck.c \
+	    -Wl,--whole-archive $(CORE_LIB) -Wl,--no-whole-archive $(CORE_LIBS)
+	@echo "$(CORE_LIB): $(words $(CORE_OBJS)) objects, libc + libm$(if $(filter 0,$(CORE_THREADS)),, + pthreads) only"
+
+# The core's tests and the README example, linked against the core alone.
+CORE_CMOCKA ?= $(shell pkg-config --libs cmocka)
+$(CORE_BUILD)/tests/%: tests/%.c $(CORE_LIB)
+	@mkdir -p $(@D)
+	$(CORE_CC) $(CPPFLAGS) $(CORE_CFLAGS) -o $@ $< $(CORE_LIB) $(CORE_CMOCKA) $(CORE_LIBS)
+
+# The example of "Embedding illum": the ```c block that holds embed.c, and the
+# output printed under it (the block after it), so the text is what runs.
+CORE_README ?= tests/README-embedding.md
+CORE_README_AWK = /^```/ { if (!inb) { inb = 1; lang = substr($$0, 4); buf = ""; next } \
+                    inb = 0; if (lang == "c" && buf ~ /embed\.c/) { code = buf; got = 1 } \
+                    else if (got == 1) { out = buf; got = 2 } next } \
+                  inb { buf = buf $$0 "\n" } \
+                  END { printf "%s", want == "code" ? code : out }
+$(CORE_BUILD)/embed: $(CORE_README) $(CORE_LIB)
+	@mkdir -p $(@D)
+	awk -v want=code '$(CORE_README_AWK)' $(CORE_README) > $@.c
+	awk -v want=out '$(CORE_README_AWK)' $(CORE_README) > $@.expected
+	@test -s $@.c && test -s $@.expected || { echo "no embed.c example in $(CORE_README)"; exit 1; }
+	$(CORE_CC) -std=c11 -Wall -Wextra -Wpedantic -Werror -Iinclude -o $@ $@.c $(CORE_LIB) $(CORE_LIBS)
+
+core-run: core-lib $(CORE_TESTS) $(CORE_BUILD)/embed
+	@for t in $(CORE_TESTS); do echo "== $(CORE_RUN) $$t"; $(CORE_RUN) $$t || exit 1; done
+	@echo "== $(CORE_RUN) $(CORE_BUILD)/embed"
+	@$(CORE_RUN) $(CORE_BUILD)/embed > $(CORE_BUILD)/embed.out && \
+	    diff -u $(CORE_BUILD)/embed.expected $(CORE_BUILD)/embed.out && cat $(CORE_BUILD)/embed.out
+
+.PHONY: core core-lib core-run core-check test-core-aarch64 core-size core-deps
+core:
+	@$(MAKE) --no-print-directory core-lib CORE_BUILD=build/core
+	@$(MAKE) --no-print-directory core-lib CORE_BUILD=build/core-nothreads CORE_THREADS=0
+
+core-check:
+	@$(MAKE) --no-print-directory core-run CORE_BUILD=build/core
+	@$(MAKE) --no-print-directory core-run CORE_BUILD=build/core-nothreads CORE_THREADS=0
+
+# The cross compiler, qemu-user and arm64 cmocka (as test-neon installs them).
+core-deps:
+ifneq ($(ARCH),aarch64)
+	@missing=""; for p in $(NEON_PACKAGES); do \
+	    dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' \
+	        || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	    echo "installing Debian packages:$$missing"; \
+	    if [ "$$(id -u)" = 0 ]; then sudo=; else sudo=sudo; fi; \
+	    { dpkg --print-foreign-architectures | grep -qx arm64 || $$sudo dpkg --add-architecture arm64; } && \
+	    $$sudo apt-get update -qq && \
+	    DEBIAN_FRONTEND=noninteractive $$sudo apt-get install -y -qq $$missing; \
+	fi
+endif
+
+CORE_QEMU = qemu-aarch64 -L /usr/aarch64-linux-gnu
+CORE_AARCH64 = CORE_CC=$(NEON_CC) CORE_TOOLS=aarch64-linux-gnu- \
+               CORE_CMOCKA="-L/usr/lib/aarch64-linux-gnu -lcmocka" CORE_RUN="$(CORE_QEMU)"
+# Without threads: built, checked and run. With threads: built and checked,
+# and run only where qemu-user runs a second thread — this workplace's
+# qemu-aarch64 7.2 hangs in a bare pthread_create + join, so a probe decides.
+test-core-aarch64: core-check core-deps
+ifeq ($(ARCH),aarch64)
+	@echo "test-core-aarch64: native aarch64, covered by core-check"
+else
+	@$(MAKE) --no-print-directory core-run CORE_BUILD=build/core-aarch64-nothreads \
+	    CORE_THREADS=0 $(CORE_AARCH64)
+	@$(MAKE) --no-print-directory core-lib CORE_BUILD=build/core-aarch64 $(CORE_AARCH64)
+	@printf '#include <pthread.h>\nstatic void *f(void *a) { return a; }\nint main(void) { pthread_t t; return pthread_create(&t, 0, f, 0) || pthread_join(t, 0); }\n' \
+	    > build/core-aarch64/threadprobe.c
+	@$(NEON_CC) -o build/core-aarch64/threadprobe build/core-aarch64/threadprobe.c -lpthread
+	@if timeout 20 $(CORE_QEMU) build/core-aarch64/threadprobe; then \
+	    $(MAKE) --no-print-directory core-run CORE_BUILD=build/core-aarch64 $(CORE_AARCH64); \
+	else \
+	    echo "test-core-aarch64: qemu-aarch64 cannot run a second thread here (pthread_create"; \
+	    echo "  hangs); the threaded aarch64 core is built and symbol-checked, its tests ran"; \
+	    echo "  in the ILLUM_THREADS=0 build above"; \
+	fi
+endif
+
+# Code size at -Os: text + data of the archive (size -t; .rodata counts as
+# text). x86-64's archive holds every kernel light_dispatch.c links — scalar,
+# SSE2, AVX2 and AVX-512 — so the report gives the archive, each kernel, and
+# the archive less SSE2 and AVX-512: scalar + the best SIMD kernel, the
+# configuration of the 150 KiB target (the dispatch has no switch to leave
+# the other two out yet). aarch64 ships scalar + NEON only.
+CORE_SIZE_MAX    = 153600
+CORE_SIZE_X86_CC = $(if $(filter x86_64,$(ARCH)),$(CC),x86_64-linux-gnu-gcc)
+CORE_SIZE_X86_TOOLS = $(if $(filter x86_64,$(ARCH)),,x86_64-linux-gnu-)
+CORE_SIZE_ARM_CC = $(if $(filter aarch64,$(ARCH)),$(CC),$(NEON_CC))
+CORE_SIZE_ARM_TOOLS = $(if $(filter aarch64,$(ARCH)),,aarch64-linux-gnu-)
+core-size: core-deps
+	@$(MAKE) --no-print-directory core-size-one CORE_NAME=x86-64 CORE_BUILD=build/core-size-x86_64 \
+	    CORE_OPT=-Os CORE_CC=$(CORE_SIZE_X86_CC) CORE_TOOLS=$(CORE_SIZE_X86_TOOLS)
+	@$(MAKE) --no-print-directory core-size-one CORE_NAME=aarch64 CORE_BUILD=build/core-size-aarch64 \
+	    CORE_OPT=-Os CORE_CC=$(CORE_SIZE_ARM_CC) CORE_TOOLS=$(CORE_SIZE_ARM_TOOLS)
+
+.PHONY: core-size-one
+core-size-one: $(CORE_LIB)
+	@$(CORE_TOOLS)size -t $(CORE_LIB) | awk -v name="$(CORE_NAME)" -v max=$(CORE_SIZE_MAX) ' \
+	    function kib(b) { return sprintf("%.1f KiB", b / 1024) } \
+	    NR == 1 { next } \
+	    $$NF == "(TOTALS)" { t = $$1; d = $$2; next } \
+	    { n = $$1 + $$2; if ($$6 ~ /^light_(scalar|sse2|avx2|avx512|neon)\.o$$/) k[$$6] = n; \
+	      else rest += n; if ($$6 ~ /^light_(sse2|avx512)\.o$$/) extra += n } \
+	    END { printf "libillum-core.a, %s, -Os: text %d + data %d = %d bytes (%s)\n", \
+	              name, t, d, t + d, kib(t + d); \
+	          printf "  pipeline, formats and dispatch %s;", kib(rest); \
+	          for (o in k) printf " %s %s;", o, kib(k[o]); printf "\n"; \
+	          s = t + d - extra; \
+	          printf "  scalar + best SIMD kernel: %s, target %s: %s\n", kib(s), kib(max), \
+	              s <= max ? "met" : "NOT met"; \
+	          if (extra) printf "  (the archive as built, with SSE2 and AVX-512 too: %s, %s)\n", \
+	              kib(t + d), t + d <= max ? "within the target" : "over the target" }'
