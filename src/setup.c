@@ -204,7 +204,8 @@ static void write_attrs(setup_ctx *ctx, const xform_mesh *xm, const xform_verts 
 }
 
 static illum_result emit(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv, source *s,
-                         const illum_material *mat, uint32_t material, const svert *const in[3]) {
+                         const illum_material *mat, uint32_t material, const svert *const in[3],
+                         bool fast) {
     int64_t area = ((int64_t)in[1]->x - in[0]->x) * ((int64_t)in[2]->y - in[0]->y) -
                    ((int64_t)in[2]->x - in[0]->x) * ((int64_t)in[1]->y - in[0]->y);
     if (area == 0) {
@@ -235,8 +236,11 @@ static illum_result emit(setup_ctx *ctx, const xform_mesh *xm, const xform_verts
     t.row1 = clamp32(ceil_div((int64_t)yhi - FIXED_HALF, FIXED_ONE), 0, H);
     t.col0 = clamp32(ceil_div((int64_t)xlo - FIXED_HALF, FIXED_ONE), 0, W);
     t.col1 = clamp32(ceil_div((int64_t)xhi - FIXED_HALF, FIXED_ONE), 0, W);
-    /* No pixel centre: an empty box, or a small one whose centres all miss. */
-    if (t.row0 >= t.row1 || t.col0 >= t.col1 || (raster_is_small(&t) && !raster_covers_any(&t))) {
+    /* No pixel centre: an empty box, or a small one whose centres all miss
+     * (a one-pixel box of the fast path was tested there already). */
+    bool one = (t.row1 - t.row0) * (t.col1 - t.col0) == 1;
+    if (t.row0 >= t.row1 || t.col0 >= t.col1 ||
+        (!(one && fast) && raster_is_small(&t) && !raster_covers_any(&t))) {
         ctx->stats.empty++;
         return ILLUM_OK;
     }
@@ -335,7 +339,7 @@ illum_result setup_triangles(setup_ctx *ctx, const scene_mesh *m, const xform_me
                 v[k].x = xv->sx[i], v[k].y = xv->sy[i], v[k].d = xv->d[i], v[k].inv_w = xv->inv_w[i];
                 v[k].k = k; /* b unused: the vertex is the source's own */
             }
-            r = emit(ctx, xm, xv, &s, mat, m->material, (const svert *const[3]){&v[0], &v[1], &v[2]});
+            r = emit(ctx, xm, xv, &s, mat, m->material, (const svert *const[3]){&v[0], &v[1], &v[2]}, true);
         } else {
             ctx->stats.clipped++;
             s.clipped = true;
@@ -355,7 +359,7 @@ illum_result setup_triangles(setup_ctx *ctx, const scene_mesh *m, const xform_me
             }
             for (int k = 1; k + 1 < n && r == ILLUM_OK; k++)
                 r = emit(ctx, xm, xv, &s, mat, m->material,
-                         (const svert *const[3]){&v[0], &v[k], &v[k + 1]});
+                         (const svert *const[3]){&v[0], &v[k], &v[k + 1]}, false);
         }
         if (r != ILLUM_OK) return r;
     }
