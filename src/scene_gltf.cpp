@@ -68,7 +68,8 @@ constexpr uint64_t MAX_SCENE_BYTES = 8ull << 30;
 /* Extensions a file may require. Texture extensions are accepted because
  * textures are ignored as a whole. */
 const char *const SUPPORTED_REQUIRED[] = {
-    "KHR_lights_punctual", "KHR_mesh_quantization", "KHR_texture_transform",
+    "KHR_lights_punctual", "KHR_mesh_quantization", "KHR_materials_emissive_strength",
+    "KHR_texture_transform",
     "KHR_texture_basisu",  "EXT_texture_webp",      "EXT_texture_avif",
     "MSFT_texture_dds",
 };
@@ -262,7 +263,7 @@ double len3(const double v[3]) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[
 /* ---- The loader ------------------------------------------------------- */
 
 struct decoded {
-    std::vector<float> pos, nrm; /* nrm empty: no normals */
+    std::vector<float> pos, nrm, col; /* nrm, col empty: none */
     std::vector<uint32_t> idx;   /* triangle list */
 };
 
@@ -293,7 +294,7 @@ class loader {
     uint64_t skipped_lines_ = 0, skipped_nopos_ = 0;
 
     enum warn_flag : unsigned {
-        W_NONFINITE = 1, W_MORPH = 2, W_COLOR = 4, W_TRAILING = 8, W_SINGULAR_LIGHT = 16,
+        W_NONFINITE = 1, W_MORPH = 2, W_TRAILING = 4, W_SINGULAR_LIGHT = 8,
     };
 
     [[noreturn]] void error(illum_result r, const char *fmt, ...) ILLUM_PRINTF(3, 4);
@@ -314,6 +315,7 @@ class loader {
     void check_nodes();
     void read_floats(int a, int want_comps, const char *what, std::vector<float> *out);
     void read_indices(int a, uint32_t vertex_count, std::vector<uint32_t> *out);
+    void read_colors(int a, std::vector<float> *out);
     const decoded *decode(int mesh, int prim);
     void compact(decoded *d);
     uint32_t material_index(int m);
@@ -740,8 +742,8 @@ void loader::take(uint64_t bytes) {
 void loader::read_floats(int a, int want_comps, const char *what, std::vector<float> *out) {
     const tinygltf::Accessor &acc = model_.accessors[(size_t)a];
     int nc = component_count(acc.type), ct = acc.componentType;
-    if (acc.type != TINYGLTF_TYPE_VEC3 || nc != want_comps)
-        error(ILLUM_PARSE_ERROR, "accessor %d: %s must be VEC3", a, what);
+    if (nc != want_comps || acc.type >= TINYGLTF_TYPE_MAT2)
+        error(ILLUM_PARSE_ERROR, "accessor %d: %s must be VEC%d", a, what, want_comps);
     if (ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT || ct == TINYGLTF_COMPONENT_TYPE_INT)
         error(ILLUM_PARSE_ERROR, "accessor %d: %s of componentType %d", a, what, ct);
     int cs = component_size(ct);
@@ -780,6 +782,26 @@ void loader::read_floats(int a, int want_comps, const char *what, std::vector<fl
                     read_component(vp + k * elem + (size_t)(c * cs), ct, acc.normalized);
         }
     }
+}
+
+/* COLOR_0 (SHADING.md §9): VEC3 or VEC4 (alpha dropped), float or
+ * normalised u8 / u16, as RGB. */
+void loader::read_colors(int a, std::vector<float> *out) {
+    const tinygltf::Accessor &acc = model_.accessors[(size_t)a];
+    int ct = acc.componentType, nc = component_count(acc.type);
+    bool ok_type = acc.type == TINYGLTF_TYPE_VEC3 || acc.type == TINYGLTF_TYPE_VEC4;
+    bool ok_comp = ct == TINYGLTF_COMPONENT_TYPE_FLOAT ||
+                   ((ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                     ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) && acc.normalized);
+    if (!ok_type || !ok_comp)
+        error(ILLUM_PARSE_ERROR, "accessor %d: COLOR_0 must be VEC3 or VEC4 of float or normalised "
+                                 "u8 / u16", a);
+    std::vector<float> all;
+    read_floats(a, nc, "COLOR_0", &all);
+    size_t n = acc.count;
+    out->resize(3 * n);
+    for (size_t i = 0; i < n; i++)
+        for (size_t c = 0; c < 3; c++) (*out)[3 * i + c] = all[(size_t)nc * i + c];
 }
 
 void loader::read_indices(int a, uint32_t vertex_count, std::vector<uint32_t> *out) {
@@ -825,14 +847,16 @@ void loader::compact(decoded *d) {
         for (int c = 0; c < 3; c++) {
             d->pos[3 * map[v] + (size_t)c] = d->pos[3 * v + (size_t)c];
             if (!d->nrm.empty()) d->nrm[3 * map[v] + (size_t)c] = d->nrm[3 * v + (size_t)c];
+            if (!d->col.empty()) d->col[3 * map[v] + (size_t)c] = d->col[3 * v + (size_t)c];
         }
     }
     d->pos.resize(3 * (size_t)used);
     d->pos.shrink_to_fit();
-    if (!d->nrm.empty()) {
-        d->nrm.resize(3 * (size_t)used);
-        d->nrm.shrink_to_fit();
-    }
+    for (std::vector<float> *v : {&d->nrm, &d->col})
+        if (!v->empty()) {
+            v->resize(3 * (size_t)used);
+            v->shrink_to_fit();
+        }
     for (uint32_t &i : d->idx) i = map[i];
 }
 
@@ -860,7 +884,13 @@ const decoded *loader::decode(int mesh, int prim) {
                       prim, model_.accessors[(size_t)na->second].count, nv);
             read_floats(na->second, 3, "NORMAL", &d->nrm);
         }
-        if (pr.attributes.count("COLOR_0")) warn_once(W_COLOR, "vertex colours (COLOR_0) ignored");
+        auto ca = pr.attributes.find("COLOR_0");
+        if (ca != pr.attributes.end()) {
+            if (model_.accessors[(size_t)ca->second].count != nv)
+                error(ILLUM_PARSE_ERROR, "mesh %d primitive %d: %zu colours for %u positions", mesh,
+                      prim, model_.accessors[(size_t)ca->second].count, nv);
+            read_colors(ca->second, &d->col);
+        }
         if (!pr.targets.empty()) warn_once(W_MORPH, "morph targets ignored (base shape drawn)");
 
         std::vector<uint32_t> seq;
@@ -907,7 +937,7 @@ const decoded *loader::decode(int mesh, int prim) {
 
 /* SHADING.md §4 for every material of the file, in file order. */
 void loader::add_materials() {
-    bool textures = !model_.textures.empty() || !model_.images.empty(), emission = false;
+    bool textures = !model_.textures.empty() || !model_.images.empty();
     for (size_t i = 0; i < model_.materials.size(); i++) {
         const tinygltf::Material &gm = model_.materials[i];
         const auto &pbr = gm.pbrMetallicRoughness;
@@ -959,7 +989,27 @@ void loader::add_materials() {
             gm.normalTexture.index >= 0 || gm.occlusionTexture.index >= 0 ||
             gm.emissiveTexture.index >= 0)
             textures = true;
-        for (double e : gm.emissiveFactor) emission = emission || e != 0.0;
+        /* SHADING.md §9: emissiveFactor × KHR_materials_emissive_strength;
+         * extras.illum.emissive (exact, as the writer stores it) wins. */
+        double em[3] = {0, 0, 0}, strength = 1.0;
+        if (gm.emissiveFactor.size() == 3)
+            for (int c = 0; c < 3; c++) em[c] = gm.emissiveFactor[(size_t)c];
+        auto es = gm.extensions.find("KHR_materials_emissive_strength");
+        if (es != gm.extensions.end()) {
+            const tinygltf::Value &v = member(es->second, "emissiveStrength");
+            if (v.IsNumber()) strength = v.GetNumberAsDouble();
+        }
+        for (double &e : em) e *= strength;
+        if (ill.IsObject() && ill.Has("emissive")) {
+            const tinygltf::Value &v = ill.Get("emissive");
+            bool ok = v.IsArray() && v.ArrayLen() == 3;
+            for (int c = 0; ok && c < 3; c++) ok = v.Get(c).IsNumber();
+            if (ok)
+                for (int c = 0; c < 3; c++) em[c] = v.Get(c).GetNumberAsDouble();
+            else
+                warn("material %zu: extras.illum.emissive is not 3 numbers (ignored)", i);
+        }
+        for (int c = 0; c < 3; c++) im.emissive[c] = (float)em[c];
         uint32_t idx;
         illum_result res = illum_scene_add_material(scene_, &im, &idx);
         if (res != ILLUM_OK) error(res, "material %zu: %s", i, illum_result_str(res));
@@ -967,15 +1017,18 @@ void loader::add_materials() {
     }
     if (textures) warn("textures ignored (%zu textures, %zu images)", model_.textures.size(),
                        model_.images.size());
-    if (emission) warn("emission ignored (emissiveFactor)");
 }
 
 uint32_t loader::material_index(int m) {
     if (m >= 0) return material_map_[(size_t)m];
     if (default_material_ < 0) {
         /* SHADING.md §4: a primitive without a material. */
-        illum_material im = {{0.8f, 0.8f, 0.8f}, {0.8f, 0.8f, 0.8f}, {0.04f, 0.04f, 0.04f}, 32.0f,
-                             false};
+        illum_material im = {};
+        for (int c = 0; c < 3; c++) {
+            im.ka[c] = im.kd[c] = 0.8f;
+            im.ks[c] = 0.04f;
+        }
+        im.shininess = 32.0f;
         uint32_t idx;
         illum_result res = illum_scene_add_material(scene_, &im, &idx);
         if (res != ILLUM_OK) error(res, "default material: %s", illum_result_str(res));
@@ -1158,7 +1211,8 @@ void loader::build(illum_scene *s) {
             for (size_t p = 0; p < gm.primitives.size(); p++) {
                 const decoded *d = decode(nd.mesh, (int)p);
                 if (!d || d->idx.empty()) continue;
-                take((d->pos.size() + d->nrm.size()) * sizeof(float) + d->idx.size() * 4);
+                take((d->pos.size() + d->nrm.size() + d->col.size()) * sizeof(float) +
+                     d->idx.size() * 4);
                 std::vector<uint32_t> swapped;
                 const uint32_t *idx = d->idx.data();
                 if (mirror) { /* glTF: a mirroring node turns its front faces clockwise */
@@ -1170,6 +1224,7 @@ void loader::build(illum_scene *s) {
                 illum_mesh m = {};
                 m.positions = d->pos.data();
                 m.normals = d->nrm.empty() ? nullptr : d->nrm.data();
+                m.colors = d->col.empty() ? nullptr : d->col.data();
                 m.indices = idx;
                 m.vertex_count = (uint32_t)(d->pos.size() / 3);
                 m.index_count = (uint32_t)d->idx.size();

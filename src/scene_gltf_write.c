@@ -18,9 +18,10 @@
  *   - the camera as a node whose matrix is the inverse of the (rigid) view;
  *     exact for axis-aligned views such as those of BENCH.md, within float
  *     rounding for others;
- *   - materials as extras.illum {ka, kd, ks, shininess} (SHADING.md §4:
+ *   - materials as extras.illum {ka, kd, ks, shininess, emissive} (SHADING.md §4:
  *     they win over the PBR factors, which are only an approximation for
- *     other viewers); the ambient as the scene's extras.illum.ambient.
+ *     other viewers); the ambient as the scene's extras.illum.ambient;
+ *   - vertex colours as COLOR_0 (VEC3 float).
  * Identical normal and index arrays of different meshes share one accessor
  * (the 64 spheres of spheres-S share theirs), found by hash and compare.
  */
@@ -39,14 +40,14 @@ typedef struct wr_array {
     const void *data;  /* the bytes to write (host floats / uint32) */
     uint64_t bytes, offset, hash;
     uint32_t count;    /* elements */
-    int kind;          /* 0 positions, 1 normals, 2 indices */
+    int kind;          /* 0 positions, 1 normals, 2 indices, 3 colours */
     size_t mesh;       /* the mesh it came from (positions: min/max) */
 } wr_array;
 
 /* Per written mesh: its accessors. */
 typedef struct wr_mesh {
     size_t mesh;
-    size_t pos, nrm, idx; /* accessor indices; nrm = SIZE_MAX: none */
+    size_t pos, nrm, idx, col; /* accessor indices; nrm, col = SIZE_MAX: none */
     uint32_t *swapped;    /* owned: mirrored meshes' indices */
 } wr_mesh;
 
@@ -187,7 +188,7 @@ static bool scene_values_ok(const illum_scene *s, const illum_logger *log) {
     for (size_t i = 0; i < s->material_count; i++) {
         const illum_material *m = &s->materials[i];
         if (!finite_n(m->ka, 3) || !finite_n(m->kd, 3) || !finite_n(m->ks, 3) ||
-            !isfinite(m->shininess)) {
+            !finite_n(m->emissive, 3) || !isfinite(m->shininess)) {
             illum_log(log, ILLUM_LOG_ERROR, "write glTF: material %zu has a non-finite value", i);
             return false;
         }
@@ -256,9 +257,15 @@ static void write_json(FILE *f, const illum_scene *s, const char *bin_path, uint
                        size_t mesh_count) {
     /* Every section ends with a comma; asset comes last and closes. */
     fputs("{\n", f);
+    bool strength = false;
+    for (size_t i = 0; i < s->material_count; i++)
+        for (int c = 0; c < 3; c++) strength = strength || s->materials[i].emissive[c] > 1.0f;
+    if (s->light_count || strength)
+        fprintf(f, "\"extensionsUsed\":[%s%s%s],\n", s->light_count ? "\"KHR_lights_punctual\"" : "",
+                s->light_count && strength ? "," : "",
+                strength ? "\"KHR_materials_emissive_strength\"" : "");
     if (s->light_count) {
-        fputs("\"extensionsUsed\":[\"KHR_lights_punctual\"],\n"
-              "\"extensions\":{\"KHR_lights_punctual\":{\"lights\":[\n", f);
+        fputs("\"extensions\":{\"KHR_lights_punctual\":{\"lights\":[\n", f);
         for (size_t i = 0; i < s->light_count; i++) {
             const illum_light *l = &s->lights[i];
             const char *type = l->type == ILLUM_LIGHT_POINT  ? "point"
@@ -336,6 +343,7 @@ static void write_json(FILE *f, const illum_scene *s, const char *bin_path, uint
         const wr_mesh *w = &meshes[i];
         fprintf(f, "%s{\"primitives\":[{\"attributes\":{\"POSITION\":%zu", i ? ",\n" : "", w->pos);
         if (w->nrm != SIZE_MAX) fprintf(f, ",\"NORMAL\":%zu", w->nrm);
+        if (w->col != SIZE_MAX) fprintf(f, ",\"COLOR_0\":%zu", w->col);
         fprintf(f, "},\"indices\":%zu,\"material\":%u,\"mode\":4}]}", w->idx,
                 s->meshes[w->mesh].material);
     }
@@ -349,15 +357,35 @@ static void write_json(FILE *f, const illum_scene *s, const char *bin_path, uint
         fprintf(f, "%s{\"name\":\"material %zu\",\"pbrMetallicRoughness\":{\"baseColorFactor\":",
                 i ? ",\n" : "", i);
         write_vec(f, base, 4);
-        fprintf(f, ",\"metallicFactor\":0,\"roughnessFactor\":%.9g},\"doubleSided\":%s,"
-                   "\"extras\":{\"illum\":{\"ka\":",
+        fprintf(f, ",\"metallicFactor\":0,\"roughnessFactor\":%.9g},\"doubleSided\":%s,",
                 rough > 1.0 ? 1.0 : rough, m->double_sided ? "true" : "false");
+        /* Emission: emissiveFactor in [0, 1] (× KHR_materials_emissive_strength
+         * beyond) for other viewers; the exact value in extras.illum. */
+        float emax = fmaxf(m->emissive[0], fmaxf(m->emissive[1], m->emissive[2]));
+        bool emissive = emax > 0.0f;
+        if (emissive) {
+            float scale = emax > 1.0f ? emax : 1.0f;
+            float ef[3];
+            for (int c = 0; c < 3; c++) ef[c] = clampf(m->emissive[c] / scale, 0.0f, 1.0f);
+            fputs("\"emissiveFactor\":", f);
+            write_vec(f, ef, 3);
+            if (scale > 1.0f)
+                fprintf(f, ",\"extensions\":{\"KHR_materials_emissive_strength\":"
+                           "{\"emissiveStrength\":%.9g}}", (double)scale);
+            fputc(',', f);
+        }
+        fputs("\"extras\":{\"illum\":{\"ka\":", f);
         write_vec(f, m->ka, 3);
         fputs(",\"kd\":", f);
         write_vec(f, m->kd, 3);
         fputs(",\"ks\":", f);
         write_vec(f, m->ks, 3);
-        fprintf(f, ",\"shininess\":%.9g}}}", (double)m->shininess);
+        fprintf(f, ",\"shininess\":%.9g", (double)m->shininess);
+        if (emissive) {
+            fputs(",\"emissive\":", f);
+            write_vec(f, m->emissive, 3);
+        }
+        fputs("}}}", f);
     }
     if (s->material_count) fputs("],\n", f);
     if (array_count) /* nothing drawn: no buffer (one of 0 bytes is no glTF) */
@@ -407,9 +435,9 @@ illum_result illum_scene_write_gltf(const illum_scene *s, const char *path,
 
     illum_result res = ILLUM_OUT_OF_MEMORY;
     char *bin_path = bin_path_for(path), *bin_tmp = NULL, *json_tmp = NULL;
-    wr_plan plan = {.arrays = calloc(3 * s->mesh_count + 1, sizeof(wr_array))};
+    wr_plan plan = {.arrays = calloc(4 * s->mesh_count + 1, sizeof(wr_array))};
     size_t slots = 16;
-    while (slots < 6 * s->mesh_count + 1) slots *= 2;
+    while (slots < 8 * s->mesh_count + 1) slots *= 2;
     plan.table = calloc(slots, sizeof(size_t));
     plan.mask = slots - 1;
     wr_mesh *meshes = calloc(s->mesh_count + 1, sizeof *meshes);
@@ -427,6 +455,7 @@ illum_result illum_scene_write_gltf(const illum_scene *s, const char *path,
         uint64_t vb = (uint64_t)m->vertex_count * 12, ib = (uint64_t)m->triangle_count * 12;
         w->pos = add_array(&plan, m->positions, vb, m->vertex_count, 0, i);
         w->nrm = m->normals ? add_array(&plan, m->normals, vb, m->vertex_count, 1, i) : SIZE_MAX;
+        w->col = m->colors ? add_array(&plan, m->colors, vb, m->vertex_count, 3, i) : SIZE_MAX;
         const uint32_t *idx = m->indices;
         if (det3f(m->transform) < 0.0) { /* the importer swaps these back */
             w->swapped = malloc((size_t)ib);

@@ -666,6 +666,41 @@ static void test_shared_vertices_compacted(void **state) {
     illum_scene_destroy(s);
 }
 
+/* COLOR_0: VEC4 of normalised u8 (alpha dropped), and VEC3 float. */
+static void test_vertex_colors(void **state) {
+    (void)state;
+    bin b = tri_bin();
+    uint8_t c8[12] = {255, 0, 0, 7, 0, 255, 0, 7, 51, 102, 255, 7};
+    float c32[9] = {0.5f, 0.25f, 2.0f, 0, 0, 0, 1, 1, 1};
+    size_t o8 = put(&b, c8, sizeof c8), o32 = put(&b, c32, sizeof c32);
+    char j[4096];
+    snprintf(j, sizeof j,
+             "{" ASSET ",\"buffers\":[@BUF@],\"bufferViews\":[{\"buffer\":0,\"byteLength\":36},"
+             "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":12},"
+             "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":36}],\"accessors\":["
+             "{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"},"
+             "{\"bufferView\":1,\"componentType\":5121,\"normalized\":true,\"count\":3,\"type\":\"VEC4\"},"
+             "{\"bufferView\":2,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"},"
+             "{\"bufferView\":1,\"componentType\":5121,\"count\":3,\"type\":\"VEC4\"}],"
+             "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0,\"COLOR_0\":1}},"
+             "{\"attributes\":{\"POSITION\":0,\"COLOR_0\":2}}]},"
+             "{\"primitives\":[{\"attributes\":{\"POSITION\":0,\"COLOR_0\":3}}]}],"
+             "\"scenes\":[{\"nodes\":[0]},{\"nodes\":[1]}],\"nodes\":[{\"mesh\":0},{\"mesh\":1}]}",
+             o8, o32);
+    capture cap = {0};
+    illum_scene *s;
+    assert_int_equal(load(j, &b, &cap, &s), ILLUM_OK);
+    assert_int_equal(cap.warnings, 0);
+    const float want8[9] = {1, 0, 0, 0, 1, 0, 0.2f, 0.4f, 1};
+    assert_memory_equal(s->meshes[0].colors, want8, sizeof want8);
+    assert_memory_equal(s->meshes[1].colors, c32, sizeof c32);
+    illum_scene_destroy(s);
+    /* u8 colours that are not normalised: no glTF. */
+    cap = (capture){0};
+    assert_int_equal(load_opts(j, &b, 2, 0, &cap, &s), ILLUM_PARSE_ERROR);
+    assert_non_null(strstr(cap.text, "COLOR_0"));
+}
+
 static void test_interleaved_sparse_normalized(void **state) {
     (void)state;
     /* Interleaved position + normal, stride 24; then a sparse override of
@@ -942,7 +977,8 @@ static void test_materials(void **state) {
         "\"shininess\":7}}},"
         /* 4: every field given. */
         "{\"extras\":{\"illum\":{\"ka\":[0.01,0.02,0.03],\"kd\":[0.1,0.2,0.3],\"ks\":[0.4,0.5,0.6],"
-        "\"shininess\":0}}}],"
+        "\"shininess\":0}},\"emissiveFactor\":[0.5,0.25,1],"
+        "\"extensions\":{\"KHR_materials_emissive_strength\":{\"emissiveStrength\":4}}}],"
         "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"material\":4},"
         "{\"attributes\":{\"POSITION\":0}}]}],\"nodes\":[{\"mesh\":0}]}";
     capture cap = {0};
@@ -963,6 +999,9 @@ static void test_materials(void **state) {
                 m[3].shininess == 7.0f);
     assert_true(m[4].ka[2] == 0.03f && m[4].kd[2] == 0.3f && m[4].ks[2] == 0.6f &&
                 m[4].shininess == 0.0f);
+    /* Emission: emissiveFactor × KHR_materials_emissive_strength. */
+    assert_true(m[4].emissive[0] == 2.0f && m[4].emissive[1] == 1.0f && m[4].emissive[2] == 4.0f);
+    assert_true(m[0].emissive[0] == 0.0f && m[5].emissive[2] == 0.0f);
     assert_int_equal(s->meshes[0].material, 4);
     assert_int_equal(s->meshes[1].material, 5);
     assert_true(m[5].kd[0] == 0.8f);
@@ -1393,6 +1432,7 @@ int main(void) {
         cmocka_unit_test(test_minimal_triangle),
         cmocka_unit_test(test_index_types_and_modes),
         cmocka_unit_test(test_shared_vertices_compacted),
+        cmocka_unit_test(test_vertex_colors),
         cmocka_unit_test(test_interleaved_sparse_normalized),
         cmocka_unit_test(test_transforms_and_winding),
         cmocka_unit_test(test_scenes),

@@ -80,12 +80,15 @@ static void tmp_path(char *out, size_t n, const char *name) {
 static illum_scene *make_scene(void) {
     illum_scene *s;
     assert_int_equal(illum_scene_create(NULL, &s), ILLUM_OK);
-    illum_material m0 = {{0.1f, 0.2f, 0.3f}, {0.7f, 0.6f, 0.5f}, {0.3f, 0.3f, 0.3f}, 17.5f, false};
-    illum_material m1 = {{0.0f, 0.0f, 0.0f}, {1.0f / 3.0f, 0.25f, 2.0f}, {0.04f, 0.04f, 0.04f}, 0.0f,
-                         true};
-    uint32_t i0, i1;
+    illum_material m0 = {.ka = {0.1f, 0.2f, 0.3f}, .kd = {0.7f, 0.6f, 0.5f},
+                         .ks = {0.3f, 0.3f, 0.3f}, .shininess = 17.5f};
+    illum_material m1 = {.kd = {1.0f / 3.0f, 0.25f, 2.0f}, .ks = {0.04f, 0.04f, 0.04f},
+                         .double_sided = true, .emissive = {2.5f, 0.1f, 0.0f}};
+    illum_material m2 = {.kd = {0.5f, 0.5f, 0.5f}, .emissive = {0.3f, 0.2f, 1.0f / 7.0f}};
+    uint32_t i0, i1, i2;
     assert_int_equal(illum_scene_add_material(s, &m0, &i0), ILLUM_OK);
     assert_int_equal(illum_scene_add_material(s, &m1, &i1), ILLUM_OK);
+    assert_int_equal(illum_scene_add_material(s, &m2, &i2), ILLUM_OK);
     /* A tetrahedron with normals; again mirrored and without normals. */
     const float pos[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1.0f / 3.0f};
     const float nrm[12] = {-0.57735f, -0.57735f, -0.57735f, 1, 0, 0, 0, 1, 0, 0, 0, 1};
@@ -101,6 +104,11 @@ static illum_scene *make_scene(void) {
     assert_int_equal(illum_scene_add_mesh(s, &b), ILLUM_OK);
     illum_mesh empty = {.positions = pos, .vertex_count = 0, .material = i0};
     assert_int_equal(illum_scene_add_mesh(s, &empty), ILLUM_OK); /* draws nothing */
+    const float col[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0.5f, 0.25f, 1.0f / 3.0f};
+    illum_mesh colored = a;
+    colored.colors = col;
+    colored.material = i2;
+    assert_int_equal(illum_scene_add_mesh(s, &colored), ILLUM_OK);
     illum_mesh c = a; /* shares normals and indices with a */
     const float shifted[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 5, 0, 0, 1};
     memcpy(c.transform, shifted, sizeof shifted);
@@ -154,12 +162,16 @@ static void assert_same_scene(const illum_scene *a, const illum_scene *b) {
         assert_memory_equal(x->positions, y->positions, x->vertex_count * 12u);
         assert_int_equal(x->normals == NULL, y->normals == NULL);
         if (x->normals) assert_memory_equal(x->normals, y->normals, x->vertex_count * 12u);
+        assert_int_equal(x->colors == NULL, y->colors == NULL);
+        if (x->colors) assert_memory_equal(x->colors, y->colors, x->vertex_count * 12u);
         assert_memory_equal(x->indices, y->indices, x->triangle_count * 12u);
         assert_memory_equal(x->transform, y->transform, sizeof x->transform);
         assert_memory_equal(&a->materials[x->material], &b->materials[y->material],
                             offsetof(illum_material, double_sided));
         assert_int_equal(a->materials[x->material].double_sided,
                          b->materials[y->material].double_sided);
+        assert_memory_equal(a->materials[x->material].emissive, b->materials[y->material].emissive,
+                            sizeof(float[3]));
     }
     assert_int_equal(j, b->mesh_count);
     assert_int_equal(a->light_count, b->light_count);
@@ -262,7 +274,7 @@ static void test_round_trip(void **state) {
     assert_int_equal(illum_scene_write_gltf(s, p, NULL), ILLUM_OK);
     assert_int_equal(count_files(), 2);
     illum_scene *t = reload(p);
-    assert_int_equal(t->mesh_count, 3);
+    assert_int_equal(t->mesh_count, 4);
     assert_same_scene(s, t);
     /* The mirrored mesh came back with its own winding (the writer swapped,
      * the importer swapped back). */
