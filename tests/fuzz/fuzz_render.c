@@ -69,22 +69,6 @@ static void render_amount(render_reader *r, float *v, int n) {
     for (int i = 0; i < n; i++) v[i] = fabsf(render_value(r, true));
 }
 
-/* Can a channel's true value overflow float: ambient or a light (at the
- * attenuation cap 1e8) times a reflectance beyond FLT_MAX / 4? */
-static bool render_may_overflow(const float amb[3], const illum_material *mats, int nmat,
-                                const illum_light *lights, int nlights) {
-    for (int i = 0; i < nmat; i++)
-        for (int c = 0; c < 3; c++) {
-            double m = (double)mats[i].ka[c] * amb[c];
-            for (int k = 0; k < nlights; k++)
-                m += (double)lights[k].color[c] * lights[k].intensity * 1e8 *
-                     ((double)mats[i].kd[c] + mats[i].ks[c]);
-            if (!nlights) m += (double)mats[i].kd[c] + mats[i].ks[c]; /* the default light */
-            if (m > FLT_MAX / 4) return true;
-        }
-    return false;
-}
-
 /* Does a light's colour × intensity overflow float? */
 static bool render_light_overflows(const illum_light *lights, int nlights) {
     for (int k = 0; k < nlights; k++)
@@ -122,7 +106,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     render_amount(&rd, amb, 3);
     illum_scene_set_ambient(s, amb);
     int nmat = 1 + render_u8(&rd) % 3;
-    illum_material mats[3];
     illum_light lights[4];
     for (int i = 0; i < nmat; i++) {
         illum_material m = {0};
@@ -131,7 +114,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         render_amount(&rd, m.ks, 3);
         m.shininess = render_value(&rd, true);
         m.double_sided = render_u8(&rd) & 1;
-        mats[i] = m;
         if (illum_scene_add_material(s, &m, NULL) != ILLUM_OK) FUZZ_FAIL("add_material failed");
     }
     int nlights = render_u8(&rd) % 5;
@@ -174,16 +156,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         if (illum_renderer_create(&d, &r[k]) != ILLUM_OK) FUZZ_FAIL("renderer_create failed");
         illum_result res = illum_render(r[k], s);
         if (res != ILLUM_OK) FUZZ_FAIL("render failed: %s", illum_result_str(res));
-        /* Known bug B3 (tests/BUGS-found.md): Gouraud interpolation of an
-         * overflowed (+inf) vertex colour gives NaN or −inf where a weight
-         * is 0 or below. Tolerated while it stands; remove when fixed. */
-        bool b3 = d.shading == ILLUM_SHADING_GOURAUD && render_may_overflow(amb, mats, nmat, lights, nlights);
-        /* Known bug B4: a light whose colour × intensity overflows float
+        /* Known bug B4 (tests/BUGS-found.md): a light whose colour × intensity overflows float
          * gives NaN (inf · 0) where its attenuation or cone factor is 0. */
         bool b4 = render_light_overflows(lights, nlights);
         /* Known bug B5: a vertex ~1e20 from the eye, clipped, gives wrong
          * coverage, a Z outside [near, far] (negative) or NaN. */
-        fuzz_check_frame_z(r[k], b3 || b4 || huge, huge);
+        fuzz_check_frame_z(r[k], b4 || huge, huge);
     }
     illum_image a, b;
     illum_renderer_image(r[0], &a);
