@@ -69,11 +69,12 @@ static void render_amount(render_reader *r, float *v, int n) {
     for (int i = 0; i < n; i++) v[i] = fabsf(render_value(r, true));
 }
 
-/* Does a light's colour × intensity overflow float? */
+/* Can a light's colour × intensity × attenuation (at most 1e8) overflow
+ * float? */
 static bool render_light_overflows(const illum_light *lights, int nlights) {
     for (int k = 0; k < nlights; k++)
         for (int c = 0; c < 3; c++)
-            if ((double)lights[k].color[c] * lights[k].intensity > FLT_MAX) return true;
+            if ((double)lights[k].color[c] * lights[k].intensity * 1e8 > FLT_MAX) return true;
     return false;
 }
 
@@ -156,8 +157,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         if (illum_renderer_create(&d, &r[k]) != ILLUM_OK) FUZZ_FAIL("renderer_create failed");
         illum_result res = illum_render(r[k], s);
         if (res != ILLUM_OK) FUZZ_FAIL("render failed: %s", illum_result_str(res));
-        /* Known bug B4 (tests/BUGS-found.md): a light whose colour × intensity overflows float
-         * gives NaN (inf · 0) where its attenuation or cone factor is 0. */
+        /* Known bug B4 (tests/BUGS-found.md): a light whose colour ×
+         * intensity (× attenuation) overflows float gives NaN (inf · 0)
+         * where another of its factors is 0. */
         bool b4 = render_light_overflows(lights, nlights);
         /* Known bug B5: a vertex ~1e20 from the eye, clipped, gives wrong
          * coverage, a Z outside [near, far] (negative) or NaN. */
