@@ -5,7 +5,9 @@
  * Out: an illum_scene built through the scene C API (scene.h): one mesh per
  *      (drawn node, triangle primitive) in draw order (SHADING.md §5: depth
  *      first, children in listed order, primitives in order) with the
- *      node's model → world transform; materials per SHADING.md §4; the
+ *      node's model → world transform (a mirroring node's triangles with two
+ *      indices swapped, glTF's winding rule), normals and COLOR_0 when
+ *      present; materials per SHADING.md §4 (and the emission of §9); the
  *      KHR_lights_punctual lights of the drawn nodes in world space; the
  *      camera of §5; the ambient of the scene's extras.illum.
  * Space: glTF's world (right-handed, +Y up, metres), unchanged.
@@ -18,6 +20,10 @@
  * malformed file gives an illum_result and one message naming the file and
  * the problem, never a read out of bounds. Memory stays proportional to the
  * input, but for instanced geometry, which is capped by MAX_SCENE_BYTES.
+ *
+ * Textures are ignored: images are accepted undecoded (a no-op loader),
+ * external images are never opened (TINYGLTF_NO_EXTERNAL_IMAGE), and files
+ * are read only through the callbacks below (TINYGLTF_NO_FS).
  *
  * Exceptions: nlohmann::json keeps its exceptions (JSON_NOEXCEPTION would
  * turn each throw into abort()); tinygltf is built with TINYGLTF_NOEXCEPTION
