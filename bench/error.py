@@ -3,8 +3,9 @@
 
 For spheres-S, S in {4, 8, 16, 32, 64, 128, 256}, each shading mode (flat,
 Gouraud, Phong) and each precision class (exact, half, fast) with the best
-ISA, and each ISA (scalar, sse2, avx2, avx512 as the CPU has them) at the
-default class half:
+ISA, and for Gouraud and Phong (whose kernel runs per vertex or per pixel)
+each ISA (scalar, sse2, avx2, avx512 as the CPU has them) at the default
+class half:
 
   * time per frame: `illum bench` (2 threads, 1920x1080), the median of the
     timed frames after the warm-up frames;
@@ -25,9 +26,11 @@ against time, log scales, the Pareto front marked), error.md (the budget
 table for the README) and error.jsonl (the raw bench lines).
 
 Options: --sizes 4,8 (subset), --quick (S <= 64, fewer frames), --frames N,
---illum PATH, --out DIR. Needs matplotlib (the Makefile installs it with pip).
+--illum PATH, --out DIR, --replot CSV (redraw the plot and the tables from
+an error.csv without measuring). Needs matplotlib (the Makefile installs it with pip).
 """
 import argparse
+import concurrent.futures
 import csv
 import json
 import math
@@ -146,15 +149,15 @@ def plot(rows, path, best_isa):
     os.replace(tmp, path)
 
 
-def budget_table(rows, best_isa):
-    """For each RMS budget against the analytic spheres, the fastest
-    configuration that meets it."""
-    lines = ["| RMS budget (vs analytic) | fastest configuration | ms | RMS | max (both covered) |",
+def budget_table(rows, best_isa, key, what):
+    """For each budget on rows[key] (an error against the analytic spheres),
+    the fastest configuration that meets it."""
+    lines = ["| %s budget | fastest configuration | ms | RMS | max (both covered) |" % what,
              "|---|---|---|---|---|"]
     sel = [r for r in rows if r["isa"] == best_isa]
-    for k in range(4, 13):
+    for k in range(0, 13):
         b = 2.0 ** -k
-        ok = [r for r in sel if r["rms_analytic"] <= b]
+        ok = [r for r in sel if r[key] <= b]
         if not ok:
             lines.append("| 2^-%d = %.3g | none | | | |" % (k, b))
             continue
@@ -165,6 +168,37 @@ def budget_table(rows, best_isa):
     return "\n".join(lines)
 
 
+def read_csv(path):
+    rows = []
+    with open(path, newline="") as f:
+        for r in csv.DictReader(f):
+            for k, v in r.items():
+                if k in ("mode", "precision", "isa", "kernel"):
+                    continue
+                r[k] = int(v) if k in ("S", "triangles", "frames") or k.startswith("mismatch") else (
+                    float(v) if v != "" else math.inf)
+            rows.append(r)
+    return rows
+
+
+def write_outputs(rows, out, best_isa, header):
+    png_path = os.path.join(out, "error.png")
+    plot(rows, png_path, best_isa)
+    md = [header, "",
+          budget_table(rows, best_isa, "rms_analytic", "RMS (vs analytic, pixels covered in either)"), "",
+          budget_table(rows, best_isa, "max_both_analytic", "max (vs analytic, pixels covered in both)"), "",
+          "| S | mode | precision | isa | ms | RMS vs analytic | max (both) vs analytic | RMS vs ref. path | max vs same-mode ref. path |",
+          "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        md.append("| %d | %s | %s | %s | %.1f | %.3g | %.3g | %.3g | %.3g |"
+                  % (r["S"], r["mode"], r["precision"], r["isa"], r["median_ms"], r["rms_analytic"],
+                     r["max_both_analytic"], r["rms_refpath"], r["max_samemode"]))
+    with open(os.path.join(out, "error.md.tmp"), "w") as f:
+        f.write("\n".join(md) + "\n")
+    os.replace(os.path.join(out, "error.md.tmp"), os.path.join(out, "error.md"))
+    return png_path
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--illum", default="build/illum")
@@ -172,7 +206,15 @@ def main():
     ap.add_argument("--sizes", default="4,8,16,32,64,128,256")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--frames", type=int, default=0)
+    ap.add_argument("--replot", metavar="CSV", help="only redraw error.png and error.md from an error.csv")
     args = ap.parse_args()
+    if args.replot:
+        rows = read_csv(args.replot)
+        os.makedirs(args.out, exist_ok=True)
+        best_isa = max((r["isa"] for r in rows), key=lambda i: ALL_ISAS.index(i) if i in ALL_ISAS else -1)
+        write_outputs(rows, args.out, best_isa, "Redrawn from %s." % args.replot)
+        log("wrote %s and error.md from %s" % (os.path.join(args.out, "error.png"), args.replot))
+        return
     sizes = [int(s) for s in args.sizes.split(",")]
     if args.quick:
         sizes = [s for s in sizes if s <= 64]
@@ -190,8 +232,9 @@ def main():
         for mode in MODES:
             for prec in PRECISIONS:
                 configs.append((S, mode, prec, best_isa))
-            for isa in isas[:-1]:
-                configs.append((S, mode, "half", isa))
+            if mode != "flat":  # flat lights once per triangle: the ISA hardly shows
+                for isa in isas[:-1]:
+                    configs.append((S, mode, "half", isa))
     log("%d configurations, ISAs %s; timing first" % (len(configs), ",".join(isas)))
 
     benches = {}
@@ -216,15 +259,17 @@ def main():
             refs[mode] = os.path.join(work, "ref-%d-%s.exr" % (S, mode))
             render(illum, S, refs[mode], ["--mode", mode, "--reference"])
         ref_vs_analytic = compare(illum, analytic, refs["phong"])
-        for c in [c for c in configs if c[0] == S]:
-            _, mode, prec, isa = c
-            img = os.path.join(work, "img.exr")
+
+        def job(item):
+            n, (_, mode, prec, isa) = item
+            img = os.path.join(work, "img-%d.exr" % n)
             render(illum, S, img, ["--mode", mode, "--precision", prec, "--isa", isa])
             ea = compare(illum, analytic, img)
             er = compare(illum, refs["phong"], img)
             em = compare(illum, refs[mode], img)
-            b = benches[c]
-            rows.append({
+            os.remove(img)
+            b = benches[(S, mode, prec, isa)]
+            return {
                 "S": S, "triangles": b["triangles"], "mode": mode, "precision": prec, "isa": isa,
                 "median_ms": b["median_ms"], "min_ms": b["min_ms"], "max_ms": b["max_ms"],
                 "frames": b["frames"], "kernel": b["kernel"],
@@ -235,8 +280,11 @@ def main():
                 "mismatch_refpath": er["coverage_mismatch"],
                 "max_samemode": em["max"], "rms_samemode": em["rms"],
                 "refpath_vs_analytic_rms": ref_vs_analytic["rms"],
-            })
-            os.remove(img)
+            }
+
+        # the timings are done: images and comparisons two at a time (2 cores)
+        with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
+            rows += list(pool.map(job, enumerate(c for c in configs if c[0] == S)))
         for p in refs.values():
             os.remove(p)
         log("spheres-%d done" % S)
@@ -250,29 +298,11 @@ def main():
         for r in rows:
             w.writerow({k: ("" if v is None else v) for k, v in r.items()})
     os.replace(csv_path + ".tmp", csv_path)
-    for r in rows:  # psnr null (= inf) never happens for these images; guard the plot anyway
-        for k in ("rms_analytic", "rms_refpath"):
-            r[k] = r[k] if r[k] is not None else 0.0
-    png_path = os.path.join(args.out, "error.png")
-    plot(rows, png_path, best_isa)
-
-    md = [
-        "Measured by `make bench-error` (%s) on %s, %s, %d threads, %dx%d; bench %.0f s, total %.0f s."
-        % (" ".join(sys.argv[1:]) or "defaults", platform.node() or "this machine", platform.processor()
-           or platform.machine(), THREADS, WIDTH, HEIGHT, t_bench, time.time() - t_start),
-        "",
-        budget_table(rows, best_isa),
-        "",
-        "| S | mode | precision | isa | ms | RMS vs analytic | max (both) vs analytic | RMS vs ref. path | max vs same-mode ref. path |",
-        "|---|---|---|---|---|---|---|---|---|",
-    ]
-    for r in rows:
-        md.append("| %d | %s | %s | %s | %.1f | %.3g | %.3g | %.3g | %.3g |"
-                  % (r["S"], r["mode"], r["precision"], r["isa"], r["median_ms"], r["rms_analytic"],
-                     r["max_both_analytic"], r["rms_refpath"], r["max_samemode"]))
-    with open(os.path.join(args.out, "error.md.tmp"), "w") as f:
-        f.write("\n".join(md) + "\n")
-    os.replace(os.path.join(args.out, "error.md.tmp"), os.path.join(args.out, "error.md"))
+    header = ("Measured by `make bench-error` (%s) on %s, %s, %d threads, %dx%d; bench %.0f s, total %.0f s."
+              % (" ".join(sys.argv[1:]) or "defaults", platform.node() or "this machine",
+                 platform.processor() or platform.machine(), THREADS, WIDTH, HEIGHT, t_bench,
+                 time.time() - t_start))
+    png_path = write_outputs(rows, args.out, best_isa, header)
     log("wrote %s, %s, error.md, error.jsonl in %.0f s" % (csv_path, png_path, time.time() - t_start))
 
 
