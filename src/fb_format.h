@@ -80,9 +80,9 @@ static inline unsigned fb_code(double v, const double *table, unsigned n, bool d
     for (unsigned step = n / 2; step; step >>= 1)
         if (table[k + step] <= v) k += step;
     if (!dither) return k;
-    /* table = levels: level[k] ≤ v < level[k + 1] (v < 1 = level[n − 1]). */
-    double f = (v - table[k]) / (table[k + 1] - table[k]);
-    return k + (f * 64.0 > (double)m + 0.5);
+    /* table = levels: level[k] ≤ v < level[k + 1] (v < 1 = level[n − 1]);
+     * f · 64 > m + ½ without the division (the step is positive). */
+    return k + ((v - table[k]) * 64.0 > ((double)m + 0.5) * (table[k + 1] - table[k]));
 }
 
 #endif
