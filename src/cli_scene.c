@@ -141,7 +141,7 @@ static void print_camera(const illum_scene *s) {
     double eye[3], fwd[3], up[3];
     for (int r = 0; r < 3; r++) {
         eye[r] = -(v[r * 4] * (double)v[12] + v[r * 4 + 1] * (double)v[13] +
-                   v[r * 4 + 2] * (double)v[14]);
+                   v[r * 4 + 2] * (double)v[14]) + 0.0;
         fwd[r] = -v[r * 4 + 2] + 0.0; /* + 0.0: no "-0" */
         up[r] = v[r * 4 + 1] + 0.0;
     }

@@ -1130,6 +1130,22 @@ void loader::set_camera(int node, const mat4 &w) {
             (float)-(axes[r][0] * eye[0] + axes[r][1] * eye[1] + axes[r][2] * eye[2]);
     }
     cam.view[15] = 1.0f;
+    /* The writer keeps the exact view in extras.illum.view (the inverse of
+     * the inverse is not always the same floats); used while it still
+     * matches the node, i.e. nobody moved the camera since. */
+    const tinygltf::Value &xv = member(member(model_.nodes[(size_t)node].extras, "illum"), "view");
+    if (xv.IsArray() && xv.ArrayLen() == 16) {
+        float exact[16];
+        bool match = true;
+        for (int i = 0; i < 16 && match; i++) {
+            const tinygltf::Value &e = xv.Get(i);
+            double v = e.IsNumber() ? e.GetNumberAsDouble() : NAN;
+            exact[i] = (float)v;
+            match = std::fabs(v - cam.view[i]) <= 1e-5 * (1.0 + std::fabs(v));
+        }
+        if (match) std::memcpy(cam.view, exact, sizeof exact);
+        else info("camera node %d: extras.illum.view does not match the node (ignored)", node);
+    }
     if (gc.type == "perspective") {
         cam.projection = ILLUM_PROJECTION_PERSPECTIVE;
         cam.yfov = (float)gc.perspective.yfov;

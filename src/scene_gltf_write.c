@@ -15,9 +15,10 @@
  *   - lights as KHR_lights_punctual nodes: the node's −Z column is the
  *     light's direction exactly (a matrix, not a quaternion, so no rounding),
  *     its translation the position;
- *   - the camera as a node whose matrix is the inverse of the (rigid) view;
- *     exact for axis-aligned views such as those of BENCH.md, within float
- *     rounding for others;
+ *   - the camera as a node whose matrix is the inverse of the (rigid) view,
+ *     in double, and the view itself in the node's extras.illum.view (the
+ *     importer uses it while it matches the node: inverting the inverse is
+ *     not always the same floats);
  *   - materials as extras.illum {ka, kd, ks, shininess, emissive} (SHADING.md §4:
  *     they win over the PBR factors, which are only an approximation for
  *     other viewers); the ambient as the scene's extras.illum.ambient;
@@ -318,7 +319,11 @@ static void write_json(FILE *f, const illum_scene *s, const char *bin_path, uint
                           (double)v[r * 4 + 2] * v[14]);
         m[15] = 1.0;
         for (int i = 0; i < 16; i++) fprintf(f, "%s%.17g", i ? "," : "", m[i] == 0.0 ? 0.0 : m[i]);
-        fputs("]}", f);
+        /* The importer would invert again, which is not always the same
+         * floats: the exact view goes beside it. */
+        fputs("],\"extras\":{\"illum\":{\"view\":", f);
+        write_vec(f, v, 16);
+        fputs("}}}", f);
     }
     fputs("],\n", f);
 

@@ -900,6 +900,20 @@ static void test_cameras(void **state) {
     assert_near(q[1], 0, 1e-6);
     assert_near(q[2], -1, 1e-6);
     illum_scene_destroy(s);
+    /* extras.illum.view (as the writer stores it) wins while it matches the
+     * node, and is ignored once it does not. */
+    const char *jv = "{" ASSET ",\"cameras\":[{\"type\":\"perspective\",\"perspective\":{\"yfov\":1,"
+                     "\"znear\":0.1}}],\"nodes\":[{\"camera\":0,\"translation\":[%s,0,0],\"extras\":"
+                     "{\"illum\":{\"view\":[1,0,0,0, 0,1,0,0, 0,0,1,0, -2.0000001,0,0,1]}}}]}";
+    char jj[1024];
+    snprintf(jj, sizeof jj, jv, "2");
+    assert_int_equal(load(jj, NULL, &cap, &s), ILLUM_OK);
+    assert_true(s->camera.view[12] == -2.0000001f);
+    illum_scene_destroy(s);
+    snprintf(jj, sizeof jj, jv, "3");
+    assert_int_equal(load(jj, NULL, &cap, &s), ILLUM_OK);
+    assert_true(s->camera.view[12] == -3.0f);
+    illum_scene_destroy(s);
     cap = (capture){0};
     assert_int_equal(load_opts(j, &b, 0, 4, &cap, &s), ILLUM_NOT_FOUND);
     assert_non_null(strstr(cap.text, "camera"));

@@ -289,6 +289,17 @@ static void test_round_trip(void **state) {
     illum_scene_destroy(u);
     illum_scene_destroy(t);
 
+    /* A rotated camera: its view comes back bit for bit too. */
+    for (int k = 0; k < 20; k++) {
+        float eye[3] = {(float)k * 0.37f - 3.0f, 1.0f + (float)(k % 3), 6.0f - (float)k * 0.2f};
+        float at[3] = {0.1f, -0.2f, 0.3f};
+        assert_int_equal(illum_camera_look_at(eye, at, NULL, &s->camera), ILLUM_OK);
+        assert_int_equal(illum_scene_write_gltf(s, p, NULL), ILLUM_OK);
+        t = reload(p);
+        assert_same_scene(s, t);
+        illum_scene_destroy(t);
+    }
+
     /* Orthographic camera, no lights, no camera: each comes back. */
     s->camera.projection = ILLUM_PROJECTION_ORTHOGRAPHIC;
     s->camera.ymag = 2.5f;
