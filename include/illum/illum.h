@@ -516,8 +516,7 @@ illum_result illum_scene_load_gltf_memory(const void *data, size_t size, const c
  * path with .gltf replaced), lights as KHR_lights_punctual, the camera as a
  * node, materials with extras.illum, the ambient in the scene's
  * extras.illum. illum_scene_load_gltf reads it back as the same scene, bit
- * for bit (but a rotated camera, within float rounding); meshes without
- * triangles are left out. Temporary files and rename, as the image
+ * for bit; meshes without triangles are left out. Temporary files and rename, as the image
  * writers. Results: ILLUM_INVALID_ARGUMENT (NULL or empty path, a
  * non-finite material, light, transform or ambient value, which JSON cannot
  * hold), ILLUM_IO_ERROR, ILLUM_OUT_OF_MEMORY. logger may be NULL. */
