@@ -362,12 +362,16 @@ ifeq ($(CORE_ARCH),aarch64)
 CORE_C = $(filter-out $(CORE_EXCLUDE) src/light_sse2.c src/light_avx2.c src/light_avx512.c, \
                       $(wildcard src/*.c))
 else
-CORE_C = $(filter-out $(CORE_EXCLUDE) src/light_neon.c,$(wildcard src/*.c))
+# x86-64: the scalar kernel and the AVX2 one (light_dispatch.c builds
+# without the others), within the size budget of issue 8.
+CORE_C = $(filter-out $(CORE_EXCLUDE) src/light_neon.c src/light_sse2.c src/light_avx512.c, \
+                      $(wildcard src/*.c))
+CORE_KERNELS = -DLIGHT_NO_SSE2 -DLIGHT_NO_AVX512
 endif
 CORE_OBJS    = $(CORE_C:src/%.c=$(CORE_BUILD)/%.o)
 CORE_LIB     = $(CORE_BUILD)/libillum-core.a
 CORE_CFLAGS  = -std=c11 $(CORE_OPT) -g $(WARN) -D_POSIX_C_SOURCE=200809L -fno-math-errno \
-               -DILLUM_THREADS=$(CORE_THREADS)
+               -DILLUM_THREADS=$(CORE_THREADS) $(CORE_KERNELS)
 # pthreads for the threaded variant only (glibc ≥ 2.34 has them in libc,
 # older ones need the flag).
 CORE_LIBS    = -lm $(if $(filter 0,$(CORE_THREADS)),,-lpthread)

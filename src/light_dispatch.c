@@ -20,6 +20,24 @@
 #define LIGHT_ARM64 1
 #endif
 
+/* A build may leave kernels out (the embedded core ships scalar + AVX2 on
+ * x86-64: make core): -DLIGHT_NO_SSE2, -DLIGHT_NO_AVX2, -DLIGHT_NO_AVX512. */
+#ifdef LIGHT_NO_SSE2
+#define HAS_SSE2 0
+#else
+#define HAS_SSE2 1
+#endif
+#ifdef LIGHT_NO_AVX2
+#define HAS_AVX2 0
+#else
+#define HAS_AVX2 1
+#endif
+#ifdef LIGHT_NO_AVX512
+#define HAS_AVX512 0
+#else
+#define HAS_AVX512 1
+#endif
+
 const char *illum_isa_name(illum_isa isa) {
     static const char *const names[ILLUM_ISA_COUNT] = {"default", "scalar", "sse2",
                                                        "avx2",    "avx512", "neon"};
@@ -34,13 +52,13 @@ bool light_isa_supported(illum_isa isa) {
     switch (isa) {
     case ILLUM_ISA_SCALAR: return true;
 #if LIGHT_X86
-    case ILLUM_ISA_SSE2: __builtin_cpu_init(); return __builtin_cpu_supports("sse2");
+    case ILLUM_ISA_SSE2: __builtin_cpu_init(); return HAS_SSE2 && __builtin_cpu_supports("sse2");
     case ILLUM_ISA_AVX2:
         __builtin_cpu_init();
-        return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+        return HAS_AVX2 && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
     case ILLUM_ISA_AVX512:
         __builtin_cpu_init();
-        return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx2") &&
+        return HAS_AVX512 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx2") &&
                __builtin_cpu_supports("fma");
 #elif LIGHT_ARM64
     case ILLUM_ISA_NEON: return true; /* Advanced SIMD is part of AArch64 */
@@ -83,16 +101,24 @@ static illum_isa effective_isa(illum_isa req) {
     if (req <= ILLUM_ISA_DEFAULT || req >= ILLUM_ISA_COUNT) return best;
     if (req == ILLUM_ISA_NEON || best == ILLUM_ISA_NEON) return best;
     if (best == ILLUM_ISA_SCALAR) return best;
-    return req < best ? req : best;
+    illum_isa isa = req < best ? req : best;
+    while (isa > ILLUM_ISA_SCALAR && !light_isa_supported(isa)) isa--; /* left out of this build */
+    return isa;
 }
 
 static light_batch_fn pick(illum_isa isa, illum_precision p, light_path path, bool blinn,
                            bool ambient) {
     switch (isa) {
 #if LIGHT_X86
+#if HAS_SSE2
     case ILLUM_ISA_SSE2: return light_select_sse2(p, path, blinn, ambient);
+#endif
+#if HAS_AVX2
     case ILLUM_ISA_AVX2: return light_select_avx2(p, path, blinn, ambient);
+#endif
+#if HAS_AVX512
     case ILLUM_ISA_AVX512: return light_select_avx512(p, path, blinn, ambient);
+#endif
 #elif LIGHT_ARM64
     case ILLUM_ISA_NEON: return light_select_neon(p, path, blinn, ambient);
 #endif
