@@ -232,8 +232,9 @@ void scene_bounds(const illum_scene *s, double centre[3], double *radius) {
             const scene_mesh *m = &s->meshes[i];
             if (m->triangle_count == 0) continue;
             const float *t = m->transform;
-            for (uint32_t v = 0; v < m->vertex_count; v++) {
-                const float *p = &m->positions[3 * v];
+            /* the drawn vertices: those the triangles use (repeats do no harm) */
+            for (uint64_t k = 0; k < 3 * (uint64_t)m->triangle_count; k++) {
+                const float *p = &m->positions[3 * m->indices[k]];
                 double w[3];
                 for (int r = 0; r < 3; r++)
                     w[r] = (double)t[r] * p[0] + (double)t[4 + r] * p[1] +

@@ -91,8 +91,10 @@ static void bounds_and_default_camera(void **state) {
     assert_true(c[0] == 0 && c[1] == 0 && c[2] == 0 && r == 1.0);
     uint32_t mi;
     assert_int_equal(illum_scene_add_material(s, &(illum_material){.kd = {1, 1, 1}}, &mi), ILLUM_OK);
-    const float pos[9] = {1, 2, 3, 5, 2, 3, 1, 6, 3};
-    illum_mesh m = {.positions = pos, .vertex_count = 3,
+    /* the fourth vertex is used by no triangle: not drawn, not counted */
+    const float pos[12] = {1, 2, 3, 5, 2, 3, 1, 6, 3, 1000, 1000, 1000};
+    const uint32_t idx[3] = {0, 1, 2};
+    illum_mesh m = {.positions = pos, .indices = idx, .index_count = 3, .vertex_count = 4,
                     .transform = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 10, 0, 0, 1}};
     assert_int_equal(illum_scene_add_mesh(s, &m), ILLUM_OK);
     scene_bounds(s, c, &r); /* box (11..15, 2..6, 3): centre (13, 4, 3), ρ = √8 */
