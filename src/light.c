@@ -6,6 +6,7 @@
 #include "light.h"
 #include "scene.h"
 
+#include <float.h>
 #include <math.h>
 
 size_t light_env_count(const illum_scene *scene) {
@@ -43,7 +44,11 @@ static void to_float(const light_src_d *in, light_src *out) {
     for (int c = 0; c < 3; c++) {
         out->pos[c] = (float)in->pos[c];
         out->dir[c] = (float)in->dir[c];
-        out->rgb[c] = (float)in->rgb[c];
+        /* colour × intensity beyond float: the largest float, not +inf,
+         * which would make inf · 0 = NaN wherever the light adds nothing
+         * (its cone, window or N·L is 0); what it does add still overflows
+         * the half output, and float32 to within a factor of its scale. */
+        out->rgb[c] = (float)fmin(fmax(in->rgb[c], -FLT_MAX), FLT_MAX);
     }
     out->inv_range = (float)in->inv_range;
     out->cos_outer = (float)in->cos_outer;
