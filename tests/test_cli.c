@@ -145,10 +145,56 @@ static void good_paths(void **state) {
     assert_int_equal(other_files(), 0);
 }
 
+/* Camera options against a scene with a known camera: spheres-S sits at
+ * (0, 0, 14) looking at the origin with a 40° field of view, so the same
+ * camera given on the command line renders the same colour and coverage
+ * (near and far differ, and with them only the depth values); another one
+ * renders something else. Then --orbit writes its numbered frames. */
+static void camera_options_and_orbit(void **state) {
+    (void)state;
+    int lines;
+    assert_int_equal(run("render spheres-6 --size 96x54 --out own.exr", &lines), 0);
+    assert_int_equal(run("render spheres-6 --size 96x54 --look-from 0,0,14 --look-at 0,0,0 --up 0,1,0 "
+                         "--fov 40 --out given.exr", &lines), 0);
+    assert_int_equal(run("compare own.exr given.exr --tolerance 0", &lines), 0);
+    assert_int_equal(run("render spheres-6 --size 96x54 --look-from 3,2,12 --out moved.exr", &lines), 0);
+    assert_int_equal(run("compare own.exr moved.exr --tolerance 0.001", &lines), 1);
+    assert_int_equal(run("render spheres-6 --size 96x54 --fit --out fit.exr", &lines), 0);
+    assert_int_equal(run("compare own.exr fit.exr --tolerance 0.001", &lines), 1);
+    assert_int_equal(run("render spheres-6 --size 96x54 --ortho 9 --ssaa 2 --background 0.5,0.5,0.5 "
+                         "--out ortho.exr", &lines), 0);
+    assert_int_equal(run("render spheres-6 --size 48x27 --orbit 3 --out frames/", &lines), 0);
+    char path[512];
+    struct stat sb;
+    for (int k = 0; k < 3; k++) {
+        snprintf(path, sizeof path, "%s/frames/frame-%04d.exr", dir, k);
+        assert_int_equal(stat(path, &sb), 0);
+        unlink(path);
+    }
+    snprintf(path, sizeof path, "%s/frames/frame-0003.exr", dir);
+    assert_int_not_equal(stat(path, &sb), 0);
+    snprintf(path, sizeof path, "%s/frames", dir);
+    rmdir(path);
+    static const char *const outs[] = {"own", "given", "moved", "fit", "ortho"};
+    for (size_t k = 0; k < sizeof outs / sizeof *outs; k++) {
+        snprintf(path, sizeof path, "%s/%s.exr", dir, outs[k]);
+        unlink(path);
+    }
+    /* bad camera options: one line, non-zero, nothing written */
+    assert_int_not_equal(run("render spheres-6 --look-from 0,0,0 --look-at 0,0,0 --out x1.exr", &lines), 0);
+    assert_int_equal(lines, 1);
+    assert_int_not_equal(run("render spheres-6 --look-from 1,2 --out x1.exr", &lines), 0);
+    assert_int_not_equal(run("render spheres-6 --fov 180 --out x1.exr", &lines), 0);
+    assert_int_not_equal(run("render spheres-6 --orbit 3 --out x1.exr", &lines), 0);
+    assert_int_not_equal(run("render spheres-6 --ssaa 9 --out x1.exr", &lines), 0);
+    assert_int_equal(other_files(), 0);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(error_paths),
         cmocka_unit_test(good_paths),
+        cmocka_unit_test(camera_options_and_orbit),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
