@@ -39,19 +39,40 @@
 #include <string.h>
 #include <time.h>
 
-#define CHUNK_TRIS 4096          /* triangles a chunk (the unit of setup) */
-#define CHUNK_RECORDS (CHUNK_TRIS * SETUP_MAX_RECORDS_PER_TRIANGLE) /* at most */
+#define CHUNK_TRIS 4096          /* triangles a chunk (the unit of setup), at most */
 #define JOB_CHUNKS 64            /* chunks a setup job */
-#define ARENA_RECORDS (1u << 18) /* records a worker holds before a flush */
+#define ARENA_RECORDS (1u << 18) /* records a worker holds before a flush, by default */
 #define MAX_CHUNKS 2048          /* chunks between flushes */
 #define MAX_BANDS 128            /* bands are at least 16 rows, more on tall images */
 #define RESOLVE_BY_RECORD 256    /* box size (pixels) up to which a record resolves itself */
 #define MAX_SIZE 16384
 
-/* Bins a worker holds: room for a whole chunk whose every record spans
- * every band, twice over. */
-static size_t bin_capacity(int nbands) {
-    return 2 * (size_t)CHUNK_RECORDS * (size_t)nbands;
+/* The fixed sizes that follow from a descriptor. */
+typedef struct sizes {
+    size_t arena;         /* records a worker holds */
+    uint32_t chunk_tris;  /* triangles a chunk: an arena holds four chunks' worst case */
+    size_t chunk_records; /* the most records a chunk can make */
+    size_t bins;          /* bins a worker holds: a chunk whose every record spans
+                             every band, twice over */
+    int band_rows, nbands;
+    uint32_t small_verts; /* a mesh up to chunk_tris triangles and this many
+                             vertices is one chunk with its own vertices */
+} sizes;
+
+static int band_rows_of(int height, int n);
+
+static sizes sizes_of(const illum_renderer_desc *d) {
+    sizes z;
+    z.arena = d->arena_records ? d->arena_records : ARENA_RECORDS;
+    size_t chunk = z.arena / (4 * SETUP_MAX_RECORDS_PER_TRIANGLE);
+    z.chunk_tris = (uint32_t)(chunk > CHUNK_TRIS ? CHUNK_TRIS : chunk < 32 ? 32 : chunk);
+    z.chunk_records = (size_t)z.chunk_tris * SETUP_MAX_RECORDS_PER_TRIANGLE;
+    int h = d->height * d->ssaa;
+    z.band_rows = band_rows_of(h, d->ssaa);
+    z.nbands = (h + z.band_rows - 1) / z.band_rows;
+    z.bins = 2 * z.chunk_records * (size_t)z.nbands;
+    z.small_verts = 2 * z.chunk_tris;
+    return z;
 }
 
 /* What each worker owns. */
@@ -88,6 +109,7 @@ struct illum_renderer {
     int nworkers, nbands, band_rows;
     int n, w, h;         /* SSAA factor and the sample grid (n·width × n·height) */
     bool tints;          /* Phong with vertex colours: records and G-buffer carry them */
+    sizes sz;
     float *out_rgba, *out_z; /* with SSAA: the pixels (rgba NULL with band output) */
     worker *workers;
     xform_verts shared;  /* the vertices of the big mesh being set up */
@@ -133,6 +155,7 @@ static bool desc_valid(const illum_renderer_desc *d) {
     return d->width >= 1 && d->height >= 1 && d->ssaa >= 1 && d->ssaa <= 8 &&
            (long)d->width * d->ssaa <= MAX_SIZE && (long)d->height * d->ssaa <= MAX_SIZE &&
            d->threads >= 1 && d->threads <= POOL_MAX_WORKERS &&
+           (d->arena_records == 0 || (d->arena_records >= 1024 && d->arena_records <= RECORD_MAX)) &&
            (unsigned)d->shading < ILLUM_SHADING_COUNT && (unsigned)d->specular < ILLUM_SPECULAR_COUNT &&
            (unsigned)d->precision < ILLUM_PRECISION_COUNT && (unsigned)d->isa < ILLUM_ISA_COUNT;
 }
@@ -157,14 +180,14 @@ static size_t bytes_per_vertex(illum_shading s) {
 
 /* The largest vertex count of the meshes that are set up from the shared
  * vertex planes (the others fit a worker's own). */
-static size_t small_mesh(const scene_mesh *m) {
-    return m->triangle_count <= CHUNK_TRIS && m->vertex_count <= 2 * CHUNK_TRIS;
+static bool small_mesh(const sizes *z, const scene_mesh *m) {
+    return m->triangle_count <= z->chunk_tris && m->vertex_count <= z->small_verts;
 }
 
-static size_t shared_vertices(const illum_scene *s) {
+static size_t shared_vertices(const sizes *z, const illum_scene *s) {
     size_t n = 0;
     for (size_t i = 0; s && i < s->mesh_count; i++)
-        if (!small_mesh(&s->meshes[i]) && s->meshes[i].vertex_count > n) n = s->meshes[i].vertex_count;
+        if (!small_mesh(z, &s->meshes[i]) && s->meshes[i].vertex_count > n) n = s->meshes[i].vertex_count;
     return n;
 }
 
@@ -173,22 +196,22 @@ static void footprint(const illum_renderer_desc *d, int nworkers, const illum_sc
     fb_layout l = layout_of(d);
     const size_t n = (size_t)d->ssaa, W = (size_t)d->width, H = (size_t)d->height;
     if (n > 1) l.rgba = false; /* samples' colour only band by band */
-    int rows = band_rows_of((int)(H * n), (int)n), nbands = ((int)(H * n) + rows - 1) / rows;
-    size_t bins = bin_capacity(nbands);
+    const sizes z = sizes_of(d);
+    int rows = z.band_rows, nbands = z.nbands;
     bool band_buffers = d->band_fn || n > 1;
     *f = (illum_footprint){0};
     f->bytes_per_pixel = n * n * fb_bytes_per_pixel(&l) +
                          (n > 1 ? (d->band_fn ? 0 : 4 * sizeof(float)) + (d->depth ? sizeof(float) : 0) : 0);
-    f->records = (size_t)nworkers * ARENA_RECORDS;
+    f->records = (size_t)nworkers * z.arena;
     bool tints = d->shading == ILLUM_SHADING_PHONG && s && scene_has_colors(s);
     if (tints && !d->reference) f->bytes_per_pixel += n * n * 3 * sizeof(float);
     f->bytes_per_record = sizeof(tri) + setup_attr_size(d->shading, tints) +
-                          (bins * sizeof(uint32_t) + ARENA_RECORDS - 1) / ARENA_RECORDS;
+                          (z.bins * sizeof(uint32_t) + z.arena - 1) / z.arena;
     f->bytes_per_vertex = bytes_per_vertex(d->shading);
-    f->vertices = shared_vertices(s);
+    f->vertices = shared_vertices(&z, s);
     f->fixed = sizeof(struct illum_renderer) + MAX_CHUNKS * sizeof(chunk) +
                (size_t)nworkers * (sizeof(worker) + sizeof(light_queue) +
-                                   2 * CHUNK_TRIS * f->bytes_per_vertex +
+                                   z.small_verts * f->bytes_per_vertex +
                                    MAX_CHUNKS * (size_t)(nbands + 1) * sizeof(uint32_t) +
                                    (band_buffers ? (size_t)rows * W * n * 4 * sizeof(float) : 0) +
                                    (d->band_fn && n > 1 ? (size_t)rows / n * W * 4 * sizeof(float) : 0)) +
@@ -212,10 +235,10 @@ static bool worker_init(illum_renderer *r, worker *wk) {
     const illum_allocator *a = &r->desc.allocator;
     size_t attr = setup_attr_size(r->desc.shading, false);
     wk->queue = illum_alloc(a, sizeof(light_queue));
-    wk->arena.tris = illum_alloc(a, ARENA_RECORDS * sizeof(tri));
-    wk->arena.attrs = illum_alloc(a, ARENA_RECORDS * attr);
-    wk->arena.cap = ARENA_RECORDS;
-    wk->bins.cap = bin_capacity(r->nbands);
+    wk->arena.tris = illum_alloc(a, r->sz.arena * sizeof(tri));
+    wk->arena.attrs = illum_alloc(a, r->sz.arena * attr);
+    wk->arena.cap = r->sz.arena;
+    wk->bins.cap = r->sz.bins;
     wk->bins.index = illum_alloc(a, wk->bins.cap * sizeof(uint32_t));
     wk->offs = illum_alloc(a, MAX_CHUNKS * (size_t)(r->nbands + 1) * sizeof(uint32_t));
     bool band_buffers = r->desc.band_fn || r->n > 1, band_out = r->desc.band_fn && r->n > 1;
@@ -224,7 +247,7 @@ static bool worker_init(illum_renderer *r, worker *wk) {
         wk->band_out = illum_alloc(a, (size_t)(r->band_rows / r->n) * r->desc.width * 4 * sizeof(float));
     return wk->queue && wk->arena.tris && wk->arena.attrs && wk->bins.index && wk->offs &&
            (!band_buffers || wk->band_rgba) && (!band_out || wk->band_out) &&
-           xform_verts_reserve(&wk->verts, 2 * CHUNK_TRIS, r->desc.shading == ILLUM_SHADING_GOURAUD, a);
+           xform_verts_reserve(&wk->verts, r->sz.small_verts, r->desc.shading == ILLUM_SHADING_GOURAUD, a);
 }
 
 /* An empty image (after create, or a failed frame). */
@@ -259,9 +282,10 @@ illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_render
     memset(r, 0, sizeof *r);
     r->desc = d;
     r->n = d.ssaa, r->w = d.width * d.ssaa, r->h = d.height * d.ssaa;
-    r->band_rows = band_rows_of(r->h, r->n);
-    r->nbands = (r->h + r->band_rows - 1) / r->band_rows;
-    r->flush_records = (size_t)ARENA_RECORDS * (size_t)d.threads;
+    r->sz = sizes_of(&d);
+    r->band_rows = r->sz.band_rows;
+    r->nbands = r->sz.nbands;
+    r->flush_records = r->sz.arena * (size_t)d.threads;
     r->job_chunks = JOB_CHUNKS;
     fb_layout l = layout_of(&d);
     if (r->n > 1) l.rgba = false;
@@ -325,18 +349,18 @@ illum_result illum_renderer_reserve(illum_renderer *r, const illum_scene *scene)
                   "the budget is %zu", fp.total, fp.vertices, r->desc.memory_budget);
         return ILLUM_TOO_LARGE;
     }
-    if (!xform_verts_reserve(&r->shared, shared_vertices(scene), r->desc.shading == ILLUM_SHADING_GOURAUD, a))
+    if (!xform_verts_reserve(&r->shared, shared_vertices(&r->sz, scene), r->desc.shading == ILLUM_SHADING_GOURAUD, a))
         return ILLUM_OUT_OF_MEMORY;
     bool tints = r->desc.shading == ILLUM_SHADING_PHONG && scene_has_colors(scene);
     if (tints != r->tints) { /* the records' layout changes: new arenas */
-        size_t size = ARENA_RECORDS * setup_attr_size(r->desc.shading, tints);
+        size_t size = r->sz.arena * setup_attr_size(r->desc.shading, tints);
         for (int w = 0; w < r->nworkers; w++) {
             illum_free(a, r->workers[w].arena.attrs);
             if (!(r->workers[w].arena.attrs = illum_alloc(a, size))) {
                 r->workers[w].arena.cap = 0;
                 return ILLUM_OUT_OF_MEMORY;
             }
-            r->workers[w].arena.cap = ARENA_RECORDS;
+            r->workers[w].arena.cap = r->sz.arena;
         }
         if (!r->desc.reference && !fb_tints(&r->fb, tints, a)) return ILLUM_OUT_OF_MEMORY;
         r->tints = tints;
@@ -434,8 +458,8 @@ static illum_result setup_chunk(illum_renderer *r, int w, chunk *c) {
 
 /* Does a worker have room for one more chunk (records and bins)? */
 static bool room(const illum_renderer *r, const worker *wk) {
-    return wk->arena.cap - wk->arena.count >= CHUNK_RECORDS &&
-           wk->bins.cap - wk->bins.count >= (size_t)CHUNK_RECORDS * (size_t)r->nbands;
+    return wk->arena.cap - wk->arena.count >= r->sz.chunk_records &&
+           wk->bins.cap - wk->bins.count >= r->sz.chunk_records * (size_t)r->nbands;
 }
 
 /* Chunks from job_first on, taken in turn by whichever worker is free; a
@@ -668,7 +692,7 @@ static illum_result geometry(illum_renderer *r) {
             continue;
         }
         illum_result res;
-        if (small_mesh(m)) {
+        if (small_mesh(&r->sz, m)) {
             res = queue_chunk(r, (uint32_t)i, 0, m->triangle_count, true);
         } else {
             /* A big mesh: its chunks share one vertex pass, so set up what is
@@ -677,8 +701,9 @@ static illum_result geometry(illum_renderer *r) {
             r->big_mesh = (uint32_t)i;
             r->big_xm = xm;
             run(r, job_vertices);
-            for (uint32_t t = 0; t < m->triangle_count && res == ILLUM_OK; t += CHUNK_TRIS) {
-                uint32_t end = m->triangle_count - t > CHUNK_TRIS ? t + CHUNK_TRIS : m->triangle_count;
+            const uint32_t ct = r->sz.chunk_tris;
+            for (uint32_t t = 0; t < m->triangle_count && res == ILLUM_OK; t += ct) {
+                uint32_t end = m->triangle_count - t > ct ? t + ct : m->triangle_count;
                 res = queue_chunk(r, (uint32_t)i, t, end, false);
             }
             if (res == ILLUM_OK) res = run_setup(r);

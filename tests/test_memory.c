@@ -166,11 +166,40 @@ static void bands_equal_the_full_image(void **state) {
     illum_scene_destroy(s);
 }
 
+/* A small record arena (a small device): far less memory, more flushes,
+ * the same image. */
+static void small_arena_same_image(void **state) {
+    (void)state;
+    illum_scene *s;
+    assert_int_equal(illum_scene_generate("spheres-20", NULL, &s), ILLUM_OK);
+    illum_renderer_desc big = {.width = 320, .height = 240, .threads = 2};
+    illum_renderer_desc small = big;
+    small.arena_records = 1024;
+    illum_footprint fb_, fs;
+    assert_int_equal(illum_renderer_footprint(&big, s, &fb_), ILLUM_OK);
+    assert_int_equal(illum_renderer_footprint(&small, s, &fs), ILLUM_OK);
+    assert_true(fs.total < fb_.total / 4);
+    illum_renderer *rb = support_render(s, &big), *rs = support_render(s, &small);
+    illum_image a, b;
+    illum_renderer_image(rb, &a);
+    illum_renderer_image(rs, &b);
+    assert_memory_equal(a.rgba, b.rgba, sizeof(float) * 4 * 320 * 240);
+    illum_stats st;
+    illum_renderer_stats(rs, &st);
+    assert_true(st.flushes > 10);
+    illum_renderer_destroy(rb), illum_renderer_destroy(rs);
+    small.arena_records = 1000;
+    illum_renderer *r;
+    assert_int_equal(illum_renderer_create(&small, &r), ILLUM_INVALID_ARGUMENT);
+    illum_scene_destroy(s);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(budget_is_refused_before_the_frame),
         cmocka_unit_test(reserved_scene_renders_without_allocating),
         cmocka_unit_test(bands_equal_the_full_image),
+        cmocka_unit_test(small_arena_same_image),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -283,6 +283,11 @@ typedef struct illum_renderer_desc {
     illum_logger logger;
     illum_allocator allocator;
     size_t memory_budget;  /* bytes the renderer may hold in all; 0: no limit */
+    /* Triangle records a worker holds before the frame flushes them (the
+     * main term of the footprint that does not follow the image size);
+     * 0: 2^18. From 1024 on; small values suit small devices, at the price
+     * of more flushes. */
+    size_t arena_records;
     /* Band output: when set, the renderer keeps no full-frame colour (or Z)
      * plane; each band of rows is handed over when it is final, with an
      * image of just those rows (rgba and depth start at row y0), on the
