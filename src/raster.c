@@ -53,7 +53,7 @@ static int64_t row_centre(int y) {
  * time (GCC/clang vector extensions: one vector op per lane group on any
  * ISA), the tail one by one; both compute d exactly alike:
  * base + zdx · (x_centre − x0) with the same float operations. */
-#define SPAN_LANES 8
+#define SPAN_LANES 4
 typedef float span_vf __attribute__((vector_size(4 * SPAN_LANES)));
 typedef int32_t span_vi __attribute__((vector_size(4 * SPAN_LANES)));
 
