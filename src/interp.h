@@ -20,19 +20,22 @@ static inline void interp_edges(const tri *t, int px, int py, int64_t e[3]) {
     e[2] = (x1 - x0) * (Y - y0) - (y1 - y0) * (X - x0); /* opposite v2 */
 }
 
-static inline void interp_weights(const tri *t, const float inv_w[3], int px, int py, float l[3]) {
-    int64_t e[3];
-    interp_edges(t, px, py, e);
+/* The edge functions' steps from one pixel to the next in x. */
+static inline void interp_edge_steps(const tri *t, int64_t de[3]) {
+    de[0] = -((int64_t)t->y[2] - t->y[1]) * FIXED_ONE;
+    de[1] = -((int64_t)t->y[0] - t->y[2]) * FIXED_ONE;
+    de[2] = -((int64_t)t->y[1] - t->y[0]) * FIXED_ONE;
+}
+
+/* λ from the edge functions at the pixel (exact: however they were got). */
+static inline void interp_weights(const int64_t e[3], const float inv_w[3], float l[3]) {
     float w[3];
     for (int i = 0; i < 3; i++) w[i] = (float)e[i] * inv_w[i];
     float inv = 1.0f / (w[0] + w[1] + w[2]);
     for (int i = 0; i < 3; i++) l[i] = w[i] * inv;
 }
 
-static inline void interp_weights_d(const tri *t, const float inv_w[3], int px, int py,
-                                    double l[3]) {
-    int64_t e[3];
-    interp_edges(t, px, py, e);
+static inline void interp_weights_d(const int64_t e[3], const float inv_w[3], double l[3]) {
     double w[3];
     for (int i = 0; i < 3; i++) w[i] = (double)e[i] * inv_w[i];
     double sum = w[0] + w[1] + w[2];

@@ -27,10 +27,10 @@ static void record_normal(const attr_phong *a, double n[3]) {
     for (int c = 0; c < 3; c++) n[c] /= len;
 }
 
-static void resolve_phong_ref(const shade_ctx *ctx, const tri *t, const attr_phong *a, int x,
-                              int y, float rgb[3], float *z) {
+static void resolve_phong_ref(const shade_ctx *ctx, const attr_phong *a, const int64_t e[3],
+                              float rgb[3], float *z) {
     double l[3];
-    interp_weights_d(t, a->inv_w, x, y, l);
+    interp_weights_d(e, a->inv_w, l);
     const illum_material *m = &ctx->materials[a->material];
     light_point_d pt = {.shininess = m->shininess};
     interp3_d(l, a->nrm, pt.n);
@@ -49,10 +49,9 @@ static void resolve_phong_ref(const shade_ctx *ctx, const tri *t, const attr_pho
     if (z) *z = (float)-pt.p[2];
 }
 
-static void resolve_phong(const tri *t, const attr_phong *a, bool tints, int x, int y, fb *f,
-                          size_t i) {
+static void resolve_phong(const attr_phong *a, bool tints, const int64_t e[3], fb *f, size_t i) {
     float l[3], n[3], p[3];
-    interp_weights(t, a->inv_w, x, y, l);
+    interp_weights(e, a->inv_w, l);
     interp3(l, a->nrm, n);
     interp3(l, a->pos, p);
     if (!usable_normal((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2])) {
@@ -73,55 +72,61 @@ static void resolve_phong(const tri *t, const attr_phong *a, bool tints, int x, 
     if (f->z) f->z[i] = -p[2];
 }
 
-static void resolve_gouraud(const shade_ctx *ctx, const tri *t, const attr_gouraud *a, int x,
-                            int y, float rgb[3], float *z) {
+static void resolve_gouraud(const shade_ctx *ctx, const attr_gouraud *a, const int64_t e[3],
+                            float rgb[3], float *z) {
     if (ctx->reference) {
         double l[3], c[3];
-        interp_weights_d(t, a->inv_w, x, y, l);
+        interp_weights_d(e, a->inv_w, l);
         interp_colour_d(l, a->col, c);
         for (int k = 0; k < 3; k++) rgb[k] = (float)c[k];
         if (z) *z = (float)(l[0] * a->zv[0] + l[1] * a->zv[1] + l[2] * a->zv[2]);
     } else {
         float l[3];
-        interp_weights(t, a->inv_w, x, y, l);
+        interp_weights(e, a->inv_w, l);
         interp_colour(l, a->col, rgb);
         if (z) *z = l[0] * a->zv[0] + l[1] * a->zv[1] + l[2] * a->zv[2];
     }
 }
 
-static void resolve_flat(const tri *t, const attr_flat *a, int x, int y, float rgb[3], float *z) {
+static void resolve_flat(const attr_flat *a, const int64_t e[3], float rgb[3], float *z) {
     for (int k = 0; k < 3; k++) rgb[k] = a->col[k];
     if (z) {
         double l[3];
-        interp_weights_d(t, a->inv_w, x, y, l);
+        interp_weights_d(e, a->inv_w, l);
         *z = (float)(l[0] * a->zv[0] + l[1] * a->zv[1] + l[2] * a->zv[2]);
     }
 }
 
-/* One pixel i = (x, y) won by record t: its attributes into the G-buffer
- * (and Z), and the pixel marked resolved. */
-static void resolve_pixel(const shade_ctx *ctx, fb *f, const tri *t, const void *a, int x, int y,
+/* One pixel i won by record t, e its edge functions there: the attributes
+ * into the G-buffer (and Z), and the pixel marked resolved. */
+static void resolve_pixel(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3],
                           size_t i) {
     float *z = f->z ? &f->z[i] : NULL;
     if (ctx->shading == ILLUM_SHADING_PHONG && !ctx->reference) {
-        resolve_phong(t, a, ctx->tints, x, y, f, i);
+        resolve_phong(a, ctx->tints, e, f, i);
     } else {
         float rgb[3];
-        if (ctx->shading == ILLUM_SHADING_FLAT) resolve_flat(t, a, x, y, rgb, z);
-        else if (ctx->shading == ILLUM_SHADING_GOURAUD) resolve_gouraud(ctx, t, a, x, y, rgb, z);
-        else resolve_phong_ref(ctx, t, a, x, y, rgb, z);
+        if (ctx->shading == ILLUM_SHADING_FLAT) resolve_flat(a, e, rgb, z);
+        else if (ctx->shading == ILLUM_SHADING_GOURAUD) resolve_gouraud(ctx, a, e, rgb, z);
+        else resolve_phong_ref(ctx, a, e, rgb, z);
         for (int k = 0; k < 3; k++) f->g[k][i] = rgb[k];
     }
     f->id[i] = FB_RESOLVED;
 }
 
+/* The edge functions step exactly along a row (integers), so runs of a
+ * record's pixels need one evaluation at their start. */
 void shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const void *attrs,
                           uint32_t id, int y0, int y1) {
     int r0 = t->row0 > y0 ? t->row0 : y0, r1 = t->row1 < y1 ? t->row1 : y1;
+    int64_t de[3];
+    interp_edge_steps(t, de);
     for (int y = r0; y < r1; y++) {
         size_t row = (size_t)y * (size_t)f->width;
-        for (int x = t->col0; x < t->col1; x++)
-            if (f->id[row + (size_t)x] == id) resolve_pixel(ctx, f, t, attrs, x, y, row + (size_t)x);
+        int64_t e[3];
+        interp_edges(t, t->col0, y, e);
+        for (int x = t->col0; x < t->col1; x++, e[0] += de[0], e[1] += de[1], e[2] += de[2])
+            if (f->id[row + (size_t)x] == id) resolve_pixel(ctx, f, attrs, e, row + (size_t)x);
     }
 }
 
@@ -129,13 +134,27 @@ void shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1) {
     const size_t stride = setup_attr_size(ctx->shading, ctx->tints);
     for (int y = y0; y < y1; y++) {
         size_t row = (size_t)y * (size_t)f->width;
+        uint32_t run = FB_EMPTY; /* the record of the pixel before, with its edges */
+        const void *a = NULL;
+        int64_t e[3] = {0, 0, 0}, de[3] = {0, 0, 0};
         for (int x = 0; x < f->width; x++) {
             size_t i = row + (size_t)x;
             uint32_t id = f->id[i];
-            if (id >= FB_RESOLVED) continue;
-            const tri_arena *ar = &ctx->arenas[id >> RECORD_INDEX_BITS];
-            size_t k = id & RECORD_MAX;
-            resolve_pixel(ctx, f, &ar->tris[k], ar->attrs + k * stride, x, y, i);
+            if (id >= FB_RESOLVED) {
+                run = FB_EMPTY;
+                continue;
+            }
+            if (id != run) {
+                const tri_arena *ar = &ctx->arenas[id >> RECORD_INDEX_BITS];
+                size_t k = id & RECORD_MAX;
+                const tri *t = &ar->tris[k];
+                a = ar->attrs + k * stride;
+                interp_edges(t, x, y, e);
+                interp_edge_steps(t, de);
+                run = id;
+            }
+            resolve_pixel(ctx, f, a, e, i);
+            e[0] += de[0], e[1] += de[1], e[2] += de[2];
         }
     }
 }
