@@ -411,7 +411,7 @@ $(CORE_BUILD)/tests/%: tests/%.c $(CORE_LIB)
 
 # The example of "Embedding illum": the ```c block that holds embed.c, and the
 # output printed under it (the block after it), so the text is what runs.
-CORE_README ?= tests/README-embedding.md
+CORE_README ?= README.md
 CORE_README_AWK = /^```/ { if (!inb) { inb = 1; lang = substr($$0, 4); buf = ""; next } \
                     inb = 0; if (lang == "c" && buf ~ /embed\.c/) { code = buf; got = 1 } \
                     else if (got == 1) { out = buf; got = 2 } next } \

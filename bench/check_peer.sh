@@ -9,7 +9,7 @@
 # reference.exr}, OUTDIR/peer-vs-illum.{json,png} (the 20 worst pixels and
 # the count above 2^-8 in the JSON) and the analytic comparisons, and prints
 # a summary. Exit status: non-zero when a step fails (not for differences:
-# they are reported, and explained in bench/README-error.md).
+# they are reported, and explained in README.md, "Run time against error").
 set -eu
 ILLUM=$1
 GLPEER=$2

@@ -497,7 +497,7 @@ typedef struct illum_gltf_options {
  * scene (*out, the caller's to destroy; NULL on failure). options may be
  * NULL (defaults, no logger). What is read and what is skipped (with one
  * warning each: points and lines, textures, skins, morph targets): see
- * scenes/README-gltf.md. Results: ILLUM_INVALID_ARGUMENT (NULL path or
+ * README.md, "glTF 2.0". Results: ILLUM_INVALID_ARGUMENT (NULL path or
  * out), ILLUM_IO_ERROR (missing or unreadable file or buffer),
  * ILLUM_PARSE_ERROR (malformed JSON or GLB, out-of-bounds accessor or view,
  * index out of range, a missing reference, a cycle in the node graph or a
