@@ -3,6 +3,7 @@
  */
 #include "clip.h"
 
+#include <math.h>
 #include <string.h>
 
 enum { NEAR, FAR, LEFT, RIGHT, BOTTOM, TOP, PLANES };
@@ -19,11 +20,18 @@ static double dist(int p, const double c[4], double gx, double gy) {
     }
 }
 
-static clip_vert lerp(const clip_vert *in, const clip_vert *out, double d_in, double d_out) {
-    double t = d_in / (d_in - d_out);
+/* The point where the plane cuts the edge in → out, computed from the end
+ * nearer the plane: from a far end, t ≈ 1 would cancel the far end's huge
+ * coordinates against themselves (a vertex 1e20 away). The choice depends
+ * on the edge alone, so two triangles sharing it cut it alike. */
+static clip_vert cut(const clip_vert *in, const clip_vert *out, double d_in, double d_out) {
+    const clip_vert *a = in, *b = out;
+    double da = d_in, db = d_out;
+    if (fabs(d_out) < fabs(d_in)) a = out, b = in, da = d_out, db = d_in;
+    double t = da / (da - db);
     clip_vert r;
-    for (int k = 0; k < 4; k++) r.c[k] = in->c[k] + t * (out->c[k] - in->c[k]);
-    for (int k = 0; k < 3; k++) r.b[k] = in->b[k] + t * (out->b[k] - in->b[k]);
+    for (int k = 0; k < 4; k++) r.c[k] = a->c[k] + t * (b->c[k] - a->c[k]);
+    for (int k = 0; k < 3; k++) r.b[k] = a->b[k] + t * (b->b[k] - a->b[k]);
     return r;
 }
 
@@ -34,7 +42,7 @@ static int clip_plane(int p, const clip_vert *in, int n, double gx, double gy, c
         double da = dist(p, a->c, gx, gy), db = dist(p, b->c, gx, gy);
         if (da >= 0.0) out[m++] = *a;
         if ((da >= 0.0) != (db >= 0.0))
-            out[m++] = da >= 0.0 ? lerp(a, b, da, db) : lerp(b, a, db, da);
+            out[m++] = da >= 0.0 ? cut(a, b, da, db) : cut(b, a, db, da);
     }
     return m;
 }

@@ -14,7 +14,8 @@
  * rejected before any clipping.
  *
  * An edge shared by two triangles is cut at the same point in both: the
- * intersection is always computed from the inside vertex.
+ * intersection is computed from the edge's end nearer the plane (which
+ * also keeps it accurate when the other end is very far away).
  */
 #ifndef ILLUM_CLIP_H
 #define ILLUM_CLIP_H
