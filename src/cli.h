@@ -36,6 +36,18 @@ typedef struct cli_log_state {
 
 void cli_log(void *user, illum_log_level level, const char *message);
 
+/* Option values, shared by the commands. */
+bool cli_parse_int(const char *s, long lo, long hi, long *out); /* a whole number in [lo, hi] */
+bool cli_parse_size(const char *s, int *w, int *h);            /* WxH, each 1 … 16384 */
+int cli_pick(const char *s, const char *const *names);        /* index in a NULL-ended list, or −1 */
+
+/* The renderer options every rendering command takes: --mode, --spec,
+ * --precision, --isa, --threads, --size, --ssaa. Returns 1 when opt is one
+ * and val is good (d set), 0 when opt is none of them, −1 when val is bad
+ * (one line printed, naming the command for its --help). */
+int cli_renderer_option(const char *command, const char *opt, const char *val,
+                        illum_renderer_desc *d);
+
 /* A logger writing through cli_log into state. */
 illum_logger cli_logger(cli_log_state *state);
 

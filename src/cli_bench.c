@@ -21,7 +21,7 @@ static const char USAGE[] =
     "  --size WxH                  (default 1920x1080)\n"
     "  --frames F                  timed frames (default 10)\n"
     "  --warmup K                  untimed frames first (default 2)\n"
-    "  --precision exact|half|fast, --isa scalar|sse2|avx2|avx512|neon\n"
+    "  --precision exact|half|fast, --isa scalar|sse2|avx2|avx512|neon, --ssaa N\n"
     "\n"
     "Prints one JSON line: median_ms, min_ms, max_ms, mean_ms, frame_ms (every\n"
     "timed frame), first_frame_ms, load_ms (building the scene, not timed),\n"
@@ -45,38 +45,18 @@ static double median(double *v, int n) {
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-static bool number(const char *s, long lo, long hi, long *out) {
-    char *end;
-    errno = 0;
-    long v = s ? strtol(s, &end, 10) : 0;
-    if (!s || !*s || errno || *end || v < lo || v > hi) return false;
-    *out = v;
-    return true;
-}
-
-static int pick(const char *s, const char *const *names) {
-    for (int i = 0; s && names[i]; i++)
-        if (!strcmp(s, names[i])) return i;
-    return -1;
-}
-
 static int bad(const char *what, const char *value) {
     fprintf(stderr, "illum: error: %s%s%s (illum bench --help)\n", what, value ? ": " : "", value ? value : "");
     return 2;
 }
 
 int cli_bench(int argc, char **argv) {
-    static const char *const modes[] = {"flat", "gouraud", "phong", NULL};
-    static const char *const specs[] = {"phong", "blinn", NULL};
-    static const char *const precisions[] = {"exact", "half", "fast", NULL};
-    static const char *const isas[] = {"scalar", "sse2", "avx2", "avx512", "neon", NULL};
     const char *name = NULL;
     illum_renderer_desc desc = {0};
     long frames = 10, warmup = 2;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         long n;
-        int k;
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
             fputs(USAGE, stdout);
             return 0;
@@ -88,23 +68,12 @@ int cli_bench(int argc, char **argv) {
         }
         if (!v) return bad("missing value for", a);
         i++;
-        if (!strcmp(a, "--mode") && (k = pick(v, modes)) >= 0) desc.shading = (illum_shading)(ILLUM_SHADING_FLAT + k);
-        else if (!strcmp(a, "--spec") && (k = pick(v, specs)) >= 0) desc.specular = (illum_specular)(ILLUM_SPECULAR_PHONG + k);
-        else if (!strcmp(a, "--precision") && (k = pick(v, precisions)) >= 0) desc.precision = (illum_precision)(ILLUM_PRECISION_EXACT + k);
-        else if (!strcmp(a, "--isa") && (k = pick(v, isas)) >= 0) desc.isa = (illum_isa)(ILLUM_ISA_SCALAR + k);
-        else if (!strcmp(a, "--threads") && number(v, 1, 32, &n)) desc.threads = (int)n;
-        else if (!strcmp(a, "--frames") && number(v, 1, 100000, &n)) frames = n;
-        else if (!strcmp(a, "--warmup") && number(v, 0, 100000, &n)) warmup = n;
-        else if (!strcmp(a, "--size")) {
-            long w, h;
-            char *x = strchr(v, 'x');
-            if (!x) return bad("--size takes WxH", v);
-            *x = '\0';
-            bool ok = number(v, 1, 16384, &w) && number(x + 1, 1, 16384, &h);
-            *x = 'x';
-            if (!ok) return bad("--size takes WxH, each 1 to 16384", v);
-            desc.width = (int)w, desc.height = (int)h;
-        } else return bad("unknown option or bad value", a);
+        int known = cli_renderer_option("bench", a, v, &desc);
+        if (known < 0) return 2;
+        if (known) continue;
+        if (!strcmp(a, "--frames") && cli_parse_int(v, 1, 100000, &n)) frames = n;
+        else if (!strcmp(a, "--warmup") && cli_parse_int(v, 0, 100000, &n)) warmup = n;
+        else return bad("unknown option or bad value", a);
     }
     if (!name) name = "spheres-64";
 

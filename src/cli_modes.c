@@ -57,11 +57,6 @@ static double now_ms(void) {
     return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
-static int pick(const char *s, const char *const *names) {
-    for (int i = 0; s && names[i]; i++)
-        if (!strcmp(s, names[i])) return i;
-    return -1;
-}
 
 /* One frame of the rasteriser, copied out of the renderer (owned). */
 static illum_result render_copy(const illum_scene *scene, illum_renderer_desc desc,
@@ -145,9 +140,9 @@ int cli_modes(int argc, char **argv) {
         if (!v) return bad("missing value for", a);
         i++;
         if (!strcmp(a, "--out")) dir = v;
-        else if (!strcmp(a, "--spec") && (k = pick(v, specs)) >= 0)
+        else if (!strcmp(a, "--spec") && (k = cli_pick(v, specs)) >= 0)
             desc.specular = (illum_specular)(ILLUM_SPECULAR_PHONG + k);
-        else if (!strcmp(a, "--precision") && (k = pick(v, precisions)) >= 0)
+        else if (!strcmp(a, "--precision") && (k = cli_pick(v, precisions)) >= 0)
             desc.precision = (illum_precision)(ILLUM_PRECISION_EXACT + k);
         else if (!strcmp(a, "--threads")) {
             char *end;

@@ -27,31 +27,30 @@ static inline void interp_edge_steps(const tri *t, int64_t de[3]) {
     de[2] = -((int64_t)t->y[1] - t->y[0]) * FIXED_ONE;
 }
 
-/* λ from the edge functions at the pixel (exact: however they were got). */
+/* λ from the edge functions at the pixel (exact: however they were got).
+ * Written out, not looped: GCC at -O2 keeps the 3-element loops in memory
+ * and stalls on the store-to-load forwarding of w[] (measured: 70 cycles a
+ * pixel in Gouraud's resolve). */
 static inline void interp_weights(const int64_t e[3], const float inv_w[3], float l[3]) {
-    float w[3];
-    for (int i = 0; i < 3; i++) w[i] = (float)e[i] * inv_w[i];
-    float inv = 1.0f / (w[0] + w[1] + w[2]);
-    for (int i = 0; i < 3; i++) l[i] = w[i] * inv;
+    float w0 = (float)e[0] * inv_w[0], w1 = (float)e[1] * inv_w[1], w2 = (float)e[2] * inv_w[2];
+    float inv = 1.0f / (w0 + w1 + w2);
+    l[0] = w0 * inv, l[1] = w1 * inv, l[2] = w2 * inv;
 }
 
 static inline void interp_weights_d(const int64_t e[3], const float inv_w[3], double l[3]) {
-    double w[3];
-    for (int i = 0; i < 3; i++) w[i] = (double)e[i] * inv_w[i];
-    double sum = w[0] + w[1] + w[2];
-    for (int i = 0; i < 3; i++) l[i] = w[i] / sum;
+    double w0 = (double)e[0] * inv_w[0], w1 = (double)e[1] * inv_w[1], w2 = (double)e[2] * inv_w[2];
+    double sum = w0 + w1 + w2;
+    l[0] = w0 / sum, l[1] = w1 / sum, l[2] = w2 / sum;
 }
 
 /* Colours: Σ λ_i · c_i over the weights > 0 only, so that a colour that
  * overflowed to +inf at one vertex stays +inf where it weighs, and 0 · inf
  * (a pixel on the opposite edge) makes no NaN. */
 static inline void interp_colour(const float l[3], const float c[3][3], float out[3]) {
-    for (int k = 0; k < 3; k++) {
-        float sum = 0.0f;
-        for (int i = 0; i < 3; i++)
-            if (l[i] > 0.0f) sum += l[i] * c[i][k];
-        out[k] = sum;
-    }
+    const float l0 = l[0], l1 = l[1], l2 = l[2];
+    for (int k = 0; k < 3; k++)
+        out[k] = (l0 > 0.0f ? l0 * c[0][k] : 0.0f) + (l1 > 0.0f ? l1 * c[1][k] : 0.0f) +
+                 (l2 > 0.0f ? l2 * c[2][k] : 0.0f);
 }
 
 static inline void interp_colour_d(const double l[3], const float c[3][3], double out[3]) {
@@ -65,7 +64,10 @@ static inline void interp_colour_d(const double l[3], const float c[3][3], doubl
 
 /* Σ λ_i · a[i][c] for a per-vertex 3-vector. */
 static inline void interp3(const float l[3], const float a[3][3], float out[3]) {
-    for (int c = 0; c < 3; c++) out[c] = l[0] * a[0][c] + l[1] * a[1][c] + l[2] * a[2][c];
+    const float l0 = l[0], l1 = l[1], l2 = l[2];
+    out[0] = l0 * a[0][0] + l1 * a[1][0] + l2 * a[2][0];
+    out[1] = l0 * a[0][1] + l1 * a[1][1] + l2 * a[2][1];
+    out[2] = l0 * a[0][2] + l1 * a[1][2] + l2 * a[2][2];
 }
 
 static inline void interp3_d(const double l[3], const float a[3][3], double out[3]) {

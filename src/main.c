@@ -105,7 +105,7 @@ illum_scene *cli_load_scene(const char *name, unsigned scene_index, unsigned cam
 }
 
 /* A whole decimal number in [lo, hi]. */
-static bool parse_int(const char *s, long lo, long hi, long *out) {
+bool cli_parse_int(const char *s, long lo, long hi, long *out) {
     if (!s || !*s) return false;
     char *end;
     errno = 0;
@@ -125,7 +125,7 @@ static bool parse_float(const char *s, float *out) {
     return true;
 }
 
-static bool parse_size(const char *s, int *w, int *h) {
+bool cli_parse_size(const char *s, int *w, int *h) {
     const char *x = s ? strchr(s, 'x') : NULL;
     if (!x) return false;
     char width[32];
@@ -134,15 +134,52 @@ static bool parse_size(const char *s, int *w, int *h) {
     memcpy(width, s, n);
     width[n] = '\0';
     long a, b;
-    if (!parse_int(width, 1, 16384, &a) || !parse_int(x + 1, 1, 16384, &b)) return false;
+    if (!cli_parse_int(width, 1, 16384, &a) || !cli_parse_int(x + 1, 1, 16384, &b)) return false;
     *w = (int)a, *h = (int)b;
     return true;
 }
 
 /* Index of s in names (NULL-terminated), or -1. */
-static int pick(const char *s, const char *const *names) {
+int cli_pick(const char *s, const char *const *names) {
     for (int i = 0; s && names[i]; i++)
         if (strcmp(s, names[i]) == 0) return i;
+    return -1;
+}
+
+int cli_renderer_option(const char *command, const char *opt, const char *val,
+                        illum_renderer_desc *d) {
+    static const char *const modes[] = {"flat", "gouraud", "phong", NULL};
+    static const char *const specs[] = {"phong", "blinn", NULL};
+    static const char *const precisions[] = {"exact", "half", "fast", NULL};
+    static const char *const isas[] = {"scalar", "sse2", "avx2", "avx512", "neon", NULL};
+    const char *problem = NULL;
+    int k;
+    long n;
+    if (!strcmp(opt, "--mode")) {
+        if ((k = cli_pick(val, modes)) >= 0) d->shading = (illum_shading)(ILLUM_SHADING_FLAT + k);
+        else problem = "--mode takes flat, gouraud or phong";
+    } else if (!strcmp(opt, "--spec")) {
+        if ((k = cli_pick(val, specs)) >= 0) d->specular = (illum_specular)(ILLUM_SPECULAR_PHONG + k);
+        else problem = "--spec takes phong or blinn";
+    } else if (!strcmp(opt, "--precision")) {
+        if ((k = cli_pick(val, precisions)) >= 0) d->precision = (illum_precision)(ILLUM_PRECISION_EXACT + k);
+        else problem = "--precision takes exact, half or fast";
+    } else if (!strcmp(opt, "--isa")) {
+        if ((k = cli_pick(val, isas)) >= 0) d->isa = (illum_isa)(ILLUM_ISA_SCALAR + k);
+        else problem = "--isa takes scalar, sse2, avx2, avx512 or neon";
+    } else if (!strcmp(opt, "--threads")) {
+        if (cli_parse_int(val, 1, 32, &n)) d->threads = (int)n;
+        else problem = "--threads takes 1 to 32";
+    } else if (!strcmp(opt, "--size")) {
+        if (!cli_parse_size(val, &d->width, &d->height)) problem = "--size takes WxH, each 1 to 16384";
+    } else if (!strcmp(opt, "--ssaa")) {
+        if (cli_parse_int(val, 1, 8, &n)) d->ssaa = (int)n;
+        else problem = "--ssaa takes 1 to 8";
+    } else {
+        return 0;
+    }
+    if (!problem) return 1;
+    fprintf(stderr, "illum: error: %s: %s (illum %s --help)\n", problem, val ? val : "", command);
     return -1;
 }
 
@@ -269,14 +306,9 @@ static int bad(const char *what, const char *value) {
 
 /* Parses argv into o; returns 0, or the exit status for an error (or 1 for --help). */
 static int parse_render(int argc, char **argv, render_opts *o) {
-    static const char *const modes[] = {"flat", "gouraud", "phong", NULL};
-    static const char *const specs[] = {"phong", "blinn", NULL};
-    static const char *const precisions[] = {"exact", "half", "fast", NULL};
-    static const char *const isas[] = {"scalar", "sse2", "avx2", "avx512", "neon", NULL};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
-        int k;
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
             fputs(RENDER_USAGE, stdout);
             return -1;
@@ -298,21 +330,10 @@ static int parse_render(int argc, char **argv, render_opts *o) {
             /* every other option takes a value */
             if (!v) return bad("missing value for", a);
             i++;
-            if (!strcmp(a, "--mode")) {
-                if ((k = pick(v, modes)) < 0) return bad("--mode takes flat, gouraud or phong", v);
-                o->desc.shading = (illum_shading)(ILLUM_SHADING_FLAT + k);
-            } else if (!strcmp(a, "--spec")) {
-                if ((k = pick(v, specs)) < 0) return bad("--spec takes phong or blinn", v);
-                o->desc.specular = (illum_specular)(ILLUM_SPECULAR_PHONG + k);
-            } else if (!strcmp(a, "--precision")) {
-                if ((k = pick(v, precisions)) < 0) return bad("--precision takes exact, half or fast", v);
-                o->desc.precision = (illum_precision)(ILLUM_PRECISION_EXACT + k);
-            } else if (!strcmp(a, "--isa")) {
-                if ((k = pick(v, isas)) < 0) return bad("--isa takes scalar, sse2, avx2, avx512 or neon", v);
-                o->desc.isa = (illum_isa)(ILLUM_ISA_SCALAR + k);
-            } else if (!strcmp(a, "--size")) {
-                if (!parse_size(v, &o->desc.width, &o->desc.height))
-                    return bad("--size takes WxH, each 1 to 16384", v);
+            int known = cli_renderer_option("render", a, v, &o->desc);
+            if (known < 0) return 2;
+            if (known) {
+                /* a renderer option, parsed */
             } else if (!strcmp(a, "--out")) {
                 o->out = v;
             } else if (!strcmp(a, "--png")) {
@@ -321,14 +342,6 @@ static int parse_render(int argc, char **argv, render_opts *o) {
                 if (!strcmp(v, "auto")) o->auto_exposure = true;
                 else if (!parse_float(v, &o->output.exposure) || fabsf(o->output.exposure) > 1000.0f)
                     return bad("--exposure takes a number of stops (|EV| <= 1000) or auto", v);
-            } else if (!strcmp(a, "--threads")) {
-                long n;
-                if (!parse_int(v, 1, 32, &n)) return bad("--threads takes 1 to 32", v);
-                o->desc.threads = (int)n;
-            } else if (!strcmp(a, "--ssaa")) {
-                long n;
-                if (!parse_int(v, 1, 8, &n)) return bad("--ssaa takes 1 to 8", v);
-                o->desc.ssaa = (int)n;
             } else if (!strcmp(a, "--background")) {
                 if (!parse_vec3(v, o->desc.background)) return bad("--background takes R,G,B", v);
             } else if (!strcmp(a, "--look-from")) {
@@ -347,12 +360,12 @@ static int parse_render(int argc, char **argv, render_opts *o) {
                 if (!parse_float(v, &o->cam.ortho_height) || !(o->cam.ortho_height > 0.0f))
                     return bad("--ortho takes the view height, > 0", v);
             } else if (!strcmp(a, "--orbit")) {
-                if (!parse_int(v, 1, 100000, &o->orbit)) return bad("--orbit takes a frame count, 1 to 100000", v);
+                if (!cli_parse_int(v, 1, 100000, &o->orbit)) return bad("--orbit takes a frame count, 1 to 100000", v);
             } else if (!strcmp(a, "--scene")) {
-                if (!parse_int(v, 0, 1000000, &o->scene_index)) return bad("--scene takes an index", v);
+                if (!cli_parse_int(v, 0, 1000000, &o->scene_index)) return bad("--scene takes an index", v);
                 o->scene_index++;
             } else if (!strcmp(a, "--camera")) {
-                if (!parse_int(v, 0, 1000000, &o->camera_index)) return bad("--camera takes an index", v);
+                if (!cli_parse_int(v, 0, 1000000, &o->camera_index)) return bad("--camera takes an index", v);
                 o->camera_index++;
             } else {
                 return bad("unknown option", a);
