@@ -92,17 +92,25 @@ $(BUILD) $(BUILD)/tests:
 
 # ---- Set-up ---------------------------------------------------------------
 
-deps:
-	@missing=""; for p in $(DEB_PACKAGES); do \
+# $(call install_missing,PACKAGES[,ARCH]): apt-get installs those of
+# PACKAGES that dpkg lacks (as root, or through sudo), after adding ARCH
+# (arm64) as a foreign architecture when it is given.
+define install_missing
+	@missing=""; for p in $(1); do \
 	    dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' \
 	        || missing="$$missing $$p"; \
 	done; \
 	if [ -n "$$missing" ]; then \
 	    echo "installing Debian packages:$$missing"; \
 	    if [ "$$(id -u)" = 0 ]; then sudo=; else sudo=sudo; fi; \
+	    $(if $(2),{ dpkg --print-foreign-architectures | grep -qx $(2) || $$sudo dpkg --add-architecture $(2); } &&) \
 	    $$sudo apt-get update -qq && \
 	    DEBIAN_FRONTEND=noninteractive $$sudo apt-get install -y -qq $$missing; \
 	fi
+endef
+
+deps:
+	$(call install_missing,$(DEB_PACKAGES))
 
 # ---- Run ------------------------------------------------------------------
 
@@ -180,17 +188,7 @@ test-neon:
 ifeq ($(ARCH),aarch64)
 	@echo "test-neon: native aarch64, covered by make check"
 else
-	@missing=""; for p in $(NEON_PACKAGES); do \
-	    dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' \
-	        || missing="$$missing $$p"; \
-	done; \
-	if [ -n "$$missing" ]; then \
-	    echo "installing Debian packages:$$missing"; \
-	    if [ "$$(id -u)" = 0 ]; then sudo=; else sudo=sudo; fi; \
-	    { dpkg --print-foreign-architectures | grep -qx arm64 || $$sudo dpkg --add-architecture arm64; } && \
-	    $$sudo apt-get update -qq && \
-	    DEBIAN_FRONTEND=noninteractive $$sudo apt-get install -y -qq $$missing; \
-	fi
+	$(call install_missing,$(NEON_PACKAGES),arm64)
 	@mkdir -p $(BUILD)/neon
 	$(NEON_CC) -std=c11 $(OPT) -g $(WARN) -D_POSIX_C_SOURCE=200809L -Iinclude -Isrc \
 	    -o $(BUILD)/neon/test_light tests/test_light.c $(NEON_SRC) \
@@ -442,17 +440,7 @@ core-check:
 # The cross compiler, qemu-user and arm64 cmocka (as test-neon installs them).
 core-deps:
 ifneq ($(ARCH),aarch64)
-	@missing=""; for p in $(NEON_PACKAGES); do \
-	    dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' \
-	        || missing="$$missing $$p"; \
-	done; \
-	if [ -n "$$missing" ]; then \
-	    echo "installing Debian packages:$$missing"; \
-	    if [ "$$(id -u)" = 0 ]; then sudo=; else sudo=sudo; fi; \
-	    { dpkg --print-foreign-architectures | grep -qx arm64 || $$sudo dpkg --add-architecture arm64; } && \
-	    $$sudo apt-get update -qq && \
-	    DEBIAN_FRONTEND=noninteractive $$sudo apt-get install -y -qq $$missing; \
-	fi
+	$(call install_missing,$(NEON_PACKAGES),arm64)
 endif
 
 CORE_QEMU = qemu-aarch64 -L /usr/aarch64-linux-gnu
