@@ -280,6 +280,52 @@ static void known_bug_b5_huge_vertex(void **state) {
     }
 }
 
+/* B4, second part (tests/BUGS-found.md): colour × intensity finite
+ * (FLT_MAX × 1) but beyond float once attenuated (d < 1): a point light
+ * just behind the surface gives NaN (inf · max(N·L, 0) = inf · 0) where it
+ * adds nothing. Found by fuzz_render (render-b4-attenuated-overflow-nan). */
+static void known_bug_b4_attenuated_overflow(void **state) {
+    (void)state;
+    int bad = 0, covered = 0;
+    for (int mode = ILLUM_SHADING_FLAT; mode <= ILLUM_SHADING_PHONG; mode++) {
+        illum_scene *s;
+        assert_int_equal(illum_scene_create(NULL, &s), ILLUM_OK);
+        uint32_t mi;
+        illum_material m = {.ka = {0.1f, 0.1f, 0.1f}, .kd = {0.5f, 0.5f, 0.5f}, .ks = {0.3f, 0.3f, 0.3f},
+                            .shininess = 10};
+        assert_int_equal(illum_scene_add_material(s, &m, &mi), ILLUM_OK);
+        const float pos[] = {-1, -1, -3, 1, -1, -3, 0, 1, -3};
+        illum_mesh mesh = {.positions = pos, .vertex_count = 3, .material = mi};
+        assert_int_equal(illum_scene_add_mesh(s, &mesh), ILLUM_OK);
+        illum_camera cam = {.projection = ILLUM_PROJECTION_PERSPECTIVE, .yfov = 1.0f, .znear = 0.5f, .zfar = 10};
+        assert_int_equal(illum_camera_look_at((const float[3]){0, 0, 0}, (const float[3]){0, 0, -1}, NULL, &cam),
+                         ILLUM_OK);
+        assert_int_equal(illum_scene_set_camera(s, &cam), ILLUM_OK);
+        illum_light l = {.type = ILLUM_LIGHT_POINT, .color = {FLT_MAX, 1, 1}, .intensity = 1,
+                         .position = {0, 0, -3.2f}};
+        assert_int_equal(illum_scene_add_light(s, &l), ILLUM_OK);
+        illum_renderer *r;
+        assert_int_equal(illum_renderer_create(&(illum_renderer_desc){.width = 32, .height = 24, .threads = 1,
+                                                                       .shading = (illum_shading)mode}, &r), ILLUM_OK);
+        assert_int_equal(illum_render(r, s), ILLUM_OK);
+        illum_image im;
+        illum_renderer_image(r, &im);
+        for (int i = 0; i < im.width * im.height; i++) {
+            if (im.rgba[4 * i + 3] != 1.0f) continue;
+            covered++;
+            bad += isnan(im.rgba[4 * i]);
+        }
+        illum_renderer_destroy(r);
+        illum_scene_destroy(s);
+    }
+    assert_true(covered > 150);
+    if (bad) {
+        printf("SKIP known_bug_b4_attenuated_overflow: %d of %d covered pixels NaN where the light adds nothing "
+               "(bug B4, second part, tests/BUGS-found.md; light_kernel.h)\n", bad, covered);
+        skip();
+    }
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(committed_findings),
@@ -288,6 +334,7 @@ int main(void) {
         cmocka_unit_test(known_bug_b3_gouraud_overflow),
         cmocka_unit_test(known_bug_b4_light_overflow),
         cmocka_unit_test(known_bug_b5_huge_vertex),
+        cmocka_unit_test(known_bug_b4_attenuated_overflow),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

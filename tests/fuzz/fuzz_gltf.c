@@ -41,20 +41,6 @@ static bool gltf_nonfinite_shading(const illum_scene *s) {
     return !gltf_finite3(s->ambient);
 }
 
-/* A vertex beyond 1e12 or a transform element beyond 1e6: known bug B5
- * (tests/BUGS-found.md: wrong coverage, Z outside [near, far], NaN after
- * clipping such a vertex) is let through while it stands. */
-static bool gltf_huge_geometry(const illum_scene *s) {
-    for (size_t i = 0; i < s->mesh_count; i++) {
-        const scene_mesh *m = &s->meshes[i];
-        for (int k = 0; k < 16; k++)
-            if (fabsf(m->transform[k]) > 1e6f) return true;
-        for (size_t k = 0; k < (size_t)m->vertex_count * 3; k++)
-            if (fabsf(m->positions[k]) > 1e12f) return true;
-    }
-    return false;
-}
-
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     const char *base = getenv("ILLUM_FUZZ_BASE");
     illum_scene *scene = NULL;
@@ -75,8 +61,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         if (illum_renderer_create(&d, &r) != ILLUM_OK) FUZZ_FAIL("renderer_create failed");
         res = illum_render(r, scene);
         if (res != ILLUM_OK) FUZZ_FAIL("render failed: %s", illum_result_str(res));
-        bool huge = gltf_huge_geometry(scene);
-        fuzz_check_frame_z(r, gltf_nonfinite_shading(scene) || huge, huge);
+        fuzz_check_frame(r, gltf_nonfinite_shading(scene));
         illum_renderer_destroy(r);
     }
     illum_scene_destroy(scene);

@@ -130,7 +130,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         lights[i] = l;
         if (illum_scene_add_light(s, &l) != ILLUM_OK) FUZZ_FAIL("add_light failed");
     }
-    bool huge = false; /* a vertex or transform beyond 1e12 / 1e6 (known bug B5) */
     int nmesh = 1 + render_u8(&rd) % 3;
     for (int i = 0; i < nmesh; i++) {
         float pos[24 * 3], nrm[24 * 3];
@@ -146,8 +145,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
                         .material = render_u8(&rd) % (uint32_t)nmat};
         if (!ni) m.vertex_count = nv - nv % 3; /* no indices: vertices in threes */
         if (render_u8(&rd) & 1) render_vec(&rd, false, m.transform, 16);
-        for (uint32_t k = 0; k < nv * 3; k++) huge = huge || fabsf(pos[k]) > 1e12f;
-        for (int k = 0; k < 16; k++) huge = huge || fabsf(m.transform[k]) > 1e6f;
         if (illum_scene_add_mesh(s, &m) != ILLUM_OK) FUZZ_FAIL("add_mesh failed");
     }
 
@@ -161,9 +158,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
          * intensity (× attenuation) overflows float gives NaN (inf · 0)
          * where another of its factors is 0. */
         bool b4 = render_light_overflows(lights, nlights);
-        /* Known bug B5: a vertex ~1e20 from the eye, clipped, gives wrong
-         * coverage, a Z outside [near, far] (negative) or NaN. */
-        fuzz_check_frame_z(r[k], b4 || huge, huge);
+        fuzz_check_frame_z(r[k], b4, false);
     }
     illum_image a, b;
     illum_renderer_image(r[0], &a);
