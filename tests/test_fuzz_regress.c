@@ -294,8 +294,12 @@ static void known_bug_b4_attenuated_overflow(void **state) {
         illum_material m = {.ka = {0.1f, 0.1f, 0.1f}, .kd = {0.5f, 0.5f, 0.5f}, .ks = {0.3f, 0.3f, 0.3f},
                             .shininess = 10};
         assert_int_equal(illum_scene_add_material(s, &m, &mi), ILLUM_OK);
-        const float pos[] = {-1, -1, -3, 1, -1, -3, 0, 1, -3};
-        illum_mesh mesh = {.positions = pos, .vertex_count = 3, .material = mi};
+        /* left: a triangle just in front of the light (unlit: N·L < 0);
+         * right, beside it on the same rows: one beyond it (lit), so that
+         * the kernel's batches hold both */
+        const float pos[] = {-1.2f, -1, -3, -0.1f, -1, -3, -0.6f, 1, -3,
+                             0.1f * 1.4f, -1.4f, -4.2f, 1.2f * 1.4f, -1.4f, -4.2f, 0.6f * 1.4f, 1.4f, -4.2f};
+        illum_mesh mesh = {.positions = pos, .vertex_count = 6, .material = mi};
         assert_int_equal(illum_scene_add_mesh(s, &mesh), ILLUM_OK);
         illum_camera cam = {.projection = ILLUM_PROJECTION_PERSPECTIVE, .yfov = 1.0f, .znear = 0.5f, .zfar = 10};
         assert_int_equal(illum_camera_look_at((const float[3]){0, 0, 0}, (const float[3]){0, 0, -1}, NULL, &cam),
@@ -318,10 +322,10 @@ static void known_bug_b4_attenuated_overflow(void **state) {
         illum_renderer_destroy(r);
         illum_scene_destroy(s);
     }
-    assert_true(covered > 150);
+    assert_true(covered > 200);
     if (bad) {
         printf("SKIP known_bug_b4_attenuated_overflow: %d of %d covered pixels NaN where the light adds nothing "
-               "(bug B4, second part, tests/BUGS-found.md; light_kernel.h)\n", bad, covered);
+               "(bug B4, second part, and B6, tests/BUGS-found.md; light_kernel.h)\n", bad, covered);
         skip();
     }
 }
