@@ -349,6 +349,9 @@ LK_INLINE void lk_body(const light_env *env, light_batch *b, int n, const int pr
             vm lit = vm_and(valid, vf_gt(ndl, zero));
             if (!vm_any(lit)) continue;
             ndl = vf_mask(ndl, lit);
+            /* An unlit lane adds exactly 0, even when its intensity overflowed
+             * (inf · 0 would be NaN: bug B4 of the robustness suite). */
+            ir = vf_mask(ir, lit), ig = vf_mask(ig, lit), ib = vf_mask(ib, lit);
             if (spec) {
                 vf s;
                 if (blinn) {

@@ -12,8 +12,20 @@ void light_queue_init(light_queue *q, const light_env *env, light_batch_fn fn, b
     q->evaluated = 0;
 }
 
+/* The lanes past n up to the widest vector (16) get copies of the last
+ * point: kernels compute whole vectors, and uninitialised lanes would make
+ * their branches depend on garbage (valgrind; bug B6). */
+static void pad_lanes(light_batch *b, int n) {
+    float *planes[] = {b->nx, b->ny, b->nz, b->px, b->py, b->pz, b->ka[0], b->ka[1], b->ka[2],
+                       b->kd[0], b->kd[1], b->kd[2], b->ks[0], b->ks[1], b->ks[2], b->shininess};
+    int end = (n + 15) / 16 * 16;
+    for (size_t k = 0; k < sizeof planes / sizeof *planes; k++)
+        for (int i = n; i < end; i++) planes[k][i] = planes[k][n - 1];
+}
+
 void light_queue_flush(light_queue *q) {
     if (q->n == 0) return;
+    pad_lanes(&q->batch, q->n);
     q->fn(q->env, &q->batch, q->n);
     for (int i = 0; i < q->n; i++)
         for (int c = 0; c < 3; c++) q->dst[i][c] = q->batch.out[c][i];

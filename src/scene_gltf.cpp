@@ -424,11 +424,20 @@ void loader::check_ints(const json &v, const std::string &path, int depth) {
             if (index && !c.is_number_integer() &&
                 !((k == "target" || k == "indices") && c.is_object()))
                 error(ILLUM_PARSE_ERROR, "%s must be an integer", p.c_str());
+            /* tinygltf takes −1 for "absent" and drops a negative stride:
+             * neither may stand in a file (bugs B1, B2). */
+            if (index && c.is_number_integer() && !c.is_number_unsigned())
+                error(ILLUM_PARSE_ERROR, "%s must not be negative: %s%s %lld", p.c_str(),
+                      p == "/scene" ? "default " : "", k.c_str(), (long long)c.get<int64_t>());
+            if (k == "byteStride" && c.is_number_unsigned() &&
+                (c.get<uint64_t>() < 4 || c.get<uint64_t>() > 252 || c.get<uint64_t>() % 4))
+                error(ILLUM_PARSE_ERROR, "%s must be a multiple of 4 from 4 to 252 (%llu)", p.c_str(),
+                      (unsigned long long)c.get<uint64_t>());
             if (depth > 0 && c.is_array() &&
                 among(k, std::begin(index_arrays), std::end(index_arrays)))
                 for (size_t i = 0; i < c.size(); i++)
-                    if (!c[i].is_number_integer())
-                        error(ILLUM_PARSE_ERROR, "%s/%zu must be an integer", p.c_str(), i);
+                    if (!c[i].is_number_unsigned())
+                        error(ILLUM_PARSE_ERROR, "%s/%zu must be a non-negative integer", p.c_str(), i);
             check_ints(c, p, depth + 1);
         }
     } else if (v.is_array()) {
