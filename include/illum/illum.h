@@ -14,12 +14,17 @@
  *   2. Make a renderer for an image size and a shading mode
  *      (illum_renderer_create). Zero fields of the descriptor mean the
  *      defaults of illum_renderer_desc_defaults().
- *   3. illum_render(renderer, scene) draws one frame. It can be called again
- *      with the same or another scene; the scene is only read.
- *   4. illum_renderer_image() gives the linear, unexposed image: RGBA float
- *      (A = coverage) and, when asked for, the view-space depth Z.
- *   5. Write it: illum_image_write_exr(), illum_image_write_png().
- *   6. Destroy what you created (destroy functions accept NULL).
+ *   3. Optionally illum_renderer_reserve(renderer, scene): from then on a
+ *      frame of that scene allocates nothing (see "Memory" below).
+ *   4. illum_render(renderer, scene) draws one frame. It can be called again
+ *      with the same or another scene; the scene is only read, and its
+ *      camera and lights may change between frames ("Re-rendering").
+ *   5. illum_renderer_image() gives the linear, unexposed image: RGBA float
+ *      (A = coverage) and, when asked for, the view-space depth Z; or each
+ *      band goes to desc.band_fn as it is done.
+ *   6. Write it: illum_image_write_exr(), illum_image_write_png(), or
+ *      convert it into a display's own format: illum_image_convert().
+ *   7. Destroy what you created (destroy functions accept NULL).
  *
  * Coordinates: right-handed, +Y up, counter-clockwise front faces (glTF).
  * Matrices are float[16], column-major (cglm's mat4 layout, glTF's too).
