@@ -1,8 +1,10 @@
 /* Helpers shared by the tests (support.h). */
+#define _XOPEN_SOURCE 700 /* realpath, mkdtemp */
 #include "support.h"
 #include "render.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -104,4 +106,35 @@ void support_random_transform(uint64_t *rng, const float t[3], float out[16]) {
                     2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y), 0,
                     t[0], t[1], t[2], 1};
     for (int i = 0; i < 16; i++) out[i] = (float)m[i];
+}
+
+int support_cli_open(const char *tag, char dir[256], char prog[1024]) {
+    const char *p = getenv("ILLUM");
+    if (!p) p = "build/illum";
+    if (!realpath(p, prog)) {
+        fprintf(stderr, "test: %s not found (set ILLUM)\n", p);
+        return -1;
+    }
+    snprintf(dir, 256, "/tmp/illum-%s-XXXXXX", tag);
+    return mkdtemp(dir) ? 0 : -1;
+}
+
+int support_cli_close(const char *dir) {
+    char cmd[1024];
+    snprintf(cmd, sizeof cmd, "chmod -R u+rwx %s; rm -rf %s", dir, dir);
+    return system(cmd) == 0 ? 0 : -1;
+}
+
+unsigned char *support_read_file(const char *path, size_t *n) {
+    FILE *f = fopen(path, "rb");
+    if (!f) fail_msg("cannot read %s", path);
+    fseek(f, 0, SEEK_END);
+    long len = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    unsigned char *b = malloc((size_t)len + 1);
+    assert_non_null(b);
+    assert_int_equal(fread(b, 1, (size_t)len, f), (size_t)len);
+    fclose(f);
+    *n = (size_t)len;
+    return b;
 }

@@ -27,6 +27,15 @@ illum_renderer *support_render(const illum_scene *scene, const illum_renderer_de
  * translation. */
 void support_random_transform(uint64_t *rng, const float translate[3], float out[16]);
 
+/* For the tests that drive the program: prog gets the absolute path of
+ * $ILLUM (default build/illum) and dir a new folder /tmp/illum-TAG-XXXXXX.
+ * 0, or −1 with a message. support_cli_close removes dir and all in it. */
+int support_cli_open(const char *tag, char dir[256], char prog[1024]);
+int support_cli_close(const char *dir);
+
+/* A whole file (fails the test when it cannot be read); the caller frees. */
+unsigned char *support_read_file(const char *path, size_t *n);
+
 /* xorshift64*: uniform in [0, 1). */
 double support_rand(uint64_t *rng);
 

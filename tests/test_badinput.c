@@ -28,6 +28,8 @@
 
 #include <cmocka.h>
 
+#include "support.h"
+
 static char dir[256];
 static char prog[1024];
 static char scenes[1024];
@@ -35,26 +37,17 @@ static int cases;
 
 static int setup(void **state) {
     (void)state;
-    const char *p = getenv("ILLUM");
-    if (!p) p = "build/illum";
-    if (!realpath(p, prog)) {
-        fprintf(stderr, "test_badinput: %s not found (set ILLUM)\n", p);
-        return -1;
-    }
     if (!realpath("scenes", scenes)) {
         fprintf(stderr, "test_badinput: run from the repository's root (scenes/ not found)\n");
         return -1;
     }
-    strcpy(dir, "/tmp/illum-bad-XXXXXX");
-    return mkdtemp(dir) ? 0 : -1;
+    return support_cli_open("bad", dir, prog);
 }
 
 static int teardown(void **state) {
     (void)state;
-    char cmd[1024];
-    snprintf(cmd, sizeof cmd, "chmod -R u+rwx %s; rm -rf %s", dir, dir);
     printf("badinput: %d cases\n", cases);
-    return system(cmd) == 0 ? 0 : -1;
+    return support_cli_close(dir);
 }
 
 static void path_in(char *out, size_t n, const char *name) {
@@ -70,19 +63,6 @@ static void write_file(const char *name, const void *data, size_t n) {
     assert_int_equal(fclose(f), 0);
 }
 
-static unsigned char *read_file(const char *path, size_t *n) {
-    FILE *f = fopen(path, "rb");
-    if (!f) fail_msg("cannot read %s", path);
-    fseek(f, 0, SEEK_END);
-    long len = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    unsigned char *b = malloc((size_t)len + 1);
-    assert_non_null(b);
-    assert_int_equal(fread(b, 1, (size_t)len, f), (size_t)len);
-    fclose(f);
-    *n = (size_t)len;
-    return b;
-}
 
 /* Sorted names in dir but the captured output, joined by '\n'. */
 static void listing(char *out, size_t n) {
@@ -392,11 +372,11 @@ static void truncated_and_corrupt(void **state) {
         char p[1400];
         snprintf(p, sizeof p, "%s/%s", scenes, names[k]);
         size_t n;
-        unsigned char *b = read_file(p, &n);
+        unsigned char *b = support_read_file(p, &n);
         if (bins[k]) {
             size_t nb;
             snprintf(p, sizeof p, "%s/%s", scenes, bins[k]);
-            unsigned char *bb = read_file(p, &nb);
+            unsigned char *bb = support_read_file(p, &nb);
             write_file(bins[k], bb, nb);
             /* the .bin truncated: the buffer is short */
             char cut[64];

@@ -19,26 +19,19 @@
 
 #include <cmocka.h>
 
+#include "support.h"
+
 static char dir[256];
 static char prog[1024];
 
 static int setup(void **state) {
     (void)state;
-    const char *p = getenv("ILLUM");
-    if (!p) p = "build/illum";
-    if (!realpath(p, prog)) {
-        fprintf(stderr, "test_cli: %s not found (set ILLUM)\n", p);
-        return -1;
-    }
-    strcpy(dir, "/tmp/illum-cli-XXXXXX");
-    return mkdtemp(dir) ? 0 : -1;
+    return support_cli_open("cli", dir, prog);
 }
 
 static int teardown(void **state) {
     (void)state;
-    char cmd[1024];
-    snprintf(cmd, sizeof cmd, "chmod -R u+w %s; rm -rf %s", dir, dir);
-    return system(cmd) == 0 ? 0 : -1;
+    return support_cli_close(dir);
 }
 
 /* Runs `illum ARGS` in dir; returns the exit status, *lines the number of

@@ -19,40 +19,19 @@
 
 #include <cmocka.h>
 
+#include "support.h"
+
 static char dir[256];
 static char prog[1024];
 
 static int setup(void **state) {
     (void)state;
-    const char *p = getenv("ILLUM");
-    if (!p) p = "build/illum";
-    if (!realpath(p, prog)) {
-        fprintf(stderr, "test_determinism: %s not found (set ILLUM)\n", p);
-        return -1;
-    }
-    strcpy(dir, "/tmp/illum-det-XXXXXX");
-    return mkdtemp(dir) ? 0 : -1;
+    return support_cli_open("det", dir, prog);
 }
 
 static int teardown(void **state) {
     (void)state;
-    char cmd[600];
-    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
-    return system(cmd) == 0 ? 0 : -1;
-}
-
-static unsigned char *slurp(const char *path, size_t *n) {
-    FILE *f = fopen(path, "rb");
-    if (!f) fail_msg("cannot read %s", path);
-    fseek(f, 0, SEEK_END);
-    long len = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    unsigned char *b = malloc((size_t)len + 1);
-    assert_non_null(b);
-    assert_int_equal(fread(b, 1, (size_t)len, f), (size_t)len);
-    fclose(f);
-    *n = (size_t)len;
-    return b;
+    return support_cli_close(dir);
 }
 
 /* Renders `scene opts` to dir/NAME.exr and .png with the given threads. */
@@ -69,7 +48,7 @@ static void same_file(const char *a, const char *b, const char *what) {
     snprintf(pa, sizeof pa, "%s/%s", dir, a);
     snprintf(pb, sizeof pb, "%s/%s", dir, b);
     size_t na, nb;
-    unsigned char *x = slurp(pa, &na), *y = slurp(pb, &nb);
+    unsigned char *x = support_read_file(pa, &na), *y = support_read_file(pb, &nb);
     if (na != nb || memcmp(x, y, na) != 0) fail_msg("%s: %s and %s differ (%zu, %zu bytes)", what, a, b, na, nb);
     assert_true(na > 100);
     free(x), free(y);

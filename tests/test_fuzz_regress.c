@@ -23,6 +23,8 @@
 
 #include <cmocka.h>
 
+#include "support.h"
+
 #define FUZZ_FAIL(...) fail_msg(__VA_ARGS__)
 #define LLVMFuzzerTestOneInput fuzz_gltf_one
 #include "fuzz/fuzz_gltf.c"
@@ -31,19 +33,6 @@
 #include "fuzz/fuzz_render.c"
 #undef LLVMFuzzerTestOneInput
 
-static unsigned char *slurp(const char *path, size_t *n) {
-    FILE *f = fopen(path, "rb");
-    if (!f) fail_msg("cannot read %s", path);
-    fseek(f, 0, SEEK_END);
-    long len = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    unsigned char *b = malloc((size_t)len + 1);
-    assert_non_null(b);
-    assert_int_equal(fread(b, 1, (size_t)len, f), (size_t)len);
-    fclose(f);
-    *n = (size_t)len;
-    return b;
-}
 
 static bool has_prefix(const char *s, const char *p) {
     return strncmp(s, p, strlen(p)) == 0;
@@ -62,7 +51,7 @@ static void committed_findings(void **state) {
         char path[512];
         snprintf(path, sizeof path, "%s/%s", dirname, e->d_name);
         size_t n;
-        unsigned char *b = slurp(path, &n);
+        unsigned char *b = support_read_file(path, &n);
         printf("fuzz_regress: %s\n", e->d_name);
         if (g) fuzz_gltf_one(b, n), gltf++;
         else fuzz_render_one(b, n), render++;
@@ -85,7 +74,7 @@ static void scenes_and_mutations(void **state) {
     int runs = 0;
     for (size_t k = 0; k < sizeof files / sizeof *files; k++) {
         size_t n;
-        unsigned char *b = slurp(files[k], &n);
+        unsigned char *b = support_read_file(files[k], &n);
         /* the scene itself loads through the target's own base folder */
         illum_scene *s = NULL;
         assert_int_equal(illum_scene_load_gltf_memory(b, n, "scenes", files[k], NULL, &s), ILLUM_OK);
