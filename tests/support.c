@@ -3,6 +3,7 @@
 #include "support.h"
 #include "render.h"
 
+#include <dirent.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdarg.h>
@@ -10,6 +11,8 @@
 #include <setjmp.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cmocka.h>
 
@@ -137,4 +140,39 @@ unsigned char *support_read_file(const char *path, size_t *n) {
     fclose(f);
     *n = (size_t)len;
     return b;
+}
+
+void support_temp_dir(const char *tag, char *buf, size_t size) {
+    snprintf(buf, size, "/tmp/illum_test_%s_XXXXXX", tag);
+    assert_non_null(mkdtemp(buf));
+}
+
+int support_count_entries(const char *dir) {
+    DIR *d = opendir(dir);
+    assert_non_null(d);
+    int n = 0;
+    struct dirent *e;
+    while ((e = readdir(d)))
+        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) n++;
+    closedir(d);
+    return n;
+}
+
+void support_remove_dir(const char *dir) {
+    DIR *d = opendir(dir);
+    if (!d) return;
+    struct dirent *e;
+    char path[4096];
+    while ((e = readdir(d))) {
+        if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, "..")) continue;
+        snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
+        if (rmdir(path) != 0) unlink(path);
+    }
+    closedir(d);
+    rmdir(dir);
+}
+
+bool support_exists(const char *path) {
+    struct stat st;
+    return stat(path, &st) == 0;
 }

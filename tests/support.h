@@ -4,6 +4,7 @@
 
 #include "illum/illum.h"
 
+#include <stdbool.h>
 #include <stdint.h>
 
 /* A closed UV sphere of S stacks and 2S slices (as BENCH.md), positions and
@@ -32,6 +33,13 @@ void support_random_transform(uint64_t *rng, const float translate[3], float out
  * 0, or −1 with a message. support_cli_close removes dir and all in it. */
 int support_cli_open(const char *tag, char dir[256], char prog[1024]);
 int support_cli_close(const char *dir);
+
+/* A new folder /tmp/illum_test_TAG_XXXXXX into buf; its entries but . and
+ * ..; removing it with the files (and empty folders) in it; a path exists. */
+void support_temp_dir(const char *tag, char *buf, size_t size);
+int support_count_entries(const char *dir);
+void support_remove_dir(const char *dir);
+bool support_exists(const char *path);
 
 /* A whole file (fails the test when it cannot be read); the caller frees. */
 unsigned char *support_read_file(const char *path, size_t *n);

@@ -12,6 +12,8 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include "support.h"
+
 #include "illum/illum.h"
 #include "image.h"
 
@@ -61,41 +63,6 @@ static float any_float(void) {
     float f;
     memcpy(&f, &bits, sizeof f);
     return f;
-}
-
-static void make_dir(char *buf, size_t size) {
-    snprintf(buf, size, "/tmp/illum_test_exr_XXXXXX");
-    assert_non_null(mkdtemp(buf));
-}
-
-static int count_entries(const char *dir) {
-    DIR *d = opendir(dir);
-    assert_non_null(d);
-    int n = 0;
-    struct dirent *e;
-    while ((e = readdir(d)))
-        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) n++;
-    closedir(d);
-    return n;
-}
-
-static void remove_dir(const char *dir) {
-    DIR *d = opendir(dir);
-    if (!d) return;
-    struct dirent *e;
-    char path[4096];
-    while ((e = readdir(d))) {
-        if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, "..")) continue;
-        snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
-        if (rmdir(path) != 0) unlink(path);
-    }
-    closedir(d);
-    rmdir(dir);
-}
-
-static bool exists(const char *path) {
-    struct stat st;
-    return stat(path, &st) == 0;
 }
 
 typedef struct pixels {
@@ -271,7 +238,7 @@ static void check_layout(const readback *rb, int w, int h, bool depth, exr_pixel
 static void test_exr_invalid_arguments(void **state) {
     (void)state;
     char dir[64], path[256];
-    make_dir(dir, sizeof dir);
+    support_temp_dir("exr", dir, sizeof dir);
     snprintf(path, sizeof path, "%s/out.exr", dir);
     pixels p = make_pixels(4, 4, false);
     for (int i = 0; i < 16 * 4; i++) p.rgba[i] = 0.5f;
@@ -299,29 +266,29 @@ static void test_exr_invalid_arguments(void **state) {
     opt.exposure = NAN;
     assert_int_equal(illum_image_write_exr(&p.image, path, &opt), ILLUM_INVALID_ARGUMENT);
 
-    assert_int_equal(count_entries(dir), 0);
+    assert_int_equal(support_count_entries(dir), 0);
     free_pixels(&p);
-    remove_dir(dir);
+    support_remove_dir(dir);
 }
 
 static void expect_io_error(const illum_image *image, const char *path, const char *dir) {
     log_capture log = {0};
     illum_output_options opt = {.logger = {capture, &log}};
-    int before = dir ? count_entries(dir) : 0;
+    int before = dir ? support_count_entries(dir) : 0;
     assert_int_equal(illum_image_write_exr(image, path, &opt), ILLUM_IO_ERROR);
     assert_int_equal(log.count, 1);
     assert_non_null(strstr(log.last, path));
     assert_null(strchr(log.last, '\n'));
-    if (dir) assert_int_equal(count_entries(dir), before);
+    if (dir) assert_int_equal(support_count_entries(dir), before);
     /* And quietly without a logger. */
     assert_int_equal(illum_image_write_exr(image, path, NULL), ILLUM_IO_ERROR);
-    if (dir) assert_int_equal(count_entries(dir), before);
+    if (dir) assert_int_equal(support_count_entries(dir), before);
 }
 
 static void test_exr_io_errors(void **state) {
     (void)state;
     char dir[64], path[256];
-    make_dir(dir, sizeof dir);
+    support_temp_dir("exr", dir, sizeof dir);
     pixels p = make_pixels(8, 8, false);
     for (int i = 0; i < 64 * 4; i++) p.rgba[i] = 0.25f;
 
@@ -329,16 +296,16 @@ static void test_exr_io_errors(void **state) {
     snprintf(path, sizeof path, "%s/sub", dir);
     assert_int_equal(mkdir(path, 0755), 0);
     expect_io_error(&p.image, path, dir);
-    assert_int_equal(count_entries(path), 0);
+    assert_int_equal(support_count_entries(path), 0);
 
     /* A folder that does not exist. */
     snprintf(path, sizeof path, "%s/missing/out.exr", dir);
     expect_io_error(&p.image, path, dir);
-    assert_false(exists(path));
+    assert_false(support_exists(path));
 
     /* Nothing can be created under /proc, even by root. */
     expect_io_error(&p.image, "/proc/illum_test_out.exr", NULL);
-    assert_false(exists("/proc/illum_test_out.exr"));
+    assert_false(support_exists("/proc/illum_test_out.exr"));
 
     /* A read-only folder (permissions do not stop root). */
     if (geteuid() != 0) {
@@ -347,12 +314,12 @@ static void test_exr_io_errors(void **state) {
         assert_int_equal(mkdir(ro, 0555), 0);
         snprintf(path, sizeof path, "%s/out.exr", ro);
         expect_io_error(&p.image, path, ro);
-        assert_int_equal(count_entries(ro), 0);
+        assert_int_equal(support_count_entries(ro), 0);
         rmdir(ro);
     }
 
     free_pixels(&p);
-    remove_dir(dir);
+    support_remove_dir(dir);
 }
 
 /* The disk fills up half way: RLIMIT_FSIZE makes writes beyond a size
@@ -360,7 +327,7 @@ static void test_exr_io_errors(void **state) {
 static void test_exr_write_fails_midway(void **state) {
     (void)state;
     char dir[64], path[256];
-    make_dir(dir, sizeof dir);
+    support_temp_dir("exr", dir, sizeof dir);
     snprintf(path, sizeof path, "%s/big.exr", dir);
     pixels p = make_pixels(256, 256, true);
     for (size_t i = 0; i < 256 * 256 * 4; i++) p.rgba[i] = any_float();
@@ -385,11 +352,11 @@ static void test_exr_write_fails_midway(void **state) {
     assert_int_equal(log.count, 1);
     assert_non_null(strstr(log.last, path));
     assert_non_null(strstr(log.last, "large")); /* "File too large" */
-    assert_int_equal(count_entries(dir), 0);
+    assert_int_equal(support_count_entries(dir), 0);
 
     /* With the limit lifted the same image writes. */
     assert_int_equal(illum_image_write_exr(&p.image, path, &opt), ILLUM_OK);
-    assert_int_equal(count_entries(dir), 1);
+    assert_int_equal(support_count_entries(dir), 1);
 
     /* A failed write over an existing file leaves that file as it was
      * (the new one never got its name). */
@@ -402,7 +369,7 @@ static void test_exr_write_fails_midway(void **state) {
     assert_int_equal(setrlimit(RLIMIT_FSIZE, &old), 0);
     signal(SIGXFSZ, old_handler);
     assert_int_equal(r, ILLUM_IO_ERROR);
-    assert_int_equal(count_entries(dir), 1);
+    assert_int_equal(support_count_entries(dir), 1);
     struct stat after;
     assert_int_equal(stat(path, &after), 0);
     assert_int_equal(after.st_size, before.st_size);
@@ -413,7 +380,7 @@ static void test_exr_write_fails_midway(void **state) {
     free_readback(&rb);
 
     free_pixels(&p);
-    remove_dir(dir);
+    support_remove_dir(dir);
 }
 
 /* ---- Round trips ----------------------------------------------------------- */
@@ -425,7 +392,7 @@ static void test_exr_float_bit_exact(void **state) {
     (void)state;
     static const int sizes[][2] = {{13, 37}, {1, 1}, {5, 16}, {64, 17}, {3, 33}};
     char dir[64], path[256];
-    make_dir(dir, sizeof dir);
+    support_temp_dir("exr", dir, sizeof dir);
     snprintf(path, sizeof path, "%s/float.exr", dir);
     for (size_t s = 0; s < sizeof sizes / sizeof sizes[0]; s++) {
         int w = sizes[s][0], h = sizes[s][1];
@@ -437,7 +404,7 @@ static void test_exr_float_bit_exact(void **state) {
 
         illum_output_options opt = {.float32 = true, .depth = true};
         assert_int_equal(illum_image_write_exr(&p.image, path, &opt), ILLUM_OK);
-        assert_int_equal(count_entries(dir), 1);
+        assert_int_equal(support_count_entries(dir), 1);
 
         readback rb;
         read_exr(path, &rb);
@@ -453,7 +420,7 @@ static void test_exr_float_bit_exact(void **state) {
         free_readback(&rb);
         free_pixels(&p);
     }
-    remove_dir(dir);
+    support_remove_dir(dir);
 }
 
 /* Chunks whose deflated size comes out exactly as long as the raw one
@@ -463,7 +430,7 @@ static void test_exr_float_bit_exact(void **state) {
 static void test_exr_incompressible_chunks(void **state) {
     (void)state;
     char dir[64], path[256];
-    make_dir(dir, sizeof dir);
+    support_temp_dir("exr", dir, sizeof dir);
     snprintf(path, sizeof path, "%s/noise.exr", dir);
     static const uint32_t common[] = {0x3f800000u, 0x00000000u, 0x7f800000u, 0x3f000000u};
     int raw_chunks = 0;
@@ -490,7 +457,7 @@ static void test_exr_incompressible_chunks(void **state) {
         free_pixels(&p);
     }
     assert_true(raw_chunks > 0); /* the sweep did reach incompressible chunks */
-    remove_dir(dir);
+    support_remove_dir(dir);
 }
 
 /* Default options (NULL): half RGBA, no Z, EV 0, no clamp; each value is
@@ -498,7 +465,7 @@ static void test_exr_incompressible_chunks(void **state) {
 static void test_exr_half_default(void **state) {
     (void)state;
     char dir[64], path[256];
-    make_dir(dir, sizeof dir);
+    support_temp_dir("exr", dir, sizeof dir);
     snprintf(path, sizeof path, "%s/half.exr", dir);
     int w = 19, h = 21;
     pixels p = make_pixels(w, h, true); /* depth present but not asked for */
@@ -536,14 +503,14 @@ static void test_exr_half_default(void **state) {
     }
     free_readback(&rb);
     free_pixels(&p);
-    remove_dir(dir);
+    support_remove_dir(dir);
 }
 
 /* Half colour with the Z channel: Z stays 32-bit float. */
 static void test_exr_half_with_depth(void **state) {
     (void)state;
     char dir[64], path[256];
-    make_dir(dir, sizeof dir);
+    support_temp_dir("exr", dir, sizeof dir);
     snprintf(path, sizeof path, "%s/z.exr", dir);
     int w = 7, h = 18;
     pixels p = make_pixels(w, h, true);
@@ -566,7 +533,7 @@ static void test_exr_half_with_depth(void **state) {
     }
     free_readback(&rb);
     free_pixels(&p);
-    remove_dir(dir);
+    support_remove_dir(dir);
 }
 
 /* Exposure multiplies RGB only; the clamp comes after it; A and Z are
@@ -574,7 +541,7 @@ static void test_exr_half_with_depth(void **state) {
 static void test_exr_exposure_and_clamp(void **state) {
     (void)state;
     char dir[64], path[256];
-    make_dir(dir, sizeof dir);
+    support_temp_dir("exr", dir, sizeof dir);
     snprintf(path, sizeof path, "%s/ev.exr", dir);
     int w = 6, h = 3;
     pixels p = make_pixels(w, h, true);
@@ -638,7 +605,7 @@ static void test_exr_exposure_and_clamp(void **state) {
     }
     free_readback(&rb);
     free_pixels(&p);
-    remove_dir(dir);
+    support_remove_dir(dir);
 }
 
 /* ZIP is really applied: a smooth image compresses in every chunk. An
@@ -646,7 +613,7 @@ static void test_exr_exposure_and_clamp(void **state) {
 static void test_exr_zip_and_replace(void **state) {
     (void)state;
     char dir[64], path[256];
-    make_dir(dir, sizeof dir);
+    support_temp_dir("exr", dir, sizeof dir);
     snprintf(path, sizeof path, "%s/smooth.exr", dir);
     FILE *old = fopen(path, "wb");
     assert_non_null(old);
@@ -664,7 +631,7 @@ static void test_exr_zip_and_replace(void **state) {
             px[3] = 1.0f;
         }
     assert_int_equal(illum_image_write_exr(&p.image, path, NULL), ILLUM_OK);
-    assert_int_equal(count_entries(dir), 1);
+    assert_int_equal(support_count_entries(dir), 1);
     readback rb;
     read_exr(path, &rb);
     check_layout(&rb, w, h, false, EXR_PIXEL_HALF);
@@ -676,7 +643,7 @@ static void test_exr_zip_and_replace(void **state) {
                          image_float_to_half((float)y / 64.0f));
     free_readback(&rb);
     free_pixels(&p);
-    remove_dir(dir);
+    support_remove_dir(dir);
 }
 
 int main(void) {

@@ -11,6 +11,8 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include "support.h"
+
 #include "image.h"
 
 #include <dirent.h>
@@ -60,36 +62,6 @@ static uint32_t float_to_bits(float f) {
 }
 
 /* A scratch folder, removed (with what is left in it) by remove_dir. */
-static void make_dir(char *buf, size_t size) {
-    snprintf(buf, size, "/tmp/illum_test_image_XXXXXX");
-    assert_non_null(mkdtemp(buf));
-}
-
-static int count_entries(const char *dir) {
-    DIR *d = opendir(dir);
-    assert_non_null(d);
-    int n = 0;
-    struct dirent *e;
-    while ((e = readdir(d)))
-        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) n++;
-    closedir(d);
-    return n;
-}
-
-static void remove_dir(const char *dir) {
-    DIR *d = opendir(dir);
-    if (!d) return;
-    struct dirent *e;
-    char path[4096];
-    while ((e = readdir(d))) {
-        if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, "..")) continue;
-        snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
-        if (rmdir(path) != 0) unlink(path);
-    }
-    closedir(d);
-    rmdir(dir);
-}
-
 /* An image of n × 1 pixels with the given G values (R = B = 0, so
  * Y = 0.7152 G) and coverage. */
 typedef struct test_image {
@@ -727,7 +699,7 @@ static void test_srgb_table_matches(void **state) {
 static void test_file_errors(void **state) {
     (void)state;
     char dir[64], path[256];
-    make_dir(dir, sizeof dir);
+    support_temp_dir("image", dir, sizeof dir);
     log_capture log = {0};
     illum_logger logger = {capture, &log};
     image_file f;
@@ -759,14 +731,14 @@ static void test_file_errors(void **state) {
     /* No logger: still the result, no crash. */
     assert_int_equal(image_file_create(dir, NULL, &f), ILLUM_IO_ERROR);
 
-    assert_int_equal(count_entries(dir), 0);
-    remove_dir(dir);
+    assert_int_equal(support_count_entries(dir), 0);
+    support_remove_dir(dir);
 }
 
 static void test_file_commit_and_discard(void **state) {
     (void)state;
     char dir[64], path[256];
-    make_dir(dir, sizeof dir);
+    support_temp_dir("image", dir, sizeof dir);
     snprintf(path, sizeof path, "%s/out.bin", dir);
     log_capture log = {0};
     illum_logger logger = {capture, &log};
@@ -779,10 +751,10 @@ static void test_file_commit_and_discard(void **state) {
     assert_non_null(strstr(f.tmp_path, path));
     assert_int_equal(strncmp(f.tmp_path, path, strlen(path)), 0); /* same folder */
     assert_true(image_file_write(&f, "abc", 3));
-    assert_int_equal(count_entries(dir), 1);
+    assert_int_equal(support_count_entries(dir), 1);
     image_file_discard(&f);
     image_file_discard(&f); /* twice is harmless */
-    assert_int_equal(count_entries(dir), 0);
+    assert_int_equal(support_count_entries(dir), 0);
 
     /* Commit: the target appears with the bytes, nothing else. Positioned
      * writes land where asked. */
@@ -793,7 +765,7 @@ static void test_file_commit_and_discard(void **state) {
     assert_int_equal(f.offset, 12);
     assert_int_equal(image_file_commit(&f, &logger), ILLUM_OK);
     assert_null(f.tmp_path);
-    assert_int_equal(count_entries(dir), 1);
+    assert_int_equal(support_count_entries(dir), 1);
     FILE *in = fopen(path, "rb");
     assert_non_null(in);
     char buf[32] = {0};
@@ -808,7 +780,7 @@ static void test_file_commit_and_discard(void **state) {
     assert_int_equal(image_file_create(path, &logger, &f), ILLUM_OK);
     assert_true(image_file_write(&f, "new", 3));
     assert_int_equal(image_file_commit(&f, &logger), ILLUM_OK);
-    assert_int_equal(count_entries(dir), 1);
+    assert_int_equal(support_count_entries(dir), 1);
     in = fopen(path, "rb");
     assert_non_null(in);
     memset(buf, 0, sizeof buf);
@@ -826,7 +798,7 @@ static void test_file_commit_and_discard(void **state) {
     assert_int_equal(image_file_commit(&f, &logger), ILLUM_IO_ERROR);
     assert_int_equal(log.count, before + 1);
     assert_non_null(strstr(log.last, path));
-    assert_int_equal(count_entries(dir), 1); /* only the earlier target */
+    assert_int_equal(support_count_entries(dir), 1); /* only the earlier target */
     in = fopen(path, "rb");
     assert_non_null(in);
     memset(buf, 0, sizeof buf);
@@ -834,7 +806,7 @@ static void test_file_commit_and_discard(void **state) {
     fclose(in);
 
     umask(old_mask);
-    remove_dir(dir);
+    support_remove_dir(dir);
 }
 
 int main(void) {

@@ -11,6 +11,8 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include "support.h"
+
 #include "illum/illum.h"
 
 #include <dirent.h>
@@ -45,41 +47,6 @@ static uint64_t rng(void) {
     rng_state ^= rng_state << 25;
     rng_state ^= rng_state >> 27;
     return rng_state * 0x2545f4914f6cdd1du;
-}
-
-static void make_dir(char *buf, size_t size) {
-    snprintf(buf, size, "/tmp/illum_test_png_XXXXXX");
-    assert_non_null(mkdtemp(buf));
-}
-
-static int count_entries(const char *dir) {
-    DIR *d = opendir(dir);
-    assert_non_null(d);
-    int n = 0;
-    struct dirent *e;
-    while ((e = readdir(d)))
-        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) n++;
-    closedir(d);
-    return n;
-}
-
-static void remove_dir(const char *dir) {
-    DIR *d = opendir(dir);
-    if (!d) return;
-    struct dirent *e;
-    char path[4096];
-    while ((e = readdir(d))) {
-        if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, "..")) continue;
-        snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
-        if (rmdir(path) != 0) unlink(path);
-    }
-    closedir(d);
-    rmdir(dir);
-}
-
-static bool exists(const char *path) {
-    struct stat st;
-    return stat(path, &st) == 0;
 }
 
 /* The curve as IEC 61966-2-1 gives it, in double, and the 8-bit code
@@ -148,7 +115,7 @@ static void check_header(const png_read *r, int w, int h) {
 static void test_png_invalid_arguments(void **state) {
     (void)state;
     char dir[64], path[256];
-    make_dir(dir, sizeof dir);
+    support_temp_dir("png", dir, sizeof dir);
     snprintf(path, sizeof path, "%s/out.png", dir);
     float px[4 * 4];
     for (int i = 0; i < 16; i++) px[i] = 0.5f;
@@ -173,40 +140,40 @@ static void test_png_invalid_arguments(void **state) {
     opt.exposure = -INFINITY;
     assert_int_equal(illum_image_write_png(&img, path, &opt), ILLUM_INVALID_ARGUMENT);
 
-    assert_int_equal(count_entries(dir), 0);
-    remove_dir(dir);
+    assert_int_equal(support_count_entries(dir), 0);
+    support_remove_dir(dir);
 }
 
 static void expect_io_error(const illum_image *image, const char *path, const char *dir) {
     log_capture log = {0};
     illum_output_options opt = {.logger = {capture, &log}};
-    int before = dir ? count_entries(dir) : 0;
+    int before = dir ? support_count_entries(dir) : 0;
     assert_int_equal(illum_image_write_png(image, path, &opt), ILLUM_IO_ERROR);
     assert_int_equal(log.count, 1);
     assert_non_null(strstr(log.last, path));
-    if (dir) assert_int_equal(count_entries(dir), before);
+    if (dir) assert_int_equal(support_count_entries(dir), before);
     assert_int_equal(illum_image_write_png(image, path, NULL), ILLUM_IO_ERROR);
-    if (dir) assert_int_equal(count_entries(dir), before);
+    if (dir) assert_int_equal(support_count_entries(dir), before);
 }
 
 static void test_png_io_errors(void **state) {
     (void)state;
     char dir[64], path[256];
-    make_dir(dir, sizeof dir);
+    support_temp_dir("png", dir, sizeof dir);
     float px[4 * 4] = {0};
     illum_image img = {.width = 2, .height = 2, .rgba = px};
 
     snprintf(path, sizeof path, "%s/sub", dir);
     assert_int_equal(mkdir(path, 0755), 0);
     expect_io_error(&img, path, dir);
-    assert_int_equal(count_entries(path), 0);
+    assert_int_equal(support_count_entries(path), 0);
 
     snprintf(path, sizeof path, "%s/missing/out.png", dir);
     expect_io_error(&img, path, dir);
-    assert_false(exists(path));
+    assert_false(support_exists(path));
 
     expect_io_error(&img, "/proc/illum_test_out.png", NULL);
-    assert_false(exists("/proc/illum_test_out.png"));
+    assert_false(support_exists("/proc/illum_test_out.png"));
 
     if (geteuid() != 0) { /* permissions do not stop root */
         char ro[128];
@@ -216,7 +183,7 @@ static void test_png_io_errors(void **state) {
         expect_io_error(&img, path, ro);
         rmdir(ro);
     }
-    remove_dir(dir);
+    support_remove_dir(dir);
 }
 
 /* A write that fails half way (RLIMIT_FSIZE, as a full disk would): the
@@ -224,7 +191,7 @@ static void test_png_io_errors(void **state) {
 static void test_png_write_fails_midway(void **state) {
     (void)state;
     char dir[64], path[256];
-    make_dir(dir, sizeof dir);
+    support_temp_dir("png", dir, sizeof dir);
     snprintf(path, sizeof path, "%s/noise.png", dir);
     enum { W = 300, H = 200 };
     float *px = malloc(W * H * 4 * sizeof(float));
@@ -249,12 +216,12 @@ static void test_png_write_fails_midway(void **state) {
     assert_int_equal(log.count, 1);
     assert_non_null(strstr(log.last, path));
     assert_non_null(strstr(log.last, "large")); /* "File too large" */
-    assert_int_equal(count_entries(dir), 0);
+    assert_int_equal(support_count_entries(dir), 0);
 
     assert_int_equal(illum_image_write_png(&img, path, &opt), ILLUM_OK);
-    assert_int_equal(count_entries(dir), 1);
+    assert_int_equal(support_count_entries(dir), 1);
     free(px);
-    remove_dir(dir);
+    support_remove_dir(dir);
 }
 
 /* ---- Values ---------------------------------------------------------------- */
@@ -262,7 +229,7 @@ static void test_png_write_fails_midway(void **state) {
 static void test_png_known_values(void **state) {
     (void)state;
     char dir[64], path[256];
-    make_dir(dir, sizeof dir);
+    support_temp_dir("png", dir, sizeof dir);
     snprintf(path, sizeof path, "%s/known.png", dir);
     static const struct {
         float linear;
@@ -287,7 +254,7 @@ static void test_png_known_values(void **state) {
     illum_image img = {.width = N + 1, .height = 1, .rgba = px};
 
     assert_int_equal(illum_image_write_png(&img, path, NULL), ILLUM_OK);
-    assert_int_equal(count_entries(dir), 1);
+    assert_int_equal(support_count_entries(dir), 1);
     png_read r;
     read_png(path, &r);
     check_header(&r, N + 1, 1);
@@ -322,8 +289,8 @@ static void test_png_known_values(void **state) {
     assert_int_equal(r.rgb[0], ref_code(0.0625));
     assert_int_equal(r.rgb[4], 255); /* 100 / 4 = 25 → 1 */
     free(r.rgb);
-    assert_int_equal(count_entries(dir), 1);
-    remove_dir(dir);
+    assert_int_equal(support_count_entries(dir), 1);
+    support_remove_dir(dir);
 }
 
 /* A whole image (rows top first, odd sizes) against the curve computed
@@ -331,7 +298,7 @@ static void test_png_known_values(void **state) {
 static void test_png_image_against_reference(void **state) {
     (void)state;
     char dir[64], path[256];
-    make_dir(dir, sizeof dir);
+    support_temp_dir("png", dir, sizeof dir);
     snprintf(path, sizeof path, "%s/ramp.png", dir);
     int w = 37, h = 23;
     size_t n = (size_t)w * (size_t)h;
@@ -367,9 +334,9 @@ static void test_png_image_against_reference(void **state) {
             free(r.rgb);
         }
     }
-    assert_int_equal(count_entries(dir), 1); /* no temporary left */
+    assert_int_equal(support_count_entries(dir), 1); /* no temporary left */
     free(px);
-    remove_dir(dir);
+    support_remove_dir(dir);
 }
 
 int main(void) {
