@@ -176,3 +176,31 @@ bool support_exists(const char *path) {
     struct stat st;
     return stat(path, &st) == 0;
 }
+
+const char *support_input_path(const char *env, const char *fallback) {
+    const char *v = getenv(env);
+    return v && *v ? v : fallback;
+}
+
+bool support_require_ext(void) {
+    const char *v = getenv("ILLUM_REQUIRE_EXT");
+    return v && !strcmp(v, "1");
+}
+
+void support_need(const char *path, support_input kind, const char *hint) {
+    if (support_exists(path)) return;
+    const char *h = hint ? hint : "";
+    if (kind == SUPPORT_COMMITTED)
+        fail_msg("%s not found: a file of the repository (run from its root) %s", path, h);
+    if (support_require_ext())
+        fail_msg("%s not found, and ILLUM_REQUIRE_EXT=1 requires it %s", path, h);
+    printf("SKIPPED: %s not found %s; with ILLUM_REQUIRE_EXT=1 this fails\n", path, h);
+    fflush(stdout);
+    skip();
+}
+
+void support_program(char prog[1024]) {
+    const char *p = support_input_path("ILLUM", "build/illum");
+    support_need(p, SUPPORT_EXTERNAL, "(set ILLUM, as make check does)");
+    if (!realpath(p, prog)) fail_msg("%s: cannot resolve the path", p);
+}

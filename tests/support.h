@@ -44,6 +44,33 @@ bool support_exists(const char *path);
 /* A whole file (fails the test when it cannot be read); the caller frees. */
 unsigned char *support_read_file(const char *path, size_t *n);
 
+/* ---- Inputs a test reads from the file system --------------------------
+ * A committed input (scenes/, tests/fuzz/regress/: part of the repository)
+ * that is missing always fails the test. An external one (the models of
+ * ../shared/scenes/ext, the program $ILLUM) may be absent from a user's
+ * clone: the test is then skipped with cmocka's skip() (listed as SKIPPED)
+ * and the reason printed, naming the path — unless ILLUM_REQUIRE_EXT=1 is
+ * set (CI, .ci/run), where a missing external input fails too. */
+typedef enum support_input {
+    SUPPORT_COMMITTED,
+    SUPPORT_EXTERNAL
+} support_input;
+
+/* The value of the environment variable env when set and not empty, else
+ * fallback. */
+const char *support_input_path(const char *env, const char *fallback);
+
+/* Whether ILLUM_REQUIRE_EXT=1 is set. */
+bool support_require_ext(void);
+
+/* Returns when path (a file or folder) exists; else fails or skips the test
+ * as above and does not return. hint (may be NULL) tells how to provide it. */
+void support_need(const char *path, support_input kind, const char *hint);
+
+/* The program: the absolute path of $ILLUM (default build/illum) into
+ * prog, an external input (support_need). */
+void support_program(char prog[1024]);
+
 /* xorshift64*: uniform in [0, 1). */
 double support_rand(uint64_t *rng);
 

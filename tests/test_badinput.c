@@ -184,7 +184,6 @@ static void triangle_buffer(uint32_t last_index, char *b64) {
 typedef struct doc {
     const char *scenes, *nodes, *meshes, *buffers, *views, *accessors, *extra;
     uint32_t last_index;
-    const char *bug; /* a known bug (tests/BUGS-found.md) while the file still loads */
 } doc;
 
 static void write_doc(const char *name, const doc *d) {
@@ -256,8 +255,8 @@ static void hostile_gltf(void **state) {
         /* negative and absurd sizes, indices and references */
         {.views = "[{\"buffer\":0,\"byteOffset\":0,\"byteLength\":-36},{\"buffer\":0,\"byteOffset\":36,\"byteLength\":12}]"},
         {.views = "[{\"buffer\":0,\"byteOffset\":-4,\"byteLength\":36},{\"buffer\":0,\"byteOffset\":36,\"byteLength\":12}]"},
-        {.views = "[{\"buffer\":0,\"byteOffset\":0,\"byteLength\":36,\"byteStride\":-12},{\"buffer\":0,\"byteOffset\":36,\"byteLength\":12}]",
-         .bug = "B1: a negative byteStride is taken as none"},
+        /* B1 (tests/BUGS-found.md): a negative byteStride was taken as none */
+        {.views = "[{\"buffer\":0,\"byteOffset\":0,\"byteLength\":36,\"byteStride\":-12},{\"buffer\":0,\"byteOffset\":36,\"byteLength\":12}]"},
         {.views = "[{\"buffer\":0,\"byteOffset\":0,\"byteLength\":36,\"byteStride\":2147483648},{\"buffer\":0,\"byteOffset\":36,\"byteLength\":12}]"},
         {.views = "[{\"buffer\":0,\"byteOffset\":4294967280,\"byteLength\":36},{\"buffer\":0,\"byteOffset\":36,\"byteLength\":12}]"},
         {.views = "[{\"buffer\":7,\"byteOffset\":0,\"byteLength\":36},{\"buffer\":0,\"byteOffset\":36,\"byteLength\":12}]"},
@@ -275,7 +274,16 @@ static void hostile_gltf(void **state) {
         {.meshes = "[{\"primitives\":[{\"attributes\":{\"POSITION\":-1},\"indices\":1}]}]"},
         {.meshes = "[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"indices\":4294967295}]}]"},
         {.nodes = "[{\"mesh\":4294967296}]"},
-        {.nodes = "[{\"mesh\":-1}]", .bug = "B2: node mesh -1 is taken as no mesh"},
+        /* B2 (tests/BUGS-found.md): a node's mesh -1 was taken as no mesh */
+        {.nodes = "[{\"mesh\":-1}]"},
+        /* and B2's other indices that an absent one stores as -1 */
+        {.nodes = "[{\"mesh\":0,\"camera\":-1}]"},
+        {.nodes = "[{\"mesh\":0,\"children\":[-1]}]"},
+        {.extra = ",\"scene\":-1"},
+        {.meshes = "[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"indices\":-1}]}]"},
+        {.meshes = "[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"indices\":1,\"material\":-1}]}]"},
+        {.accessors = "[{\"bufferView\":-1,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"},"
+                      "{\"bufferView\":1,\"componentType\":5125,\"count\":3,\"type\":\"SCALAR\"}]"},
         {.scenes = "[{\"nodes\":[5]}]"},
         {.scenes = "[{\"nodes\":[-1]}]"},
         /* malformed data */
@@ -289,13 +297,6 @@ static void hostile_gltf(void **state) {
     };
     for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
         write_doc("bad.gltf", &bad[i]);
-        if (bad[i].bug) {
-            outcome o = run("info bad.gltf");
-            if (o.status == 0 && !o.sanitizer) {
-                printf("badinput: SKIP hostile glTF %zu, known bug %s (tests/BUGS-found.md)\n", i, bad[i].bug);
-                continue;
-            }
-        }
         render_must_fail("bad.gltf");
         must_fail("info bad.gltf");
     }

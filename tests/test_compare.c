@@ -8,6 +8,7 @@
 #define _XOPEN_SOURCE 700 /* realpath, mkdtemp */
 #include "compare.h"
 #include "sheet.h"
+#include "support.h"
 
 #include <math.h>
 #include <setjmp.h>
@@ -25,9 +26,6 @@ static char dir[256], prog[1024];
 
 static int setup(void **state) {
     (void)state;
-    const char *p = getenv("ILLUM");
-    if (!p) p = "build/illum";
-    if (!realpath(p, prog)) prog[0] = '\0'; /* the CLI tests skip */
     strcpy(dir, "/tmp/illum-compare-XXXXXX");
     return mkdtemp(dir) ? 0 : -1;
 }
@@ -328,7 +326,7 @@ static bool exists(const char *name) {
 
 static void test_cli(void **state) {
     (void)state;
-    if (!prog[0]) skip();
+    support_program(prog); /* skipped (or failed, ILLUM_REQUIRE_EXT=1) without it */
     illum_image a, b;
     float *pa, *pb;
     crafted_pair(&a, &b, &pa, &pb);

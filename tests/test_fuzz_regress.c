@@ -7,8 +7,11 @@
  *   - every scene of scenes/ through the loader target, and 400 fixed
  *     mutations of them (bit flips, cuts, splices);
  *   - 3000 fixed pseudo-random inputs through the renderer target;
- *   - the minimal repro of each known renderer bug of tests/BUGS-found.md,
- *     a skip with the reason printed while the bug stands.
+ *   - the minimal repro of each renderer bug of tests/BUGS-found.md (B3,
+ *     B4, B5, B6): a failure, with what it found printed, whenever the bug
+ *     reproduces;
+ *   - B4's case of issue 12: a light overflowing float on a material with
+ *     zero channels, in every mode, ISA and class.
  *
  * Run from the repository's root (make check does).
  */
@@ -23,6 +26,7 @@
 
 #include <cmocka.h>
 
+#include "light.h"
 #include "support.h"
 
 #define FUZZ_FAIL(...) fail_msg(__VA_ARGS__)
@@ -127,7 +131,7 @@ static void random_render_inputs(void **state) {
 /* B3 (tests/BUGS-found.md): Gouraud vertex colours that overflow to +inf
  * (k_a · I_a > FLT_MAX: a true overflow) interpolate to NaN or −inf where
  * a weight is 0 (0 · inf), instead of +inf. Found by fuzz_render. */
-static void known_bug_b3_gouraud_overflow(void **state) {
+static void b3_gouraud_overflow(void **state) {
     (void)state;
     illum_scene *s;
     assert_int_equal(illum_scene_create(NULL, &s), ILLUM_OK);
@@ -162,18 +166,15 @@ static void known_bug_b3_gouraud_overflow(void **state) {
     illum_renderer_destroy(r);
     illum_scene_destroy(s);
     assert_true(covered > 100);
-    if (bad) {
-        printf("SKIP known_bug_b3_gouraud_overflow: %d of %d covered pixels NaN or -inf where the true value "
-               "overflows to +inf (bug B3, tests/BUGS-found.md; shade.c resolve_gouraud / setup.c at3)\n",
-               bad, covered);
-        skip();
-    }
+    if (bad)
+        fail_msg("%d of %d covered pixels NaN or -inf where the true value overflows to +inf "
+                 "(bug B3, tests/BUGS-found.md; shade.c resolve_gouraud / setup.c at3)", bad, covered);
 }
 
 /* B4 (tests/BUGS-found.md): a light whose colour × intensity overflows
  * float (3e38 × 27) gives NaN where its cone factor is 0 (inf · 0), though
  * the light then contributes nothing. Found by fuzz_render. */
-static void known_bug_b4_light_overflow(void **state) {
+static void b4_light_overflow(void **state) {
     (void)state;
     int bad = 0, covered = 0;
     for (int mode = ILLUM_SHADING_FLAT; mode <= ILLUM_SHADING_PHONG; mode++) {
@@ -210,11 +211,9 @@ static void known_bug_b4_light_overflow(void **state) {
         illum_scene_destroy(s);
     }
     assert_true(covered > 150);
-    if (bad) {
-        printf("SKIP known_bug_b4_light_overflow: %d of %d covered pixels NaN where the light adds nothing "
-               "(bug B4, tests/BUGS-found.md; light.c to_float / light_kernel.h)\n", bad, covered);
-        skip();
-    }
+    if (bad)
+        fail_msg("%d of %d covered pixels NaN where the light adds nothing "
+                 "(bug B4, tests/BUGS-found.md; light.c to_float / light_kernel.h)", bad, covered);
 }
 
 /* B5 (tests/BUGS-found.md): one vertex of a triangle 1e20 or more from
@@ -222,7 +221,7 @@ static void known_bug_b4_light_overflow(void **state) {
  * band) — the covered pixels differ from the same triangle with the vertex
  * at 1e6 to 1e10 along the same direction (a sub-pixel change of the
  * clipped shape), and Z leaves [near, far]. Found by fuzz_render. */
-static void known_bug_b5_huge_vertex(void **state) {
+static void b5_huge_vertex(void **state) {
     (void)state;
     const float view[16] = {-0.97107172f, -0.00380083616f, -0.238757864f, 0, 0, 0.9998734f, -0.0159171913f, 0,
                             0.238788113f, -0.0154567342f, -0.970948696f, 0, 0.350222528f, 0.443937719f,
@@ -261,19 +260,16 @@ static void known_bug_b5_huge_vertex(void **state) {
     }
     assert_true(cov[0] > 10);
     assert_int_equal(cov[0], cov[1]);
-    if (cov[2] != cov[0] || cov[3] != cov[0] || outside) {
-        printf("SKIP known_bug_b5_huge_vertex: covered %ld, %ld, %ld, %ld pixels for the far vertex at 1e6, 1e10, "
-               "1e20, 1e34; %d pixels with Z outside [near, far] (bug B5, tests/BUGS-found.md)\n",
-               cov[0], cov[1], cov[2], cov[3], outside);
-        skip();
-    }
+    if (cov[2] != cov[0] || cov[3] != cov[0] || outside)
+        fail_msg("covered %ld, %ld, %ld, %ld pixels for the far vertex at 1e6, 1e10, 1e20, 1e34; %d pixels "
+                 "with Z outside [near, far] (bug B5, tests/BUGS-found.md)", cov[0], cov[1], cov[2], cov[3], outside);
 }
 
 /* B4, second part (tests/BUGS-found.md): colour × intensity finite
  * (FLT_MAX × 1) but beyond float once attenuated (d < 1): a point light
  * just behind the surface gives NaN (inf · max(N·L, 0) = inf · 0) where it
  * adds nothing. Found by fuzz_render (render-b4-attenuated-overflow-nan). */
-static void known_bug_b4_attenuated_overflow(void **state) {
+static void b4_attenuated_overflow(void **state) {
     (void)state;
     int bad = 0, covered = 0;
     for (int mode = ILLUM_SHADING_FLAT; mode <= ILLUM_SHADING_PHONG; mode++) {
@@ -312,11 +308,111 @@ static void known_bug_b4_attenuated_overflow(void **state) {
         illum_scene_destroy(s);
     }
     assert_true(covered > 200);
-    if (bad) {
-        printf("SKIP known_bug_b4_attenuated_overflow: %d of %d covered pixels NaN where the light adds nothing "
-               "(bug B4, second part, and B6, tests/BUGS-found.md; light_kernel.h)\n", bad, covered);
-        skip();
-    }
+    if (bad)
+        fail_msg("%d of %d covered pixels NaN where the light adds nothing "
+                 "(bug B4, second part, and B6, tests/BUGS-found.md; light_kernel.h)", bad, covered);
+}
+
+/* B4, issue 12 (tests/BUGS-found.md): a point light whose colour ×
+ * intensity × attenuation overflows float (FLT_MAX × 1 at d < 1) on a
+ * material with zero channels, k_a = k_d = k_s = (0.8, 0, 0): G and B gave
+ * NaN (I_i = +inf times k = 0) in the SIMD and scalar kernels, while the
+ * reference path is finite. SHADING.md §8: a term whose exact value is 0
+ * adds exactly 0, even when another of its factors overflowed — so G and
+ * B are exactly 0, and R is not NaN (it may be +inf where the kernel's
+ * float I_i overflowed). The geometry keeps the true value finite: a strip
+ * 0.5 below the light, x in [0.6, 1.6], so d ≥ 0.78 and
+ * C_ref.R ≤ 0.84 · FLT_MAX (n = 32), while d < 1 (I_i beyond float) on about
+ * a fifth of it. Every mode, specular model, ISA the CPU has and class;
+ * the reference path once a mode. */
+static illum_scene *zero_channel_scene(void) {
+    illum_scene *s;
+    assert_int_equal(illum_scene_create(NULL, &s), ILLUM_OK);
+    illum_material m = {.ka = {0.8f, 0, 0}, .kd = {0.8f, 0, 0}, .ks = {0.8f, 0, 0}, .shininess = 32};
+    uint32_t mi;
+    assert_int_equal(illum_scene_add_material(s, &m, &mi), ILLUM_OK);
+    enum { G = 8 };
+    float pos[(G + 1) * (G + 1) * 3], nrm[(G + 1) * (G + 1) * 3];
+    uint32_t idx[G * G * 6], n = 0;
+    for (int j = 0; j <= G; j++)
+        for (int i = 0; i <= G; i++) {
+            int v = j * (G + 1) + i;
+            pos[3 * v] = 0.6f + (float)i / G, pos[3 * v + 1] = -0.5f + (float)j / G, pos[3 * v + 2] = -3.0f;
+            nrm[3 * v] = 0, nrm[3 * v + 1] = 0, nrm[3 * v + 2] = 1;
+        }
+    for (uint32_t j = 0; j < G; j++)
+        for (uint32_t i = 0; i < G; i++) {
+            uint32_t a = j * (G + 1) + i, b = a + 1, c = a + G + 1, d = c + 1;
+            idx[n++] = a, idx[n++] = b, idx[n++] = d; /* counter-clockwise seen from +Z */
+            idx[n++] = a, idx[n++] = d, idx[n++] = c;
+        }
+    illum_mesh mesh = {.positions = pos, .normals = nrm, .indices = idx, .vertex_count = (G + 1) * (G + 1),
+                       .index_count = n, .material = mi};
+    assert_int_equal(illum_scene_add_mesh(s, &mesh), ILLUM_OK);
+    illum_camera cam = {.projection = ILLUM_PROJECTION_PERSPECTIVE, .yfov = 1.0f, .znear = 0.5f, .zfar = 10};
+    assert_int_equal(illum_camera_look_at((const float[3]){0, 0, 0}, (const float[3]){0, 0, -1}, NULL, &cam),
+                     ILLUM_OK);
+    assert_int_equal(illum_scene_set_camera(s, &cam), ILLUM_OK);
+    illum_light l = {.type = ILLUM_LIGHT_POINT, .color = {1, 1, 1}, .intensity = FLT_MAX,
+                     .position = {0, 0, -2.5f}};
+    assert_int_equal(illum_scene_add_light(s, &l), ILLUM_OK);
+    return s;
+}
+
+static void b4_zero_channel_overflow(void **state) {
+    (void)state;
+    static const char *const mode_name[] = {"", "flat", "gouraud", "phong"};
+    static const char *const class_name[] = {"", "exact", "half", "fast"};
+    illum_scene *s = zero_channel_scene();
+    int frames = 0, failed = 0;
+    for (int mode = ILLUM_SHADING_FLAT; mode <= ILLUM_SHADING_PHONG; mode++)
+        for (int spec = ILLUM_SPECULAR_PHONG; spec <= ILLUM_SPECULAR_BLINN; spec++)
+            for (int isa = ILLUM_ISA_SCALAR; isa <= ILLUM_ISA_COUNT; isa++) { /* COUNT: the reference */
+                bool ref = isa == ILLUM_ISA_COUNT;
+                if (ref ? spec != ILLUM_SPECULAR_PHONG : !light_isa_supported((illum_isa)isa)) continue;
+                for (int cls = ILLUM_PRECISION_EXACT; cls <= (ref ? ILLUM_PRECISION_EXACT : ILLUM_PRECISION_FAST);
+                     cls++) {
+                    illum_renderer *r;
+                    illum_renderer_desc d = {.width = 96, .height = 72, .threads = 1, .shading = (illum_shading)mode,
+                                             .specular = (illum_specular)spec, .reference = ref,
+                                             .isa = ref ? ILLUM_ISA_DEFAULT : (illum_isa)isa,
+                                             .precision = (illum_precision)cls};
+                    assert_int_equal(illum_renderer_create(&d, &r), ILLUM_OK);
+                    assert_int_equal(illum_render(r, s), ILLUM_OK);
+                    illum_image im;
+                    illum_renderer_image(r, &im);
+                    illum_stats st;
+                    illum_renderer_stats(r, &st);
+                    int covered = 0, nan = 0, gb = 0, rbad = 0;
+                    for (int i = 0; i < im.width * im.height; i++) {
+                        const float *px = &im.rgba[4 * i];
+                        nan += isnan(px[0]) || isnan(px[1]) || isnan(px[2]) || isnan(px[3]);
+                        if (px[3] != 1.0f) continue;
+                        covered++;
+                        gb += px[1] != 0.0f || px[2] != 0.0f;             /* NaN included */
+                        rbad += !(px[0] > 0.0f) || (ref && isinf(px[0])); /* NaN, ≤ 0; the reference finite */
+                    }
+                    illum_renderer_destroy(r);
+                    assert_true(covered > 400);
+                    if (!ref && st.isa != (illum_isa)isa)
+                        fail_msg("asked for isa %s, the frame ran %s", illum_isa_name((illum_isa)isa),
+                                 illum_isa_name(st.isa));
+                    frames++;
+                    if ((nan || gb || rbad) && ++failed <= 8)
+                        printf("b4_zero_channel_overflow: %s %s %s %s: of %d covered pixels, %d with G or B not "
+                               "exactly 0, %d with R NaN or not > 0%s; %d pixels with a NaN channel\n",
+                               mode_name[mode], spec == ILLUM_SPECULAR_BLINN ? "blinn" : "phong",
+                               ref ? "reference" : illum_isa_name((illum_isa)isa), ref ? "" : class_name[cls],
+                               covered, gb, rbad, ref ? " or infinite" : "", nan);
+                }
+            }
+    illum_scene_destroy(s);
+    printf("b4_zero_channel_overflow: %d of %d frames wrong%s\n", failed, frames, failed > 8 ? " (8 shown)" : "");
+    fflush(stdout);
+    if (failed)
+        fail_msg("%d of %d frames give NaN, or G, B not 0, for a light overflowing float on a material "
+                 "(0.8, 0, 0) (bug B4, issue 12, tests/BUGS-found.md; light_kernel.h, light_scalar.c)",
+                 failed, frames);
 }
 
 int main(void) {
@@ -324,10 +420,11 @@ int main(void) {
         cmocka_unit_test(committed_findings),
         cmocka_unit_test(scenes_and_mutations),
         cmocka_unit_test(random_render_inputs),
-        cmocka_unit_test(known_bug_b3_gouraud_overflow),
-        cmocka_unit_test(known_bug_b4_light_overflow),
-        cmocka_unit_test(known_bug_b5_huge_vertex),
-        cmocka_unit_test(known_bug_b4_attenuated_overflow),
+        cmocka_unit_test(b3_gouraud_overflow),
+        cmocka_unit_test(b4_light_overflow),
+        cmocka_unit_test(b5_huge_vertex),
+        cmocka_unit_test(b4_attenuated_overflow),
+        cmocka_unit_test(b4_zero_channel_overflow),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -7,6 +7,7 @@
  */
 #define _XOPEN_SOURCE 700 /* realpath, mkdtemp */
 #include "sheet.h"
+#include "support.h"
 
 #include <math.h>
 #include <setjmp.h>
@@ -188,9 +189,8 @@ static bool png_size(const char *path, unsigned *w, unsigned *h) {
 
 static void test_cli_modes(void **state) {
     (void)state;
-    const char *p = getenv("ILLUM");
     char prog[1024], dir[64] = "/tmp/illum-modes-XXXXXX", cmd[2048], path[512];
-    if (!p || !realpath(p, prog)) skip();
+    support_program(prog); /* skipped (or failed, ILLUM_REQUIRE_EXT=1) without it */
     assert_non_null(mkdtemp(dir));
     snprintf(cmd, sizeof cmd, "%s modes spheres-6 --size 96x54 --threads 2 --out %s/sheet >%s/out.txt 2>&1",
              prog, dir, dir);

@@ -4,8 +4,11 @@
  * Error paths first (NULL, missing file, broken JSON, truncated GLB, every
  * kind of out-of-bounds reference), then what a file means (transforms,
  * winding, primitive modes, accessor layouts, cameras, lights, materials),
- * then the external models of ../shared/scenes/ext (ILLUM_EXT_SCENES)
- * against their index.json.
+ * then the committed scenes of scenes/ (ILLUM_SCENES; missing: a failure)
+ * against the reference path, and the external models of
+ * ../shared/scenes/ext (ILLUM_EXT_SCENES) against their index.json —
+ * skipped, listed as SKIPPED, where they are absent, a failure when
+ * ILLUM_REQUIRE_EXT=1 (CI) requires them (support_need).
  *
  * Files are built here in memory: a binary buffer, base64 as a data URI,
  * and a JSON template whose @BUF@ becomes that buffer.
@@ -17,6 +20,7 @@
 #include <cmocka.h>
 
 #include "scene.h"
+#include "support.h"
 
 #include <dirent.h>
 #include <math.h>
@@ -1255,15 +1259,12 @@ static void check_committed(const char *dir, const char *name, void *count) {
  * its normals point outward (faceted: face normals). */
 static void test_mirror_symmetry(void **state) {
     (void)state;
-    const char *dir = getenv("ILLUM_SCENES");
     char path[1024];
-    snprintf(path, sizeof path, "%s/mirrored.glb", dir && *dir ? dir : "scenes");
+    snprintf(path, sizeof path, "%s/mirrored.glb", support_input_path("ILLUM_SCENES", "scenes"));
+    support_need(path, SUPPORT_COMMITTED, "(or set ILLUM_SCENES)");
     illum_gltf_options o = {.scene = 2};
     illum_scene *s;
-    if (illum_scene_load_gltf(path, &o, &s) != ILLUM_OK) {
-        printf("skipped: not found: %s\n", path);
-        return;
-    }
+    assert_int_equal(illum_scene_load_gltf(path, &o, &s), ILLUM_OK);
     const int w = 320, h = 180;
     for (int m = 0; m < 3; m++) {
         float *img = render(s, w, h, MODES[m], false);
@@ -1294,13 +1295,10 @@ static void test_mirror_symmetry(void **state) {
 
 static void test_committed_scenes(void **state) {
     (void)state;
-    const char *dir = getenv("ILLUM_SCENES");
-    if (!dir || !*dir) dir = "scenes";
+    const char *dir = support_input_path("ILLUM_SCENES", "scenes");
+    support_need(dir, SUPPORT_COMMITTED, "(or set ILLUM_SCENES)");
     DIR *d = opendir(dir);
-    if (!d) {
-        printf("skipped: not found: %s (run from the repository root or set ILLUM_SCENES)\n", dir);
-        return;
-    }
+    if (!d) fail_msg("%s: cannot open the folder", dir);
     struct dirent *e;
     char names[64][256];
     int n = 0, rendered = 0;
@@ -1319,15 +1317,13 @@ static void test_committed_scenes(void **state) {
 
 /* ---- External models --------------------------------------------------- */
 
-/* The folder of the external models, or NULL (and a note) when absent. */
+/* The folder of the external models; the test skips (or, with
+ * ILLUM_REQUIRE_EXT=1, fails) when it is absent (support_need). */
 static const char *ext_dir(void) {
-    const char *d = getenv("ILLUM_EXT_SCENES");
-    if (!d || !*d) d = "../shared/scenes/ext";
+    const char *d = support_input_path("ILLUM_EXT_SCENES", "../shared/scenes/ext");
+    support_need(d, SUPPORT_EXTERNAL, "(set ILLUM_EXT_SCENES)");
     struct stat st;
-    if (stat(d, &st) != 0 || !S_ISDIR(st.st_mode)) {
-        printf("skipped: not found: %s (set ILLUM_EXT_SCENES)\n", d);
-        return NULL;
-    }
+    if (stat(d, &st) != 0 || !S_ISDIR(st.st_mode)) fail_msg("%s: not a folder", d);
     return d;
 }
 
@@ -1400,6 +1396,8 @@ static void check_model(const char *dir, const char *rel, void *index) {
     long want = index_triangles(index, rel);
     printf("  %-64s %9llu triangles (index.json: %ld), %d warnings\n", rel,
            (unsigned long long)info.triangles, want, cap.warnings);
+    if (want < 0 && support_require_ext())
+        fail_msg("%s has no entry in index.json, and ILLUM_REQUIRE_EXT=1 requires one", rel);
     if (want < 0) printf("  note: %s has no entry in index.json\n", rel);
     else assert_int_equal(info.triangles, (uint64_t)want);
     /* Renders in every mode, small: no error, no NaN. */
@@ -1420,10 +1418,10 @@ static void check_model(const char *dir, const char *rel, void *index) {
 static void test_ext_models(void **state) {
     (void)state;
     const char *dir = ext_dir();
-    if (!dir) return;
     char ip[1024];
     snprintf(ip, sizeof ip, "%s/index.json", dir);
     char *index = slurp(ip);
+    if (!index && support_require_ext()) fail_msg("%s not found, and ILLUM_REQUIRE_EXT=1 requires it", ip);
     if (!index) printf("  note: no %s, triangle counts not checked\n", ip);
     int n = each_model(dir, check_model, index);
     free(index);

@@ -15,6 +15,7 @@
 #include <cmocka.h>
 
 #include "scene.h"
+#include "support.h"
 
 #include <dirent.h>
 #include <math.h>
@@ -399,12 +400,9 @@ static int run(const char *cmd, char *out, size_t cap) {
 
 static void test_cli(void **state) {
     (void)state;
-    const char *illum = getenv("ILLUM");
-    if (!illum || access(illum, X_OK) != 0) {
-        printf("skipped: no program (set ILLUM, as make check does)\n");
-        return;
-    }
-    char cmd[1024], out[65536], p[256];
+    char illum[1024];
+    support_program(illum); /* skipped (or failed, ILLUM_REQUIRE_EXT=1) without it */
+    char cmd[2048], out[65536], p[256];
     tmp_path(p, sizeof p, "s8.gltf");
     snprintf(cmd, sizeof cmd, "%s gen spheres-8 %s 2>&1", illum, p);
     assert_int_equal(run(cmd, out, sizeof out), 0);
