@@ -1,6 +1,7 @@
 /* Helpers shared by the tests (support.h). */
 #define _XOPEN_SOURCE 700 /* realpath, mkdtemp */
 #include "support.h"
+#include "light.h"
 #include "render.h"
 
 #include <dirent.h>
@@ -203,4 +204,37 @@ void support_program(char prog[1024]) {
     const char *p = support_input_path("ILLUM", "build/illum");
     support_need(p, SUPPORT_EXTERNAL, "(set ILLUM, as make check does)");
     if (!realpath(p, prog)) fail_msg("%s: cannot resolve the path", p);
+}
+
+void support_bound(const light_env *env, const light_point_d *pt, illum_precision cls, double out[3]) {
+    double eM = 0x1p-12, eS = 0x1p-18;
+    if (cls == ILLUM_PRECISION_EXACT) eM = 0x1p-20, eS = 0x1p-20;
+    if (cls == ILLUM_PRECISION_FAST) eM = 0x1p-8, eS = 0x1p-14;
+    double M[3], S[3], n;
+    light_ref_bounds(env, pt, M, S, &n);
+    double extra[3] = {0, 0, 0}; /* Σ_i I_i (k_d + k_s) · (cone and window factors) */
+    for (int k = 0; k < env->count; k++) {
+        const light_src_d *l = &env->lights_d[k];
+        if (l->type == ILLUM_LIGHT_DIRECTIONAL || (l->inv_range <= 0.0 && l->type != ILLUM_LIGHT_SPOT))
+            continue;
+        /* I_i as light_ref.c has it (SHADING.md §3) */
+        double D[3] = {l->pos[0] - pt->p[0], l->pos[1] - pt->p[1], l->pos[2] - pt->p[2]};
+        double d2 = D[0] * D[0] + D[1] * D[1] + D[2] * D[2];
+        if (!(d2 >= 1e-16)) continue;
+        double d = sqrt(d2), att = 1.0 / fmax(d2, 1e-8), f = 0.0;
+        if (l->inv_range > 0.0) {
+            double q = d * l->inv_range, q4 = q * q * q * q;
+            att *= fmin(fmax(1.0 - q4, 0.0), 1.0);
+            f += 4.0 * q4;
+        }
+        if (l->type == ILLUM_LIGHT_SPOT) {
+            double cos_t = -(D[0] * l->dir[0] + D[1] * l->dir[1] + D[2] * l->dir[2]) / d;
+            double t = fmin(fmax((cos_t - l->cos_outer) * l->inv_cone, 0.0), 1.0);
+            att *= t * t;
+            f += l->inv_cone; /* 1 / max(cos i − cos o, 1e-3) */
+        }
+        for (int c = 0; c < 3; c++)
+            extra[c] += fabs(l->rgb[c] * att) * (fabs(pt->kd[c]) + fabs(pt->ks[c])) * f;
+    }
+    for (int c = 0; c < 3; c++) out[c] = eM * (M[c] + extra[c]) + eS * n * S[c];
 }

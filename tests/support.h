@@ -71,6 +71,23 @@ void support_need(const char *path, support_input kind, const char *hint);
  * prog, an external input (support_need). */
 void support_program(char prog[1024]);
 
+/* ---- The accuracy bound of SHADING.md §8 -------------------------------
+ * The bound of class cls (EXACT, HALF or FAST; DEFAULT is HALF) on
+ * |C − C_ref| per channel at one point — its own position pt->p and
+ * material pt->ka, kd, ks, shininess (pt->n is not read) — under the
+ * lights of env:
+ *   e_M · M + e_S · n · Σ_s,  M = k_a I_a + Σ_i I_i (k_d + k_s),
+ *   Σ_s = Σ_i I_i k_s (light_ref_bounds), (e_M, e_S) = (2⁻²⁰, 2⁻²⁰),
+ *   (2⁻¹², 2⁻¹⁸), (2⁻⁸, 2⁻¹⁴),
+ * plus, per light, the spot-cone term e_M · I_i (k_d + k_s) / (cos i − cos o)
+ * and the range-window term e_M · I_i (k_d + k_s) · 4 (d/r)⁴, with I_i the
+ * light's intensity there, attenuation (window and cone) included, as §8
+ * defines it. The image tests compute it pixel by pixel. */
+struct light_env;
+struct light_point_d;
+void support_bound(const struct light_env *env, const struct light_point_d *pt, illum_precision cls,
+                   double out[3]);
+
 /* xorshift64*: uniform in [0, 1). */
 double support_rand(uint64_t *rng);
 

@@ -19,6 +19,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include "light.h"
 #include "scene.h"
 #include "support.h"
 
@@ -1120,10 +1121,12 @@ static const illum_shading MODES[3] = {ILLUM_SHADING_FLAT, ILLUM_SHADING_GOURAUD
                                        ILLUM_SHADING_PHONG};
 static const char *const MODE_NAMES[3] = {"flat", "gouraud", "phong"};
 
-/* Renders s; returns a copy of the RGBA floats (caller frees). */
-static float *render(const illum_scene *s, int w, int h, illum_shading mode, bool reference) {
+/* Renders s; returns a copy of the RGBA floats (caller frees) and, when
+ * depth is not NULL, of the Z plane into *depth. */
+static float *render_z(const illum_scene *s, int w, int h, illum_shading mode, bool reference, float **depth) {
     illum_renderer *r;
-    illum_renderer_desc d = {.width = w, .height = h, .shading = mode, .reference = reference};
+    illum_renderer_desc d = {.width = w, .height = h, .shading = mode, .reference = reference,
+                             .depth = depth != NULL};
     assert_int_equal(illum_renderer_create(&d, &r), ILLUM_OK);
     assert_int_equal(illum_render(r, s), ILLUM_OK);
     illum_image img;
@@ -1132,74 +1135,102 @@ static float *render(const illum_scene *s, int w, int h, illum_shading mode, boo
     assert_int_equal(img.height, h);
     size_t n = (size_t)w * (size_t)h * 4;
     float *copy = malloc(n * sizeof(float));
+    assert_non_null(copy);
     memcpy(copy, img.rgba, n * sizeof(float));
+    if (depth) {
+        *depth = malloc(n / 4 * sizeof(float));
+        assert_non_null(*depth);
+        memcpy(*depth, img.depth, n / 4 * sizeof(float));
+    }
     illum_renderer_destroy(r);
     return copy;
 }
 
-/* An upper bound, over the whole scene, of the per-pixel terms of the half
- * class (SHADING.md §8): M = k_a I_a + Σ I_i (k_d + k_s) and Σ_s = Σ I_i k_s,
- * with I_i at its largest (a point or spot light at the distance of the
- * nearest mesh box; window and cone at most 1), and the largest n. */
-static void half_bound(const illum_scene *s, double tol[3]) {
-    double imax[64][3];
-    size_t nl = s->light_count ? s->light_count : 1;
-    assert_true(nl <= 64);
-    for (size_t i = 0; i < nl; i++) {
-        const illum_light *l = s->light_count ? &s->lights[i] : NULL;
-        double att = 1.0;
-        if (l && l->type != ILLUM_LIGHT_DIRECTIONAL) {
-            double dmin2 = INFINITY;
-            for (size_t k = 0; k < s->mesh_count; k++) {
-                const scene_mesh *m = &s->meshes[k];
-                double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-                for (uint32_t v = 0; v < m->vertex_count; v++)
-                    for (int r = 0; r < 3; r++) {
-                        const float *p = &m->positions[3 * v], *t = m->transform;
-                        double w = (double)t[r] * p[0] + (double)t[4 + r] * p[1] +
-                                   (double)t[8 + r] * p[2] + t[12 + r];
-                        lo[r] = fmin(lo[r], w), hi[r] = fmax(hi[r], w);
-                    }
-                double d2 = 0.0;
-                for (int r = 0; r < 3; r++) {
-                    double q = l->position[r];
-                    double e = q < lo[r] ? lo[r] - q : q > hi[r] ? q - hi[r] : 0.0;
-                    d2 += e * e;
-                }
-                dmin2 = fmin(dmin2, d2);
-            }
-            att = 1.0 / fmax(dmin2, 1e-8);
-        }
-        for (int c = 0; c < 3; c++)
-            imax[i][c] = l ? (double)l->color[c] * l->intensity * att : 1.0;
+static float *render(const illum_scene *s, int w, int h, illum_shading mode, bool reference) {
+    return render_z(s, w, h, mode, reference, NULL);
+}
+
+/* The inputs of each pixel's own bound (SHADING.md §8), through the public
+ * API alone: the same geometry drawn with other materials covers the same
+ * pixels with the same winners, so
+ *   - the material: each material k made black (k_a = k_d = k_s = 0) and
+ *     emitting (k + 1, 0, 0), rendered flat — the colour is the emission
+ *     exactly, C = 0 + E (§9);
+ *   - the vertex-colour tint (COLOR_0, multiplying k_a and k_d; only when
+ *     a mesh has one): k_a = 1, k_d = k_s = 0, ambient 1, the Gouraud
+ *     reference — the colour is the interpolated tint;
+ *   - the position: the reference's Z at the pixel centre, back through
+ *     the camera's projection (scene_camera, as the renderer has it).
+ * mat[p] is the material index, UINT32_MAX where nothing is covered. */
+typedef struct pixel_inputs {
+    uint32_t *mat;
+    float *tint; /* 3 a pixel, or NULL: no vertex colours */
+} pixel_inputs;
+
+static pixel_inputs find_pixel_inputs(illum_scene *s, int w, int h) {
+    size_t n = (size_t)w * (size_t)h, nm = s->material_count;
+    illum_material *saved = malloc(nm * sizeof *saved);
+    assert_true(nm == 0 || saved);
+    if (nm) memcpy(saved, s->materials, nm * sizeof *saved);
+    pixel_inputs in = {.mat = malloc(n * sizeof(uint32_t))};
+    assert_non_null(in.mat);
+    for (size_t k = 0; k < nm; k++)
+        s->materials[k] = (illum_material){.shininess = saved[k].shininess, .double_sided = saved[k].double_sided,
+                                           .emissive = {(float)(k + 1), 0, 0}};
+    float *ids = render(s, w, h, ILLUM_SHADING_FLAT, false);
+    for (size_t p = 0; p < n; p++) {
+        const float *px = &ids[4 * p];
+        in.mat[p] = UINT32_MAX;
+        if (px[3] == 0.0f) continue;
+        float id = px[0] - 1.0f;
+        if (!(id >= 0.0f && id < (float)nm && id == floorf(id)))
+            fail_msg("pixel %zu: material id %g of %zu", p, (double)px[0], nm);
+        in.mat[p] = (uint32_t)id;
     }
-    double n_max = 0.0, M[3] = {0, 0, 0}, S[3] = {0, 0, 0};
-    for (size_t k = 0; k < s->material_count; k++) {
-        const illum_material *m = &s->materials[k];
-        n_max = fmax(n_max, fmin(fmax(m->shininess, 0.0), 16384.0));
-        for (int c = 0; c < 3; c++) {
-            double mm = fabs(m->ka[c]) * s->ambient[c], ss = 0.0;
-            for (size_t i = 0; i < nl; i++) {
-                mm += imax[i][c] * (fabs(m->kd[c]) + fabs(m->ks[c]));
-                ss += imax[i][c] * fabs(m->ks[c]);
-            }
-            M[c] = fmax(M[c], mm);
-            S[c] = fmax(S[c], ss);
-        }
+    free(ids);
+    bool colours = false;
+    for (size_t k = 0; k < s->mesh_count; k++) colours = colours || s->meshes[k].colors;
+    if (colours) {
+        float ambient[3];
+        memcpy(ambient, s->ambient, sizeof ambient);
+        for (int c = 0; c < 3; c++) s->ambient[c] = 1.0f;
+        for (size_t k = 0; k < nm; k++)
+            s->materials[k] = (illum_material){.ka = {1, 1, 1}, .double_sided = saved[k].double_sided};
+        float *t = render(s, w, h, ILLUM_SHADING_GOURAUD, true);
+        in.tint = malloc(3 * n * sizeof(float));
+        assert_non_null(in.tint);
+        for (size_t p = 0; p < n; p++)
+            for (int c = 0; c < 3; c++) in.tint[3 * p + c] = t[4 * p + c];
+        free(t);
+        memcpy(s->ambient, ambient, sizeof ambient);
     }
-    for (int c = 0; c < 3; c++) tol[c] = ldexp(M[c], -12) + ldexp(n_max * S[c], -18);
+    if (nm) memcpy(s->materials, saved, nm * sizeof *saved);
+    free(saved);
+    return in;
 }
 
 /* Renders s in every mode, normal and reference path: no NaN, identical
- * coverage; Phong within the half bound. Returns the covered fraction. */
-static double check_against_reference(const illum_scene *s, const char *what, int w, int h) {
-    double tol[3];
-    half_bound(s, tol);
+ * coverage; Phong within the half bound of each pixel's own M and Σ_s
+ * (support_bound). Returns the covered fraction. */
+static double check_against_reference(illum_scene *s, const char *what, int w, int h) {
     size_t n = (size_t)w * (size_t)h;
+    pixel_inputs in = find_pixel_inputs(s, w, h);
+    illum_camera cam;
+    scene_camera(s, (double)w / h, &cam);
+    bool ortho = cam.projection == ILLUM_PROJECTION_ORTHOGRAPHIC;
+    double view[16], sy = ortho ? 1.0 / cam.ymag : 1.0 / tan(0.5 * cam.yfov), sx = sy / ((double)w / h);
+    for (int i = 0; i < 16; i++) view[i] = cam.view[i];
+    size_t nl = light_env_count(s);
+    light_src *ls = malloc(nl * sizeof *ls);
+    light_src_d *lds = malloc(nl * sizeof *lds);
+    assert_true(ls && lds);
+    light_env env;
+    light_env_build(s, view, false, ortho, ls, lds, &env);
     double covered = 0.0;
     for (int m = 0; m < 3; m++) {
-        float *img = render(s, w, h, MODES[m], false), *ref = render(s, w, h, MODES[m], true);
-        double max_err = 0.0, sum2 = 0.0, cov = 0.0;
+        float *z = NULL;
+        float *img = render(s, w, h, MODES[m], false), *ref = render_z(s, w, h, MODES[m], true, &z);
+        double max_err = 0.0, sum2 = 0.0, cov = 0.0, worst = 0.0, tight = INFINITY;
         size_t over = 0;
         for (size_t p = 0; p < n; p++) {
             const float *a = &img[4 * p], *b = &ref[4 * p];
@@ -1211,22 +1242,54 @@ static double check_against_reference(const illum_scene *s, const char *what, in
             assert_true(a[3] == b[3]);
             if (a[3] == 0.0f) continue;
             cov += a[3];
+            assert_true(in.mat[p] != UINT32_MAX);
+            double bound[3] = {0, 0, 0};
+            if (MODES[m] == ILLUM_SHADING_PHONG) {
+                const illum_material *mt = &s->materials[in.mat[p]];
+                int x = (int)(p % (size_t)w), y = (int)(p / (size_t)w);
+                double xn = (x + 0.5) * 2.0 / w - 1.0, yn = 1.0 - (y + 0.5) * 2.0 / h, zv = z[p];
+                light_point_d pt = {.p = {xn / sx * (ortho ? 1.0 : zv), yn / sy * (ortho ? 1.0 : zv), -zv},
+                                    .shininess = mt->shininess};
+                for (int c = 0; c < 3; c++) {
+                    double t = in.tint ? in.tint[3 * p + c] : 1.0;
+                    pt.ka[c] = mt->ka[c] * t, pt.kd[c] = mt->kd[c] * t, pt.ks[c] = mt->ks[c];
+                }
+                support_bound(&env, &pt, ILLUM_PRECISION_HALF, bound);
+                /* the inputs are the pixel's: C_ref − E ≤ M ≤ 2¹² · bound */
+                for (int c = 0; c < 3; c++)
+                    if (!((double)b[c] - mt->emissive[c] <= 0x1p12 * bound[c] * (1.0 + 0x1p-20) + 1e-30))
+                        fail_msg("%s: pixel %zu channel %d: C_ref %.9g beyond M %.9g: wrong inputs", what, p, c,
+                                 (double)b[c], 0x1p12 * bound[c]);
+            }
             for (int c = 0; c < 3; c++) {
                 double e = fabs((double)a[c] - b[c]);
                 max_err = fmax(max_err, e);
                 sum2 += e * e;
-                if (MODES[m] == ILLUM_SHADING_PHONG && e > tol[c]) over++;
+                if (MODES[m] != ILLUM_SHADING_PHONG) continue;
+                tight = fmin(tight, bound[c]);
+                worst = fmax(worst, e / bound[c]);
+                if (!(e <= bound[c])) {
+                    if (over < 5)
+                        print_error("%s phong: pixel (%zu, %zu) channel %d: |%.9g - %.9g| = %.3g > bound %.3g\n",
+                                    what, p % (size_t)w, p / (size_t)w, c, (double)a[c], (double)b[c], e, bound[c]);
+                    over++;
+                }
             }
         }
-        printf("  %-28s %-8s covered %5.1f%%  max |C - C_ref| %.3g  rms %.3g  (Phong bound %.3g)\n",
-               what, MODE_NAMES[m], 100.0 * cov / (double)n, max_err,
-               cov > 0 ? sqrt(sum2 / (3 * cov)) : 0.0, fmax(tol[0], fmax(tol[1], tol[2])));
-        if (over) print_error("%s: %zu Phong channels beyond the half bound\n", what, over);
+        printf("  %-28s %-8s covered %5.1f%%  max |C - C_ref| %.3g  rms %.3g", what, MODE_NAMES[m],
+               100.0 * cov / (double)n, max_err, cov > 0 ? sqrt(sum2 / (3 * cov)) : 0.0);
+        if (MODES[m] == ILLUM_SHADING_PHONG)
+            printf("  (worst %.3f of the pixel's half bound, smallest bound %.3g)", worst, tight);
+        printf("\n");
+        if (over) print_error("%s: %zu Phong channels beyond their pixel's half bound\n", what, over);
         assert_int_equal(over, 0);
         covered = cov / (double)n;
         free(img);
         free(ref);
+        free(z);
     }
+    free(ls), free(lds);
+    free(in.mat), free(in.tint);
     return covered;
 }
 
