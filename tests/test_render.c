@@ -34,12 +34,14 @@ static void scene_env(const illum_scene *s, bool blinn, light_src *l, light_src_
     light_env_build(s, view, blinn, false, l, ld, env);
 }
 
+/* The half bound of SHADING.md §8 at view-space point p, material m
+ * (support_bound: M and Σ_s there, the spot-cone and range-window terms). */
 static double half_bound(const light_env *env, const double p[3], const illum_material *m, int c) {
     light_point_d pt = {.n = {0, 0, 1}, .p = {p[0], p[1], p[2]}, .shininess = m->shininess};
     for (int k = 0; k < 3; k++) pt.ka[k] = m->ka[k], pt.kd[k] = m->kd[k], pt.ks[k] = m->ks[k];
-    double M[3], S[3], n;
-    light_ref_bounds(env, &pt, M, S, &n);
-    return ldexp(M[c], -12) + ldexp(n * S[c], -18);
+    double b[3];
+    support_bound(env, &pt, ILLUM_PRECISION_HALF, b);
+    return b[c];
 }
 
 static void phong_matches_reference(void **state) {
@@ -381,7 +383,12 @@ static void rerender_matches_separate_scenes(void **state) {
 /* Emission and vertex colours (SHADING.md §9) against hand-computed pixels:
  * a quad facing an orthographic camera, one directional light straight on
  * (N·L = 1), k_s = 0, so C = tint · k_a I_a + tint · k_d + E exactly, with
- * the tint interpolated across the quad (flat: the mean of the triangle). */
+ * the tint interpolated across the quad (flat: the mean of the triangle).
+ * Within the pixel's own §8 bound, M = tint (k_a I_a + k_d): half class for
+ * the kernel, exact for the reference path; plus the float32 rounding of
+ * what follows the kernel — adding E, and Gouraud's interpolation of the
+ * vertex colours (weights from 1/w in float) — 4 half-units in the last
+ * place of C, 2⁻²² |C|. */
 static void emission_and_vertex_colours(void **state) {
     (void)state;
     enum { QW = 64, QH = 32 };
@@ -413,6 +420,7 @@ static void emission_and_vertex_colours(void **state) {
                 .width = QW, .height = QH, .shading = (illum_shading)mode, .reference = ref});
             illum_image img;
             illum_renderer_image(r, &img);
+            double worst = 0.0;
             for (int y = 0; y < QH; y++)
                 for (int x = 0; x < QW; x++) {
                     const float *p = &img.rgba[4 * (y * QW + x)];
@@ -427,11 +435,16 @@ static void emission_and_vertex_colours(void **state) {
                         if (fabs((double)(QH - y - 0.5) / QH - (x + 0.5) / QW) < 0.04) continue; /* the seam */
                     }
                     for (int c = 0; c < 3; c++) {
-                        double want = tint[c] * 0.5 * 0.1 + tint[c] * 0.5 + m.emissive[c];
-                        if (fabs(p[c] - want) > 1e-5)
-                            fail_msg("mode %d ref %d pixel (%d, %d) channel %d: %g, want %g", mode, ref, x, y, c, p[c], want);
+                        double M = tint[c] * 0.5 * 0.1 + tint[c] * 0.5, want = M + m.emissive[c];
+                        double bound = ldexp(M, ref ? -20 : -12) + ldexp(fabs(want), -22);
+                        if (!(fabs(p[c] - want) <= bound))
+                            fail_msg("mode %d ref %d pixel (%d, %d) channel %d: %.9g, want %.9g (bound %.3g)", mode,
+                                     ref, x, y, c, p[c], want, bound);
+                        worst = fmax(worst, fabs(p[c] - want) / bound);
                     }
                 }
+            print_message("emission, vertex colours: mode %d%s: worst error %.3f of the pixel's bound\n", mode,
+                          ref ? " reference" : "", worst);
             illum_renderer_destroy(r);
             illum_scene_destroy(s);
         }
