@@ -21,9 +21,11 @@
  */
 #include "fb.h"
 #include "image.h"
+#include "light.h"
 #include "pool.h"
 #include "raster.h"
 #include "render.h"
+#include "scene.h"
 #include "support.h"
 
 #include <float.h>
@@ -1060,18 +1062,33 @@ static void hostile_normals(void **state) {
     report("hostile normals", cases, t0);
 }
 
-/* The half bound of SHADING.md §8 at a pixel for directional lights of
- * the given intensities (colour 1, 0.9, 0.8) and a material. */
-static double half_bound(const illum_material *m, const float ambient[3], const float *intens, int nl, int c) {
-    static const double col[3] = {1.0, 0.9, 0.8};
-    double M = (double)m->ka[c] * ambient[c], sig = 0;
-    for (int i = 0; i < nl; i++) {
-        double I = (double)(float)((double)col[c] * intens[i]);
-        M += I * ((double)m->kd[c] + m->ks[c]);
-        sig += I * m->ks[c];
+/* The half bound of SHADING.md §8 at each pixel of a W × H frame of s
+ * (material m everywhere): support_bound at the pixel's view-space
+ * position, from the reference's Z through s's camera, with s's own lights
+ * and ambient. out: 3 a pixel (0 where nothing is covered). */
+static void half_bounds(const illum_scene *s, const illum_material *m, const illum_image *ref, double *out) {
+    const int W = ref->width, H = ref->height;
+    illum_camera cam;
+    scene_camera(s, (double)W / H, &cam);
+    bool ortho = cam.projection == ILLUM_PROJECTION_ORTHOGRAPHIC;
+    double view[16], sy = ortho ? 1.0 / cam.ymag : 1.0 / tan(0.5 * cam.yfov), sx = sy / ((double)W / H);
+    for (int i = 0; i < 16; i++) view[i] = cam.view[i];
+    size_t nl = light_env_count(s);
+    light_src *l = malloc(nl * sizeof *l);
+    light_src_d *ld = malloc(nl * sizeof *ld);
+    assert_true(l && ld);
+    light_env env;
+    light_env_build(s, view, false, ortho, l, ld, &env);
+    for (int p = 0; p < W * H; p++) {
+        out[3 * p] = out[3 * p + 1] = out[3 * p + 2] = 0.0;
+        if (ref->rgba[4 * p + 3] == 0.0f) continue;
+        double xn = (p % W + 0.5) * 2.0 / W - 1.0, yn = 1.0 - (p / W + 0.5) * 2.0 / H, z = ref->depth[p];
+        light_point_d pt = {.p = {xn / sx * (ortho ? 1.0 : z), yn / sy * (ortho ? 1.0 : z), -z},
+                            .shininess = m->shininess};
+        for (int c = 0; c < 3; c++) pt.ka[c] = m->ka[c], pt.kd[c] = m->kd[c], pt.ks[c] = m->ks[c];
+        support_bound(&env, &pt, ILLUM_PRECISION_HALF, &out[3 * p]);
     }
-    double n = m->shininess < 0 ? 0 : m->shininess > 16384 ? 16384 : m->shininess;
-    return ldexp(M, -12) + ldexp(n * sig, -18);
+    free(l), free(ld);
 }
 
 /* Compares the Phong frame of s (default kernel) with the reference path:
@@ -1079,9 +1096,9 @@ static double half_bound(const illum_material *m, const float ambient[3], const 
  * the reference overflows float32 (beyond the bound's slack) and, as half
  * floats for the EXR, where it reaches 65520. Returns covered pixels. */
 static long phong_vs_reference(const illum_scene *s, illum_specular spec, const illum_material *m,
-                               const float ambient[3], const float *intens, int nl, const char *what) {
-    const int W = 40, H = 32;
-    illum_renderer_desc d = {.width = W, .height = H, .threads = 1, .specular = spec};
+                               const char *what) {
+    enum { W = 40, H = 32 };
+    illum_renderer_desc d = {.width = W, .height = H, .threads = 1, .specular = spec, .depth = true};
     illum_renderer *r = render(s, &d);
     d.reference = true;
     illum_renderer *rr = render(s, &d);
@@ -1089,10 +1106,13 @@ static long phong_vs_reference(const illum_scene *s, illum_specular spec, const 
     check_frame(rr, true, what);
     illum_image a, b;
     illum_renderer_image(r, &a), illum_renderer_image(rr, &b);
+    static double bounds[3 * W * H];
+    half_bounds(s, m, &b, bounds);
     for (int p = 0; p < W * H; p++) {
         if (a.rgba[4 * p + 3] != b.rgba[4 * p + 3]) fail_msg("%s: pixel %d coverage differs", what, p);
+        if (b.rgba[4 * p + 3] == 0.0f) continue;
         for (int c = 0; c < 3; c++) {
-            double x = a.rgba[4 * p + c], ref = b.rgba[4 * p + c], bound = half_bound(m, ambient, intens, nl, c);
+            double x = a.rgba[4 * p + c], ref = b.rgba[4 * p + c], bound = bounds[3 * p + c];
             if (isinf(ref) || isinf(x)) {
                 /* true value beyond FLT_MAX (less the bound's slack): +inf */
                 if (!(isinf(ref) ? x > FLT_MAX - bound || isinf(x) : ref > FLT_MAX - bound))
@@ -1138,11 +1158,10 @@ static void hostile_materials_and_intensities(void **state) {
                     float li[2] = {intens[b], intens[(b + 1) % 4]};
                     add_dir_light(s, (const float[3]){-0.3f, -0.4f, -1.0f}, li[0]);
                     add_dir_light(s, (const float[3]){0.5f, 0.1f, -1.0f}, li[1]);
-                    const float amb[3] = {0.05f, 0.05f, 0.05f};
                     char what[96];
                     snprintf(what, sizeof what, "n %g, I %g/%g, k %g, %s", (double)shin[a], (double)li[0],
                              (double)li[1], (double)refl[c], spec == ILLUM_SPECULAR_BLINN ? "blinn" : "phong");
-                    long cov = phong_vs_reference(s, (illum_specular)spec, &m, amb, li, 2, what);
+                    long cov = phong_vs_reference(s, (illum_specular)spec, &m, what);
                     assert_true(cov > 300);
                     if (refl[c] == 0.0f) { /* black: every covered pixel exactly 0 */
                         illum_renderer *r = render(s, &(illum_renderer_desc){.width = 40, .height = 32, .threads = 1});
@@ -1240,8 +1259,7 @@ static void lights_behind_and_grazing(void **state) {
                 m.shininess = shin[a];
                 illum_scene *s = plane_scene(&m, true);
                 add_dir_light(s, (const float[3]){-1.0f, 0.0f, zs[z]}, 2.0f);
-                const float amb[3] = {0.05f, 0.05f, 0.05f}, li[1] = {2.0f};
-                phong_vs_reference(s, (illum_specular)spec, &m, amb, li, 1, "grazing light");
+                phong_vs_reference(s, (illum_specular)spec, &m, "grazing light");
                 illum_scene_destroy(s);
                 cases++;
             }
