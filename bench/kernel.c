@@ -1,7 +1,8 @@
 /*
  * bench/kernel — the lighting kernel alone: ns per shaded pixel for every
- * ISA this CPU runs × accuracy class × light count (1, 3, 8), one thread,
- * with the speed-up over the scalar kernel, GFLOP/s and the fraction of
+ * ISA this CPU runs (scalar included) × accuracy class × light count (1, 3,
+ * 8), one thread, with the speed-up over the scalar kernel of the same
+ * class, GFLOP/s and the fraction of
  * the core's peak. A table on stdout, rows as a JSON array in the file
  * given by --json (make bench-kernel: build/bench/kernel.json).
  *
@@ -12,18 +13,18 @@
  * 3 = the board's directional + two point lights (BENCH.md); 8 = those
  * and five more point lights, one of them with a range.
  *
- * Timing: every (ISA, class, lights) and the scalar kernel for each light
- * count are run in turn, round after round (interleaved, so that a noisy
- * neighbour hits all alike); each figure is the median over the rounds.
+ * Timing: every (ISA, class, lights) is run in turn, round after round
+ * (interleaved, so that a noisy neighbour hits all alike); each figure is
+ * the median over the rounds.
  *
  * Flops: the kernel body (light_kernel.h) is compiled once more here with
  * a one-lane counting vocabulary, and run on the same points: add, sub,
- * mul, div, sqrt and the rsqrt estimate count 1, FMA 2; compares, selects,
- * logic and integer ops 0. The Newton step counts as the AVX2/SSE2 one
- * (5 flops + the estimate). Flops per pixel / ns per pixel = GFLOP/s.
- * The scalar rows (light_scalar.c, libm powf; precision "exact" in the
- * JSON, the class its tests hold it to) are given the exact body's count,
- * the same formula — an estimate, as libm's powf is not counted.
+ * mul, div and sqrt count 1, FMA 2 (the FMA ISAs' count; SSE2 and scalar
+ * run the same flops as separate operations); compares, selects, logic and
+ * integer ops 0. Flops per pixel / ns per pixel = GFLOP/s.
+ *
+ * LIGHT_UNFUSED (make bench-fma) builds AVX2 and AVX-512 with vf_fmadd as
+ * a multiply and an add: the cost of an FMA-free body (issue 19).
  *
  * Peak: clock × lanes × 2 (FMA) × 2 FMA ports — the clock from
  * /proc/cpuinfo ("cpu MHz", nominal; --ghz overrides), two FMA pipes as
@@ -63,11 +64,11 @@ static inline vf vf_sqrt(vf a) { g_flops += 1; return sqrtf(a); }
 static inline vf vf_fmadd(vf a, vf b, vf c) { g_flops += 2; return fmaf(a, b, c); }
 static inline vf vf_fmsub(vf a, vf b, vf c) { g_flops += 2; return fmaf(a, b, -c); }
 static inline vf vf_fnmadd(vf a, vf b, vf c) { g_flops += 2; return fmaf(-a, b, c); }
+#define VF_HAVE_MUL_ERR 1
 static inline vf vf_mul_err(vf a, vf b, vf p) { g_flops += 2; return fmaf(a, b, -p); }
 static inline vf vf_min(vf a, vf b) { return a < b ? a : b; }
 static inline vf vf_max(vf a, vf b) { return a > b ? a : b; }
 static inline vf vf_abs(vf a) { return fabsf(a); }
-static inline vf vf_rsqrt_nr(vf x) { g_flops += 6; return 1.0f / sqrtf(x); }
 static inline vm vf_gt(vf a, vf b) { return a > b; }
 static inline vm vf_ge(vf a, vf b) { return a >= b; }
 static inline vm vf_lt(vf a, vf b) { return a < b; }
@@ -81,13 +82,13 @@ static inline vf vf_mask(vf a, vm m) { return m ? a : 0.0f; }
 static inline vi vf_bits(vf a) { vi i; memcpy(&i, &a, sizeof i); return i; }
 static inline vf vf_from_bits(vi a) { vf f; memcpy(&f, &a, sizeof f); return f; }
 static inline vi vi_set1(int x) { return x; }
+static inline vi vi_add(vi a, vi b) { return (vi)((uint32_t)a + (uint32_t)b); }
 static inline vi vi_sub(vi a, vi b) { return (vi)((uint32_t)a - (uint32_t)b); }
 static inline vi vi_and(vi a, vi b) { return a & b; }
 static inline vi vi_sra(vi a, int s) { return a >= 0 ? a >> s : -(vi)((-(int64_t)a + (1 << s) - 1) >> s); }
 static inline vi vi_sll(vi a, int s) { return (vi)((uint32_t)a << s); }
 static inline vi vf_round_vi(vf a) { return (vi)lrintf(a); }
 static inline vf vi_to_vf(vi a) { return (vf)a; }
-static inline vf vf_ldexp(vf p, vf kf, vi k) { (void)kf; return ldexpf(p, k); }
 
 light_batch_fn light_select_count(illum_precision precision, light_path path, bool blinn,
                                   bool ambient);
@@ -239,16 +240,14 @@ int main(int argc, char **argv) {
     make_lights(lights);
 
     static const int counts[] = {1, 3, 8};
-    static const illum_isa isas[] = {ILLUM_ISA_SSE2, ILLUM_ISA_AVX2, ILLUM_ISA_AVX512,
-                                     ILLUM_ISA_NEON};
+    static const illum_isa isas[] = {ILLUM_ISA_SCALAR, ILLUM_ISA_SSE2, ILLUM_ISA_AVX2,
+                                     ILLUM_ISA_AVX512, ILLUM_ISA_NEON};
     static const illum_precision precs[] = {ILLUM_PRECISION_EXACT, ILLUM_PRECISION_HALF,
                                             ILLUM_PRECISION_FAST};
-    config cfg[3 + 4 * 3 * 3];
+    config cfg[3 * 5 * 3];
     int nc = 0;
     for (int li = 0; li < 3; li++) {
-        cfg[nc++] = (config){.isa = ILLUM_ISA_SCALAR, .prec = ILLUM_PRECISION_EXACT,
-                             .lights = counts[li]};
-        for (int ii = 0; ii < 4; ii++) {
+        for (int ii = 0; ii < 5; ii++) {
             if (!light_isa_supported(isas[ii])) continue;
             for (int pi = 0; pi < 3; pi++)
                 cfg[nc++] = (config){.isa = isas[ii], .prec = precs[pi], .lights = counts[li]};
@@ -303,13 +302,15 @@ int main(int argc, char **argv) {
     if (jf) fprintf(jf, "[\n");
     for (int i = 0; i < nc; i++) {
         config *c = &cfg[i];
-        double scalar_ns = 0;
+        double scalar_ns = 0; /* the scalar kernel of the same class */
         for (int j = 0; j < nc; j++)
-            if (cfg[j].isa == ILLUM_ISA_SCALAR && cfg[j].lights == c->lights) scalar_ns = cfg[j].ns;
+            if (cfg[j].isa == ILLUM_ISA_SCALAR && cfg[j].lights == c->lights &&
+                cfg[j].prec == c->prec)
+                scalar_ns = cfg[j].ns;
         double speed = scalar_ns / c->ns;
         double gflops = c->flops_pp / c->ns;
         double peak = ghz > 0 ? ghz * flops_per_cycle(c->isa) : NAN;
-        const char *pn = c->isa == ILLUM_ISA_SCALAR ? "libm" : pname(c->prec);
+        const char *pn = pname(c->prec);
         char range[32];
         snprintf(range, sizeof range, "%.2f-%.2f", c->samples[0], c->samples[rounds - 1]);
         printf("%-7s %-6s %6d %9.3f %8s %8.2fx %9.1f %8.2f %5.1f%%  %s\n", illum_isa_name(c->isa),
@@ -321,7 +322,7 @@ int main(int argc, char **argv) {
                     "\"ns_per_pixel\": %.4f, \"ns_min\": %.4f, \"ns_max\": %.4f, "
                     "\"speedup_vs_scalar\": %.3f, \"flops_per_pixel\": %.1f, \"gflops\": %.3f, "
                     "\"peak_gflops\": %.2f, \"peak_fraction\": %.4f, \"variant\": \"%s\"}%s\n",
-                    illum_isa_name(c->isa), c->isa == ILLUM_ISA_SCALAR ? "exact" : pn,
+                    illum_isa_name(c->isa), pn,
                     c->lights, c->ns, c->samples[0],
                     c->samples[rounds - 1], speed, c->flops_pp, gflops, peak, gflops / peak,
                     c->k.variant, i + 1 < nc ? "," : "");
@@ -332,22 +333,21 @@ int main(int argc, char **argv) {
     }
     /* the issue's targets, at 3 lights */
     double avx2_half = 0, avx512_half = 0, half3[ILLUM_ISA_COUNT] = {0}, fast3[ILLUM_ISA_COUNT] = {0},
-           exact3[ILLUM_ISA_COUNT] = {0}, scalar3 = 0;
+           exact3[ILLUM_ISA_COUNT] = {0};
     for (int i = 0; i < nc; i++) {
         config *c = &cfg[i];
         if (c->lights != 3) continue;
-        if (c->isa == ILLUM_ISA_SCALAR) scalar3 = c->ns;
-        else if (c->prec == ILLUM_PRECISION_HALF) half3[c->isa] = c->ns;
+        if (c->prec == ILLUM_PRECISION_HALF) half3[c->isa] = c->ns;
         else if (c->prec == ILLUM_PRECISION_FAST) fast3[c->isa] = c->ns;
         else exact3[c->isa] = c->ns;
     }
     avx2_half = half3[ILLUM_ISA_AVX2], avx512_half = half3[ILLUM_ISA_AVX512];
     printf("\ntargets at 3 lights:\n");
     if (avx2_half > 0)
-        printf("  AVX2 half vs scalar   %6.2fx (target >= 6)\n", scalar3 / avx2_half);
+        printf("  AVX2 half vs scalar half %6.2fx (target >= 6)\n", half3[ILLUM_ISA_SCALAR] / avx2_half);
     if (avx2_half > 0 && avx512_half > 0)
         printf("  AVX-512 vs AVX2 half  %6.2fx (target >= 1.5)\n", avx2_half / avx512_half);
-    for (int isa = ILLUM_ISA_SSE2; isa < ILLUM_ISA_COUNT; isa++)
+    for (int isa = ILLUM_ISA_SCALAR; isa < ILLUM_ISA_COUNT; isa++)
         if (half3[isa] > 0)
             printf("  %-7s half/fast %5.2f (target <= 1.5), exact/half %5.2f (target <= 3)\n",
                    illum_isa_name((illum_isa)isa), half3[isa] / fast3[isa],

@@ -69,10 +69,12 @@ typedef struct light_batch {
     _Alignas(ILLUM_ALIGN) float out[3][LIGHT_BATCH];
 } light_batch;
 
-typedef void (*light_batch_fn)(const light_env *env, light_batch *batch, int n);
+/* What a batch function ran, as a bit set, for the frame's statistics
+ * (counted where the work happens): the specular term (some k_s ≠ 0 in the
+ * batch), the spot-light path (the frame has a spot light). */
+enum { LIGHT_RAN_SPECULAR = 1u, LIGHT_RAN_SPOT = 2u };
 
-/* The plain C kernel (float32, libm powf). */
-void light_batch_scalar(const light_env *env, light_batch *batch, int n);
+typedef unsigned (*light_batch_fn)(const light_env *env, light_batch *batch, int n);
 
 /* The kernel a frame uses: the ISA (min of requested and detected), the
  * accuracy class, and the variant specialised to what env holds. */
@@ -91,9 +93,10 @@ illum_isa light_isa_detect(void);
 void light_kernel_select(illum_isa isa, illum_precision precision, const light_env *env,
                          light_kernel *out);
 
-/* ---- SIMD kernels (light_kernel.h, one light_<isa>.c per ISA) ---------
- * Added for issue 4. Each ISA file exports one selector; light_dispatch.c
- * calls the one the CPU runs. The path is the light-type specialisation
+/* ---- The kernels (light_kernel.h, one light_<isa>.c per ISA) -----------
+ * The scalar kernel is the same body at one lane (light_scalar.c). Each
+ * ISA file exports one selector; light_dispatch.c calls the one the CPU
+ * runs. The path is the light-type specialisation
  * the frame's env allows; whether a batch needs the specular term (any
  * k_s ≠ 0) is decided per batch inside the returned function. */
 typedef enum light_path {
@@ -103,6 +106,8 @@ typedef enum light_path {
     LIGHT_PATH_COUNT
 } light_path;
 
+light_batch_fn light_select_scalar(illum_precision precision, light_path path, bool blinn,
+                                   bool ambient);
 light_batch_fn light_select_sse2(illum_precision precision, light_path path, bool blinn,
                                  bool ambient);
 light_batch_fn light_select_avx2(illum_precision precision, light_path path, bool blinn,
@@ -114,7 +119,13 @@ light_batch_fn light_select_neon(illum_precision precision, light_path path, boo
 
 /* Whether this CPU (and OS) runs isa; SCALAR always. */
 bool light_isa_supported(illum_isa isa);
-/* ---- end of the SIMD kernel block ------------------------------------ */
+
+/* Whether isa's kernel fuses vf_fmadd (AVX2, AVX-512, NEON). The kernels
+ * of one answer give the same bits for a class (light_kernel.h,
+ * Determinism): one image per class for the fused ISAs, one for scalar and
+ * SSE2. */
+bool light_isa_fused(illum_isa isa);
+/* ---- end of the kernel block ----------------------------------------- */
 
 /* One point in double precision with exact pow: C_ref of SHADING.md §8. */
 typedef struct light_point_d {

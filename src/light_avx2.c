@@ -32,22 +32,21 @@ static inline vf vf_sub(vf a, vf b) { return _mm256_sub_ps(a, b); }
 static inline vf vf_mul(vf a, vf b) { return _mm256_mul_ps(a, b); }
 static inline vf vf_div(vf a, vf b) { return _mm256_div_ps(a, b); }
 static inline vf vf_sqrt(vf a) { return _mm256_sqrt_ps(a); }
+#ifndef LIGHT_UNFUSED
 static inline vf vf_fmadd(vf a, vf b, vf c) { return _mm256_fmadd_ps(a, b, c); }
 static inline vf vf_fmsub(vf a, vf b, vf c) { return _mm256_fmsub_ps(a, b, c); }
 static inline vf vf_fnmadd(vf a, vf b, vf c) { return _mm256_fnmadd_ps(a, b, c); }
+#else /* the FMA-free body, only to measure what FMA is worth (make bench-fma) */
+static inline vf vf_fmadd(vf a, vf b, vf c) { return vf_add(vf_mul(a, b), c); }
+static inline vf vf_fmsub(vf a, vf b, vf c) { return vf_sub(vf_mul(a, b), c); }
+static inline vf vf_fnmadd(vf a, vf b, vf c) { return vf_sub(c, vf_mul(a, b)); }
+#endif
+#define VF_HAVE_MUL_ERR 1
 static inline vf vf_mul_err(vf a, vf b, vf p) { return _mm256_fmsub_ps(a, b, p); }
 static inline vf vf_min(vf a, vf b) { return _mm256_min_ps(a, b); }
 static inline vf vf_max(vf a, vf b) { return _mm256_max_ps(a, b); }
 static inline vf vf_abs(vf a) {
     return _mm256_and_ps(a, _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff)));
-}
-/* rsqrtps: ≤ 1.5·2⁻¹² relative; one Newton step y(3 − x y²)/2 leaves
- * ≤ 3.4·2⁻²⁴ plus the step's own rounding, about 2⁻²¹·⁵ in all. */
-static inline vf vf_rsqrt_nr(vf x) {
-    vf y = _mm256_rsqrt_ps(x);
-    vf xy2 = _mm256_mul_ps(_mm256_mul_ps(x, y), y);
-    return _mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(0.5f), y),
-                         _mm256_sub_ps(_mm256_set1_ps(3.0f), xy2));
 }
 static inline vm vf_gt(vf a, vf b) { return _mm256_cmp_ps(a, b, _CMP_GT_OQ); }
 static inline vm vf_ge(vf a, vf b) { return _mm256_cmp_ps(a, b, _CMP_GE_OQ); }
@@ -62,17 +61,12 @@ static inline vf vf_mask(vf a, vm m) { return _mm256_and_ps(a, m); }
 static inline vi vf_bits(vf a) { return _mm256_castps_si256(a); }
 static inline vf vf_from_bits(vi a) { return _mm256_castsi256_ps(a); }
 static inline vi vi_set1(int x) { return _mm256_set1_epi32(x); }
+static inline vi vi_add(vi a, vi b) { return _mm256_add_epi32(a, b); }
 static inline vi vi_sub(vi a, vi b) { return _mm256_sub_epi32(a, b); }
 static inline vi vi_and(vi a, vi b) { return _mm256_and_si256(a, b); }
 #define vi_sra(a, imm) _mm256_srai_epi32((a), (imm))
 #define vi_sll(a, imm) _mm256_slli_epi32((a), (imm))
 static inline vi vf_round_vi(vf a) { return _mm256_cvtps_epi32(a); } /* MXCSR: nearest */
 static inline vf vi_to_vf(vi a) { return _mm256_cvtepi32_ps(a); }
-/* p·2^k, k ∈ [−126, 127]: the exponent field built from k. */
-static inline vf vf_ldexp(vf p, vf kf, vi k) {
-    (void)kf;
-    vi e = _mm256_slli_epi32(_mm256_add_epi32(k, _mm256_set1_epi32(127)), 23);
-    return _mm256_mul_ps(p, _mm256_castsi256_ps(e));
-}
 
 #include "light_kernel.h"

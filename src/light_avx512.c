@@ -1,8 +1,9 @@
 /*
  * light_avx512 — the lighting kernel (light_kernel.h) for AVX-512F: 16
- * lanes, __mmask16 lane masks, the 2⁻¹⁴ rsqrt14 estimate and vscalefps
- * (p·2^k with subnormal results rounded once) — only AVX-512F
- * instructions, so any AVX-512 CPU runs it.
+ * lanes, __mmask16 lane masks — only AVX-512F instructions, so any AVX-512
+ * CPU runs it. The same operations as light_avx2.c, lane for lane, so the
+ * same bits: no rsqrt14, and the body's own ldexp and frexp instead of
+ * vscalefps and vgetmantps.
  *
  * In: light_env, light_batch (view space). Out: batch->out.
  * Built with -mavx512f -mavx2 -mfma (Makefile); chosen at run time only
@@ -31,22 +32,21 @@ static inline vf vf_sub(vf a, vf b) { return _mm512_sub_ps(a, b); }
 static inline vf vf_mul(vf a, vf b) { return _mm512_mul_ps(a, b); }
 static inline vf vf_div(vf a, vf b) { return _mm512_div_ps(a, b); }
 static inline vf vf_sqrt(vf a) { return _mm512_sqrt_ps(a); }
+#ifndef LIGHT_UNFUSED
 static inline vf vf_fmadd(vf a, vf b, vf c) { return _mm512_fmadd_ps(a, b, c); }
 static inline vf vf_fmsub(vf a, vf b, vf c) { return _mm512_fmsub_ps(a, b, c); }
 static inline vf vf_fnmadd(vf a, vf b, vf c) { return _mm512_fnmadd_ps(a, b, c); }
+#else /* the FMA-free body, only to measure what FMA is worth (make bench-fma) */
+static inline vf vf_fmadd(vf a, vf b, vf c) { return vf_add(vf_mul(a, b), c); }
+static inline vf vf_fmsub(vf a, vf b, vf c) { return vf_sub(vf_mul(a, b), c); }
+static inline vf vf_fnmadd(vf a, vf b, vf c) { return vf_sub(c, vf_mul(a, b)); }
+#endif
+#define VF_HAVE_MUL_ERR 1
 static inline vf vf_mul_err(vf a, vf b, vf p) { return _mm512_fmsub_ps(a, b, p); }
 static inline vf vf_min(vf a, vf b) { return _mm512_min_ps(a, b); }
 static inline vf vf_max(vf a, vf b) { return _mm512_max_ps(a, b); }
 static inline vf vf_abs(vf a) {
     return _mm512_castsi512_ps(_mm512_and_si512(_mm512_castps_si512(a), _mm512_set1_epi32(0x7fffffff)));
-}
-/* rsqrt14: ≤ 2⁻¹⁴ relative; one Newton step leaves 1.5·2⁻²⁸ plus the
- * step's rounding, ≈ 2⁻²²·⁵. */
-static inline vf vf_rsqrt_nr(vf x) {
-    vf y = _mm512_rsqrt14_ps(x);
-    vf xy2 = _mm512_mul_ps(_mm512_mul_ps(x, y), y);
-    return _mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(0.5f), y),
-                         _mm512_sub_ps(_mm512_set1_ps(3.0f), xy2));
 }
 static inline vm vf_gt(vf a, vf b) { return _mm512_cmp_ps_mask(a, b, _CMP_GT_OQ); }
 static inline vm vf_ge(vf a, vf b) { return _mm512_cmp_ps_mask(a, b, _CMP_GE_OQ); }
@@ -61,26 +61,12 @@ static inline vf vf_mask(vf a, vm m) { return _mm512_maskz_mov_ps(m, a); }
 static inline vi vf_bits(vf a) { return _mm512_castps_si512(a); }
 static inline vf vf_from_bits(vi a) { return _mm512_castsi512_ps(a); }
 static inline vi vi_set1(int x) { return _mm512_set1_epi32(x); }
+static inline vi vi_add(vi a, vi b) { return _mm512_add_epi32(a, b); }
 static inline vi vi_sub(vi a, vi b) { return _mm512_sub_epi32(a, b); }
 static inline vi vi_and(vi a, vi b) { return _mm512_and_si512(a, b); }
 #define vi_sra(a, imm) _mm512_srai_epi32((a), (imm))
 #define vi_sll(a, imm) _mm512_slli_epi32((a), (imm))
 static inline vi vf_round_vi(vf a) { return _mm512_cvtps_epi32(a); } /* MXCSR: nearest */
 static inline vf vi_to_vf(vi a) { return _mm512_cvtepi32_ps(a); }
-static inline vf vf_ldexp(vf p, vf kf, vi k) {
-    (void)k;
-    return _mm512_scalef_ps(p, kf);
-}
-
-/* x = 2^k·m, m ∈ [√½, √2): vgetmantps gives m ∈ [1, 2) and vgetexpps k,
- * both exact and subnormal-aware; m ≥ √2 is halved (exact) and k raised. */
-#define VF_HAVE_FREXP 1
-static inline void vf_frexp_sqrt2(vf x, vf *m, vf *kf) {
-    vf mm = _mm512_getmant_ps(x, _MM_MANT_NORM_1_2, _MM_MANT_SIGN_src);
-    vf e = _mm512_getexp_ps(x);
-    __mmask16 hi = _mm512_cmp_ps_mask(mm, _mm512_set1_ps(1.41421356f), _CMP_GE_OQ);
-    *m = _mm512_mask_mul_ps(mm, hi, mm, _mm512_set1_ps(0.5f));
-    *kf = _mm512_mask_add_ps(e, hi, e, _mm512_set1_ps(1.0f));
-}
 
 #include "light_kernel.h"

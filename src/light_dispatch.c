@@ -67,6 +67,10 @@ bool light_isa_supported(illum_isa isa) {
     }
 }
 
+bool light_isa_fused(illum_isa isa) {
+    return isa == ILLUM_ISA_AVX2 || isa == ILLUM_ISA_AVX512 || isa == ILLUM_ISA_NEON;
+}
+
 illum_isa light_isa_detect(void) {
     static const illum_isa best_first[] = {ILLUM_ISA_AVX512, ILLUM_ISA_AVX2, ILLUM_ISA_SSE2,
                                            ILLUM_ISA_NEON};
@@ -122,7 +126,7 @@ static light_batch_fn pick(illum_isa isa, illum_precision p, light_path path, bo
 #elif LIGHT_ARM64
     case ILLUM_ISA_NEON: return light_select_neon(p, path, blinn, ambient);
 #endif
-    default: (void)p, (void)path, (void)blinn, (void)ambient; return light_batch_scalar;
+    default: return light_select_scalar(p, path, blinn, ambient);
     }
 }
 
@@ -147,11 +151,7 @@ void light_kernel_select(illum_isa isa, illum_precision precision, const light_e
     out->isa = isa;
     out->precision = precision;
     static const char *const path_names[LIGHT_PATH_COUNT] = {"dir", "point", "any"};
-    if (isa == ILLUM_ISA_SCALAR)
-        snprintf(out->variant, sizeof out->variant, "scalar/%s/%ddir+%dpoint+%dspot/%s",
-                 precision_name(precision), ndir, npoint, nspot, env->blinn ? "blinn" : "phong");
-    else
-        snprintf(out->variant, sizeof out->variant, "%s/%s/%ddir+%dpoint+%dspot/%s/%s-path%s",
-                 illum_isa_name(isa), precision_name(precision), ndir, npoint, nspot,
-                 env->blinn ? "blinn" : "phong", path_names[path], ambient ? "" : "/no-ambient");
+    snprintf(out->variant, sizeof out->variant, "%s/%s/%ddir+%dpoint+%dspot/%s/%s-path%s",
+             illum_isa_name(isa), precision_name(precision), ndir, npoint, nspot,
+             env->blinn ? "blinn" : "phong", path_names[path], ambient ? "" : "/no-ambient");
 }

@@ -1,11 +1,12 @@
 /*
- * light_kernel — the one SIMD body of the lighting kernel (SHADING.md §1,
- * §3), written once against a small vector vocabulary and compiled per ISA
- * by light_sse2.c, light_avx2.c, light_avx512.c and light_neon.c, each of
- * which defines the vocabulary below and then includes this file (the
- * template-header pattern of llvmpipe and of Intel's Masked Occlusion
- * Culling). light_scalar.c stays the readable statement of the model; this
- * file is that model lane-wise, with masks where the scalar code branches.
+ * light_kernel — the one body of the lighting kernel (SHADING.md §1, §3),
+ * written once against a small vector vocabulary and compiled per ISA by
+ * light_scalar.c (one lane of plain float), light_sse2.c, light_avx2.c,
+ * light_avx512.c and light_neon.c, each of which defines the vocabulary
+ * below and then includes this file (the template-header pattern of
+ * llvmpipe and of Intel's Masked Occlusion Culling). light_ref.c is the
+ * independent statement of the model, in double; this file is that model
+ * lane-wise, with masks where light_ref.c branches.
  *
  * In:  light_env (view space), light_batch (SoA, LIGHT_BATCH lanes).
  * Out: batch->out, unclamped linear RGB. Lanes from n up to the next
@@ -19,32 +20,43 @@
  *   vf_load vf_store vf_set1             aligned load / store, broadcast
  *   vf_add vf_sub vf_mul vf_div vf_sqrt  IEEE, correctly rounded
  *   vf_fmadd(a,b,c) = a·b+c   vf_fmsub(a,b,c) = a·b−c   vf_fnmadd(a,b,c) = c−a·b
- *                       (fused where the ISA has FMA; SSE2 rounds twice)
- *   vf_mul_err(a,b,p)   a·b − p exactly, for p = fl(a·b) (an FMA, or
- *                       Dekker's split product where there is none)
+ *                       fused (one rounding) where the ISA has FMA (AVX2,
+ *                       AVX-512, NEON), two roundings where it has none
+ *                       (scalar, SSE2); an exact zero is +0 either way
+ *   vf_mul_err(a,b,p)   optional (VF_HAVE_MUL_ERR): a·b − p exactly for
+ *                       p = fl(a·b), an FMA; the generic one below is
+ *                       Dekker's product — the same exact value
  *   vf_min vf_max       on ordered (non-NaN) operands only
  *   vf_abs
- *   vf_rsqrt_nr(x)      1/√x to ≤ 2⁻²¹ relative for normal x > 0 (the ISA's
- *                       estimate plus as many Newton steps as it needs)
  *   vf_gt vf_ge vf_lt vf_le vf_eq → vm   ordered compares (false on NaN)
  *   vm_and vm_or, vm_any(m) → bool
  *   vf_select(m, a, b)  a where m, else b;  vf_mask(a, m): a where m, else +0
  *   vf_bits(vf) → vi, vf_from_bits(vi) → vf     reinterpretation
- *   vi_set1 vi_sub vi_and, vi_sra(v, imm), vi_sll(v, imm)
- *   vf_round_vi(x)      nearest integer (ties to even), |x| < 2³¹
+ *   vi_set1 vi_add vi_sub vi_and, vi_sra(v, imm), vi_sll(v, imm)
+ *   vf_round_vi(x)      nearest integer (ties to even), |x| < 2²²
  *   vi_to_vf
- *   vf_ldexp(p, kf, k)  p · 2^k for k ∈ [−126, 127] and p ∈ [½, 2) with a
- *                       normal result (k given as float kf and as int k)
- *   vf_frexp_sqrt2      optional (VF_HAVE_FREXP): x = 2^k·m, m ∈ [√½, √2);
- *                       the generic one below works from the bits
+ *
+ * ---- Determinism (SHADING.md §8) ----
+ *
+ * Every result is a fixed sequence of IEEE-754 basic operations per lane
+ * (+ − × ÷ √, FMA where vf_fmadd is fused, exact integer and bit
+ * operations): no estimate instruction (rcpps, rsqrtps, rsqrt14, vrsqrte —
+ * their bits differ between vendors, and x^n multiplies the difference by
+ * n), no libm, contraction off (-ffp-contract=off, Makefile). So a lane's
+ * bits depend on its inputs alone, not on the lane count, the CPU or the
+ * compiler; the ISAs with FMA give one image and those without another
+ * (issue 19 measured an FMA-free body on AVX2: 12–32 % slower in the half
+ * class, so FMA stays where the ISA has it). make test disassembles every
+ * object and fails on an estimate instruction (tests/check_isa.sh).
  *
  * ---- Accuracy classes (SHADING.md §8) ----
  *
- * Normalisation: exact uses 1/sqrt(x) by IEEE sqrt and division (≤ 1.5 ulp);
- * half and fast use vf_rsqrt_nr (≤ 2⁻²¹). Neither may be coarser: an error
- * ε in a unit vector moves s = R·V (or N·H) by up to 4ε, and x^n turns that
- * into n·4ε — the fast bound's n·Σ_s term allows only 2⁻¹⁴ there, so even
- * fast needs a refined rsqrt.
+ * Normalisation: 1/sqrt(x) by IEEE sqrt and division (≤ 1.5 ulp) in every
+ * class. It may not be much coarser: an error ε in a unit vector moves
+ * s = R·V (or N·H) by up to 4ε, and x^n turns that into n·4ε — the fast
+ * bound's n·Σ_s term allows only 2⁻¹⁴ there. (An estimate refined by
+ * Newton steps was no faster on AVX2 — make bench-kernel — and its bits
+ * were the vendor's.)
  *
  * pow(s, n) = exp2(n · log2 s), with the error analysis that decides how
  * good log2 and exp2 must be. Let log2 have relative error ε_l, the
@@ -70,8 +82,8 @@
  *          relative error is ≤ 2 ulp for every unflushed result whatever
  *          |y| — a ULP-bounded pow, derivation beside lk_pow_exact.
  *
- * The mantissa m ∈ [√½, √2) comes from vf_frexp_sqrt2 (subnormal s
- * included), the result 2^k·p from vf_ldexp; S below 2⁻¹²⁵ is
+ * The mantissa m ∈ [√½, √2) comes from lk_frexp_sqrt2 (subnormal s
+ * included), the result 2^k·p from lk_ldexp; S below 2⁻¹²⁵ is
  * flushed to 0 (no subnormal arithmetic, an absolute error < 2⁻¹²⁵).
  * 0^0 = 1, s ≤ 0 with n > 0 gives 0 (SHADING.md §1).
  *
@@ -83,7 +95,8 @@
  * lights, no spot code; LK_PATH_ANY); specular or not (chosen per batch:
  * all k_s of the batch zero → no pow at all); Blinn-Phong or Phong;
  * ambient or not. Uniform per-light branches (light type, range window)
- * and per-group early-outs (no lane lit) are cheap and predictable.
+ * and per-group early-outs (no lane lit) are cheap and predictable; none
+ * changes a lane's bits (a skipped group would only have added +0).
  */
 #ifndef LK_ISA
 #error "define the vector vocabulary and LK_ISA before including light_kernel.h"
@@ -105,21 +118,39 @@ enum { LK_EXACT, LK_HALF, LK_FAST, LK_PREC_COUNT };
 
 /* ---- Elementary functions --------------------------------------------- */
 
-/* 1 / sqrt(x) for the class. */
-LK_INLINE vf lk_rsqrt(vf x, int prec) {
-    if (prec == LK_EXACT) return vf_div(vf_set1(1.0f), vf_sqrt(x));
-    return vf_rsqrt_nr(x);
-}
+/* 1 / sqrt(x), IEEE (see Normalisation above). */
+LK_INLINE vf lk_rsqrt(vf x) { return vf_div(vf_set1(1.0f), vf_sqrt(x)); }
 
 LK_INLINE vf lk_dot(vf ax, vf ay, vf az, vf bx, vf by, vf bz) {
     return vf_fmadd(az, bz, vf_fmadd(ay, by, vf_mul(ax, bx)));
 }
 
-#ifndef VF_HAVE_FREXP
+#ifndef VF_HAVE_MUL_ERR
+/* a·b − p exactly, p = fl(a·b), without FMA: Dekker's product, each factor
+ * split by Veltkamp (× 4097) into 12-bit halves whose partial products are
+ * exact. Valid for |a|, |b| < 2¹¹⁴ and partial products above 2⁻¹²⁶ (the
+ * kernel's operands are below 2¹⁵, its products above 2⁻⁶⁰). */
+LK_INLINE vf vf_mul_err(vf a, vf b, vf p) {
+    const vf split = vf_set1(4097.0f);
+    vf ca = vf_mul(a, split), cb = vf_mul(b, split);
+    vf ah = vf_sub(ca, vf_sub(ca, a)), al = vf_sub(a, ah);
+    vf bh = vf_sub(cb, vf_sub(cb, b)), bl = vf_sub(b, bh);
+    vf e = vf_sub(vf_mul(ah, bh), p);
+    e = vf_add(e, vf_mul(ah, bl));
+    e = vf_add(e, vf_mul(al, bh));
+    return vf_add(e, vf_mul(al, bl));
+}
+#endif
+
+/* p · 2^k for k ∈ [−126, 127] (int lanes) with a normal or overflowing
+ * result: times the float whose exponent field is k, an exact scaling. */
+LK_INLINE vf lk_ldexp(vf p, vi k) {
+    return vf_mul(p, vf_from_bits(vi_sll(vi_add(k, vi_set1(127)), 23)));
+}
+
 /* x = 2^k·m, m ∈ [√½, √2), for finite x > 0, subnormals included: k from
- * the exponent bits relative to √½ (a subnormal x is scaled by 2²⁴ first).
- * An ISA with a better way defines VF_HAVE_FREXP and its own. */
-LK_INLINE void vf_frexp_sqrt2(vf x, vf *m, vf *kf) {
+ * the exponent bits relative to √½ (a subnormal x is scaled by 2²⁴ first). */
+LK_INLINE void lk_frexp_sqrt2(vf x, vf *m, vf *kf) {
     vm sub = vf_lt(x, vf_set1(FLT_MIN));
     x = vf_select(sub, vf_mul(x, vf_set1(16777216.0f)), x);
     vi bits = vf_bits(x);
@@ -127,13 +158,12 @@ LK_INLINE void vf_frexp_sqrt2(vf x, vf *m, vf *kf) {
     *m = vf_from_bits(vi_sub(bits, vi_sll(k, 23)));
     *kf = vf_add(vi_to_vf(k), vf_mask(vf_set1(-24.0f), sub));
 }
-#endif
 
 /* log2 x for finite x > 0 (subnormals included); half and fast. */
 LK_INLINE vf lk_log2(vf x, int prec) {
     /* Subnormal x: scale into the normal range, take 24 off the exponent. */
     vf m, kf;
-    vf_frexp_sqrt2(x, &m, &kf);
+    lk_frexp_sqrt2(x, &m, &kf);
     vf f = vf_sub(m, vf_set1(1.0f)); /* exact (Sterbenz) */
     /* log2(1 + f) = f·q(f), f ∈ [√½ − 1, √2 − 1], minimax relative. */
     vf q;
@@ -171,7 +201,7 @@ LK_INLINE vf lk_exp2(vf y, int prec) {
         q = vf_fmadd(q, r, vf_set1(6.932829281e-01f));
     }
     vf p = vf_fmadd(r, q, vf_set1(1.0f));
-    return vf_ldexp(p, kf, k);
+    return lk_ldexp(p, k);
 }
 
 /* exact: S = x^n = 2^(n·log2 x) with log2 x and the product carried as
@@ -198,7 +228,7 @@ LK_INLINE vf lk_exp2(vf y, int prec) {
  * (test_light's test_pow measures ≤ 1.7 and asserts ≤ 2). */
 LK_INLINE vf lk_pow_exact(vf x, vf n) {
     vf m, kf;
-    vf_frexp_sqrt2(x, &m, &kf);
+    lk_frexp_sqrt2(x, &m, &kf);
     const vf one = vf_set1(1.0f);
     vf f = vf_sub(m, one);                   /* exact */
     vf d = vf_add(m, one);
@@ -231,15 +261,14 @@ LK_INLINE vf lk_pow_exact(vf x, vf n) {
     vm big = vf_gt(yh, vf_set1(-125.0f));
     yh = vf_min(vf_max(yh, vf_set1(-125.0f)), vf_set1(127.0f));
     vi k2 = vf_round_vi(yh);
-    vf k2f = vi_to_vf(k2);
-    vf r = vf_add(vf_sub(yh, k2f), yl);
+    vf r = vf_add(vf_sub(yh, vi_to_vf(k2)), yl);
     vf e = vf_set1(1.535336207e-04f); /* 2^r = 1 + r·q₆(r), minimax 2⁻²⁸·⁹ */
     e = vf_fmadd(e, r, vf_set1(1.339887456e-03f));
     e = vf_fmadd(e, r, vf_set1(9.618437358e-03f));
     e = vf_fmadd(e, r, vf_set1(5.550332471e-02f));
     e = vf_fmadd(e, r, vf_set1(2.402264791e-01f));
     e = vf_fmadd(e, r, vf_set1(6.931472029e-01f));
-    vf S = vf_ldexp(vf_fmadd(r, e, one), k2f, k2);
+    vf S = lk_ldexp(vf_fmadd(r, e, one), k2);
     return vf_mask(S, big);
 }
 
@@ -261,12 +290,21 @@ LK_INLINE vf lk_pow(vf s, vf n, vm n0, int prec) {
 
 /* ---- The kernel body -------------------------------------------------- */
 
+/* c + I·e, where a reflection e that is exactly 0 adds exactly 0 even when
+ * the intensity I overflowed to +inf (inf · 0 would be NaN: SHADING.md §8;
+ * a zero reflectance channel under an overflowing light). A NaN e still
+ * gives NaN: it came from a NaN input. */
+LK_INLINE vf lk_add_term(vf I, vf e, vf c) {
+    vm zero_e = vf_eq(e, vf_set1(0.0f));
+    return vf_fmadd(vf_select(zero_e, e, I), e, c);
+}
+
 /* light_path of light.h */
 #define LK_PATH_DIR LIGHT_PATH_DIR
 #define LK_PATH_POINT LIGHT_PATH_POINT
 #define LK_PATH_ANY LIGHT_PATH_ANY
 
-LK_INLINE void lk_body(const light_env *env, light_batch *b, int n, const int prec,
+LK_INLINE unsigned lk_body(const light_env *env, light_batch *b, int n, const int prec,
                        const int path, const int spec, const int blinn, const int amb) {
     const vf one = vf_set1(1.0f), zero = vf_set1(0.0f);
     for (int i = 0; i < n; i += VF_LANES) {
@@ -285,13 +323,13 @@ LK_INLINE void lk_body(const light_env *env, light_batch *b, int n, const int pr
             nx = vf_mul(nx, scale), ny = vf_mul(ny, scale), nz = vf_mul(nz, scale);
             nn = lk_dot(nx, ny, nz, nx, ny, nz);
         }
-        vf inv = lk_rsqrt(nn, prec);
+        vf inv = lk_rsqrt(nn);
         nx = vf_mul(nx, inv), ny = vf_mul(ny, inv), nz = vf_mul(nz, inv);
 
         vf px = vf_load(b->px + i), py = vf_load(b->py + i), pz = vf_load(b->pz + i);
         vf vx = zero, vy = zero, vz = one, ndv = nz;
         if (spec && !env->ortho) {
-            vf iv = vf_sub(zero, lk_rsqrt(lk_dot(px, py, pz, px, py, pz), prec));
+            vf iv = vf_sub(zero, lk_rsqrt(lk_dot(px, py, pz, px, py, pz)));
             vx = vf_mul(px, iv), vy = vf_mul(py, iv), vz = vf_mul(pz, iv);
             ndv = lk_dot(nx, ny, nz, vx, vy, vz);
         }
@@ -326,7 +364,7 @@ LK_INLINE void lk_body(const light_env *env, light_batch *b, int n, const int pr
                  * so that everything below stays finite. */
                 valid = vm_and(vf_ge(d2, vf_set1(1e-16f)), vf_le(d2, vf_set1(FLT_MAX)));
                 d2 = vf_select(valid, d2, one);
-                vf inv_d = lk_rsqrt(d2, prec);
+                vf inv_d = lk_rsqrt(d2);
                 lx = vf_mul(dx, inv_d), ly = vf_mul(dy, inv_d), lz = vf_mul(dz, inv_d);
                 vf att = vf_min(vf_mul(inv_d, inv_d), vf_set1(1e8f)); /* 1/max(d², 1e-8) */
                 if (l->inv_range > 0.0f) {
@@ -360,7 +398,7 @@ LK_INLINE void lk_body(const light_env *env, light_batch *b, int n, const int pr
                     vf h2 = lk_dot(hx, hy, hz, hx, hy, hz);
                     vm hok = vf_gt(h2, vf_set1(0x1p-100f)); /* |L + V| = 0: S = 0 */
                     h2 = vf_select(hok, h2, one);
-                    s = vf_mask(vf_mul(vf_add(ndl, ndv), lk_rsqrt(h2, prec)), hok);
+                    s = vf_mask(vf_mul(vf_add(ndl, ndv), lk_rsqrt(h2)), hok);
                 } else {
                     /* s = R·V, R = 2(N·L)N − L: R·V = 2(N·L)(N·V) − L·V. */
                     vf ldv = lk_dot(lx, ly, lz, vx, vy, vz);
@@ -370,17 +408,18 @@ LK_INLINE void lk_body(const light_env *env, light_batch *b, int n, const int pr
                 vf er = vf_fmadd(vf_load(b->ks[0] + i), S, vf_mul(vf_load(b->kd[0] + i), ndl));
                 vf eg = vf_fmadd(vf_load(b->ks[1] + i), S, vf_mul(vf_load(b->kd[1] + i), ndl));
                 vf eb = vf_fmadd(vf_load(b->ks[2] + i), S, vf_mul(vf_load(b->kd[2] + i), ndl));
-                cr = vf_fmadd(ir, er, cr), cg = vf_fmadd(ig, eg, cg), cb = vf_fmadd(ib, eb, cb);
+                cr = lk_add_term(ir, er, cr), cg = lk_add_term(ig, eg, cg), cb = lk_add_term(ib, eb, cb);
             } else {
-                cr = vf_fmadd(ir, vf_mul(vf_load(b->kd[0] + i), ndl), cr);
-                cg = vf_fmadd(ig, vf_mul(vf_load(b->kd[1] + i), ndl), cg);
-                cb = vf_fmadd(ib, vf_mul(vf_load(b->kd[2] + i), ndl), cb);
+                cr = lk_add_term(ir, vf_mul(vf_load(b->kd[0] + i), ndl), cr);
+                cg = lk_add_term(ig, vf_mul(vf_load(b->kd[1] + i), ndl), cg);
+                cb = lk_add_term(ib, vf_mul(vf_load(b->kd[2] + i), ndl), cb);
             }
         }
         vf_store(b->out[0] + i, cr);
         vf_store(b->out[1] + i, cg);
         vf_store(b->out[2] + i, cb);
     }
+    return (spec ? LIGHT_RAN_SPECULAR : 0u) | (path == LK_PATH_ANY ? LIGHT_RAN_SPOT : 0u);
 }
 
 /* Does any of the batch's n points have a non-zero k_s? Whole vectors
@@ -401,12 +440,12 @@ static bool lk_any_specular(const light_batch *b, int n) {
 }
 
 /* One function per (class, path, model, ambient), deciding per batch
- * whether the specular term is needed. */
+ * whether the specular term is needed; it returns what it ran (light.h). */
 #define LK_FN(p, pa, bl, am) LK_NAME(LK_CAT(LK_CAT(LK_CAT(LK_CAT(lk_fn_, p), pa), bl), am))
-#define LK_DEF(p, pa, bl, am)                                                     \
-    static void LK_FN(p, pa, bl, am)(const light_env *env, light_batch *b, int n) { \
-        if (lk_any_specular(b, n)) lk_body(env, b, n, p, pa, 1, bl, am);          \
-        else lk_body(env, b, n, p, pa, 0, bl, am);                                \
+#define LK_DEF(p, pa, bl, am)                                                         \
+    static unsigned LK_FN(p, pa, bl, am)(const light_env *env, light_batch *b, int n) { \
+        if (lk_any_specular(b, n)) return lk_body(env, b, n, p, pa, 1, bl, am);       \
+        return lk_body(env, b, n, p, pa, 0, bl, am);                                  \
     }
 #define LK_DEF_AM(p, pa, bl) LK_DEF(p, pa, bl, 0) LK_DEF(p, pa, bl, 1)
 #define LK_DEF_BL(p, pa) LK_DEF_AM(p, pa, 0) LK_DEF_AM(p, pa, 1)

@@ -1,7 +1,7 @@
 /*
  * light_neon — the lighting kernel (light_kernel.h) for AArch64 Advanced
- * SIMD: 4 lanes of float, masks as uint32 lanes, fused multiply-add, the
- * 8-bit vrsqrte estimate refined by two vrsqrts Newton steps.
+ * SIMD: 4 lanes of float, masks as uint32 lanes, fused multiply-add (the
+ * same bits as light_avx2.c).
  *
  * In: light_env, light_batch (view space). Out: batch->out.
  * Built only for aarch64 (Makefile), where NEON is always present.
@@ -33,20 +33,14 @@ static inline vf vf_mul(vf a, vf b) { return vmulq_f32(a, b); }
 static inline vf vf_div(vf a, vf b) { return vdivq_f32(a, b); }
 static inline vf vf_sqrt(vf a) { return vsqrtq_f32(a); }
 static inline vf vf_fmadd(vf a, vf b, vf c) { return vfmaq_f32(c, a, b); }
-static inline vf vf_fmsub(vf a, vf b, vf c) { return vnegq_f32(vfmsq_f32(c, a, b)); }
+/* a·b + (−c), not −(c − a·b): an exact zero is +0, as on x86. */
+static inline vf vf_fmsub(vf a, vf b, vf c) { return vfmaq_f32(vnegq_f32(c), a, b); }
 static inline vf vf_fnmadd(vf a, vf b, vf c) { return vfmsq_f32(c, a, b); }
-static inline vf vf_mul_err(vf a, vf b, vf p) { return vnegq_f32(vfmsq_f32(p, a, b)); }
+#define VF_HAVE_MUL_ERR 1
+static inline vf vf_mul_err(vf a, vf b, vf p) { return vfmaq_f32(vnegq_f32(p), a, b); }
 static inline vf vf_min(vf a, vf b) { return vminq_f32(a, b); }
 static inline vf vf_max(vf a, vf b) { return vmaxq_f32(a, b); }
 static inline vf vf_abs(vf a) { return vabsq_f32(a); }
-/* vrsqrte: ≤ 2⁻⁸ relative; two Newton steps (vrsqrts computes (3 − a·b)/2)
- * give 2⁻¹⁵·⁴, then ≈ 2⁻²² with the steps' rounding. */
-static inline vf vf_rsqrt_nr(vf x) {
-    vf y = vrsqrteq_f32(x);
-    y = vmulq_f32(y, vrsqrtsq_f32(vmulq_f32(x, y), y));
-    y = vmulq_f32(y, vrsqrtsq_f32(vmulq_f32(x, y), y));
-    return y;
-}
 static inline vm vf_gt(vf a, vf b) { return vcgtq_f32(a, b); }
 static inline vm vf_ge(vf a, vf b) { return vcgeq_f32(a, b); }
 static inline vm vf_lt(vf a, vf b) { return vcltq_f32(a, b); }
@@ -62,17 +56,12 @@ static inline vf vf_mask(vf a, vm m) {
 static inline vi vf_bits(vf a) { return vreinterpretq_s32_f32(a); }
 static inline vf vf_from_bits(vi a) { return vreinterpretq_f32_s32(a); }
 static inline vi vi_set1(int x) { return vdupq_n_s32(x); }
+static inline vi vi_add(vi a, vi b) { return vaddq_s32(a, b); }
 static inline vi vi_sub(vi a, vi b) { return vsubq_s32(a, b); }
 static inline vi vi_and(vi a, vi b) { return vandq_s32(a, b); }
 #define vi_sra(a, imm) vshrq_n_s32((a), (imm))
 #define vi_sll(a, imm) vshlq_n_s32((a), (imm))
 static inline vi vf_round_vi(vf a) { return vcvtnq_s32_f32(a); } /* nearest, ties even */
 static inline vf vi_to_vf(vi a) { return vcvtq_f32_s32(a); }
-/* p·2^k, k ∈ [−126, 127]: the exponent field built from k. */
-static inline vf vf_ldexp(vf p, vf kf, vi k) {
-    (void)kf;
-    vi e = vshlq_n_s32(vaddq_s32(k, vdupq_n_s32(127)), 23);
-    return vmulq_f32(p, vreinterpretq_f32_s32(e));
-}
 
 #include "light_kernel.h"

@@ -1,7 +1,8 @@
 /*
  * light_sse2 — the lighting kernel (light_kernel.h) for SSE2: 4 lanes of
  * float, masks as all-ones float lanes, no FMA (vf_fmadd rounds twice,
- * which the accuracy analysis of light_kernel.h allows: a few 2⁻²⁴ more).
+ * which the accuracy analysis of light_kernel.h allows: a few 2⁻²⁴ more;
+ * the same bits as the scalar kernel, light_scalar.c).
  *
  * In: light_env, light_batch (view space). Out: batch->out.
  * The x86-64 baseline; built with -msse2 (Makefile) for 32-bit x86 too.
@@ -32,28 +33,9 @@ static inline vf vf_sqrt(vf a) { return _mm_sqrt_ps(a); }
 static inline vf vf_fmadd(vf a, vf b, vf c) { return _mm_add_ps(_mm_mul_ps(a, b), c); }
 static inline vf vf_fmsub(vf a, vf b, vf c) { return _mm_sub_ps(_mm_mul_ps(a, b), c); }
 static inline vf vf_fnmadd(vf a, vf b, vf c) { return _mm_sub_ps(c, _mm_mul_ps(a, b)); }
-/* a·b − p exactly without FMA: Dekker's product, each factor split by
- * Veltkamp (× 4097) into 12-bit halves whose partial products are exact.
- * Valid for |a|, |b| < 2¹¹⁴ (the kernel's operands are below 2¹⁵). */
-static inline vf vf_mul_err(vf a, vf b, vf p) {
-    const vf split = _mm_set1_ps(4097.0f);
-    vf ca = _mm_mul_ps(a, split), cb = _mm_mul_ps(b, split);
-    vf ah = _mm_sub_ps(ca, _mm_sub_ps(ca, a)), al = _mm_sub_ps(a, ah);
-    vf bh = _mm_sub_ps(cb, _mm_sub_ps(cb, b)), bl = _mm_sub_ps(b, bh);
-    vf e = _mm_sub_ps(_mm_mul_ps(ah, bh), p);
-    e = _mm_add_ps(e, _mm_mul_ps(ah, bl));
-    e = _mm_add_ps(e, _mm_mul_ps(al, bh));
-    return _mm_add_ps(e, _mm_mul_ps(al, bl));
-}
 static inline vf vf_min(vf a, vf b) { return _mm_min_ps(a, b); }
 static inline vf vf_max(vf a, vf b) { return _mm_max_ps(a, b); }
 static inline vf vf_abs(vf a) { return _mm_and_ps(a, _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff))); }
-/* rsqrtps ≤ 1.5·2⁻¹², one Newton step: ≈ 2⁻²¹·⁵ (see light_avx2.c). */
-static inline vf vf_rsqrt_nr(vf x) {
-    vf y = _mm_rsqrt_ps(x);
-    vf xy2 = _mm_mul_ps(_mm_mul_ps(x, y), y);
-    return _mm_mul_ps(_mm_mul_ps(_mm_set1_ps(0.5f), y), _mm_sub_ps(_mm_set1_ps(3.0f), xy2));
-}
 static inline vm vf_gt(vf a, vf b) { return _mm_cmpgt_ps(a, b); }
 static inline vm vf_ge(vf a, vf b) { return _mm_cmpge_ps(a, b); }
 static inline vm vf_lt(vf a, vf b) { return _mm_cmplt_ps(a, b); }
@@ -67,17 +49,12 @@ static inline vf vf_mask(vf a, vm m) { return _mm_and_ps(a, m); }
 static inline vi vf_bits(vf a) { return _mm_castps_si128(a); }
 static inline vf vf_from_bits(vi a) { return _mm_castsi128_ps(a); }
 static inline vi vi_set1(int x) { return _mm_set1_epi32(x); }
+static inline vi vi_add(vi a, vi b) { return _mm_add_epi32(a, b); }
 static inline vi vi_sub(vi a, vi b) { return _mm_sub_epi32(a, b); }
 static inline vi vi_and(vi a, vi b) { return _mm_and_si128(a, b); }
 #define vi_sra(a, imm) _mm_srai_epi32((a), (imm))
 #define vi_sll(a, imm) _mm_slli_epi32((a), (imm))
 static inline vi vf_round_vi(vf a) { return _mm_cvtps_epi32(a); } /* MXCSR: nearest */
 static inline vf vi_to_vf(vi a) { return _mm_cvtepi32_ps(a); }
-/* p·2^k, k ∈ [−126, 127]: the exponent field built from k. */
-static inline vf vf_ldexp(vf p, vf kf, vi k) {
-    (void)kf;
-    vi e = _mm_slli_epi32(_mm_add_epi32(k, _mm_set1_epi32(127)), 23);
-    return _mm_mul_ps(p, _mm_castsi128_ps(e));
-}
 
 #include "light_kernel.h"

@@ -509,6 +509,25 @@ static void hostile_cases(suite *s) {
             t->b.pz[i] = -3.0f - (float)(1e-5 * pow(1.12, i));
         poison_tail(&t->b, t->n);
         compute_refs(t);
+
+        /* An overflowing light on zero reflectance channels (issue 12):
+         * a point light of 3e38 at distances 1e-4 … 1 from points with
+         * k_a = k_d = k_s = (0.8, 0, 0). Red overflows (+inf required)
+         * for the near lanes; green and blue are exactly 0 — inf · 0 must
+         * not make them NaN (SHADING.md §8). */
+        t = hostile_case(s, 2, blinn, ortho);
+        set_light_common(&t->lights[0], ILLUM_LIGHT_POINT, 1.0);
+        for (int c = 0; c < 3; c++) t->lights[0].rgb[c] = 3e38f;
+        t->lights[0].pos[0] = 0.1f, t->lights[0].pos[1] = -0.2f, t->lights[0].pos[2] = -3.0f;
+        set_light_common(&t->lights[1], ILLUM_LIGHT_DIRECTIONAL, 1.0);
+        t->lights[1].dir[2] = 1.0f;
+        for (int i = 0; i < LIGHT_BATCH; i++) {
+            t->b.pz[i] = -3.0f - (float)(1e-4 * pow(1.16, i));
+            for (int c = 0; c < 3; c++)
+                t->b.ka[c][i] = t->b.kd[c][i] = t->b.ks[c][i] = c == 0 ? 0.8f : 0.0f;
+        }
+        poison_tail(&t->b, t->n);
+        compute_refs(t);
     }
 }
 
@@ -633,15 +652,74 @@ static void test_row(void **state) {
         print_message("%s: not on this CPU, skipped\n", illum_isa_name(r->isa));
         skip();
     }
-    size_t max_points = r->isa == ILLUM_ISA_SCALAR ? (g_suite.points < 100000 ? g_suite.points : 100000)
-                                                   : g_suite.points;
-    int fails = run_row(r, max_points);
+    int fails = run_row(r, g_suite.points);
     print_message("%-7s %-5s worst |C-C_ref|/bound = %.4f (bare §8 bound: %.4f) over %zu "
                   "channel values, %zu of them +inf (case %zu lane %d ch %d)\n",
                   illum_isa_name(r->isa), prec_name(r->prec), r->worst, r->worst_plain, r->compared,
                   r->overflowed,
                   r->worst_case, r->worst_lane, r->worst_ch);
     assert_int_equal(fails, 0);
+}
+
+/* ---- One image per class and FMA family (SHADING.md §8, Determinism) ---
+ *
+ * The ISAs whose vf_fmadd is fused (AVX2, AVX-512, NEON) give the same
+ * bits as each other, and those without FMA (scalar, SSE2) the same bits
+ * as each other, for every case of the suite and every class: the body is
+ * one sequence of IEEE operations per lane, whatever the lane count. Each
+ * available ISA is compared with the first available one of its family;
+ * the comparison covers every lane's three channels, NaN bits included. */
+static void test_same_bits(void **state) {
+    (void)state;
+    static const illum_isa order[] = {ILLUM_ISA_SCALAR, ILLUM_ISA_SSE2, ILLUM_ISA_AVX2,
+                                      ILLUM_ISA_AVX512, ILLUM_ISA_NEON};
+    static const illum_precision precs[] = {ILLUM_PRECISION_EXACT, ILLUM_PRECISION_HALF,
+                                            ILLUM_PRECISION_FAST};
+    light_batch *first = aligned_alloc(ILLUM_ALIGN, sizeof *first);
+    light_batch *out = aligned_alloc(ILLUM_ALIGN, sizeof *out);
+    assert_non_null(first);
+    assert_non_null(out);
+    int pairs = 0;
+    for (int fused = 0; fused < 2; fused++)
+        for (size_t pi = 0; pi < 3; pi++) {
+            illum_isa base = ILLUM_ISA_DEFAULT;
+            for (size_t ii = 0; ii < sizeof order / sizeof order[0]; ii++) {
+                illum_isa isa = order[ii];
+                if (!light_isa_supported(isa) || light_isa_fused(isa) != (bool)fused) continue;
+                if (base == ILLUM_ISA_DEFAULT) {
+                    base = isa;
+                    continue;
+                }
+                for (size_t c = 0; c < g_suite.count; c++) {
+                    tcase *t = &g_suite.cases[c];
+                    light_kernel kb, ki;
+                    light_kernel_select(base, precs[pi], &t->env, &kb);
+                    light_kernel_select(isa, precs[pi], &t->env, &ki);
+                    memcpy(first, &t->b, sizeof *first);
+                    memcpy(out, &t->b, sizeof *out);
+                    kb.fn(&t->env, first, t->n);
+                    ki.fn(&t->env, out, t->n);
+                    for (int ch = 0; ch < 3; ch++)
+                        if (memcmp(first->out[ch], out->out[ch], (size_t)t->n * sizeof(float)) != 0) {
+                            int i = 0;
+                            while (memcmp(&first->out[ch][i], &out->out[ch][i], sizeof(float)) == 0) i++;
+                            fail_msg("%s and %s differ: case %zu%s lane %d channel %d: %a against %a",
+                                     kb.variant, ki.variant, c, t->hostile ? " (hostile)" : "", i,
+                                     ch, (double)first->out[ch][i], (double)out->out[ch][i]);
+                        }
+                }
+                print_message("%s %s = %s %s, bit for bit, over %zu cases\n", illum_isa_name(isa),
+                              prec_name(precs[pi]), illum_isa_name(base), prec_name(precs[pi]),
+                              g_suite.count);
+                pairs++;
+            }
+        }
+    free(first);
+    free(out);
+    if (pairs == 0) {
+        print_message("one ISA of each family on this CPU: nothing to compare\n");
+        skip();
+    }
 }
 
 /* ---- Dispatch and error paths ------------------------------------------ */
@@ -704,7 +782,7 @@ static void test_select(void **state) {
     /* scalar always available; a request beyond the CPU gets the best */
     light_kernel_select(ILLUM_ISA_SCALAR, ILLUM_PRECISION_EXACT, &env, &k);
     assert_int_equal(k.isa, ILLUM_ISA_SCALAR);
-    assert_ptr_equal(k.fn, light_batch_scalar);
+    assert_non_null(strstr(k.variant, "scalar/exact/"));
     for (int i = ILLUM_ISA_SCALAR; i < ILLUM_ISA_COUNT; i++) {
         light_kernel_select((illum_isa)i, ILLUM_PRECISION_HALF, &env, &k);
         assert_true(light_isa_supported(k.isa));
@@ -730,25 +808,32 @@ static void test_select(void **state) {
     assert_int_equal(k.isa, best);
     unsetenv("ILLUM_ISA");
 
-    /* variants follow env */
-    if (best != ILLUM_ISA_SCALAR) {
+    /* variants follow env, for the best ISA and for scalar */
+    const illum_isa vis[2] = {best, ILLUM_ISA_SCALAR};
+    for (int v = 0; v < 2; v++) {
+        illum_isa isa = vis[v];
+        env.count = 2;
+        env.blinn = false;
+        env.ambient[0] = env.ambient[1] = env.ambient[2] = 0.1f;
+        light_kernel_select(isa, ILLUM_PRECISION_HALF, &env, &k);
+        assert_non_null(strstr(k.variant, "dir-path"));
         light_batch_fn dir_fn = k.fn;
         lights[2] = lights[0];
         lights[2].type = ILLUM_LIGHT_SPOT;
         env.count = 3;
-        light_kernel_select(best, ILLUM_PRECISION_HALF, &env, &k);
+        light_kernel_select(isa, ILLUM_PRECISION_HALF, &env, &k);
         assert_non_null(strstr(k.variant, "any-path"));
         assert_ptr_not_equal(k.fn, dir_fn);
         lights[2].type = ILLUM_LIGHT_POINT;
-        light_kernel_select(best, ILLUM_PRECISION_HALF, &env, &k);
+        light_kernel_select(isa, ILLUM_PRECISION_HALF, &env, &k);
         assert_non_null(strstr(k.variant, "point-path"));
         env.ambient[0] = env.ambient[1] = env.ambient[2] = 0.0f;
         env.blinn = true;
-        light_kernel_select(best, ILLUM_PRECISION_HALF, &env, &k);
+        light_kernel_select(isa, ILLUM_PRECISION_HALF, &env, &k);
         assert_non_null(strstr(k.variant, "blinn"));
         assert_non_null(strstr(k.variant, "no-ambient"));
         light_batch_fn a = k.fn;
-        light_kernel_select(best, ILLUM_PRECISION_EXACT, &env, &k);
+        light_kernel_select(isa, ILLUM_PRECISION_EXACT, &env, &k);
         assert_ptr_not_equal(k.fn, a);
     }
 }
@@ -907,7 +992,6 @@ static void test_pow(void **state) {
     for (size_t ii = 0; ii < sizeof isas / sizeof isas[0]; ii++) {
         if (!light_isa_supported(isas[ii])) continue;
         for (size_t pi = 0; pi < 3; pi++) {
-            if (isas[ii] == ILLUM_ISA_SCALAR && pi > 0) continue;
             light_kernel k;
             light_kernel_select(isas[ii], precs[pi], &env, &k);
             double worst_ulp = 0, worst_abs = 0, wx = 0, wn = 0;
@@ -960,24 +1044,21 @@ static int teardown_suite(void **state) {
 }
 
 int main(void) {
-    static const illum_isa isas[] = {ILLUM_ISA_SSE2, ILLUM_ISA_AVX2, ILLUM_ISA_AVX512,
-                                     ILLUM_ISA_NEON};
+    static const illum_isa isas[] = {ILLUM_ISA_SCALAR, ILLUM_ISA_SSE2, ILLUM_ISA_AVX2,
+                                     ILLUM_ISA_AVX512, ILLUM_ISA_NEON};
     static const illum_precision precs[] = {ILLUM_PRECISION_EXACT, ILLUM_PRECISION_HALF,
                                             ILLUM_PRECISION_FAST};
-    static row rows[1 + 4 * 3];
-    static char names[1 + 4 * 3][32];
-    struct CMUnitTest tests[4 + 1 + 4 * 3];
+    static row rows[5 * 3];
+    static char names[5 * 3][32];
+    struct CMUnitTest tests[5 + 5 * 3];
     int nt = 0;
     tests[nt++] = (struct CMUnitTest)cmocka_unit_test(test_isa_names);
     tests[nt++] = (struct CMUnitTest)cmocka_unit_test(test_select);
     tests[nt++] = (struct CMUnitTest)cmocka_unit_test(test_hand);
     tests[nt++] = (struct CMUnitTest)cmocka_unit_test(test_pow);
+    tests[nt++] = (struct CMUnitTest)cmocka_unit_test(test_same_bits);
     int nr = 0;
-    rows[nr] = (row){.isa = ILLUM_ISA_SCALAR, .prec = ILLUM_PRECISION_EXACT};
-    snprintf(names[nr], sizeof names[nr], "reference/scalar/exact");
-    tests[nt++] = (struct CMUnitTest){names[nr], test_row, NULL, NULL, &rows[nr]};
-    nr++;
-    for (size_t i = 0; i < 4; i++)
+    for (size_t i = 0; i < 5; i++)
         for (size_t j = 0; j < 3; j++) {
             rows[nr] = (row){.isa = isas[i], .prec = precs[j]};
             snprintf(names[nr], sizeof names[nr], "reference/%s/%s", illum_isa_name(isas[i]),
