@@ -1232,7 +1232,7 @@ static void lights_behind_and_grazing(void **state) {
                     illum_renderer *r = render(s, &(illum_renderer_desc){.width = 32, .height = 32, .threads = 1,
                                                                          .shading = (illum_shading)mode,
                                                                          .specular = (illum_specular)spec});
-                    char what[64];
+                    char what[96];
                     snprintf(what, sizeof what, "behind %d, n %g, mode %d, spec %d", kind, (double)shin[a], mode, spec);
                     assert_true(check_frame(r, false, what) > 500);
                     illum_image im;
