@@ -63,6 +63,7 @@ static void committed_findings(void **state) {
     }
     closedir(d);
     printf("fuzz_regress: %d glTF and %d render findings replayed\n", gltf, render);
+    assert_true(gltf > 0 && render > 0); /* committed: an empty folder is a failure, not a pass */
 }
 
 static uint64_t rng = 0x5eedf00d;
