@@ -22,8 +22,12 @@
 #define FUZZ_FAIL(...) (fprintf(stderr, "fuzz: " __VA_ARGS__), fputc('\n', stderr), abort())
 #endif
 
-/* nan_ok: NaN and −inf are let through (inputs that may rightly give NaN,
- * or a known bug); z_any: any Z where covered (known bug B5). */
+/* nan_ok: NaN and −inf are let through — only for a scene that itself
+ * holds a non-finite light or material value (inf · 0 has no exact value);
+ * never for finite inputs, however far their products overflow (SHADING.md
+ * §8: an output channel is NaN only where an input is NaN; a term whose
+ * exact value is 0 adds exactly 0). z_any: any Z where covered (was for
+ * B5, fixed; no caller passes true). */
 static inline void fuzz_check_frame_z(const illum_renderer *r, bool nan_ok, bool z_any) {
     illum_image im;
     illum_renderer_image(r, &im);

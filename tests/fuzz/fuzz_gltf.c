@@ -57,7 +57,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     if (info.triangles <= 1000000) {
         illum_shading mode = (illum_shading)(ILLUM_SHADING_FLAT + (size ? data[size / 2] % 3 : 0));
         illum_renderer *r = NULL;
-        illum_renderer_desc d = {.width = 24, .height = 16, .shading = mode, .depth = true, .threads = 1};
+        /* The smallest arena (1024 records): under ASan the default 2^18
+         * (38 MB) costs more than the frame; and a mesh of more than 36
+         * triangles now takes the chunked big-mesh path, a scene whose
+         * records fill the arena flushes the frame: both covered here. */
+        illum_renderer_desc d = {.width = 24, .height = 16, .shading = mode, .depth = true, .threads = 1,
+                                 .arena_records = 1024};
         if (illum_renderer_create(&d, &r) != ILLUM_OK) FUZZ_FAIL("renderer_create failed");
         res = illum_render(r, scene);
         if (res != ILLUM_OK) FUZZ_FAIL("render failed: %s", illum_result_str(res));

@@ -69,15 +69,6 @@ static void render_amount(render_reader *r, float *v, int n) {
     for (int i = 0; i < n; i++) v[i] = fabsf(render_value(r, true));
 }
 
-/* Can a light's colour × intensity × attenuation (at most 1e8) overflow
- * float? */
-static bool render_light_overflows(const illum_light *lights, int nlights) {
-    for (int k = 0; k < nlights; k++)
-        for (int c = 0; c < 3; c++)
-            if ((double)lights[k].color[c] * lights[k].intensity * 1e8 > FLT_MAX) return true;
-    return false;
-}
-
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     render_reader rd = {data, size};
     illum_renderer_desc d = {.width = 1 + render_u8(&rd) % 48, .height = 1 + render_u8(&rd) % 40};
@@ -88,6 +79,16 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     d.reference = (f >> 5) & 1;
     d.depth = (f >> 6) & 1;
     d.threads = 1;
+    /* The smallest arena (1024 records): the two renderers of an input
+     * hold 0.98 MB instead of the 114 MB of the default 2^18 records
+     * (illum_renderer_footprint, 48 × 40 Phong), and under ASan every
+     * allocation that large is mapped, poisoned and unmapped again, which
+     * took 80 % of the time (memset and page faults: 78 inputs a second in
+     * CI, 640 now). Nothing is lost: at most 3 meshes of 16 triangles (336
+     * records after clipping) fit either arena without a flush, and each
+     * mesh is one small-mesh chunk with either (a chunk holds 36 triangles
+     * here, 4096 by default). */
+    d.arena_records = 1024;
 
     illum_scene *s = NULL;
     if (illum_scene_create(NULL, &s) != ILLUM_OK) FUZZ_FAIL("scene_create failed");
@@ -107,7 +108,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     render_amount(&rd, amb, 3);
     illum_scene_set_ambient(s, amb);
     int nmat = 1 + render_u8(&rd) % 3;
-    illum_light lights[4];
     for (int i = 0; i < nmat; i++) {
         illum_material m = {0};
         render_amount(&rd, m.ka, 3);
@@ -127,7 +127,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         render_amount(&rd, &l.range, 1);
         render_amount(&rd, &l.inner_cone, 1);
         render_amount(&rd, &l.outer_cone, 1);
-        lights[i] = l;
         if (illum_scene_add_light(s, &l) != ILLUM_OK) FUZZ_FAIL("add_light failed");
     }
     int nmesh = 1 + render_u8(&rd) % 3;
@@ -154,11 +153,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         if (illum_renderer_create(&d, &r[k]) != ILLUM_OK) FUZZ_FAIL("renderer_create failed");
         illum_result res = illum_render(r[k], s);
         if (res != ILLUM_OK) FUZZ_FAIL("render failed: %s", illum_result_str(res));
-        /* Known bug B4 (tests/BUGS-found.md): a light whose colour ×
-         * intensity (× attenuation) overflows float gives NaN (inf · 0)
-         * where another of its factors is 0. */
-        bool b4 = render_light_overflows(lights, nlights);
-        fuzz_check_frame_z(r[k], b4, false);
+        /* Every light and material value is finite, so no NaN and no
+         * −inf anywhere (SHADING.md §8: a term whose exact value is 0 adds
+         * exactly 0 even when another of its factors overflowed). */
+        fuzz_check_frame(r[k], false);
     }
     illum_image a, b;
     illum_renderer_image(r[0], &a);
