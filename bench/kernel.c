@@ -23,8 +23,11 @@
  * run the same flops as separate operations); compares, selects, logic and
  * integer ops 0. Flops per pixel / ns per pixel = GFLOP/s.
  *
- * LIGHT_UNFUSED (make bench-fma) builds AVX2 and AVX-512 with vf_fmadd as
- * a multiply and an add: the cost of an FMA-free body (issue 19).
+ * make bench-fma builds this with BENCH_UNFUSED and AVX2 / AVX-512 kernels
+ * compiled once more with -DLIGHT_UNFUSED (vf_fmadd as a multiply and an
+ * add; light_select_avx2_unfused, …): their rows ("avx2-nofma") run
+ * interleaved with the others, and the ratio to the FMA kernel is printed —
+ * what an FMA-free body, one image on every ISA, would cost (issue 19).
  *
  * Peak: clock × lanes × 2 (FMA) × 2 FMA ports — the clock from
  * /proc/cpuinfo ("cpu MHz", nominal; --ghz overrides), two FMA pipes as
@@ -90,6 +93,12 @@ static inline vi vi_sll(vi a, int s) { return (vi)((uint32_t)a << s); }
 static inline vi vf_round_vi(vf a) { return (vi)lrintf(a); }
 static inline vf vi_to_vf(vi a) { return (vf)a; }
 
+#ifdef BENCH_UNFUSED
+light_batch_fn light_select_avx2_unfused(illum_precision precision, light_path path, bool blinn,
+                                         bool ambient);
+light_batch_fn light_select_avx512_unfused(illum_precision precision, light_path path,
+                                           bool blinn, bool ambient);
+#endif
 light_batch_fn light_select_count(illum_precision precision, light_path path, bool blinn,
                                   bool ambient);
 #include "light_kernel.h"
@@ -163,6 +172,7 @@ typedef struct config {
     illum_isa isa;
     illum_precision prec;
     int lights;
+    bool nofma; /* the LIGHT_UNFUSED build of the ISA's kernel (BENCH_UNFUSED) */
     light_kernel k;
     light_env env;
     int reps;
@@ -244,13 +254,19 @@ int main(int argc, char **argv) {
                                      ILLUM_ISA_AVX512, ILLUM_ISA_NEON};
     static const illum_precision precs[] = {ILLUM_PRECISION_EXACT, ILLUM_PRECISION_HALF,
                                             ILLUM_PRECISION_FAST};
-    config cfg[3 * 5 * 3];
+    config cfg[3 * 7 * 3];
     int nc = 0;
     for (int li = 0; li < 3; li++) {
         for (int ii = 0; ii < 5; ii++) {
             if (!light_isa_supported(isas[ii])) continue;
             for (int pi = 0; pi < 3; pi++)
                 cfg[nc++] = (config){.isa = isas[ii], .prec = precs[pi], .lights = counts[li]};
+#ifdef BENCH_UNFUSED
+            if (isas[ii] == ILLUM_ISA_AVX2 || isas[ii] == ILLUM_ISA_AVX512)
+                for (int pi = 0; pi < 3; pi++)
+                    cfg[nc++] = (config){.isa = isas[ii], .prec = precs[pi],
+                                         .lights = counts[li], .nofma = true};
+#endif
         }
     }
     for (int i = 0; i < nc; i++) {
@@ -263,6 +279,15 @@ int main(int argc, char **argv) {
                     illum_isa_name(c->isa));
             return 1;
         }
+#ifdef BENCH_UNFUSED
+        if (c->nofma) {
+            light_path path = c->lights == 1 ? LIGHT_PATH_DIR : LIGHT_PATH_POINT;
+            c->k.fn = c->isa == ILLUM_ISA_AVX2 ? light_select_avx2_unfused(c->prec, path, false, true)
+                                               : light_select_avx512_unfused(c->prec, path, false, true);
+            snprintf(c->k.variant, sizeof c->k.variant, "%s-nofma/%s/%s", illum_isa_name(c->isa),
+                     pname(c->prec), path == LIGHT_PATH_DIR ? "dir-path" : "point-path");
+        }
+#endif
         /* flops per pixel, counted on the same points by the one-lane body */
         light_batch_fn count = light_select_count(
             c->prec, c->lights == 1 ? LIGHT_PATH_DIR : LIGHT_PATH_POINT, false, true);
@@ -284,6 +309,25 @@ int main(int argc, char **argv) {
     }
     for (int r = 0; r < rounds; r++)
         for (int i = 0; i < nc; i++) cfg[i].samples[r] = run_once(&cfg[i], b);
+#ifdef BENCH_UNFUSED
+    /* per round, the FMA-free kernel's time over its FMA twin's (measured
+     * a few ms apart), and the median of those pair ratios */
+    double nofma_ratio[3 * 7 * 3];
+    double *pr = calloc((size_t)rounds, sizeof(double));
+    if (!pr) return 1;
+    for (int i = 0; i < nc; i++) {
+        nofma_ratio[i] = 0;
+        if (!cfg[i].nofma) continue;
+        for (int j = 0; j < nc; j++)
+            if (!cfg[j].nofma && cfg[j].isa == cfg[i].isa && cfg[j].prec == cfg[i].prec &&
+                cfg[j].lights == cfg[i].lights) {
+                for (int r = 0; r < rounds; r++) pr[r] = cfg[i].samples[r] / cfg[j].samples[r];
+                qsort(pr, (size_t)rounds, sizeof(double), cmp_d);
+                nofma_ratio[i] = pr[rounds / 2];
+            }
+    }
+    free(pr);
+#endif
     for (int i = 0; i < nc; i++) {
         qsort(cfg[i].samples, (size_t)rounds, sizeof(double), cmp_d);
         cfg[i].ns = cfg[i].samples[rounds / 2];
@@ -297,7 +341,7 @@ int main(int argc, char **argv) {
     printf("lighting kernel, one thread, %d rounds interleaved, medians; Phong, perspective\n"
            "peak = %.3f GHz (/proc/cpuinfo) x flops/cycle (2 FMA ports x lanes x 2)\n\n",
            rounds, ghz);
-    printf("%-7s %-6s %6s %9s %8s %9s %9s %8s %6s  %s\n", "isa", "class", "lights", "ns/pixel",
+    printf("%-12s %-6s %6s %9s %8s %9s %9s %8s %6s  %s\n", "isa", "class", "lights", "ns/pixel",
            "min-max", "speed-up", "flop/px", "GFLOP/s", "peak", "variant");
     if (jf) fprintf(jf, "[\n");
     for (int i = 0; i < nc; i++) {
@@ -313,7 +357,9 @@ int main(int argc, char **argv) {
         const char *pn = pname(c->prec);
         char range[32];
         snprintf(range, sizeof range, "%.2f-%.2f", c->samples[0], c->samples[rounds - 1]);
-        printf("%-7s %-6s %6d %9.3f %8s %8.2fx %9.1f %8.2f %5.1f%%  %s\n", illum_isa_name(c->isa),
+        char isa_label[16];
+        snprintf(isa_label, sizeof isa_label, "%s%s", illum_isa_name(c->isa), c->nofma ? "-nofma" : "");
+        printf("%-12s %-6s %6d %9.3f %8s %8.2fx %9.1f %8.2f %5.1f%%  %s\n", isa_label,
                pn, c->lights, c->ns, range, speed, c->flops_pp, gflops, 100 * gflops / peak,
                c->k.variant);
         if (jf)
@@ -322,7 +368,7 @@ int main(int argc, char **argv) {
                     "\"ns_per_pixel\": %.4f, \"ns_min\": %.4f, \"ns_max\": %.4f, "
                     "\"speedup_vs_scalar\": %.3f, \"flops_per_pixel\": %.1f, \"gflops\": %.3f, "
                     "\"peak_gflops\": %.2f, \"peak_fraction\": %.4f, \"variant\": \"%s\"}%s\n",
-                    illum_isa_name(c->isa), pn,
+                    isa_label, pn,
                     c->lights, c->ns, c->samples[0],
                     c->samples[rounds - 1], speed, c->flops_pp, gflops, peak, gflops / peak,
                     c->k.variant, i + 1 < nc ? "," : "");
@@ -352,6 +398,19 @@ int main(int argc, char **argv) {
             printf("  %-7s half/fast %5.2f (target <= 1.5), exact/half %5.2f (target <= 3)\n",
                    illum_isa_name((illum_isa)isa), half3[isa] / fast3[isa],
                    exact3[isa] / half3[isa]);
+#ifdef BENCH_UNFUSED
+    printf("\nFMA against multiply + add (median over rounds of the pair ratio):\n\n"
+           "| ISA | class | lights | with FMA ns/pixel | without ns/pixel | without / with |\n"
+           "|---|---|---:|---:|---:|---:|\n");
+    for (int i = 0; i < nc; i++) {
+        if (!cfg[i].nofma) continue;
+        for (int j = 0; j < nc; j++)
+            if (!cfg[j].nofma && cfg[j].isa == cfg[i].isa && cfg[j].prec == cfg[i].prec &&
+                cfg[j].lights == cfg[i].lights)
+                printf("| %s | %s | %d | %.2f | %.2f | %.2f |\n", illum_isa_name(cfg[i].isa),
+                       pname(cfg[i].prec), cfg[i].lights, cfg[j].ns, cfg[i].ns, nofma_ratio[i]);
+    }
+#endif
     for (int i = 0; i < nc; i++) free(cfg[i].samples);
     free(b);
     return 0;

@@ -17,7 +17,13 @@
 
 #include <immintrin.h>
 
+#ifndef LIGHT_UNFUSED
 #define LK_ISA avx2
+#else /* light_avx2_unfused.o, for make bench-fma only */
+#define LK_ISA avx2_unfused
+light_batch_fn light_select_avx2_unfused(illum_precision precision, light_path path,
+                                bool blinn, bool ambient);
+#endif
 #define VF_LANES 8
 
 typedef __m256 vf;

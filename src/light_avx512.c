@@ -17,7 +17,13 @@
 
 #include <immintrin.h>
 
+#ifndef LIGHT_UNFUSED
 #define LK_ISA avx512
+#else /* light_avx512_unfused.o, for make bench-fma only */
+#define LK_ISA avx512_unfused
+light_batch_fn light_select_avx512_unfused(illum_precision precision, light_path path,
+                                  bool blinn, bool ambient);
+#endif
 #define VF_LANES 16
 
 typedef __m512 vf;
