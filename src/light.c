@@ -4,6 +4,7 @@
  * float for the kernels and in double for the reference path.
  */
 #include "light.h"
+#include "detmath.h"
 #include "scene.h"
 
 #include <float.h>
@@ -34,7 +35,8 @@ static void to_view(const illum_light *in, const double view[16], light_src_d *o
     if (out->type == ILLUM_LIGHT_DIRECTIONAL)
         for (int c = 0; c < 3; c++) out->dir[c] = -out->dir[c];
     out->inv_range = in->range > 0.0f ? 1.0 / in->range : 0.0;
-    double cos_inner = cos(in->inner_cone), cos_outer = cos(in->outer_cone);
+    /* detmath, not libm: the same cone on every machine (SHADING.md §8) */
+    double cos_inner = detmath_cos(in->inner_cone), cos_outer = detmath_cos(in->outer_cone);
     out->cos_outer = cos_outer;
     out->inv_cone = 1.0 / fmax(cos_inner - cos_outer, 1e-3);
 }

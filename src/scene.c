@@ -5,8 +5,10 @@
  * In: the caller's arrays (copied). Out: an illum_scene (scene.h).
  */
 #include "scene.h"
+#include "detmath.h"
 
 #include <cglm/cglm.h>
+#include <inttypes.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -99,8 +101,9 @@ static void *copy(const void *src, size_t bytes) {
 illum_result illum_scene_add_mesh(illum_scene *s, const illum_mesh *m) {
     if (!s || !m || (!m->positions && m->vertex_count)) return ILLUM_INVALID_ARGUMENT;
     if (m->material >= s->material_count) {
-        illum_log(&s->logger, ILLUM_LOG_ERROR, "mesh: material %u not added (%zu materials)",
-                  m->material, s->material_count);
+        illum_log(&s->logger, ILLUM_LOG_ERROR,
+                  "mesh: material %" PRIu32 " not added (%zu materials)", m->material,
+                  s->material_count);
         return ILLUM_INVALID_ARGUMENT;
     }
     size_t index_count = m->indices ? m->index_count : m->vertex_count;
@@ -112,8 +115,9 @@ illum_result illum_scene_add_mesh(illum_scene *s, const illum_mesh *m) {
     if (m->indices)
         for (size_t i = 0; i < index_count; i++)
             if (m->indices[i] >= m->vertex_count) {
-                illum_log(&s->logger, ILLUM_LOG_ERROR, "mesh: index %u beyond %u vertices",
-                          m->indices[i], m->vertex_count);
+                illum_log(&s->logger, ILLUM_LOG_ERROR,
+                          "mesh: index %" PRIu32 " beyond %" PRIu32 " vertices", m->indices[i],
+                          m->vertex_count);
                 return ILLUM_INVALID_ARGUMENT;
             }
     if (!reserve((void **)&s->meshes, &s->mesh_cap, s->mesh_count, sizeof *s->meshes))
@@ -275,8 +279,12 @@ void scene_camera(const illum_scene *s, double aspect, illum_camera *cam) {
     double centre[3], rho;
     scene_bounds(s, centre, &rho);
     double fov_y = 45.0 * ILLUM_PI / 180.0;
-    double fov_x = 2.0 * atan(tan(fov_y / 2.0) * aspect);
-    double delta = 1.1 * rho / sin(fmin(fov_y, fov_x) / 2.0);
+    /* δ = 1.1 ρ / sin(min(fov_y, fov_x) / 2), fov_x = 2 atan(tan(fov_y / 2) ·
+     * aspect); sin(atan u) = u / √(1 + u²) and both are monotonic, so with
+     * u = tan(fov_y / 2) · min(1, aspect) no libm function but detmath's
+     * tan is left (the same camera on every machine, SHADING.md §8). */
+    double u = detmath_tan(fov_y / 2.0) * fmin(1.0, aspect);
+    double delta = 1.1 * rho / (u / sqrt(1.0 + u * u));
     *cam = (illum_camera){.projection = ILLUM_PROJECTION_PERSPECTIVE,
                           .yfov = (float)fov_y,
                           .znear = (float)fmax(delta - 1.5 * rho, 0.001 * delta),

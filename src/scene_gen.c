@@ -5,6 +5,7 @@
  * peers' generator does, so the same triangles reach every renderer.
  */
 #include "scene.h"
+#include "detmath.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -61,11 +62,11 @@ static illum_result gen_spheres(illum_scene *s, int S) {
     if (!dirs || !pos || !nrm || !idx) goto done;
 
     for (int k = 0, v = 0; k <= S; k++) {
-        double t = ILLUM_PI * k / S, st = sin(t), ct = cos(t);
+        double t = ILLUM_PI * k / S, st = detmath_sin(t), ct = detmath_cos(t);
         for (int l = 0; l <= 2 * S; l++, v++) {
             double p = 2.0 * ILLUM_PI * l / (2 * S);
             double *u = &dirs[3 * v];
-            u[0] = st * cos(p), u[1] = ct, u[2] = -st * sin(p);
+            u[0] = st * detmath_cos(p), u[1] = ct, u[2] = -st * detmath_sin(p);
             for (int c = 0; c < 3; c++) nrm[3 * v + c] = (float)u[c];
         }
     }
