@@ -247,6 +247,10 @@ int main(void) {
     if (ok) detmath_line();
     illum_scene_destroy(scenes[0]);
     illum_scene_destroy(scenes[1]);
+#if defined(__arm__)
+    size_t cortexm_heap_used(void); /* startup.c */
+    printf("# heap (sbrk) high-water mark: %lu bytes, all frames\n", (unsigned long)cortexm_heap_used());
+#endif
     printf("%s\n", ok ? "done" : "FAILED");
     return ok ? 0 : 1;
 }

@@ -22,6 +22,7 @@
 void reset_handler(void);
 void fault_handler(void);
 void *_sbrk(ptrdiff_t incr);
+size_t cortexm_heap_used(void);
 int posix_memalign(void **out, size_t align, size_t size);
 void *memalign(size_t align, size_t size); /* newlib's, in <malloc.h> */
 extern void _start(void);
@@ -55,14 +56,22 @@ __attribute__((section(".vectors"), used)) static void (*const vectors[])(void) 
     fault_handler, fault_handler, fault_handler,
 };
 
+static char *brk = __heap_start__, *brk_max = __heap_start__;
+
+/* The most heap malloc held at once (it gives the top back through a
+ * negative increment); main.c prints it. */
+size_t cortexm_heap_used(void) {
+    return (size_t)(brk_max - __heap_start__);
+}
+
 void *_sbrk(ptrdiff_t incr) {
-    static char *brk = __heap_start__;
     if (incr > __heap_end__ - brk || incr < __heap_start__ - brk) {
         errno = ENOMEM;
         return (void *)-1;
     }
     char *old = brk;
     brk += incr;
+    if (brk > brk_max) brk_max = brk;
     return old;
 }
 
