@@ -26,7 +26,8 @@
  *   vf_mul_err(a,b,p)   optional (VF_HAVE_MUL_ERR): a·b − p exactly for
  *                       p = fl(a·b), an FMA; the generic one below is
  *                       Dekker's product — the same exact value
- *   vf_min vf_max       on ordered (non-NaN) operands only
+ *   vf_min vf_max       x86's minps / maxps: a < b ? a : b, a > b ? a : b
+ *                       (a NaN operand gives the second one)
  *   vf_abs
  *   vf_gt vf_ge vf_lt vf_le vf_eq → vm   ordered compares (false on NaN)
  *   vm_and vm_or, vm_any(m) → bool
@@ -96,7 +97,8 @@
  * all k_s of the batch zero → no pow at all); Blinn-Phong or Phong;
  * ambient or not. Uniform per-light branches (light type, range window)
  * and per-group early-outs (no lane lit) are cheap and predictable; none
- * changes a lane's bits (a skipped group would only have added +0).
+ * changes a lane's bits (test_light's test_lane_local checks every lane
+ * alone against the same lane among others).
  */
 #ifndef LK_ISA
 #error "define the vector vocabulary and LK_ISA before including light_kernel.h"
@@ -290,13 +292,16 @@ LK_INLINE vf lk_pow(vf s, vf n, vm n0, int prec) {
 
 /* ---- The kernel body -------------------------------------------------- */
 
-/* c + I·e, where a reflection e that is exactly 0 adds exactly 0 even when
- * the intensity I overflowed to +inf (inf · 0 would be NaN: SHADING.md §8;
- * a zero reflectance channel under an overflowing light). A NaN e still
- * gives NaN: it came from a NaN input. */
-LK_INLINE vf lk_add_term(vf I, vf e, vf c) {
+/* c + I·e in the lanes lit by the light; the others keep c, bit for bit
+ * (so whether the group ran the light at all — it skips it when no lane is
+ * lit — changes no lane: a lane's bits never depend on its neighbours).
+ * A reflection e that is exactly 0 adds exactly 0 even when the intensity
+ * I overflowed to +inf (inf · 0 would be NaN: SHADING.md §8; a zero
+ * reflectance channel under an overflowing light). A NaN e still gives
+ * NaN: it came from a NaN input. */
+LK_INLINE vf lk_add_term(vm lit, vf I, vf e, vf c) {
     vm zero_e = vf_eq(e, vf_set1(0.0f));
-    return vf_fmadd(vf_select(zero_e, e, I), e, c);
+    return vf_select(lit, vf_fmadd(vf_select(zero_e, e, I), e, c), c);
 }
 
 /* light_path of light.h */
@@ -320,6 +325,7 @@ LK_INLINE unsigned lk_body(const light_env *env, light_batch *b, int n, const in
             vf scale = vf_from_bits(vi_sll(vi_sub(vi_set1(254), e), 23)); /* 2^(127−e) */
             scale = vf_select(vf_gt(big, zero), scale, one);
             scale = vf_select(vf_le(big, vf_set1(FLT_MAX)), scale, one);
+            scale = vf_select(odd, scale, one); /* the other lanes untouched */
             nx = vf_mul(nx, scale), ny = vf_mul(ny, scale), nz = vf_mul(nz, scale);
             nn = lk_dot(nx, ny, nz, nx, ny, nz);
         }
@@ -386,10 +392,6 @@ LK_INLINE unsigned lk_body(const light_env *env, light_batch *b, int n, const in
             vf ndl = lk_dot(nx, ny, nz, lx, ly, lz);
             vm lit = vm_and(valid, vf_gt(ndl, zero));
             if (!vm_any(lit)) continue;
-            ndl = vf_mask(ndl, lit);
-            /* An unlit lane adds exactly 0, even when its intensity overflowed
-             * (inf · 0 would be NaN: bug B4 of the robustness suite). */
-            ir = vf_mask(ir, lit), ig = vf_mask(ig, lit), ib = vf_mask(ib, lit);
             if (spec) {
                 vf s;
                 if (blinn) {
@@ -404,15 +406,16 @@ LK_INLINE unsigned lk_body(const light_env *env, light_batch *b, int n, const in
                     vf ldv = lk_dot(lx, ly, lz, vx, vy, vz);
                     s = vf_fmsub(vf_add(ndl, ndl), ndv, ldv);
                 }
-                vf S = vf_mask(lk_pow(s, shin, n0, prec), lit);
+                vf S = lk_pow(s, shin, n0, prec);
                 vf er = vf_fmadd(vf_load(b->ks[0] + i), S, vf_mul(vf_load(b->kd[0] + i), ndl));
                 vf eg = vf_fmadd(vf_load(b->ks[1] + i), S, vf_mul(vf_load(b->kd[1] + i), ndl));
                 vf eb = vf_fmadd(vf_load(b->ks[2] + i), S, vf_mul(vf_load(b->kd[2] + i), ndl));
-                cr = lk_add_term(ir, er, cr), cg = lk_add_term(ig, eg, cg), cb = lk_add_term(ib, eb, cb);
+                cr = lk_add_term(lit, ir, er, cr), cg = lk_add_term(lit, ig, eg, cg);
+                cb = lk_add_term(lit, ib, eb, cb);
             } else {
-                cr = lk_add_term(ir, vf_mul(vf_load(b->kd[0] + i), ndl), cr);
-                cg = lk_add_term(ig, vf_mul(vf_load(b->kd[1] + i), ndl), cg);
-                cb = lk_add_term(ib, vf_mul(vf_load(b->kd[2] + i), ndl), cb);
+                cr = lk_add_term(lit, ir, vf_mul(vf_load(b->kd[0] + i), ndl), cr);
+                cg = lk_add_term(lit, ig, vf_mul(vf_load(b->kd[1] + i), ndl), cg);
+                cb = lk_add_term(lit, ib, vf_mul(vf_load(b->kd[2] + i), ndl), cb);
             }
         }
         vf_store(b->out[0] + i, cr);
@@ -422,20 +425,13 @@ LK_INLINE unsigned lk_body(const light_env *env, light_batch *b, int n, const in
     return (spec ? LIGHT_RAN_SPECULAR : 0u) | (path == LK_PATH_ANY ? LIGHT_RAN_SPOT : 0u);
 }
 
-/* Does any of the batch's n points have a non-zero k_s? Whole vectors
- * first, then the lanes of a partial last group one by one (the lanes past
- * n hold anything). */
+/* Does any of the batch's n points have a k_s that is not zero (NaN
+ * included)? One test for every lane, whatever the lane count, so that the
+ * answer is the same on every ISA; a lane whose k_s is 0 gets the same bits
+ * either way (k_s·S + k_d·(N·L) = k_d·(N·L) exactly). */
 static bool lk_any_specular(const light_batch *b, int n) {
-    const vf zero = vf_set1(0.0f);
-    int i = 0;
-    for (; i + VF_LANES <= n; i += VF_LANES) {
-        vm m = vm_or(vm_or(vf_gt(vf_abs(vf_load(b->ks[0] + i)), zero),
-                           vf_gt(vf_abs(vf_load(b->ks[1] + i)), zero)),
-                     vf_gt(vf_abs(vf_load(b->ks[2] + i)), zero));
-        if (vm_any(m)) return true;
-    }
-    for (; i < n; i++)
-        if (b->ks[0][i] != 0.0f || b->ks[1][i] != 0.0f || b->ks[2][i] != 0.0f) return true;
+    for (int i = 0; i < n; i++)
+        if (!(b->ks[0][i] == 0.0f && b->ks[1][i] == 0.0f && b->ks[2][i] == 0.0f)) return true;
     return false;
 }
 

@@ -38,8 +38,10 @@ static inline vf vf_fmsub(vf a, vf b, vf c) { return vfmaq_f32(vnegq_f32(c), a, 
 static inline vf vf_fnmadd(vf a, vf b, vf c) { return vfmsq_f32(c, a, b); }
 #define VF_HAVE_MUL_ERR 1
 static inline vf vf_mul_err(vf a, vf b, vf p) { return vfmaq_f32(vnegq_f32(p), a, b); }
-static inline vf vf_min(vf a, vf b) { return vminq_f32(a, b); }
-static inline vf vf_max(vf a, vf b) { return vmaxq_f32(a, b); }
+/* x86's rule (the second operand unless the first is smaller / larger),
+ * not vminq/vmaxq's NaN propagation: the same bits for a NaN operand. */
+static inline vf vf_min(vf a, vf b) { return vbslq_f32(vcltq_f32(a, b), a, b); }
+static inline vf vf_max(vf a, vf b) { return vbslq_f32(vcgtq_f32(a, b), a, b); }
 static inline vf vf_abs(vf a) { return vabsq_f32(a); }
 static inline vm vf_gt(vf a, vf b) { return vcgtq_f32(a, b); }
 static inline vm vf_ge(vf a, vf b) { return vcgeq_f32(a, b); }

@@ -528,6 +528,27 @@ static void hostile_cases(suite *s) {
         }
         poison_tail(&t->b, t->n);
         compute_refs(t);
+
+        /* Neighbours that differ in everything a group decides on: lit and
+         * unlit lanes (N toward and away from the light), −0 reflectances,
+         * k_s zero, NaN or not, NaN k_d and shininess, odd normals — for
+         * test_lane_local. */
+        t = hostile_case(s, 1, blinn, ortho);
+        set_light_common(&t->lights[0], ILLUM_LIGHT_DIRECTIONAL, 1.0);
+        t->lights[0].dir[2] = 1.0f;
+        for (int i = 0; i < LIGHT_BATCH; i++) {
+            light_batch *b = &t->b;
+            b->nz[i] = (i % 3 == 0) ? -1.0f : 1.0f; /* every third lane unlit */
+            if (i % 11 == 4) b->nx[i] = 1e-30f, b->ny[i] = 0.0f, b->nz[i] = 2e-30f; /* odd */
+            for (int c = 0; c < 3; c++) {
+                b->ka[c][i] = (i % 5 == 1) ? -0.0f : 0.2f;
+                b->ks[c][i] = (i % 4 == 0) ? 0.0f : (i % 13 == 7) ? NAN : 0.3f;
+                if (i % 17 == 9) b->kd[c][i] = NAN;
+            }
+            if (i % 19 == 5) b->shininess[i] = NAN;
+        }
+        poison_tail(&t->b, t->n);
+        compute_refs(t);
     }
 }
 
@@ -566,6 +587,7 @@ static int compare_case(const tcase *t, const light_batch *b, int n, illum_preci
             if (!isfinite(cref)) continue;
             double out = b->out[ch][i];
             double tol = em * ((double)ref->m[ch] + ref->x[ch]) + es * ref->ns[ch] + ref->d[ch];
+            if (isnan(tol)) continue; /* a NaN input that C_ref did not use: no bound */
             bool ok;
             double ratio = 0.0;
             if (cref > FLT_MAX || cref < -FLT_MAX) {
@@ -720,6 +742,63 @@ static void test_same_bits(void **state) {
         print_message("one ISA of each family on this CPU: nothing to compare\n");
         skip();
     }
+}
+
+/* A lane's bits depend on its own inputs alone (light_kernel.h,
+ * Determinism): every lane of the hostile cases (where neighbours differ
+ * most: lit and unlit, odd normals, zero and NaN k_s, −0 reflectances)
+ * computed on its own — a batch of n copies of it, n = 1 and 5 — against
+ * the same lane in its batch, bit for bit, on every ISA and class. Group
+ * early-outs, the normal rescaling and the per-batch specular test must
+ * not leak from one lane to another. */
+static void test_lane_local(void **state) {
+    (void)state;
+    static const illum_isa isas[] = {ILLUM_ISA_SCALAR, ILLUM_ISA_SSE2, ILLUM_ISA_AVX2,
+                                     ILLUM_ISA_AVX512, ILLUM_ISA_NEON};
+    static const illum_precision precs[] = {ILLUM_PRECISION_EXACT, ILLUM_PRECISION_HALF,
+                                            ILLUM_PRECISION_FAST};
+    light_batch *whole = aligned_alloc(ILLUM_ALIGN, sizeof *whole);
+    light_batch *alone = aligned_alloc(ILLUM_ALIGN, sizeof *alone);
+    assert_non_null(whole);
+    assert_non_null(alone);
+    size_t lanes = 0;
+    for (size_t ii = 0; ii < sizeof isas / sizeof isas[0]; ii++) {
+        if (!light_isa_supported(isas[ii])) continue;
+        for (size_t pi = 0; pi < 3; pi++)
+            for (size_t c = 0; c < g_suite.count; c++) {
+                tcase *t = &g_suite.cases[c];
+                if (!t->hostile) continue;
+                light_kernel k;
+                light_kernel_select(isas[ii], precs[pi], &t->env, &k);
+                memcpy(whole, &t->b, sizeof *whole);
+                k.fn(&t->env, whole, t->n);
+                for (int i = 0; i < t->n; i++)
+                    for (int reps = 1; reps <= 5; reps += 4) {
+                        float *planes[] = {alone->nx, alone->ny, alone->nz, alone->px,
+                                           alone->py, alone->pz, alone->ka[0], alone->ka[1],
+                                           alone->ka[2], alone->kd[0], alone->kd[1], alone->kd[2],
+                                           alone->ks[0], alone->ks[1], alone->ks[2],
+                                           alone->shininess};
+                        const float *from[] = {t->b.nx, t->b.ny, t->b.nz, t->b.px, t->b.py,
+                                               t->b.pz, t->b.ka[0], t->b.ka[1], t->b.ka[2],
+                                               t->b.kd[0], t->b.kd[1], t->b.kd[2], t->b.ks[0],
+                                               t->b.ks[1], t->b.ks[2], t->b.shininess};
+                        for (size_t q = 0; q < sizeof planes / sizeof planes[0]; q++)
+                            for (int j = 0; j < LIGHT_BATCH; j++) planes[q][j] = from[q][i];
+                        k.fn(&t->env, alone, reps);
+                        for (int ch = 0; ch < 3; ch++)
+                            if (memcmp(&alone->out[ch][0], &whole->out[ch][i], sizeof(float)))
+                                fail_msg("%s: case %zu lane %d ch %d: %a alone (%d copies), %a "
+                                         "among the batch",
+                                         k.variant, c, i, ch, (double)alone->out[ch][0], reps,
+                                         (double)whole->out[ch][i]);
+                        lanes++;
+                    }
+            }
+    }
+    print_message("%zu lanes alone = among their batch, bit for bit\n", lanes);
+    free(whole);
+    free(alone);
 }
 
 /* ---- Dispatch and error paths ------------------------------------------ */
@@ -1050,13 +1129,14 @@ int main(void) {
                                             ILLUM_PRECISION_FAST};
     static row rows[5 * 3];
     static char names[5 * 3][32];
-    struct CMUnitTest tests[5 + 5 * 3];
+    struct CMUnitTest tests[6 + 5 * 3];
     int nt = 0;
     tests[nt++] = (struct CMUnitTest)cmocka_unit_test(test_isa_names);
     tests[nt++] = (struct CMUnitTest)cmocka_unit_test(test_select);
     tests[nt++] = (struct CMUnitTest)cmocka_unit_test(test_hand);
     tests[nt++] = (struct CMUnitTest)cmocka_unit_test(test_pow);
     tests[nt++] = (struct CMUnitTest)cmocka_unit_test(test_same_bits);
+    tests[nt++] = (struct CMUnitTest)cmocka_unit_test(test_lane_local);
     int nr = 0;
     for (size_t i = 0; i < 5; i++)
         for (size_t j = 0; j < 3; j++) {
