@@ -6,8 +6,9 @@
  *      clip position and its barycentric weights in the input triangle, so
  *      that attributes follow exactly (they are linear in clip space).
  *
- * Planes: near (d ≤ 1: w − z ≥ 0) and far (d ≥ 0: z ≥ 0) always, since the
- * depth is reversed (SHADING.md §6); this also removes all of w ≤ 0, so
+ * Planes: near and far always (xform_near_dist, xform_far_dist: in
+ * perspective w − z ≥ 0 and z ≥ 0, the depth being reversed, SHADING.md §6;
+ * ortho keeps z the other way, xform.h); this also removes all of w ≤ 0, so
  * triangles crossing w = 0 or behind the eye come out right. The four guard
  * planes |x| ≤ gx·w, |y| ≤ gy·w only when a vertex is beyond the guard band
  * (setup.h states its size). A triangle wholly outside one frustum plane is
@@ -30,7 +31,9 @@ typedef struct clip_vert {
 } clip_vert;
 
 /* Returns the vertex count of out (0: nothing left). gx, gy: the guard
- * band in NDC units (≥ 1). */
-int clip_triangle(double in[3][4], double gx, double gy, clip_vert out[CLIP_MAX_VERTS]);
+ * band in NDC units (≥ 1); ortho: 0 in perspective, f − n for the clip z of
+ * an orthographic camera (xform_ortho_range). */
+int clip_triangle(double in[3][4], double gx, double gy, double ortho,
+                  clip_vert out[CLIP_MAX_VERTS]);
 
 #endif

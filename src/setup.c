@@ -349,7 +349,7 @@ illum_result setup_triangles(setup_ctx *ctx, const scene_mesh *m, const xform_me
                 xform_clip(view, xv->vx[i], xv->vy[i], xv->vz[i], in[k]);
             }
             clip_vert poly[CLIP_MAX_VERTS];
-            int n = clip_triangle(in, view->gx, view->gy, poly);
+            int n = clip_triangle(in, view->gx, view->gy, xform_ortho_range(view), poly);
             if (n == 0) ctx->stats.outside++;
             svert v[CLIP_MAX_VERTS];
             for (int k = 0; k < n; k++) {

@@ -3,6 +3,7 @@
  * vertices are transformed in double and rounded once to float.
  */
 #include "xform.h"
+#include "detmath.h"
 #include "setup.h"
 
 #include <math.h>
@@ -19,10 +20,10 @@ void xform_view_init(const illum_camera *cam, int width, int height, xform_view 
     if (out->ortho) {
         out->sy = 1.0 / cam->ymag;
         out->sx = out->sy / aspect;
-        out->za = 1.0 / (f - n);
-        out->zb = f / (f - n);
+        out->za = f - n;
+        out->zb = n;
     } else {
-        out->sy = 1.0 / tan(0.5 * cam->yfov);
+        out->sy = 1.0 / detmath_tan(0.5 * cam->yfov); /* not libm: SHADING.md §8 */
         out->sx = out->sy / aspect;
         if (f > 0.0) {
             out->za = n / (f - n);
@@ -41,8 +42,13 @@ void xform_view_init(const illum_camera *cam, int width, int height, xform_view 
         double *q = out->planes[k];
         q[0] = out->sx * p[0];
         q[1] = out->sy * p[1];
-        q[2] = out->za * p[2] + (out->ortho ? 0.0 : -p[3]);
-        q[3] = out->zb * p[2] + (out->ortho ? p[3] : 0.0);
+        if (out->ortho) { /* w = 1; near −z − n ≥ 0, far z + f ≥ 0 */
+            q[2] = k == 0 ? -1.0 : k == 1 ? 1.0 : 0.0;
+            q[3] = k == 0 ? -n : k == 1 ? f : p[3];
+        } else {
+            q[2] = out->za * p[2] - p[3];
+            q[3] = out->zb * p[2];
+        }
         double len = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
         for (int c = 0; c < 4; c++) q[c] = len > 0.0 ? q[c] / len : (c == 3 ? 1.0 : 0.0);
     }

@@ -9,7 +9,13 @@
  *   perspective  x_c = x·sx, y_c = y·sy, z_c = z·n/(f−n) + n·f/(f−n), w = −z
  *                (infinite far: z_c = n), so depth d = z_c / w is 1 at the
  *                near plane and 0 at the far plane (or at infinity);
- *   orthographic x_c = x/xmag, y_c = y/ymag, z_c = (z + f)/(f − n), w = 1.
+ *   orthographic x_c = x/xmag, y_c = y/ymag, w = 1, and z_c = −z − n, the
+ *                distance from the near plane (far at z_c = f − n), so
+ *                that float keeps the near plane sharp and nothing is
+ *                subnormal whatever f/n (a z_c of (z + f)/(f − n) put every
+ *                point nearer than f·2⁻²⁴ on the near plane: points behind
+ *                the eye were drawn); d = 1 − z_c/(f − n), in double.
+ * xform_near_dist and xform_far_dist give the distances to both planes.
  */
 #ifndef ILLUM_XFORM_H
 #define ILLUM_XFORM_H
@@ -21,7 +27,7 @@
 typedef struct xform_view {
     double view[16];  /* world → view */
     double sx, sy;    /* projection scale of x and y */
-    double za, zb;    /* z_c = za·z + zb (perspective: w = −z; ortho: w = 1) */
+    double za, zb;    /* perspective: z_c = za·z + zb, w = −z; ortho: z_c = −z − zb, w = 1, za = f − n */
     bool ortho;
     int width, height;
     double gx, gy;    /* guard band in NDC (setup.h) */
@@ -45,14 +51,28 @@ enum {
 static inline void xform_clip(const xform_view *v, float x, float y, float z, double c[4]) {
     c[0] = (float)(x * v->sx);
     c[1] = (float)(y * v->sy);
-    c[2] = (float)(z * v->za + v->zb);
+    c[2] = (float)(v->ortho ? -(double)z - v->zb : z * v->za + v->zb);
     c[3] = v->ortho ? 1.0f : -z;
 }
+
+/* Signed distances (inside ≥ 0) of a clip-space vertex to the near and the
+ * far plane, for ortho_range 0 (perspective: w − z_c and z_c) or f − n
+ * (orthographic: z_c and (f − n)·w − z_c). */
+static inline double xform_near_dist(double ortho_range, const double c[4]) {
+    return ortho_range > 0.0 ? c[2] : c[3] - c[2];
+}
+static inline double xform_far_dist(double ortho_range, const double c[4]) {
+    return ortho_range > 0.0 ? ortho_range * c[3] - c[2] : c[2];
+}
+
+/* The ortho_range of the two functions above for this view. */
+static inline double xform_ortho_range(const xform_view *v) { return v->ortho ? v->za : 0.0; }
 
 static inline unsigned xform_outcode(const xform_view *v, const double c[4]) {
     if (!isfinite(c[0]) || !isfinite(c[1]) || !isfinite(c[2]) || !isfinite(c[3]))
         return XFORM_NONFINITE | XFORM_NEEDS_CLIP;
-    unsigned code = (c[3] - c[2] < 0.0 ? XFORM_NEAR : 0u) | (c[2] < 0.0 ? XFORM_FAR : 0u) |
+    unsigned code = (xform_near_dist(xform_ortho_range(v), c) < 0.0 ? XFORM_NEAR : 0u) |
+                    (xform_far_dist(xform_ortho_range(v), c) < 0.0 ? XFORM_FAR : 0u) |
                     (c[0] < -c[3] ? XFORM_LEFT : 0u) | (c[0] > c[3] ? XFORM_RIGHT : 0u) |
                     (c[1] < -c[3] ? XFORM_BOTTOM : 0u) | (c[1] > c[3] ? XFORM_TOP : 0u);
     if (fabs(c[0]) > v->gx * c[3] || fabs(c[1]) > v->gy * c[3]) code |= XFORM_GUARD;
@@ -68,7 +88,7 @@ static inline void xform_project(const xform_view *v, const double c[4], int32_t
     /* 256 = FIXED_ONE of setup.h (asserted there) */
     *x = (int32_t)llrint((c[0] * iw + 1.0) * 0.5 * v->width * 256.0);
     *y = (int32_t)llrint((1.0 - c[1] * iw) * 0.5 * v->height * 256.0);
-    *d = c[2] * iw;
+    *d = v->ortho ? 1.0 - c[2] / v->za : c[2] * iw;
     *inv_w = iw;
 }
 

@@ -26,7 +26,7 @@ static void untouched(void **state) {
     (void)state;
     double t[3][4] = {{-0.5, -0.5, 0.5, 1}, {0.5, -0.5, 0.5, 1}, {0, 0.5, 0.5, 1}};
     clip_vert out[CLIP_MAX_VERTS];
-    assert_int_equal(clip_triangle(t, GX, GY, out), 3);
+    assert_int_equal(clip_triangle(t, GX, GY, 0.0, out), 3);
     for (int v = 0; v < 3; v++) {
         assert_memory_equal(out[v].c, t[v], sizeof t[v]);
         for (int k = 0; k < 3; k++) assert_true(out[v].b[k] == (k == v ? 1.0 : 0.0));
@@ -39,9 +39,9 @@ static void rejected(void **state) {
     double behind[3][4] = {{-1, -1, 2, -1}, {1, -1, 2, -1}, {0, 1, 2, -1}};    /* w < 0 */
     double right[3][4] = {{2, 0, 0.5, 1}, {3, 1, 0.5, 1}, {2.5, -1, 0.5, 1}};  /* x > w */
     double far[3][4] = {{0, 0, -0.1, 1}, {0.5, 0, -0.2, 1}, {0, 0.5, -0.1, 1}}; /* z < 0 */
-    assert_int_equal(clip_triangle(behind, GX, GY, out), 0);
-    assert_int_equal(clip_triangle(right, GX, GY, out), 0);
-    assert_int_equal(clip_triangle(far, GX, GY, out), 0);
+    assert_int_equal(clip_triangle(behind, GX, GY, 0.0, out), 0);
+    assert_int_equal(clip_triangle(right, GX, GY, 0.0, out), 0);
+    assert_int_equal(clip_triangle(far, GX, GY, 0.0, out), 0);
 }
 
 /* Random triangles across the near plane, w = 0 and the guard band: every
@@ -61,7 +61,7 @@ static void random_cuts(void **state) {
             t[v][3] = w;
         }
         clip_vert out[CLIP_MAX_VERTS];
-        int m = clip_triangle(t, GX, GY, out);
+        int m = clip_triangle(t, GX, GY, 0.0, out);
         assert_true(m == 0 || (m >= 3 && m <= CLIP_MAX_VERTS));
         cut += m > 3;
         for (int v = 0; v < m; v++) {
@@ -85,7 +85,7 @@ static void shared_edge_cut_alike(void **state) {
     double a[3][4] = {{-1, 0, 0.3, 1}, {1, 0.2, 3.0, -0.5}, {0, 1, 0.4, 1}};
     double b[3][4] = {{1, 0.2, 3.0, -0.5}, {-1, 0, 0.3, 1}, {0, -1, 0.4, 1}};
     clip_vert oa[CLIP_MAX_VERTS], ob[CLIP_MAX_VERTS];
-    int na = clip_triangle(a, GX, GY, oa), nb = clip_triangle(b, GX, GY, ob);
+    int na = clip_triangle(a, GX, GY, 0.0, oa), nb = clip_triangle(b, GX, GY, 0.0, ob);
     assert_true(na >= 3 && nb >= 3);
     /* the cut vertex on edge (−1, 0, 0.3, 1) — (1, 0.2, 3, −0.5): both have one */
     int found = 0;

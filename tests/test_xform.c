@@ -21,9 +21,9 @@ static illum_camera camera(illum_projection p, float zfar) {
     return c;
 }
 
+/* d at view depth z, in double (xform.h's formulas, before float rounding) */
 static double depth_at(const xform_view *v, double z) {
-    double c[4] = {0, 0, z * v->za + v->zb, v->ortho ? 1.0 : -z};
-    return c[2] / c[3];
+    return v->ortho ? 1.0 - (-z - v->zb) / v->za : (z * v->za + v->zb) / -z;
 }
 
 static void reversed_z(void **state) {
@@ -42,6 +42,32 @@ static void reversed_z(void **state) {
     xform_view_init(&c, 100, 50, &v);
     assert_true(fabs(depth_at(&v, -0.5) - 1.0) < 1e-12 && fabs(depth_at(&v, -20.0)) < 1e-12);
     assert_true(fabs(v.sy - 0.5) < 1e-12 && fabs(v.sx - 0.25) < 1e-12); /* xmag = ymag · aspect */
+}
+
+/* The near plane of an orthographic camera stays sharp for any far: with
+ * z_c = (z + f)/(f − n) rounded to float, w − z_c was 0 for every point
+ * nearer than f·2⁻²⁴, so with near 0.5 and far FLT_MAX points behind the
+ * eye were drawn (Z < 0; found by fuzz_render, tests/fuzz/regress/
+ * render-ortho-z-negative). */
+static void ortho_near_plane_huge_far(void **state) {
+    (void)state;
+    static const float fars[] = {20.0f, 1e8f, 1e30f, 3.4e38f};
+    for (size_t i = 0; i < sizeof fars / sizeof fars[0]; i++) {
+        illum_camera c = camera(ILLUM_PROJECTION_ORTHOGRAPHIC, fars[i]);
+        xform_view v;
+        xform_view_init(&c, 64, 64, &v);
+        static const float zs[] = {5.0f, 0.0f, -0.25f, -0.49f, -0.5f, -0.51f, -3.0f};
+        for (size_t k = 0; k < sizeof zs / sizeof zs[0]; k++) {
+            double cl[4];
+            xform_clip(&v, 0.0f, 0.0f, zs[k], cl);
+            bool outside = xform_outcode(&v, cl) & XFORM_NEAR;
+            if (outside != (zs[k] > -0.5f))
+                fail_msg("far %g: z = %g is %s the near plane 0.5", (double)fars[i], (double)zs[k],
+                         outside ? "outside" : "inside");
+            double plane = v.planes[0][2] * zs[k] + v.planes[0][3]; /* view-space near plane */
+            assert_true((plane < 0.0) == (zs[k] > -0.5f));
+        }
+    }
 }
 
 static void normals_and_faces(void **state) {
@@ -114,6 +140,7 @@ static void outcodes_and_projection(void **state) {
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(reversed_z),
+        cmocka_unit_test(ortho_near_plane_huge_far),
         cmocka_unit_test(normals_and_faces),
         cmocka_unit_test(outcodes_and_projection),
     };
