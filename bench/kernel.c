@@ -94,6 +94,11 @@ static inline vi vf_round_vi(vf a) { return (vi)lrintf(a); }
 static inline vf vi_to_vf(vi a) { return (vf)a; }
 
 #ifdef BENCH_UNFUSED
+#define BENCH_COMMAND "make bench-fma"
+#else
+#define BENCH_COMMAND "make bench-kernel"
+#endif
+#ifdef BENCH_UNFUSED
 light_batch_fn light_select_avx2_unfused(illum_precision precision, light_path path, bool blinn,
                                          bool ambient);
 light_batch_fn light_select_avx512_unfused(illum_precision precision, light_path path,
@@ -230,15 +235,16 @@ static const char *pname(illum_precision p) {
 }
 
 int main(int argc, char **argv) {
-    const char *json = NULL;
+    const char *json = NULL, *md = NULL;
     int rounds = 21;
     double ghz = cpu_ghz();
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--json") && i + 1 < argc) json = argv[++i];
+        else if (!strcmp(argv[i], "--md") && i + 1 < argc) md = argv[++i];
         else if (!strcmp(argv[i], "--rounds") && i + 1 < argc) rounds = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--ghz") && i + 1 < argc) ghz = atof(argv[++i]);
         else {
-            fprintf(stderr, "usage: %s [--json FILE] [--rounds N] [--ghz CLOCK]\n", argv[0]);
+            fprintf(stderr, "usage: %s [--json FILE] [--md FILE] [--rounds N] [--ghz CLOCK]\n", argv[0]);
             return 2;
         }
     }
@@ -399,18 +405,52 @@ int main(int argc, char **argv) {
                    illum_isa_name((illum_isa)isa), half3[isa] / fast3[isa],
                    exact3[isa] / half3[isa]);
 #ifdef BENCH_UNFUSED
-    printf("\nFMA against multiply + add (median over rounds of the pair ratio):\n\n"
-           "| ISA | class | lights | with FMA ns/pixel | without ns/pixel | without / with |\n"
-           "|---|---|---:|---:|---:|---:|\n");
-    for (int i = 0; i < nc; i++) {
-        if (!cfg[i].nofma) continue;
-        for (int j = 0; j < nc; j++)
-            if (!cfg[j].nofma && cfg[j].isa == cfg[i].isa && cfg[j].prec == cfg[i].prec &&
-                cfg[j].lights == cfg[i].lights)
-                printf("| %s | %s | %d | %.2f | %.2f | %.2f |\n", illum_isa_name(cfg[i].isa),
-                       pname(cfg[i].prec), cfg[i].lights, cfg[j].ns, cfg[i].ns, nofma_ratio[i]);
-    }
 #endif
+    /* The Markdown table of the README: ns per pixel by ISA and class (and,
+     * with BENCH_UNFUSED, the FMA-free kernels against the FMA ones). */
+    FILE *mf = md ? fopen(md, "w") : NULL;
+    if (md && !mf) {
+        perror(md);
+        return 1;
+    }
+    FILE *outs[2] = {stdout, mf};
+    for (int o = 0; o < 2; o++) {
+        FILE *f = outs[o];
+        if (!f) continue;
+        fprintf(f, "\n| ISA | class | 1 light | 3 lights | 8 lights | vs scalar (3 lights) |\n"
+                   "|---|---|---:|---:|---:|---:|\n");
+        for (int i = 0; i < nc; i++) {
+            if (cfg[i].lights != 1 || cfg[i].nofma) continue;
+            double ns[3] = {0}, sc3 = 0;
+            for (int j = 0; j < nc; j++) {
+                if (cfg[j].isa == ILLUM_ISA_SCALAR && cfg[j].prec == cfg[i].prec &&
+                    cfg[j].lights == 3)
+                    sc3 = cfg[j].ns;
+                if (cfg[j].isa != cfg[i].isa || cfg[j].prec != cfg[i].prec || cfg[j].nofma) continue;
+                for (int li = 0; li < 3; li++)
+                    if (cfg[j].lights == counts[li]) ns[li] = cfg[j].ns;
+            }
+            fprintf(f, "| %s | %s | %.2f | %.2f | %.2f | %.1f× |\n", illum_isa_name(cfg[i].isa),
+                    pname(cfg[i].prec), ns[0], ns[1], ns[2], sc3 / ns[1]);
+        }
+        fprintf(f, "\nns per shaded pixel, one thread, medians of %d interleaved rounds (%s)\n",
+                rounds, BENCH_COMMAND);
+#ifdef BENCH_UNFUSED
+        fprintf(f, "\n| ISA | class | lights | with FMA ns/pixel | without ns/pixel | without / with |\n"
+                   "|---|---|---:|---:|---:|---:|\n");
+        for (int i = 0; i < nc; i++) {
+            if (!cfg[i].nofma) continue;
+            for (int j = 0; j < nc; j++)
+                if (!cfg[j].nofma && cfg[j].isa == cfg[i].isa && cfg[j].prec == cfg[i].prec &&
+                    cfg[j].lights == cfg[i].lights)
+                    fprintf(f, "| %s | %s | %d | %.2f | %.2f | %.2f |\n", illum_isa_name(cfg[i].isa),
+                            pname(cfg[i].prec), cfg[i].lights, cfg[j].ns, cfg[i].ns, nofma_ratio[i]);
+        }
+        fprintf(f, "\nFMA against multiply + add, median over rounds of the pair ratio (%s)\n",
+                BENCH_COMMAND);
+#endif
+    }
+    if (mf) fclose(mf);
     for (int i = 0; i < nc; i++) free(cfg[i].samples);
     free(b);
     return 0;
