@@ -10,6 +10,7 @@
 
 #include <setjmp.h>
 #include <stdarg.h>
+#include <stdatomic.h>
 #include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
@@ -105,10 +106,12 @@ static void budget_is_refused_before_the_frame(void **state) {
                      ILLUM_INVALID_ARGUMENT);
 }
 
-/* Bands collected into a full image. */
+/* Bands collected into a full image. The callback runs on the workers, at
+ * once for separate bands: each writes its own rows, the count is atomic. */
 typedef struct collect {
     float *rgba, *depth;
-    int width, height, calls;
+    int width, height;
+    atomic_int calls;
     unsigned char *seen;
 } collect;
 
