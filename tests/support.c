@@ -89,9 +89,41 @@ illum_renderer *support_render(const illum_scene *scene, const illum_renderer_de
     return r;
 }
 
-double support_rand(uint64_t *s) {
-    *s ^= *s >> 12, *s ^= *s << 25, *s ^= *s >> 27;
-    return (double)((*s * 2685821657736338717ull) >> 11) * (1.0 / 9007199254740992.0);
+void support_log_fn(void *user, illum_log_level level, const char *message) {
+    support_log *l = user;
+    assert_non_null(l);
+    assert_non_null(message);
+    if (!message[0] || strchr(message, '\n')) fail_msg("log message not one non-empty line: \"%s\"", message);
+    l->count++;
+    if (level == ILLUM_LOG_ERROR || level == ILLUM_LOG_DEFAULT) {
+        l->errors++;
+        snprintf(l->last_error, sizeof l->last_error, "%s", message);
+    } else if (level == ILLUM_LOG_WARNING) {
+        l->warnings++;
+    } else {
+        l->infos++;
+    }
+    l->level = level;
+    snprintf(l->last, sizeof l->last, "%s", message);
+    size_t n = strlen(l->text);
+    snprintf(l->text + n, sizeof l->text - n, "%s\n", message);
+}
+
+bool support_ray_hits(double v[3][3], double px, double py, double ty, double a, int w,
+                      int h, double near, double far) {
+    /* Möller–Trumbore with the ray direction d (d.z = −1, so t = −z) */
+    double d[3] = {(2.0 * px / w - 1.0) * ty * a, (1.0 - 2.0 * py / h) * ty, -1.0};
+    double e1[3], e2[3], pv[3], tv[3], qv[3];
+    for (int k = 0; k < 3; k++) e1[k] = v[1][k] - v[0][k], e2[k] = v[2][k] - v[0][k];
+    pv[0] = d[1] * e2[2] - d[2] * e2[1], pv[1] = d[2] * e2[0] - d[0] * e2[2], pv[2] = d[0] * e2[1] - d[1] * e2[0];
+    double det = e1[0] * pv[0] + e1[1] * pv[1] + e1[2] * pv[2];
+    if (fabs(det) < 1e-12) return false;
+    for (int k = 0; k < 3; k++) tv[k] = -v[0][k];
+    double u = (tv[0] * pv[0] + tv[1] * pv[1] + tv[2] * pv[2]) / det;
+    qv[0] = tv[1] * e1[2] - tv[2] * e1[1], qv[1] = tv[2] * e1[0] - tv[0] * e1[2], qv[2] = tv[0] * e1[1] - tv[1] * e1[0];
+    double vv = (d[0] * qv[0] + d[1] * qv[1] + d[2] * qv[2]) / det;
+    double t = (e2[0] * qv[0] + e2[1] * qv[1] + e2[2] * qv[2]) / det;
+    return u >= 0 && vv >= 0 && u + vv <= 1 && t >= near && (far == 0.0 || t <= far);
 }
 
 void support_random_transform(uint64_t *rng, const float t[3], float out[16]) {

@@ -88,7 +88,50 @@ struct light_point_d;
 void support_bound(const struct light_env *env, const struct light_point_d *pt, illum_precision cls,
                    double out[3]);
 
-/* xorshift64*: uniform in [0, 1). */
-double support_rand(uint64_t *rng);
+/* ---- Random numbers ------------------------------------------------------
+ * One generator for every test: xorshift64* on the caller's state *rng
+ * (any nonzero seed; a test keeps its own state, so its sequence is
+ * deterministic and independent of the other tests). support_rand_u64 is
+ * the next 64-bit output; support_rand its top 53 bits, uniform in [0, 1).
+ * Inline: the core's tests (test_fb_format, built without support.c for
+ * libillum-core.a) draw from it too. */
+static inline uint64_t support_rand_u64(uint64_t *rng) {
+    *rng ^= *rng >> 12, *rng ^= *rng << 25, *rng ^= *rng >> 27;
+    return *rng * 2685821657736338717ull; /* 0x2545f4914f6cdd1d */
+}
+
+static inline double support_rand(uint64_t *rng) {
+    return (double)(support_rand_u64(rng) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+/* ---- A logger that keeps what it is told --------------------------------
+ * support_log_fn as illum_logger.fn with user a support_log (zeroed to
+ * start, or again to forget): every message is counted, by level too
+ * (ILLUM_LOG_DEFAULT is an error, illum.h), kept as the last one (and the
+ * last error) and appended to text, one a line, cut when text is full. A
+ * message must be one non-empty line (illum.h): the test fails otherwise. */
+typedef struct support_log {
+    int count;
+    int errors, warnings, infos;
+    illum_log_level level;  /* of the last message */
+    char last[1024];
+    char last_error[1024];
+    char text[16384];
+} support_log;
+
+void support_log_fn(void *user, illum_log_level level, const char *message);
+
+static inline illum_logger support_logger(support_log *log) {
+    return (illum_logger){support_log_fn, log};
+}
+
+/* ---- Ray casting: what a pixel must cover --------------------------------
+ * Does the ray from the eye through image point (px, py) of a w × h image
+ * hit triangle v (view space) at a view depth −z in [near, far]? A
+ * perspective camera at the origin looking down −Z, tan(yfov / 2) = ty,
+ * aspect a. far == 0 is an infinite far plane (illum.h, SHADING.md §6:
+ * depth 0 at infinity), as is far = +inf: no upper limit. */
+bool support_ray_hits(double v[3][3], double px, double py, double ty, double a, int w,
+                      int h, double near, double far);
 
 #endif

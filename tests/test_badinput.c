@@ -332,10 +332,7 @@ static void malformed_files(void **state) {
     render_must_fail("deep2.gltf");
     unsigned char noise[4096];
     uint64_t s = 0x5eed;
-    for (size_t i = 0; i < sizeof noise; i++) {
-        s ^= s << 13, s ^= s >> 7, s ^= s << 17;
-        noise[i] = (unsigned char)s;
-    }
+    for (size_t i = 0; i < sizeof noise; i++) noise[i] = (unsigned char)(support_rand_u64(&s) >> 56);
     write_file("noise.glb", noise, sizeof noise);
     render_must_fail("noise.glb");
     memcpy(noise, "glTF", 4);
@@ -412,9 +409,9 @@ static void truncated_and_corrupt(void **state) {
             unsigned char *c = malloc(n);
             memcpy(c, b, n);
             for (int f = 0; f < 1 + t % 3; f++) {
-                s ^= s << 13, s ^= s >> 7, s ^= s << 17;
-                size_t at = (size_t)(s % n);
-                c[at] = (unsigned char)(c[at] ^ (1u << (s >> 40) % 8));
+                uint64_t r = support_rand_u64(&s);
+                size_t at = (size_t)(r % n);
+                c[at] = (unsigned char)(c[at] ^ (1u << (r >> 40) % 8));
             }
             write_file(tname, c, n);
             if (all_or_nothing(tname)) loaded_corrupt++;

@@ -31,26 +31,9 @@
 
 /* ---- Helpers ------------------------------------------------------------- */
 
-typedef struct log_capture {
-    int count;
-    char last[1024];
-} log_capture;
-
-static void capture(void *user, illum_log_level level, const char *message) {
-    log_capture *c = user;
-    (void)level;
-    c->count++;
-    snprintf(c->last, sizeof c->last, "%s", message);
-}
-
 static uint64_t rng_state = 0x9e3779b97f4a7c15u;
 
-static uint64_t rng(void) {
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    return rng_state * 0x2545f4914f6cdd1du;
-}
+static uint64_t rng(void) { return support_rand_u64(&rng_state); }
 
 /* Any float: random bit patterns, with the special values mixed in. */
 static float any_float(void) {
@@ -242,8 +225,8 @@ static void test_exr_invalid_arguments(void **state) {
     snprintf(path, sizeof path, "%s/out.exr", dir);
     pixels p = make_pixels(4, 4, false);
     for (int i = 0; i < 16 * 4; i++) p.rgba[i] = 0.5f;
-    log_capture log = {0};
-    illum_output_options opt = {.logger = {capture, &log}};
+    support_log log = {0};
+    illum_output_options opt = {.logger = {support_log_fn, &log}};
 
     assert_int_equal(illum_image_write_exr(NULL, path, &opt), ILLUM_INVALID_ARGUMENT);
     assert_int_equal(log.count, 1);
@@ -272,8 +255,8 @@ static void test_exr_invalid_arguments(void **state) {
 }
 
 static void expect_io_error(const illum_image *image, const char *path, const char *dir) {
-    log_capture log = {0};
-    illum_output_options opt = {.logger = {capture, &log}};
+    support_log log = {0};
+    illum_output_options opt = {.logger = {support_log_fn, &log}};
     int before = dir ? support_count_entries(dir) : 0;
     assert_int_equal(illum_image_write_exr(image, path, &opt), ILLUM_IO_ERROR);
     assert_int_equal(log.count, 1);
@@ -341,8 +324,8 @@ static void test_exr_write_fails_midway(void **state) {
     small.rlim_cur = 64 * 1024;
     assert_int_equal(setrlimit(RLIMIT_FSIZE, &small), 0);
 
-    log_capture log = {0};
-    illum_output_options opt = {.float32 = true, .depth = true, .logger = {capture, &log}};
+    support_log log = {0};
+    illum_output_options opt = {.float32 = true, .depth = true, .logger = {support_log_fn, &log}};
     illum_result r = illum_image_write_exr(&p.image, path, &opt);
 
     assert_int_equal(setrlimit(RLIMIT_FSIZE, &old), 0);

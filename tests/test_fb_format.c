@@ -11,6 +11,7 @@
  */
 #include "fb_format.h"
 #include "image.h"
+#include "support.h" /* support_rand only (inline: no support.c in the core build) */
 
 #include <math.h>
 #include <setjmp.h>
@@ -36,12 +37,7 @@ static double srgb_decode(double s) {
 }
 
 static uint64_t rng_state = 0x9e3779b97f4a7c15u;
-static double urand(void) { /* xorshift64*, [0, 1) */
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    return (double)((rng_state * 2685821657736338717u) >> 11) * 0x1p-53;
-}
+static double urand(void) { return support_rand(&rng_state); }
 
 typedef struct test_image {
     illum_image img;

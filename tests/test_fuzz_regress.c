@@ -67,10 +67,7 @@ static void committed_findings(void **state) {
 }
 
 static uint64_t rng = 0x5eedf00d;
-static uint32_t next(void) {
-    rng ^= rng << 13, rng ^= rng >> 7, rng ^= rng << 17;
-    return (uint32_t)(rng >> 16);
-}
+static uint32_t next(void) { return (uint32_t)(support_rand_u64(&rng) >> 32); }
 
 static void scenes_and_mutations(void **state) {
     (void)state;

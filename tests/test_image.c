@@ -27,27 +27,9 @@
 
 /* ---- Helpers ------------------------------------------------------------- */
 
-typedef struct log_capture {
-    int count;
-    illum_log_level level;
-    char last[1024];
-} log_capture;
-
-static void capture(void *user, illum_log_level level, const char *message) {
-    log_capture *c = user;
-    c->count++;
-    c->level = level;
-    snprintf(c->last, sizeof c->last, "%s", message);
-}
-
 static uint64_t rng_state = 0x243f6a8885a308d3u;
 
-static uint64_t rng(void) { /* xorshift64* */
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    return rng_state * 0x2545f4914f6cdd1du;
-}
+static uint64_t rng(void) { return support_rand_u64(&rng_state); }
 
 static float bits_to_float(uint32_t u) {
     float f;
@@ -92,8 +74,8 @@ static void test_check_args_errors(void **state) {
     float px[4] = {1, 1, 1, 1};
     float z[1] = {1};
     illum_image img = {.width = 1, .height = 1, .rgba = px, .depth = NULL};
-    log_capture log = {0};
-    illum_output_options opt = {.logger = {capture, &log}};
+    support_log log = {0};
+    illum_output_options opt = {.logger = {support_log_fn, &log}};
 
     assert_int_equal(image_check_write_args(&img, NULL, &opt, "EXR"), ILLUM_INVALID_ARGUMENT);
     assert_int_equal(log.count, 1);
@@ -700,8 +682,8 @@ static void test_file_errors(void **state) {
     (void)state;
     char dir[64], path[256];
     support_temp_dir("image", dir, sizeof dir);
-    log_capture log = {0};
-    illum_logger logger = {capture, &log};
+    support_log log = {0};
+    illum_logger logger = {support_log_fn, &log};
     image_file f;
 
     /* The target is a folder. */
@@ -740,8 +722,8 @@ static void test_file_commit_and_discard(void **state) {
     char dir[64], path[256];
     support_temp_dir("image", dir, sizeof dir);
     snprintf(path, sizeof path, "%s/out.bin", dir);
-    log_capture log = {0};
-    illum_logger logger = {capture, &log};
+    support_log log = {0};
+    illum_logger logger = {support_log_fn, &log};
     mode_t old_mask = umask(022);
 
     /* Discard: nothing left. */

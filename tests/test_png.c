@@ -28,26 +28,9 @@
 
 /* ---- Helpers ------------------------------------------------------------- */
 
-typedef struct log_capture {
-    int count;
-    char last[1024];
-} log_capture;
-
-static void capture(void *user, illum_log_level level, const char *message) {
-    log_capture *c = user;
-    if (level != ILLUM_LOG_ERROR) return;
-    c->count++;
-    snprintf(c->last, sizeof c->last, "%s", message);
-}
-
 static uint64_t rng_state = 0x13198a2e03707344u;
 
-static uint64_t rng(void) {
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    return rng_state * 0x2545f4914f6cdd1du;
-}
+static uint64_t rng(void) { return support_rand_u64(&rng_state); }
 
 /* The curve as IEC 61966-2-1 gives it, in double, and the 8-bit code
  * rounded to nearest. */
@@ -120,11 +103,11 @@ static void test_png_invalid_arguments(void **state) {
     float px[4 * 4];
     for (int i = 0; i < 16; i++) px[i] = 0.5f;
     illum_image img = {.width = 2, .height = 2, .rgba = px};
-    log_capture log = {0};
-    illum_output_options opt = {.logger = {capture, &log}};
+    support_log log = {0};
+    illum_output_options opt = {.logger = {support_log_fn, &log}};
 
     assert_int_equal(illum_image_write_png(NULL, path, &opt), ILLUM_INVALID_ARGUMENT);
-    assert_int_equal(log.count, 1);
+    assert_int_equal(log.errors, 1);
     assert_int_equal(illum_image_write_png(&img, NULL, &opt), ILLUM_INVALID_ARGUMENT);
     assert_int_equal(illum_image_write_png(NULL, NULL, NULL), ILLUM_INVALID_ARGUMENT);
     assert_int_equal(illum_image_write_png(&img, "", &opt), ILLUM_INVALID_ARGUMENT);
@@ -145,12 +128,12 @@ static void test_png_invalid_arguments(void **state) {
 }
 
 static void expect_io_error(const illum_image *image, const char *path, const char *dir) {
-    log_capture log = {0};
-    illum_output_options opt = {.logger = {capture, &log}};
+    support_log log = {0};
+    illum_output_options opt = {.logger = {support_log_fn, &log}};
     int before = dir ? support_count_entries(dir) : 0;
     assert_int_equal(illum_image_write_png(image, path, &opt), ILLUM_IO_ERROR);
-    assert_int_equal(log.count, 1);
-    assert_non_null(strstr(log.last, path));
+    assert_int_equal(log.errors, 1);
+    assert_non_null(strstr(log.last_error, path));
     if (dir) assert_int_equal(support_count_entries(dir), before);
     assert_int_equal(illum_image_write_png(image, path, NULL), ILLUM_IO_ERROR);
     if (dir) assert_int_equal(support_count_entries(dir), before);
@@ -206,16 +189,16 @@ static void test_png_write_fails_midway(void **state) {
     struct rlimit small = old;
     small.rlim_cur = 16 * 1024;
     assert_int_equal(setrlimit(RLIMIT_FSIZE, &small), 0);
-    log_capture log = {0};
-    illum_output_options opt = {.logger = {capture, &log}};
+    support_log log = {0};
+    illum_output_options opt = {.logger = {support_log_fn, &log}};
     illum_result r = illum_image_write_png(&img, path, &opt);
     assert_int_equal(setrlimit(RLIMIT_FSIZE, &old), 0);
     signal(SIGXFSZ, old_handler);
 
     assert_int_equal(r, ILLUM_IO_ERROR);
-    assert_int_equal(log.count, 1);
-    assert_non_null(strstr(log.last, path));
-    assert_non_null(strstr(log.last, "large")); /* "File too large" */
+    assert_int_equal(log.errors, 1);
+    assert_non_null(strstr(log.last_error, path));
+    assert_non_null(strstr(log.last_error, "large")); /* "File too large" */
     assert_int_equal(support_count_entries(dir), 0);
 
     assert_int_equal(illum_image_write_png(&img, path, &opt), ILLUM_OK);

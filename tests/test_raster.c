@@ -150,29 +150,28 @@ static void vertex_rotation_changes_nothing(void **state) {
     }
 }
 
-/* Does the ray from the eye through image point (px, py) hit triangle v
- * (view space) between the near and far planes? Perspective camera looking
- * down −Z with tan(fov_y / 2) = ty and aspect a. */
-static bool ray_hits(double v[3][3], double px, double py, double ty, double a, int w,
-                     int h, double near, double far) {
-    double d[3] = {(2.0 * px / w - 1.0) * ty * a, (1.0 - 2.0 * py / h) * ty, -1.0};
-    double e1[3], e2[3], pv[3], tv[3], qv[3];
-    for (int k = 0; k < 3; k++) e1[k] = v[1][k] - v[0][k], e2[k] = v[2][k] - v[0][k];
-    pv[0] = d[1] * e2[2] - d[2] * e2[1], pv[1] = d[2] * e2[0] - d[0] * e2[2], pv[2] = d[0] * e2[1] - d[1] * e2[0];
-    double det = e1[0] * pv[0] + e1[1] * pv[1] + e1[2] * pv[2];
-    if (fabs(det) < 1e-12) return false;
-    for (int k = 0; k < 3; k++) tv[k] = -v[0][k];
-    double u = (tv[0] * pv[0] + tv[1] * pv[1] + tv[2] * pv[2]) / det;
-    qv[0] = tv[1] * e1[2] - tv[2] * e1[1], qv[1] = tv[2] * e1[0] - tv[0] * e1[2], qv[2] = tv[0] * e1[1] - tv[1] * e1[0];
-    double vv = (d[0] * qv[0] + d[1] * qv[1] + d[2] * qv[2]) / det;
-    double t = (e2[0] * qv[0] + e2[1] * qv[1] + e2[2] * qv[2]) / det;
-    return u >= 0 && vv >= 0 && u + vv <= 1 && t >= near && t <= far; /* −z = t since d.z = −1 */
+/* The ray cast itself (support_ray_hits): a triangle across the view
+ * axis at depth 1000 is hit within [near, far] only, and far == 0 (an
+ * infinite far plane, illum.h) or +inf sets no upper limit. */
+static void ray_hits_far_plane(void **state) {
+    (void)state;
+    double v[3][3] = {{-1000, -1000, -1000}, {1000, -1000, -1000}, {0, 1000, -1000}};
+    const double ty = 0.5, a = 1.0, c = W / 2.0, r = H / 2.0;
+    assert_true(support_ray_hits(v, c, r, ty, a, W, H, 0.5, 0.0));
+    assert_true(support_ray_hits(v, c, r, ty, a, W, H, 0.5, INFINITY));
+    assert_true(support_ray_hits(v, c, r, ty, a, W, H, 0.5, 1000.5));
+    assert_false(support_ray_hits(v, c, r, ty, a, W, H, 0.5, 999.5));
+    assert_false(support_ray_hits(v, c, r, ty, a, W, H, 1000.5, 0.0));
+    assert_false(support_ray_hits(v, 0.0, 0.0, ty, a, W, H, 0.5, 0.0)); /* beside it: (±2000, ±1000) */
+    double behind[3][3] = {{-1, -1, 1}, {1, -1, 1}, {0, 1, 1}};
+    assert_false(support_ray_hits(behind, c, r, ty, a, W, H, 0.5, 0.0));
 }
 
 /* Triangles crossing the near plane, crossing w = 0, and wholly behind
- * the eye: the covered pixels are those whose ray hits the triangle in
- * front of the near plane, wherever the answer is the same for points
- * 0.02 pixels around the centre (elsewhere the snapping decides). */
+ * the eye, and one beyond the far plane (drawn with an infinite one): the
+ * covered pixels are those whose ray hits the triangle between the near
+ * and far planes, wherever the answer is the same for points 0.02 pixels
+ * around the centre (elsewhere the snapping decides). */
 static void near_plane_and_w0_crossings(void **state) {
     (void)state;
     const double tris[][3][3] = {
@@ -180,9 +179,14 @@ static void near_plane_and_w0_crossings(void **state) {
         {{-2, -1, -3}, {2, -1.5, -3}, {0.5, 1, -0.3}},  /* crosses the near plane only */
         {{-3, -2, 1}, {3, -2, 2}, {0, 3, -4}},          /* two vertices behind the eye */
         {{-1, -1, 1}, {1, -1, 1}, {0, 1, 2}},           /* wholly behind */
+        {{-300, -200, -400}, {300, -250, -500}, {0, 300, -600}}, /* beyond far 10 */
+        {{-300, -200, -400}, {300, -250, -500}, {0, 300, -600}}, /* the same, far 0 */
     };
-    const double near = 0.5, far = 10.0, fov = 60.0 * 3.14159265358979323846 / 180.0;
+    const double fars[] = {10.0, 10.0, 10.0, 10.0, 10.0, 0.0};
+    const int min_hits[] = {51, 51, 51, 0, 0, 51};
+    const double near = 0.5, fov = 60.0 * 3.14159265358979323846 / 180.0;
     for (size_t k = 0; k < sizeof tris / sizeof *tris; k++) {
+        const double far = fars[k];
         illum_scene *s;
         assert_int_equal(illum_scene_create(NULL, &s), ILLUM_OK);
         illum_material m = MAT;
@@ -208,11 +212,12 @@ static void near_plane_and_w0_crossings(void **state) {
         int robust = 0, hits = 0;
         for (int y = 0; y < H; y++)
             for (int x = 0; x < W; x++) {
-                bool c = ray_hits(v, x + 0.5, y + 0.5, ty, a, W, H, near, far);
+                bool c = support_ray_hits(v, x + 0.5, y + 0.5, ty, a, W, H, near, far);
                 bool same = true;
                 const double o[4][2] = {{0.02, 0}, {-0.02, 0}, {0, 0.02}, {0, -0.02}};
                 for (int q = 0; q < 4; q++)
-                    same = same && ray_hits(v, x + 0.5 + o[q][0], y + 0.5 + o[q][1], ty, a, W, H, near, far) == c;
+                    same = same && support_ray_hits(v, x + 0.5 + o[q][0], y + 0.5 + o[q][1], ty, a,
+                                                    W, H, near, far) == c;
                 if (!same) continue;
                 robust++;
                 bool drawn = img.rgba[4 * (y * W + x) + 3] == 1.0f;
@@ -220,7 +225,7 @@ static void near_plane_and_w0_crossings(void **state) {
                 hits += c;
             }
         assert_true(robust > W * H * 9 / 10);
-        if (k < 3) assert_true(hits > 50);
+        if (min_hits[k]) assert_true(hits >= min_hits[k]);
         else assert_int_equal(hits, 0);
         illum_renderer_destroy(r);
         illum_scene_destroy(s);
@@ -232,6 +237,7 @@ int main(void) {
         cmocka_unit_test(shared_edge_covered_once),
         cmocka_unit_test(closed_mesh_covered_once),
         cmocka_unit_test(vertex_rotation_changes_nothing),
+        cmocka_unit_test(ray_hits_far_plane),
         cmocka_unit_test(near_plane_and_w0_crossings),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

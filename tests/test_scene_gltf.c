@@ -31,22 +31,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-/* ---- Capturing the logger --------------------------------------------- */
-
-typedef struct capture {
-    int errors, warnings, infos;
-    char text[16384];
-} capture;
-
-static void capture_fn(void *user, illum_log_level level, const char *message) {
-    capture *c = user;
-    if (level == ILLUM_LOG_ERROR || level == ILLUM_LOG_DEFAULT) c->errors++;
-    else if (level == ILLUM_LOG_WARNING) c->warnings++;
-    else c->infos++;
-    size_t n = strlen(c->text);
-    snprintf(c->text + n, sizeof c->text - n, "%s\n", message);
-}
-
 /* ---- Building files ---------------------------------------------------- */
 
 typedef struct bin {
@@ -99,22 +83,22 @@ static char *make_json(const char *tmpl, const bin *b) {
 }
 
 static illum_result load_opts(const char *tmpl, const bin *b, unsigned scene, unsigned camera,
-                              capture *cap, illum_scene **s) {
+                              support_log *cap, illum_scene **s) {
     char *json = make_json(tmpl, b);
-    illum_gltf_options o = {.scene = scene, .camera = camera, .logger = {capture_fn, cap}};
+    illum_gltf_options o = {.scene = scene, .camera = camera, .logger = {support_log_fn, cap}};
     illum_result r = illum_scene_load_gltf_memory(json, strlen(json), NULL, "test.gltf", &o, s);
     free(json);
     return r;
 }
 
-static illum_result load(const char *tmpl, const bin *b, capture *cap, illum_scene **s) {
+static illum_result load(const char *tmpl, const bin *b, support_log *cap, illum_scene **s) {
     return load_opts(tmpl, b, 0, 0, cap, s);
 }
 
 /* Expects failure with result r and an error naming the file and holding
  * the fragment what. */
 static void expect_fail(const char *tmpl, const bin *b, illum_result r, const char *what) {
-    capture cap = {0};
+    support_log cap = {0};
     illum_scene *s = (illum_scene *)1;
     illum_result got = load(tmpl, b, &cap, &s);
     if (got != r || !strstr(cap.text, what)) print_error("log: %s", cap.text);
@@ -170,8 +154,8 @@ static void test_null_arguments(void **state) {
 
 static void test_missing_file(void **state) {
     (void)state;
-    capture cap = {0};
-    illum_gltf_options o = {.logger = {capture_fn, &cap}};
+    support_log cap = {0};
+    illum_gltf_options o = {.logger = {support_log_fn, &cap}};
     illum_scene *s;
     assert_int_equal(illum_scene_load_gltf("/nonexistent/dir/scene.gltf", &o, &s), ILLUM_IO_ERROR);
     assert_null(s);
@@ -275,7 +259,7 @@ static void test_node_graph(void **state) {
                     "\"scenes\":[{\"nodes\":[0]}],\"nodes\":[");
     for (size_t i = 0; i + 1 < n; i++) o += sprintf(o, "{\"children\":[%zu]},", i + 1);
     strcpy(o, "{\"mesh\":0,\"translation\":[1,2,3]}]}");
-    capture cap = {0};
+    support_log cap = {0};
     illum_scene *s;
     assert_int_equal(load(j, &b, &cap, &s), ILLUM_OK);
     assert_int_equal(s->mesh_count, 1);
@@ -407,7 +391,7 @@ static void test_unsupported_required_extension(void **state) {
                 ",\"nodes\":[{\"mesh\":0}]}",
                 &b, ILLUM_UNSUPPORTED, "KHR_draco_mesh_compression");
     /* Used but not required: loads. A required extension illum has: loads. */
-    capture cap = {0};
+    support_log cap = {0};
     illum_scene *s;
     assert_int_equal(load("{" ASSET ",\"extensionsUsed\":[\"EXT_whatever\",\"KHR_mesh_quantization\"],"
                           "\"extensionsRequired\":[\"KHR_mesh_quantization\"]," TRI_VIEWS "," TRI_MESH
@@ -448,8 +432,8 @@ static void test_glb(void **state) {
     unsigned char glb[4096];
     size_t n = make_glb(glb, json, &b);
     illum_scene *s;
-    capture cap = {0};
-    illum_gltf_options o = {.logger = {capture_fn, &cap}};
+    support_log cap = {0};
+    illum_gltf_options o = {.logger = {support_log_fn, &cap}};
     assert_int_equal(illum_scene_load_gltf_memory(glb, n, NULL, "t.glb", &o, &s), ILLUM_OK);
     assert_int_equal(s->mesh_count, 1);
     assert_memory_equal(s->meshes[0].positions, TRI_POS, sizeof TRI_POS);
@@ -460,7 +444,7 @@ static void test_glb(void **state) {
     for (size_t len = 0; len < n; len++) {
         unsigned char *copy = malloc(len ? len : 1);
         memcpy(copy, glb, len);
-        cap = (capture){0};
+        cap = (support_log){0};
         s = (illum_scene *)1;
         illum_result r = illum_scene_load_gltf_memory(copy, len, NULL, "t.glb", &o, &s);
         assert_int_not_equal(r, ILLUM_OK);
@@ -468,7 +452,7 @@ static void test_glb(void **state) {
         assert_non_null(strstr(cap.text, "t.glb"));
         free(copy);
     }
-    cap = (capture){0};
+    cap = (support_log){0};
     assert_int_equal(illum_scene_load_gltf_memory(glb, n - 4, NULL, "t.glb", &o, &s),
                      ILLUM_PARSE_ERROR);
     assert_non_null(strstr(cap.text, "truncated"));
@@ -553,7 +537,7 @@ static void test_json_mutations(void **state) {
 static void test_minimal_triangle(void **state) {
     (void)state;
     bin b = tri_bin();
-    capture cap = {0};
+    support_log cap = {0};
     illum_scene *s;
     assert_int_equal(load("{" ASSET ",\"buffers\":[@BUF@],\"bufferViews\":[{\"buffer\":0,\"byteLength\":36}],"
                           "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"}],"
@@ -621,7 +605,7 @@ static void test_index_types_and_modes(void **state) {
                          "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"mode\":%d}]}],"
                          "\"nodes\":[{\"mesh\":0}]}",
                          modes[mode]);
-            capture cap = {0};
+            support_log cap = {0};
             illum_scene *s;
             assert_int_equal(load(j, &b, &cap, &s), ILLUM_OK);
             assert_int_equal(s->meshes[0].triangle_count, ntri[mode]);
@@ -652,7 +636,7 @@ static void test_shared_vertices_compacted(void **state) {
              "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"indices\":1},"
              "{\"attributes\":{\"POSITION\":0},\"indices\":2}]}],\"nodes\":[{\"mesh\":0}]}",
              off);
-    capture cap = {0};
+    support_log cap = {0};
     illum_scene *s;
     assert_int_equal(load(j, &b, &cap, &s), ILLUM_OK);
     assert_int_equal(s->mesh_count, 2);
@@ -692,7 +676,7 @@ static void test_vertex_colors(void **state) {
              "{\"primitives\":[{\"attributes\":{\"POSITION\":0,\"COLOR_0\":3}}]}],"
              "\"scenes\":[{\"nodes\":[0]},{\"nodes\":[1]}],\"nodes\":[{\"mesh\":0},{\"mesh\":1}]}",
              o8, o32);
-    capture cap = {0};
+    support_log cap = {0};
     illum_scene *s;
     assert_int_equal(load(j, &b, &cap, &s), ILLUM_OK);
     assert_int_equal(cap.warnings, 0);
@@ -701,7 +685,7 @@ static void test_vertex_colors(void **state) {
     assert_memory_equal(s->meshes[1].colors, c32, sizeof c32);
     illum_scene_destroy(s);
     /* u8 colours that are not normalised: no glTF. */
-    cap = (capture){0};
+    cap = (support_log){0};
     assert_int_equal(load_opts(j, &b, 2, 0, &cap, &s), ILLUM_PARSE_ERROR);
     assert_non_null(strstr(cap.text, "COLOR_0"));
 }
@@ -757,7 +741,7 @@ static void test_interleaved_sparse_normalized(void **state) {
              "{\"attributes\":{\"POSITION\":6}}]}],"
              "\"nodes\":[{\"mesh\":0}]}",
              oi, os, ov, on, op, oq);
-    capture cap = {0};
+    support_log cap = {0};
     illum_scene *s;
     assert_int_equal(load(j, &b, &cap, &s), ILLUM_OK);
     assert_int_equal(s->mesh_count, 5);
@@ -782,7 +766,7 @@ static void test_transforms_and_winding(void **state) {
     bin b = tri_bin();
     /* Node 0 translates (1, 2, 3) and has child 1: rotation 90° about Z,
      * scale 2; node 2 a matrix; node 3 mirrors x. */
-    capture cap = {0};
+    support_log cap = {0};
     illum_scene *s;
     double h = sqrt(0.5);
     char j[4096];
@@ -835,7 +819,7 @@ static void test_scenes(void **state) {
                     "{\"nodes\":[0]},{\"nodes\":[1,2]},{\"nodes\":[],"
                     "\"extras\":{\"illum\":{\"ambient\":[0.25,0.5,1]}}}],"
                     "\"nodes\":[{\"mesh\":0},{\"mesh\":0},{\"mesh\":0}]}";
-    capture cap = {0};
+    support_log cap = {0};
     illum_scene *s;
     assert_int_equal(load_opts(j, &b, 0, 0, &cap, &s), ILLUM_OK); /* default: scene 1 */
     assert_int_equal(s->mesh_count, 2);
@@ -848,7 +832,7 @@ static void test_scenes(void **state) {
     assert_int_equal(s->mesh_count, 0);
     assert_true(s->ambient[0] == 0.25f && s->ambient[1] == 0.5f && s->ambient[2] == 1.0f);
     illum_scene_destroy(s);
-    cap = (capture){0};
+    cap = (support_log){0};
     assert_int_equal(load_opts(j, &b, 4, 0, &cap, &s), ILLUM_NOT_FOUND);
     assert_non_null(strstr(cap.text, "no scene 3"));
     /* No scenes at all: every root node. */
@@ -876,7 +860,7 @@ static void test_cameras(void **state) {
                     "{\"camera\":1,\"translation\":[1,2,3],\"scale\":[3,3,3]},"
                     "{\"translation\":[10,0,0],\"children\":[1]},"
                     "{\"camera\":2,\"rotation\":[0,0.70710678118654752,0,0.70710678118654752]}]}";
-    capture cap = {0};
+    support_log cap = {0};
     illum_scene *s;
     /* Default: node 1, the lowest camera node index. */
     assert_int_equal(load_opts(j, &b, 0, 0, &cap, &s), ILLUM_OK);
@@ -919,7 +903,7 @@ static void test_cameras(void **state) {
     assert_int_equal(load(jj, NULL, &cap, &s), ILLUM_OK);
     assert_true(s->camera.view[12] == -3.0f);
     illum_scene_destroy(s);
-    cap = (capture){0};
+    cap = (support_log){0};
     assert_int_equal(load_opts(j, &b, 0, 4, &cap, &s), ILLUM_NOT_FOUND);
     assert_non_null(strstr(cap.text, "camera"));
     /* A camera that is no camera. */
@@ -950,7 +934,7 @@ static void test_lights(void **state) {
              "{\"translation\":[0,5,0],\"scale\":[4,4,4],\"extensions\":{\"KHR_lights_punctual\":{\"light\":2}}},"
              "{\"extensions\":{\"KHR_lights_punctual\":{\"light\":2}}}]}",
              -h, h);
-    capture cap = {0};
+    support_log cap = {0};
     illum_scene *s;
     assert_int_equal(load(j, &b, &cap, &s), ILLUM_OK);
     assert_int_equal(s->light_count, 3); /* node 4 is in no scene */
@@ -1000,7 +984,7 @@ static void test_materials(void **state) {
         "\"extensions\":{\"KHR_materials_emissive_strength\":{\"emissiveStrength\":4}}}],"
         "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"material\":4},"
         "{\"attributes\":{\"POSITION\":0}}]}],\"nodes\":[{\"mesh\":0}]}";
-    capture cap = {0};
+    support_log cap = {0};
     illum_scene *s;
     assert_int_equal(load(j, &b, &cap, &s), ILLUM_OK);
     assert_int_equal(s->material_count, 6); /* five + the default one */
@@ -1044,7 +1028,7 @@ static void test_skipped_with_one_warning(void **state) {
         "{\"attributes\":{\"POSITION\":0},\"mode\":3},"
         "{\"attributes\":{\"POSITION\":0},\"material\":1,\"targets\":[{\"POSITION\":1}]}]}],"
         "\"nodes\":[{\"mesh\":0,\"skin\":0},{\"mesh\":0}]}";
-    capture cap = {0};
+    support_log cap = {0};
     illum_scene *s;
     assert_int_equal(load(j, &b, &cap, &s), ILLUM_OK);
     assert_int_equal(cap.errors, 0);
@@ -1063,7 +1047,7 @@ static void test_nonfinite_positions_warn_once(void **state) {
     bin b = {0};
     float pos[9] = {0, 0, 0, INFINITY, 0, 0, 0, NAN, 0};
     put(&b, pos, sizeof pos);
-    capture cap = {0};
+    support_log cap = {0};
     illum_scene *s;
     assert_int_equal(load("{" ASSET ",\"buffers\":[@BUF@],\"bufferViews\":[{\"buffer\":0,\"byteLength\":36}],"
                           "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"}],"
@@ -1099,21 +1083,20 @@ static void test_external_files(void **state) {
           TRI_MESH ",\"nodes\":[{\"mesh\":0}]}",
           f);
     fclose(f);
-    capture cap = {0};
-    illum_gltf_options o = {.logger = {capture_fn, &cap}};
+    support_log cap = {0};
+    illum_gltf_options o = {.logger = {support_log_fn, &cap}};
     illum_scene *s;
     assert_int_equal(illum_scene_load_gltf(gltf, &o, &s), ILLUM_OK);
     assert_memory_equal(s->meshes[0].normals, TRI_NRM, sizeof TRI_NRM);
     illum_scene_destroy(s);
     unlink(binp);
-    cap = (capture){0};
+    cap = (support_log){0};
     assert_int_equal(illum_scene_load_gltf(gltf, &o, &s), ILLUM_IO_ERROR);
     assert_non_null(strstr(cap.text, gltf));
     assert_non_null(strstr(cap.text, "tri data.bin"));
     unlink(gltf);
     rmdir(dir);
 }
-
 
 /* ---- Rendering ---------------------------------------------------------- */
 
@@ -1298,8 +1281,8 @@ static void check_committed(const char *dir, const char *name, void *count) {
     char path[2048];
     snprintf(path, sizeof path, "%.1000s/%.1000s", dir, name);
     for (unsigned sc = 1;; sc++) {
-        capture cap = {0};
-        illum_gltf_options o = {.scene = sc, .logger = {capture_fn, &cap}};
+        support_log cap = {0};
+        illum_gltf_options o = {.scene = sc, .logger = {support_log_fn, &cap}};
         illum_scene *s;
         illum_result r = illum_scene_load_gltf(path, &o, &s);
         if (r == ILLUM_NOT_FOUND && sc > 1) break;
@@ -1447,8 +1430,8 @@ static int each_model(const char *dir, void (*fn)(const char *dir, const char *r
 static void check_model(const char *dir, const char *rel, void *index) {
     char path[2048];
     snprintf(path, sizeof path, "%s/%s", dir, rel);
-    capture cap = {0};
-    illum_gltf_options o = {.logger = {capture_fn, &cap}};
+    support_log cap = {0};
+    illum_gltf_options o = {.logger = {support_log_fn, &cap}};
     illum_scene *s;
     illum_result r = illum_scene_load_gltf(path, &o, &s);
     if (r != ILLUM_OK) print_error("%s: %s\n%s", rel, illum_result_str(r), cap.text);

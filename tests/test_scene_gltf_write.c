@@ -25,19 +25,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-typedef struct capture {
-    int errors, warnings;
-    char text[8192];
-} capture;
-
-static void capture_fn(void *user, illum_log_level level, const char *message) {
-    capture *c = user;
-    if (level == ILLUM_LOG_ERROR || level == ILLUM_LOG_DEFAULT) c->errors++;
-    else if (level == ILLUM_LOG_WARNING) c->warnings++;
-    size_t n = strlen(c->text);
-    snprintf(c->text + n, sizeof c->text - n, "%s\n", message);
-}
-
 static char tmpdir[64];
 
 static int setup_dir(void **state) {
@@ -139,8 +126,8 @@ static illum_scene *make_scene(void) {
 }
 
 static illum_scene *reload(const char *path) {
-    capture cap = {0};
-    illum_gltf_options o = {.logger = {capture_fn, &cap}};
+    support_log cap = {0};
+    illum_gltf_options o = {.logger = {support_log_fn, &cap}};
     illum_scene *s = NULL;
     illum_result r = illum_scene_load_gltf(path, &o, &s);
     if (r != ILLUM_OK || cap.errors || cap.warnings) print_error("%s", cap.text);
@@ -221,8 +208,8 @@ static void test_non_finite_refused(void **state) {
     s->materials[1].ks[1] = NAN; /* JSON cannot hold it */
     char p[256];
     tmp_path(p, sizeof p, "nan.gltf");
-    capture cap = {0};
-    illum_logger log = {capture_fn, &cap};
+    support_log cap = {0};
+    illum_logger log = {support_log_fn, &cap};
     assert_int_equal(illum_scene_write_gltf(s, p, &log), ILLUM_INVALID_ARGUMENT);
     assert_non_null(strstr(cap.text, "material 1"));
     s->materials[1].ks[1] = 0.5f;
@@ -235,8 +222,8 @@ static void test_non_finite_refused(void **state) {
 static void test_failure_leaves_no_file(void **state) {
     (void)state;
     illum_scene *s = make_scene();
-    capture cap = {0};
-    illum_logger log = {capture_fn, &cap};
+    support_log cap = {0};
+    illum_logger log = {support_log_fn, &cap};
     assert_int_equal(illum_scene_write_gltf(s, "/nonexistent/dir/x.gltf", &log), ILLUM_IO_ERROR);
     assert_non_null(strstr(cap.text, "/nonexistent/dir/x.bin"));
     /* x.bin is a folder: the .bin cannot be renamed into place; then

@@ -694,24 +694,6 @@ static void far_from_origin(void **state) {
 
 /* ---- Geometry: crossing w = 0, behind the eye --------------------------------- */
 
-/* Does the ray from the eye through image point (px, py) hit triangle v
- * (view space) at a depth in [near, far]? */
-static bool ray_hits(double v[3][3], double px, double py, double ty, double a, int w, int h,
-                     double near, double far) {
-    double d[3] = {(2.0 * px / w - 1.0) * ty * a, (1.0 - 2.0 * py / h) * ty, -1.0};
-    double e1[3], e2[3], pv[3], tv[3], qv[3];
-    for (int k = 0; k < 3; k++) e1[k] = v[1][k] - v[0][k], e2[k] = v[2][k] - v[0][k];
-    pv[0] = d[1] * e2[2] - d[2] * e2[1], pv[1] = d[2] * e2[0] - d[0] * e2[2], pv[2] = d[0] * e2[1] - d[1] * e2[0];
-    double det = e1[0] * pv[0] + e1[1] * pv[1] + e1[2] * pv[2];
-    if (fabs(det) < 1e-12) return false;
-    for (int k = 0; k < 3; k++) tv[k] = -v[0][k];
-    double u = (tv[0] * pv[0] + tv[1] * pv[1] + tv[2] * pv[2]) / det;
-    qv[0] = tv[1] * e1[2] - tv[2] * e1[1], qv[1] = tv[2] * e1[0] - tv[0] * e1[2], qv[2] = tv[0] * e1[1] - tv[1] * e1[0];
-    double vv = (d[0] * qv[0] + d[1] * qv[1] + d[2] * qv[2]) / det;
-    double t = (e2[0] * qv[0] + e2[1] * qv[1] + e2[2] * qv[2]) / det;
-    return u >= 0 && vv >= 0 && u + vv <= 1 && t >= near && (far == 0 || t <= far);
-}
-
 /* Random triangles around the eye — across w = 0, across the near plane,
  * wholly behind — with near planes from 1e-4 and infinite far planes: a
  * pixel is drawn exactly when its ray hits, wherever the answer is the
@@ -753,15 +735,15 @@ static void w0_and_behind_eye(void **state) {
         illum_renderer_image(r, &im);
         for (int y = 0; y < H; y++)
             for (int x = 0; x < W; x++) {
-                bool c = ray_hits(v, x + 0.5, y + 0.5, ty, asp, W, H, near, far), same = true;
+                bool c = support_ray_hits(v, x + 0.5, y + 0.5, ty, asp, W, H, near, far), same = true;
                 const double o[4][2] = {{0.02, 0}, {-0.02, 0}, {0, 0.02}, {0, -0.02}};
                 for (int q = 0; q < 4 && same; q++)
-                    same = ray_hits(v, x + 0.5 + o[q][0], y + 0.5 + o[q][1], ty, asp, W, H, near, far) == c;
+                    same = support_ray_hits(v, x + 0.5 + o[q][0], y + 0.5 + o[q][1], ty, asp, W, H, near, far) == c;
                 if (!same) continue;
                 bool drawn = im.rgba[4 * (y * W + x) + 3] == 1.0f;
                 if (drawn != c) { /* a hit within 1e-5 of the near plane is the depth's to decide */
-                    bool near_edge = ray_hits(v, x + 0.5, y + 0.5, ty, asp, W, H, near * (1 - 1e-5), far) !=
-                                     ray_hits(v, x + 0.5, y + 0.5, ty, asp, W, H, near * (1 + 1e-5), far);
+                    bool near_edge = support_ray_hits(v, x + 0.5, y + 0.5, ty, asp, W, H, near * (1 - 1e-5), far) !=
+                                     support_ray_hits(v, x + 0.5, y + 0.5, ty, asp, W, H, near * (1 + 1e-5), far);
                     if (!near_edge)
                         fail_msg("%s (near %g far %g, %d behind): pixel (%d, %d) drawn %d, ray %d", what,
                                  near, far, nbehind, x, y, drawn, c);
