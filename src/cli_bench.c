@@ -26,8 +26,10 @@ static const char USAGE[] =
     "Prints one JSON line: median_ms, min_ms, max_ms, mean_ms, frame_ms (every\n"
     "timed frame), first_frame_ms, load_ms (building the scene, not timed),\n"
     "triangles, triangles_front, fragments, pixels_covered, pixels_shaded,\n"
-    "mtri_per_s, mfrag_per_s, the median time of each stage (stage_ms), the\n"
-    "skips (skipped), isa, kernel, threads and peak_rss_mb.\n";
+    "vertices_lit, triangles_lit, kernel_batches, batches_specular,\n"
+    "batches_spot, batches_emissive, mtri_per_s, mfrag_per_s, the median time\n"
+    "of each stage (stage_ms), the skips (skipped; specular, spot and\n"
+    "emission in kernel batches), isa, kernel, threads and peak_rss_mb.\n";
 
 static double now_ms(void) {
     struct timespec ts;
@@ -129,22 +131,29 @@ int cli_bench(int argc, char **argv) {
                first_ms, load_ms);
         printf("\"triangles\":%llu,\"triangles_front\":%llu,\"fragments\":%llu,\"pixels_covered\":%llu,"
                "\"pixels_shaded\":%llu,\"vertices_lit\":%llu,\"triangles_lit\":%llu,"
-               "\"mtri_per_s\":%.3f,\"mfrag_per_s\":%.3f,",
+               "\"kernel_batches\":%llu,\"batches_specular\":%llu,\"batches_spot\":%llu,"
+               "\"batches_emissive\":%llu,\"mtri_per_s\":%.3f,\"mfrag_per_s\":%.3f,",
                (unsigned long long)st.triangles, (unsigned long long)st.triangles_front,
                (unsigned long long)st.fragments, (unsigned long long)st.pixels_covered,
                (unsigned long long)st.pixels_shaded, (unsigned long long)st.vertices_lit,
-               (unsigned long long)st.triangles_lit, st.triangles / (med * 1e3), st.fragments / (med * 1e3));
+               (unsigned long long)st.triangles_lit, (unsigned long long)st.kernel_batches,
+               (unsigned long long)st.batches_specular, (unsigned long long)st.batches_spot,
+               (unsigned long long)st.batches_emissive, st.triangles / (med * 1e3),
+               st.fragments / (med * 1e3));
         printf("\"stage_ms\":{\"transform\":%.3f,\"setup\":%.3f,\"raster\":%.3f,\"resolve\":%.3f,"
                "\"shade\":%.3f},",
                smed[0], smed[1], smed[2], smed[3], smed[4]);
         printf("\"skipped\":{\"instances\":%llu,\"instance_triangles\":%llu,\"outside\":%llu,\"back\":%llu,"
-               "\"empty\":%llu,\"nonfinite\":%llu,\"clipped\":%llu,\"bands_empty\":%llu,\"bands\":%llu},"
+               "\"empty\":%llu,\"nonfinite\":%llu,\"clipped\":%llu,\"bands_empty\":%llu,\"bands\":%llu,"
+               "\"specular\":%llu,\"spot\":%llu,\"emission\":%llu},"
                "\"flushes\":%llu,",
                (unsigned long long)st.instances_culled, (unsigned long long)st.triangles_culled,
                (unsigned long long)st.triangles_outside, (unsigned long long)st.triangles_back,
                (unsigned long long)st.triangles_empty, (unsigned long long)st.triangles_nonfinite,
                (unsigned long long)st.triangles_clipped, (unsigned long long)st.bands_empty,
-               (unsigned long long)st.bands, (unsigned long long)st.flushes);
+               (unsigned long long)st.bands, (unsigned long long)(st.kernel_batches - st.batches_specular),
+               (unsigned long long)(st.kernel_batches - st.batches_spot),
+               (unsigned long long)(st.kernel_batches - st.batches_emissive), (unsigned long long)st.flushes);
         printf("\"isa\":\"%s\",\"kernel\":\"%s\",\"threads\":%d,\"peak_rss_mb\":%.1f,\"frame_ms\":[",
                illum_isa_name(st.isa), st.kernel, st.threads, ru.ru_maxrss / 1024.0);
         for (long k = 0; k < frames; k++) printf("%s%.3f", k ? "," : "", ms[k]);

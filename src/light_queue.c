@@ -9,7 +9,7 @@ void light_queue_init(light_queue *q, const light_env *env, light_batch_fn fn, b
     q->env = env;
     q->fn = fn;
     q->reference = reference;
-    q->evaluated = 0;
+    q->evaluated = q->batches = q->batches_specular = q->batches_spot = q->batches_emissive = 0;
 }
 
 /* The lanes past n up to the widest vector (16) get copies of the last
@@ -26,12 +26,17 @@ static void pad_lanes(light_batch *b, int n) {
 void light_queue_flush(light_queue *q) {
     if (q->n == 0) return;
     pad_lanes(&q->batch, q->n);
-    q->fn(q->env, &q->batch, q->n);
+    unsigned ran = q->fn(q->env, &q->batch, q->n);
+    q->batches++;
+    q->batches_specular += (ran & LIGHT_RAN_SPECULAR) != 0;
+    q->batches_spot += (ran & LIGHT_RAN_SPOT) != 0;
     for (int i = 0; i < q->n; i++)
         for (int c = 0; c < 3; c++) q->dst[i][c] = q->batch.out[c][i];
-    if (q->any_emissive)
+    if (q->any_emissive) {
         for (int i = 0; i < q->n; i++)
             for (int c = 0; c < 3; c++) q->dst[i][c] += q->emissive[i][c];
+        q->batches_emissive++;
+    }
     q->any_emissive = false;
     q->evaluated += (uint64_t)q->n;
     q->n = 0;

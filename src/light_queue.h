@@ -21,7 +21,14 @@ typedef struct light_queue {
     const light_env *env;
     light_batch_fn fn;
     bool reference;
-    uint64_t evaluated;
+    /* What the queue handed on since init: its owner's alone (one queue a
+     * worker), summed by render.c at the end of the frame. Own cache line,
+     * so no other worker's writes share it. */
+    _Alignas(ILLUM_ALIGN) uint64_t evaluated; /* points lit: lanes given to the kernel, or light_ref calls */
+    uint64_t batches;          /* kernel calls (the reference path makes none) */
+    uint64_t batches_specular; /* … that reported LIGHT_RAN_SPECULAR */
+    uint64_t batches_spot;     /* … that reported LIGHT_RAN_SPOT */
+    uint64_t batches_emissive; /* … with emission added after them (the others skip that pass) */
 } light_queue;
 
 void light_queue_init(light_queue *q, const light_env *env, light_batch_fn fn, bool reference);

@@ -545,6 +545,14 @@ int cli_render(int argc, char **argv) {
                    (unsigned long long)st.fragments, (unsigned long long)st.pixels_covered,
                    (unsigned long long)st.pixels_shaded, (unsigned long long)st.vertices_lit,
                    (unsigned long long)st.triangles_lit);
+            printf("  kernel batches %llu: specular in %llu (skipped in %llu), spot code in %llu "
+                   "(skipped in %llu), emission in %llu (skipped in %llu)\n",
+                   (unsigned long long)st.kernel_batches, (unsigned long long)st.batches_specular,
+                   (unsigned long long)(st.kernel_batches - st.batches_specular),
+                   (unsigned long long)st.batches_spot,
+                   (unsigned long long)(st.kernel_batches - st.batches_spot),
+                   (unsigned long long)st.batches_emissive,
+                   (unsigned long long)(st.kernel_batches - st.batches_emissive));
             printf("  skipped: %llu instances (%llu triangles) outside the frustum, %llu outside a "
                    "plane, %llu back faces, %llu empty, %llu non-finite; %llu clipped; %llu of "
                    "%llu bands empty; %llu flushes\n",

@@ -75,9 +75,10 @@ static sizes sizes_of(const illum_renderer_desc *d) {
     return z;
 }
 
-/* What each worker owns. */
+/* What each worker owns; each on its own cache lines (the counters below
+ * are its alone, summed in gather_stats). */
 typedef struct worker {
-    light_queue *queue;
+    _Alignas(ILLUM_ALIGN) light_queue *queue;
     xform_verts verts;   /* the vertices of the small mesh it is setting up */
     tri_arena arena;
     tri_bins bins;
@@ -86,7 +87,10 @@ typedef struct worker {
     float *band_rgba;    /* one band's samples' colour (band output or SSAA) */
     float *band_out;     /* one band's pixels (band output with SSAA) */
     setup_stats setup;
-    uint64_t fragments, covered, lit, vertices_lit, bands_empty;
+    uint64_t fragments, covered, bands_empty;
+    uint64_t lit;          /* Phong: pixels (samples) lit, at finish or, reference, at resolve */
+    uint64_t vertices_lit; /* Gouraud: vertices lit after transform and, face-lit, in setup */
+    uint64_t triangles_lit; /* flat: records lit in setup */
     double t_xform, t_setup, t_raster, t_resolve;
     illum_result error;
 } worker;
@@ -352,17 +356,21 @@ illum_result illum_renderer_reserve(illum_renderer *r, const illum_scene *scene)
     if (!xform_verts_reserve(&r->shared, shared_vertices(&r->sz, scene), r->desc.shading == ILLUM_SHADING_GOURAUD, a))
         return ILLUM_OUT_OF_MEMORY;
     bool tints = r->desc.shading == ILLUM_SHADING_PHONG && scene_has_colors(scene);
-    if (tints != r->tints) { /* the records' layout changes: new arenas */
+    /* An arena of capacity 0 is one a failed reserve left in neither
+     * layout: every arena is made again. */
+    bool lost = false;
+    for (int w = 0; w < r->nworkers; w++) lost = lost || r->workers[w].arena.cap == 0;
+    if (tints != r->tints || lost) { /* the records' layout changes: new arenas */
         size_t size = r->sz.arena * setup_attr_size(r->desc.shading, tints);
+        bool ok = true;
         for (int w = 0; w < r->nworkers; w++) {
             illum_free(a, r->workers[w].arena.attrs);
-            if (!(r->workers[w].arena.attrs = illum_alloc(a, size))) {
-                r->workers[w].arena.cap = 0;
-                return ILLUM_OUT_OF_MEMORY;
-            }
-            r->workers[w].arena.cap = r->sz.arena;
+            r->workers[w].arena.attrs = ok ? illum_alloc(a, size) : NULL;
+            ok = ok && r->workers[w].arena.attrs;
         }
-        if (!r->desc.reference && !fb_tints(&r->fb, tints, a)) return ILLUM_OUT_OF_MEMORY;
+        ok = ok && (r->desc.reference || fb_tints(&r->fb, tints, a));
+        for (int w = 0; w < r->nworkers; w++) r->workers[w].arena.cap = ok ? r->sz.arena : 0;
+        if (!ok) return ILLUM_OUT_OF_MEMORY;
         r->tints = tints;
     }
     size_t n = light_env_count(scene);
@@ -438,8 +446,14 @@ static illum_result setup_chunk(illum_renderer *r, int w, chunk *c) {
                     .queue = wk->queue, .alloc = &r->desc.allocator, .out = &wk->arena};
     c->worker = w;
     c->rec_first = wk->arena.count;
+    const uint64_t before = wk->queue->evaluated;
     illum_result res = setup_triangles(&sc, m, xm, v, c->first, c->end);
     light_queue_flush(wk->queue);
+    /* the points setup lit: flat, one a record; Gouraud, the vertices of
+     * the records without vertex normals */
+    uint64_t lit = wk->queue->evaluated - before;
+    if (r->desc.shading == ILLUM_SHADING_FLAT) wk->triangles_lit += lit;
+    else wk->vertices_lit += lit;
     c->rec_end = wk->arena.count;
     const setup_stats *s = &sc.stats;
     wk->setup.front += s->front, wk->setup.nonfinite += s->nonfinite;
@@ -502,6 +516,7 @@ typedef struct band_pass {
     fb *fb;
     int y0, y1;
     uint64_t fragments;
+    uint64_t lit; /* reference Phong: pixels lit at resolve */
     const shade_ctx *sc;
 } band_pass;
 
@@ -516,7 +531,7 @@ static void raster_record(void *ctx, const tri *t, const void *attrs, uint32_t i
 static void resolve_record(void *ctx, const tri *t, const void *attrs, uint32_t id) {
     band_pass *p = ctx;
     if ((t->col1 - t->col0) * (t->row1 - t->row0) <= RESOLVE_BY_RECORD)
-        shade_resolve_record(p->sc, p->fb, t, attrs, id, p->y0, p->y1);
+        p->lit += shade_resolve_record(p->sc, p->fb, t, attrs, id, p->y0, p->y1);
 }
 
 /* Bands taken in turn: raster every binned record, then resolve the band. */
@@ -541,8 +556,9 @@ static void job_raster(void *arg, int w) {
             memcpy(r->ids + (size_t)p.y0 * r->w, r->fb.id + (size_t)p.y0 * r->w,
                    sizeof(uint32_t) * (size_t)(p.y1 - p.y0) * r->w);
         band_records(r, b, resolve_record, &p);
-        shade_resolve(&sc, &r->fb, p.y0, p.y1);
+        p.lit += shade_resolve(&sc, &r->fb, p.y0, p.y1);
         wk->fragments += p.fragments;
+        wk->lit += p.lit;
         wk->t_raster += t1 - t0;
         wk->t_resolve += now_ms() - t1;
     }
@@ -729,11 +745,14 @@ static void gather_stats(illum_renderer *r, double t_frame0, double t_geom, doub
         st->pixels_covered += wk->covered;
         st->pixels_shaded += wk->lit;
         st->vertices_lit += wk->vertices_lit;
+        st->triangles_lit += wk->triangles_lit;
+        st->kernel_batches += wk->queue->batches;
+        st->batches_specular += wk->queue->batches_specular;
+        st->batches_spot += wk->queue->batches_spot;
+        st->batches_emissive += wk->queue->batches_emissive;
         st->bands_empty += wk->bands_empty;
         xf += wk->t_xform, su += wk->t_setup, ra += wk->t_raster, re += wk->t_resolve;
     }
-    if (r->desc.shading == ILLUM_SHADING_FLAT) st->triangles_lit = st->triangles_front;
-    if (r->desc.reference && r->desc.shading == ILLUM_SHADING_PHONG) st->pixels_shaded = st->pixels_covered;
     /* Wall time of the interleaved stages, split by the workers' shares
      * (flushes inside the setup phase count as raster and resolve). */
     double geom = xf + su > 0 ? t_geom : 0;
@@ -756,11 +775,15 @@ illum_result illum_render(illum_renderer *r, const illum_scene *scene) {
     double t0 = now_ms();
     memset(&r->stats, 0, sizeof r->stats);
     illum_result res = illum_renderer_reserve(r, scene);
-    if (res != ILLUM_OK) return res;
+    if (res != ILLUM_OK) {
+        if (res == ILLUM_OUT_OF_MEMORY) clear_image(r); /* as illum.h promises */
+        return res;
+    }
     for (int w = 0; w < r->nworkers; w++) {
         worker *wk = &r->workers[w];
         wk->setup = (setup_stats){0};
-        wk->fragments = wk->covered = wk->lit = wk->vertices_lit = wk->bands_empty = 0;
+        wk->fragments = wk->covered = wk->bands_empty = 0;
+        wk->lit = wk->vertices_lit = wk->triangles_lit = 0;
         wk->t_xform = wk->t_setup = wk->t_raster = wk->t_resolve = 0.0;
         wk->error = ILLUM_OK;
     }

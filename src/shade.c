@@ -98,26 +98,33 @@ static void resolve_flat(const attr_flat *a, const int64_t e[3], float rgb[3], f
 }
 
 /* One pixel i won by record t, e its edge functions there: the attributes
- * into the G-buffer (and Z), and the pixel marked resolved. */
-static void resolve_pixel(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3],
-                          size_t i) {
+ * into the G-buffer (and Z), and the pixel marked resolved. Returns 1 when
+ * the reference Phong lighting ran for it, else 0. */
+static unsigned resolve_pixel(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3],
+                              size_t i) {
     float *z = f->z ? &f->z[i] : NULL;
+    unsigned lit = 0;
     if (ctx->shading == ILLUM_SHADING_PHONG && !ctx->reference) {
         resolve_phong(a, ctx->tints, e, f, i);
     } else {
         float rgb[3];
         if (ctx->shading == ILLUM_SHADING_FLAT) resolve_flat(a, e, rgb, z);
         else if (ctx->shading == ILLUM_SHADING_GOURAUD) resolve_gouraud(ctx, a, e, rgb, z);
-        else resolve_phong_ref(ctx, a, e, rgb, z);
+        else {
+            resolve_phong_ref(ctx, a, e, rgb, z);
+            lit = 1;
+        }
         for (int k = 0; k < 3; k++) f->g[k][i] = rgb[k];
     }
     f->id[i] = FB_RESOLVED;
+    return lit;
 }
 
 /* The edge functions step exactly along a row (integers), so runs of a
  * record's pixels need one evaluation at their start. */
-void shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const void *attrs,
-                          uint32_t id, int y0, int y1) {
+uint64_t shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const void *attrs,
+                              uint32_t id, int y0, int y1) {
+    uint64_t lit = 0;
     int r0 = t->row0 > y0 ? t->row0 : y0, r1 = t->row1 < y1 ? t->row1 : y1;
     int64_t de[3];
     interp_edge_steps(t, de);
@@ -126,12 +133,14 @@ void shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const void 
         int64_t e[3];
         interp_edges(t, t->col0, y, e);
         for (int x = t->col0; x < t->col1; x++, e[0] += de[0], e[1] += de[1], e[2] += de[2])
-            if (f->id[row + (size_t)x] == id) resolve_pixel(ctx, f, attrs, e, row + (size_t)x);
+            if (f->id[row + (size_t)x] == id) lit += resolve_pixel(ctx, f, attrs, e, row + (size_t)x);
     }
+    return lit;
 }
 
-void shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1) {
+uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1) {
     const size_t stride = setup_attr_size(ctx->shading, ctx->tints);
+    uint64_t lit = 0;
     for (int y = y0; y < y1; y++) {
         size_t row = (size_t)y * (size_t)f->width;
         uint32_t run = FB_EMPTY; /* the record of the pixel before, with its edges */
@@ -153,15 +162,17 @@ void shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1) {
                 interp_edge_steps(t, de);
                 run = id;
             }
-            resolve_pixel(ctx, f, a, e, i);
+            lit += resolve_pixel(ctx, f, a, e, i);
             e[0] += de[0], e[1] += de[1], e[2] += de[2];
         }
     }
+    return lit;
 }
 
 uint64_t shade_finish(const shade_ctx *ctx, light_queue *q, fb *f, int y0, int y1, float *rgba,
                       uint64_t *lit) {
     const bool phong = ctx->shading == ILLUM_SHADING_PHONG && !ctx->reference;
+    const uint64_t before = q->evaluated;
     uint64_t covered = 0;
     for (int y = y0; y < y1; y++) {
         size_t row = (size_t)y * (size_t)f->width;
@@ -188,6 +199,6 @@ uint64_t shade_finish(const shade_ctx *ctx, light_queue *q, fb *f, int y0, int y
         }
     }
     light_queue_flush(q);
-    *lit = phong ? covered : 0;
+    *lit = q->evaluated - before; /* the lanes the queue gave the kernel */
     return covered;
 }

@@ -32,21 +32,25 @@ typedef struct shade_ctx {
     const light_env *env;    /* reference Phong */
 } shade_ctx;
 
-/* Resolves rows [y0, y1): each pixel whose id names a record. */
-void shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1);
+/* Resolves rows [y0, y1): each pixel whose id names a record. Returns the
+ * pixels the reference Phong lighting ran for (0 on the other paths): a
+ * pixel resolved again after a flush, because a nearer record won it, is
+ * lit again. */
+uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1);
 
 /* Resolves the pixels of rows [y0, y1) that record id (t, its attributes)
  * won: the same work as shade_resolve, walking the record's box instead of
  * the image, so that records are read in order rather than at random. */
-void shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const void *attrs,
-                          uint32_t id, int y0, int y1);
+uint64_t shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const void *attrs,
+                              uint32_t id, int y0, int y1);
 
 /* The frame's last pass over rows [y0, y1): the colour of each resolved
  * pixel (Phong: the kernel, through q, from the G-buffer; otherwise the
  * resolved colour) with A = 1, and the background with A = 0 (Z +inf) where
  * nothing is drawn, into
  * rgba (rows y0 … y1 − 1, 4 floats a pixel). Returns the covered pixels;
- * *lit the ones the kernel ran for. */
+ * *lit the points q lit meanwhile (the lanes it gave the kernel: one per
+ * resolved pixel in Phong, 0 otherwise). */
 uint64_t shade_finish(const shade_ctx *ctx, light_queue *q, fb *f, int y0, int y1, float *rgba,
                       uint64_t *lit);
 

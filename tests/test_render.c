@@ -450,6 +450,239 @@ static void emission_and_vertex_colours(void **state) {
         }
 }
 
+/* ---- Statistics: counted where the work happens ------------------------- */
+
+/* A frame of desc (threads and forced flushes as given: flush_records 0 =
+ * the default) and its statistics. */
+static void stats_of(const illum_scene *s, const illum_renderer_desc *d, size_t flush_records,
+                     illum_stats *st) {
+    illum_renderer *r;
+    assert_int_equal(illum_renderer_create(d, &r), ILLUM_OK);
+    if (flush_records) render_set_flush(r, flush_records, 1);
+    assert_int_equal(illum_render(r, s), ILLUM_OK);
+    illum_renderer_stats(r, st);
+    illum_renderer_destroy(r);
+}
+
+/* A k × k grid of quads over [−1.6, 1.6] × [−1.2, 1.2] at z (shifted by dx),
+ * each quad its own 4 vertices with normal +Z (none when !normals); wound
+ * counter-clockwise seen from +Z, or clockwise when reversed. */
+static void add_grid(illum_scene *s, uint32_t material, int k, float z, float dx, bool reversed,
+                     bool normals) {
+    enum { KMAX = 4 };
+    float pos[KMAX * KMAX * 4 * 3], nrm[KMAX * KMAX * 4 * 3];
+    uint32_t idx[KMAX * KMAX * 6];
+    assert_true(k >= 1 && k <= KMAX);
+    uint32_t v = 0, n = 0;
+    for (int j = 0; j < k; j++)
+        for (int i = 0; i < k; i++) {
+            float x0 = dx - 1.6f + 3.2f * i / k, x1 = dx - 1.6f + 3.2f * (i + 1) / k;
+            float y0 = -1.2f + 2.4f * j / k, y1 = -1.2f + 2.4f * (j + 1) / k;
+            const float c[4][2] = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+            for (int q = 0; q < 4; q++) {
+                float *p = &pos[3 * (v + (uint32_t)q)], *nn = &nrm[3 * (v + (uint32_t)q)];
+                p[0] = c[q][0], p[1] = c[q][1], p[2] = z;
+                nn[0] = 0.0f, nn[1] = 0.0f, nn[2] = 1.0f;
+            }
+            const uint32_t ccw[6] = {0, 1, 2, 0, 2, 3}, cw[6] = {0, 2, 1, 0, 3, 2};
+            for (int q = 0; q < 6; q++) idx[n++] = v + (reversed ? cw : ccw)[q];
+            v += 4;
+        }
+    illum_mesh m = {.positions = pos, .normals = normals ? nrm : NULL, .indices = idx,
+                    .vertex_count = v, .index_count = n, .material = material};
+    assert_int_equal(illum_scene_add_mesh(s, &m), ILLUM_OK);
+}
+
+static illum_scene *stats_scene(const illum_material *mat) {
+    illum_scene *s;
+    assert_int_equal(illum_scene_create(NULL, &s), ILLUM_OK);
+    illum_light sun = {.type = ILLUM_LIGHT_DIRECTIONAL, .color = {1, 1, 1}, .intensity = 1,
+                       .direction = {0.3f, -0.3f, -0.9f}};
+    assert_int_equal(illum_scene_add_light(s, &sun), ILLUM_OK);
+    illum_camera cam = {.projection = ILLUM_PROJECTION_PERSPECTIVE,
+                        .yfov = (float)(40.0 * 3.14159265358979323846 / 180.0), .znear = 0.1f, .zfar = 100.0f};
+    assert_int_equal(illum_camera_look_at((const float[3]){0, 0, 5}, (const float[3]){0, 0, 0}, NULL, &cam),
+                     ILLUM_OK);
+    assert_int_equal(illum_scene_set_camera(s, &cam), ILLUM_OK);
+    uint32_t mi;
+    assert_int_equal(illum_scene_add_material(s, mat, &mi), ILLUM_OK);
+    assert_int_equal(mi, 0);
+    return s;
+}
+
+/* overdraw-8: eight screen-filling layers, drawn farthest first so that
+ * every fragment passes the depth test; Phong lights each pixel once
+ * (visibility before shading): W × H lanes, or (nW)(nH) with SSAA n. The
+ * reference path lights at resolve, so when each layer is flushed on its
+ * own it lights every layer's pixels: then 8 W H. */
+static void stats_overdraw_shades_each_pixel_once(void **state) {
+    (void)state;
+    enum { L = 8 };
+    illum_scene *s;
+    assert_int_equal(illum_scene_generate("overdraw-8", NULL, &s), ILLUM_OK);
+    for (int n = 1; n <= 2; n++)
+        for (int threads = 1; threads <= 3; threads += 2) {
+            illum_stats st;
+            stats_of(s, &(illum_renderer_desc){.width = W, .height = H, .ssaa = n, .threads = threads}, 0, &st);
+            const uint64_t samples = (uint64_t)W * H * (uint64_t)(n * n);
+            assert_int_equal(st.fragments, L * samples);
+            assert_int_equal(st.pixels_covered, samples);
+            assert_int_equal(st.pixels_shaded, samples);
+            assert_int_equal(st.vertices_lit, 0);
+            assert_int_equal(st.triangles_lit, 0);
+            /* batches of 64 within each band's rows, so at least samples / 64 */
+            assert_true(st.kernel_batches >= (samples + 63) / 64 && st.kernel_batches <= samples);
+        }
+    illum_scene_destroy(s);
+
+    /* the same layers as meshes of their own, a flush after each */
+    s = stats_scene(&MAT);
+    for (int m = L - 1; m >= 0; m--) {
+        float pos[12], nrm[12] = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
+        const float c[4][2] = {{-10, -10}, {10, -10}, {10, 10}, {-10, 10}};
+        for (int q = 0; q < 4; q++) pos[3 * q] = c[q][0], pos[3 * q + 1] = c[q][1], pos[3 * q + 2] = -0.1f * m;
+        const uint32_t idx[6] = {0, 1, 2, 0, 2, 3};
+        illum_mesh mesh = {.positions = pos, .normals = nrm, .indices = idx, .vertex_count = 4, .index_count = 6};
+        assert_int_equal(illum_scene_add_mesh(s, &mesh), ILLUM_OK);
+    }
+    for (int ref = 0; ref < 2; ref++) {
+        illum_stats st;
+        stats_of(s, &(illum_renderer_desc){.width = W, .height = H, .threads = 2, .reference = ref}, 1, &st);
+        assert_true(st.flushes >= L);
+        assert_int_equal(st.fragments, (uint64_t)L * W * H);
+        assert_int_equal(st.pixels_covered, (uint64_t)W * H);
+        assert_int_equal(st.pixels_shaded, (ref ? (uint64_t)L : 1u) * W * H);
+        if (ref) assert_int_equal(st.kernel_batches, 0);
+    }
+    illum_scene_destroy(s);
+}
+
+/* Flat lights each record setup writes, once, hidden or not; nothing that
+ * setup drops. Gouraud lights every vertex of each mesh inside the frustum
+ * (before culling; twice for a double-sided material) and, for a mesh
+ * without normals, the three vertices of each record in setup. The counts
+ * come from the scene as built, not from the renderer's other counters. */
+static void stats_lit_where_lit(void **state) {
+    (void)state;
+    illum_material two = MAT;
+    two.double_sided = true;
+    illum_scene *s = stats_scene(&MAT);
+    uint32_t m2;
+    assert_int_equal(illum_scene_add_material(s, &two, &m2), ILLUM_OK);
+    add_grid(s, 0, 4, 0.0f, 0, false, true);    /* A: 32 front triangles */
+    add_grid(s, 0, 4, -0.5f, 0, false, true);   /* B: 32 front, hidden behind A */
+    add_grid(s, 0, 4, 0.5f, 0, true, true);     /* C: 32 back faces, culled */
+    add_grid(s, m2, 1, 0.3f, 0, true, true);    /* D: 2 back faces, double-sided: drawn */
+    add_grid(s, 0, 4, 0.0f, 100.0f, false, true); /* E: outside the frustum */
+    add_grid(s, 0, 1, 0.4f, 0, false, false);   /* G: 2 front, no normals */
+    const float line[9] = {-1, 0, 0, 0, 0, 0, 1, 0, 0}, up[9] = {0, 0, 1, 0, 0, 1, 0, 0, 1};
+    const uint32_t tri3[3] = {0, 1, 2};
+    illum_mesh f = {.positions = line, .normals = up, .indices = tri3, .vertex_count = 3, .index_count = 3};
+    assert_int_equal(illum_scene_add_mesh(s, &f), ILLUM_OK); /* F: zero area */
+    const uint64_t records = 32 + 32 + 2 + 2;
+    const uint64_t vertices = 64 + 64 + 64 + 2 * 4 + 3 /* after transform */ + 3 * 2 /* G, in setup */;
+
+    for (int ref = 0; ref < 2; ref++)
+        for (int threads = 1; threads <= 3; threads += 2)
+            for (size_t flush = 0; flush <= 1; flush++) {
+                illum_stats st;
+                illum_renderer_desc d = {.width = W, .height = H, .threads = threads, .reference = ref,
+                                         .shading = ILLUM_SHADING_FLAT};
+                stats_of(s, &d, flush, &st);
+                assert_int_equal(st.instances_culled, 1);
+                assert_int_equal(st.triangles_back, 32);
+                assert_int_equal(st.triangles_empty, 1);
+                assert_int_equal(st.triangles_front, records);
+                assert_int_equal(st.triangles_lit, records);
+                assert_int_equal(st.vertices_lit, 0);
+                assert_int_equal(st.pixels_shaded, 0);
+                if (ref) assert_int_equal(st.kernel_batches, 0);
+                else assert_true(st.kernel_batches >= 2 && st.kernel_batches <= records);
+
+                d.shading = ILLUM_SHADING_GOURAUD;
+                stats_of(s, &d, flush, &st);
+                assert_int_equal(st.triangles_front, records);
+                assert_int_equal(st.vertices_lit, vertices);
+                assert_int_equal(st.triangles_lit, 0);
+                assert_int_equal(st.pixels_shaded, 0);
+
+                d.shading = ILLUM_SHADING_PHONG;
+                stats_of(s, &d, flush, &st);
+                assert_int_equal(st.vertices_lit, 0);
+                assert_int_equal(st.triangles_lit, 0);
+                assert_true(st.pixels_covered > W * H / 2);
+                if (ref && flush) /* D and G, flushed after A, are lit again where they cover it */
+                    assert_true(st.pixels_shaded > st.pixels_covered + W * H / 2);
+                else
+                    assert_int_equal(st.pixels_shaded, st.pixels_covered); /* lit once */
+            }
+    illum_scene_destroy(s);
+}
+
+/* The kernel's optional work, batch by batch as the kernel reports it:
+ * k_s = 0 everywhere runs no specular batch, k_s > 0 on every point runs
+ * it in every batch; the spot path in every batch of a frame with a spot
+ * light and in none without; emission added to every batch of an emitting
+ * material and to none otherwise. Every ISA this CPU runs, every mode. */
+static void stats_kernel_work_skipped(void **state) {
+    (void)state;
+    illum_material dull = MAT, glow = MAT;
+    for (int c = 0; c < 3; c++) dull.ks[c] = 0.0f, glow.emissive[c] = 0.25f;
+    const illum_material *mats[3] = {&dull, &MAT, &glow};
+    illum_scene *spheres[3], *overdraw;
+    for (int k = 0; k < 3; k++) spheres[k] = support_sphere_scene(16, mats[k], NULL, 3.0, 0);
+    assert_int_equal(illum_scene_generate("overdraw-8", NULL, &overdraw), ILLUM_OK);
+    /* two meshes of one chunk each, k_s = 0 and k_s > 0 (behind, seen to
+     * the right of the first): flat lights each in a batch of its own
+     * (setup flushes the queue after a chunk) */
+    illum_scene *mixed = stats_scene(&dull);
+    uint32_t shiny;
+    assert_int_equal(illum_scene_add_material(mixed, &MAT, &shiny), ILLUM_OK);
+    add_grid(mixed, 0, 4, 0.0f, 0, false, true);
+    add_grid(mixed, shiny, 4, -0.5f, 2.0f, false, true);
+    int isas = 0;
+    for (int isa = ILLUM_ISA_SCALAR; isa < ILLUM_ISA_COUNT; isa++) {
+        if (!light_isa_supported((illum_isa)isa)) continue;
+        isas++;
+        for (int mode = ILLUM_SHADING_FLAT; mode <= ILLUM_SHADING_PHONG; mode++) {
+            illum_renderer_desc d = {.width = W, .height = H, .threads = 2, .isa = (illum_isa)isa,
+                                     .shading = (illum_shading)mode};
+            illum_stats st[3], so, sm;
+            for (int k = 0; k < 3; k++) {
+                stats_of(spheres[k], &d, 0, &st[k]);
+                assert_true(st[k].kernel_batches > 0);
+                assert_int_equal(st[k].batches_spot, st[k].kernel_batches); /* a spot light */
+                assert_int_equal(st[k].batches_emissive, k == 2 ? st[k].kernel_batches : 0);
+                assert_int_equal(st[k].kernel_batches, st[0].kernel_batches);
+            }
+            assert_int_equal(st[0].batches_specular, 0);
+            assert_int_equal(st[1].batches_specular, st[1].kernel_batches);
+            stats_of(overdraw, &d, 0, &so);
+            assert_true(so.kernel_batches > 0);
+            assert_int_equal(so.batches_spot, 0); /* a sun and two point lights */
+            assert_int_equal(so.batches_specular, so.kernel_batches);
+            d.threads = 1;
+            stats_of(mixed, &d, 0, &sm);
+            if (mode == ILLUM_SHADING_FLAT) {
+                assert_int_equal(sm.kernel_batches, 2);
+                assert_int_equal(sm.batches_specular, 1);
+            }
+            assert_true(sm.batches_specular > 0 && sm.batches_specular < sm.kernel_batches);
+            assert_int_equal(sm.batches_spot, 0);
+        }
+    }
+    assert_true(isas >= 1);
+    /* the reference path runs no kernel batch */
+    illum_stats sr;
+    stats_of(spheres[1], &(illum_renderer_desc){.width = W, .height = H, .reference = true}, 0, &sr);
+    assert_int_equal(sr.kernel_batches, 0);
+    assert_int_equal(sr.batches_specular, 0);
+    assert_int_equal(sr.pixels_shaded, sr.pixels_covered);
+    for (int k = 0; k < 3; k++) illum_scene_destroy(spheres[k]);
+    illum_scene_destroy(overdraw);
+    illum_scene_destroy(mixed);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(edge_cases),
@@ -460,6 +693,9 @@ int main(void) {
         cmocka_unit_test(ssaa_is_the_box_filter_of_a_larger_render),
         cmocka_unit_test(rerender_matches_separate_scenes),
         cmocka_unit_test(emission_and_vertex_colours),
+        cmocka_unit_test(stats_overdraw_shades_each_pixel_once),
+        cmocka_unit_test(stats_lit_where_lit),
+        cmocka_unit_test(stats_kernel_work_skipped),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

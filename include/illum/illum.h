@@ -358,7 +358,10 @@ void illum_renderer_image(const illum_renderer *renderer, illum_image *image);
 
 /* What the last frame did: counts, what each skip removed, and the
  * wall-clock milliseconds of each stage (stages that run interleaved on
- * the workers are split by the time the workers spent in each). */
+ * the workers are split by the time the workers spent in each). Every
+ * count is taken where the work happens, by the worker doing it, and
+ * summed when the frame ends. With SSAA n, "pixels" are samples of the
+ * n·width × n·height grid (up to n² a pixel). */
 typedef struct illum_stats {
     uint64_t triangles;           /* submitted */
     uint64_t triangles_front;     /* records left for raster after every skip below */
@@ -370,10 +373,27 @@ typedef struct illum_stats {
     uint64_t triangles_nonfinite; /* a vertex not finite (dropped, SHADING.md §6) */
     uint64_t triangles_clipped;   /* went through the homogeneous clipper */
     uint64_t fragments;           /* samples that passed the depth test */
-    uint64_t pixels_covered;
-    uint64_t pixels_shaded;       /* pixels the lighting kernel ran for (Phong) */
-    uint64_t vertices_lit;        /* kernel evaluations per vertex (Gouraud) */
-    uint64_t triangles_lit;       /* kernel evaluations per triangle (flat) */
+    uint64_t pixels_covered;      /* samples drawn (A = 1) */
+    /* Points lit. The kernel lights each point once: these count the lanes
+     * handed to it (or, on the reference path, the double evaluations).
+     * Phong: pixels lit — each visible sample once, whatever the overdraw;
+     * on the reference path lighting runs at resolve, so a sample that a
+     * nearer triangle wins after a flush is lit again. Gouraud: vertices
+     * lit after transform (twice for a double-sided material) and, for
+     * triangles without vertex normals, the vertices of each record lit
+     * with its face normal in setup. Flat: the records lit in setup, one
+     * each, hidden or not. Each is 0 in the other modes. */
+    uint64_t pixels_shaded;
+    uint64_t vertices_lit;
+    uint64_t triangles_lit;
+    /* Kernel batches (up to 64 points each, every mode; the reference path
+     * runs none) and which optional work each ran, as the kernel reports
+     * it; kernel_batches − batches_X is the work skipped. */
+    uint64_t kernel_batches;
+    uint64_t batches_specular;    /* the specular term ran (some k_s ≠ 0 in the batch) */
+    uint64_t batches_spot;        /* ran the path with spot-light code (the frame has a
+                                     spot light; the other paths leave it out) */
+    uint64_t batches_emissive;    /* emission was added (some point's material emits) */
     uint64_t bands, bands_empty;  /* bands of rows, and those with nothing in them */
     uint64_t flushes;             /* times the records were rasterised and resolved */
     int threads;
