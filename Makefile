@@ -2,8 +2,11 @@
 #
 #   make            build/illum and build/libillum.a
 #   make run        install missing Debian packages, build, render the board
-#   make test       the same set-up, then every test: plain, under ASan+UBSan,
-#                   and a warnings-as-errors build with clang
+#   make test       the same set-up, then every test: plain (with the check
+#                   for estimate instructions), under ASan+UBSan, under
+#                   ThreadSanitizer, the clang build (warnings as errors, the
+#                   golden images and the kernels), NEON and the aarch64 core
+#                   under qemu-user, the core on a bare-metal Cortex-M4F
 #   make deps       install missing Debian packages (apt-get; root or sudo)
 #   make install    PREFIX=/usr/local DESTDIR=
 #
@@ -25,8 +28,12 @@ DEB_PACKAGES = build-essential pkg-config libopenexr-dev libcglm-dev libcmocka-d
 WARN     = -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes -Wmissing-prototypes
 CPPFLAGS = -Iinclude -Isrc $(shell pkg-config --cflags cglm)
 # -fno-math-errno: no libm call for sqrt and lrint (illum never reads errno).
-CFLAGS   = -std=c11 $(OPT) -g $(WARN) -D_POSIX_C_SOURCE=200809L -fno-math-errno
-CXXFLAGS = -std=c++17 $(OPT) -g -Wall -Wextra -Wpedantic
+# -ffp-contract=off: a*b + c rounds twice unless the code says fma (clang
+# and gcc for non-ISO modes would fuse it where the target has FMA), so an
+# image is the same on every compiler and CPU (SHADING.md §8).
+FPFLAGS  = -fno-math-errno -ffp-contract=off
+CFLAGS   = -std=c11 $(OPT) -g $(WARN) -D_POSIX_C_SOURCE=200809L $(FPFLAGS)
+CXXFLAGS = -std=c++17 $(OPT) -g -Wall -Wextra -Wpedantic $(FPFLAGS)
 ifneq ($(SANITIZE),)
 SANFLAGS = -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 endif
@@ -128,12 +135,32 @@ run: deps
 test: deps
 	@$(MAKE) --no-print-directory check
 	@$(MAKE) --no-print-directory test-asan
+	@$(MAKE) --no-print-directory test-tsan
 	@$(MAKE) --no-print-directory test-clang
 	@$(MAKE) --no-print-directory test-neon
 	@$(MAKE) --no-print-directory test-core-aarch64
+	@$(MAKE) --no-print-directory test-cortexm
+
+# $(call no_estimates,OBJDUMP,FILE): fails when FILE (an object, archive or
+# program) holds an estimate instruction, whose bits the architecture leaves
+# to the implementation (SHADING.md §8, Determinism): x86 rcp/rsqrt in
+# their SSE, VEX and AVX-512 (14, 28) forms, AArch64 frecpe/frsqrte and
+# their Newton steps.
+ESTIMATE_INSNS = v?(rcp|rsqrt)(ps|ss|14ps|14ss|14pd|14sd|28ps|28ss)|frecpe|frsqrte|frecps|frsqrts
+define no_estimates
+	@found=$$($(1) -d --no-show-raw-insn $(2) | grep -E '^\s*[0-9a-f]+:\s+($(ESTIMATE_INSNS))\s'); \
+	if [ -n "$$found" ]; then \
+	    echo "$(2): estimate instructions (their results differ between CPUs):"; \
+	    echo "$$found" | head -20; exit 1; \
+	fi; echo "$(2): no estimate instruction"
+endef
+
+.PHONY: check-estimates
+check-estimates: $(BUILD)/libillum.a
+	$(call no_estimates,objdump,$<)
 
 # Every test binary in BUILD, run in turn; stops at the first failure.
-check: $(TESTS) $(BUILD)/illum
+check: $(TESTS) $(BUILD)/illum check-estimates
 	@for t in $(TESTS); do \
 	    echo "== $$t"; ILLUM=$(BUILD)/illum $$t || exit 1; \
 	done
@@ -141,10 +168,37 @@ check: $(TESTS) $(BUILD)/illum
 test-asan:
 	@$(MAKE) --no-print-directory BUILD=build/asan SANITIZE=1 OPT=-O1 check
 
-# Warnings as errors with clang (gcc's are checked by the plain build).
+# ThreadSanitizer over the tests that run the workers (TSan and ASan cannot
+# share a build): render, determinism (through the CLI), memory, and stress
+# at small counts, in build/tsan. halt_on_error: the first race fails.
+.PHONY: test-tsan
+TSAN_TESTS = test_render test_determinism test_memory test_stress
+test-tsan:
+	@$(MAKE) --no-print-directory BUILD=build/tsan OPT=-O1 \
+	    SANFLAGS="-fsanitize=thread -fno-omit-frame-pointer" \
+	    build/tsan/illum $(TSAN_TESTS:%=build/tsan/tests/%)
+	@for t in $(TSAN_TESTS); do \
+	    echo "== build/tsan/tests/$$t (TSan)"; \
+	    TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" ILLUM=build/tsan/illum \
+	    ILLUM_STRESS_TRANSFORMS=40 ILLUM_STRESS_SCALE=0.25 build/tsan/tests/$$t || exit 1; \
+	done
+
+# test_faults fails the k-th allocation of a glTF load too: a scene has no
+# allocator hooks, so the library's malloc and operator new calls are
+# wrapped at link time (the wrappers are in the test).
+FAULTS_WRAP = malloc calloc realloc free _Znwm _Znam _ZdlPv _ZdaPv _ZdlPvm _ZdaPvm
+$(BUILD)/tests/test_faults: private LIBS += $(FAULTS_WRAP:%=-Wl,--wrap=%)
+
+# Warnings as errors with clang (gcc's are checked by the plain build), and
+# the tests whose results must not depend on the compiler: the golden
+# images (the hashes gcc's build wrote) and the kernels against the
+# reference.
+CLANG_TESTS = test_golden test_light
 test-clang:
 	@$(MAKE) --no-print-directory BUILD=build/clang CC=clang CXX=clang++ \
-	    WARN="$(WARN) -Werror" all
+	    WARN="$(WARN) -Werror" all $(CLANG_TESTS:%=build/clang/tests/%)
+	@for t in $(CLANG_TESTS); do echo "== build/clang/tests/$$t"; \
+	    ILLUM_TEST_QUICK=1 build/clang/tests/$$t || exit 1; done
 
 # ---- Install --------------------------------------------------------------
 
@@ -165,7 +219,7 @@ clean:
 # ns per shaded pixel for every ISA × accuracy class × 1, 3, 8 lights, one
 # thread; the table on stdout, the rows in build/bench/kernel.json. Built
 # from the light_* objects alone, so it runs while other stages are broken.
-KERNEL_C          = src/light.c src/light_dispatch.c src/light_scalar.c src/light_ref.c
+KERNEL_C          = src/light.c src/light_dispatch.c src/light_scalar.c src/light_ref.c src/detmath.c
 KERNEL_BENCH_OBJS = $(filter $(KERNEL_C:src/%.c=$(BUILD)/%.o) $(BUILD)/light_sse2.o \
                       $(BUILD)/light_avx2.o $(BUILD)/light_avx512.o $(BUILD)/light_neon.o, \
                       $(LIB_OBJS)) $(BUILD)/common.o
@@ -173,9 +227,24 @@ $(BUILD)/bench/kernel: bench/kernel.c $(KERNEL_BENCH_OBJS) $(wildcard src/*.h in
 	@mkdir -p $(@D)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(SANFLAGS) -o $@ $< $(KERNEL_BENCH_OBJS) -lm
 
-.PHONY: bench-kernel test-neon
+.PHONY: bench-kernel bench-fma test-neon
 bench-kernel: $(BUILD)/bench/kernel
-	$(BUILD)/bench/kernel --json $(BUILD)/bench/kernel.json
+	$(BUILD)/bench/kernel --json $(BUILD)/bench/kernel.json --md $(BUILD)/bench/kernel.md
+
+# The cost of an FMA-free kernel body (issue 19): bench/kernel with the AVX2
+# and AVX-512 kernels once more, built with -DLIGHT_UNFUSED (vf_fmadd as a
+# multiply and an add), run interleaved with the others; a Markdown table
+# of the pair ratios at the end.
+$(BUILD)/bench/light_%_unfused.o: src/light_%.c $(wildcard src/*.h include/illum/*.h)
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(ISAFLAGS) -DLIGHT_UNFUSED -c -o $@ $<
+$(BUILD)/bench/light_avx2_unfused.o:   ISAFLAGS = -mavx2 -mfma
+$(BUILD)/bench/light_avx512_unfused.o: ISAFLAGS = -mavx512f -mavx2 -mfma
+KERNEL_UNFUSED_OBJS = $(BUILD)/bench/light_avx2_unfused.o $(BUILD)/bench/light_avx512_unfused.o
+$(BUILD)/bench/kernel-fma: bench/kernel.c $(KERNEL_BENCH_OBJS) $(KERNEL_UNFUSED_OBJS)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -DBENCH_UNFUSED -o $@ $< $(KERNEL_BENCH_OBJS) $(KERNEL_UNFUSED_OBJS) -lm
+bench-fma: $(BUILD)/bench/kernel-fma
+	$(BUILD)/bench/kernel-fma --json $(BUILD)/bench/kernel-fma.json --md $(BUILD)/bench/kernel-fma.md
 
 # The NEON kernel and test_light cross-built for aarch64 (only the light_*
 # sources and common.c) and run under qemu-aarch64; installs the cross
@@ -190,11 +259,49 @@ ifeq ($(ARCH),aarch64)
 else
 	$(call install_missing,$(NEON_PACKAGES),arm64)
 	@mkdir -p $(BUILD)/neon
-	$(NEON_CC) -std=c11 $(OPT) -g $(WARN) -D_POSIX_C_SOURCE=200809L -Iinclude -Isrc \
+	$(NEON_CC) -std=c11 $(OPT) -g $(WARN) -D_POSIX_C_SOURCE=200809L $(FPFLAGS) -Iinclude -Isrc \
 	    -o $(BUILD)/neon/test_light tests/test_light.c $(NEON_SRC) \
 	    -L/usr/lib/aarch64-linux-gnu -lcmocka -lm
+	$(call no_estimates,aarch64-linux-gnu-objdump,$(BUILD)/neon/test_light)
 	qemu-aarch64 -L /usr/aarch64-linux-gnu $(BUILD)/neon/test_light
 endif
+
+# ---- Kernel accuracy table (issue 12) ---------------------------------------
+#
+#   make accuracy   the README's table of kernel error per ISA × class:
+#                   bench/accuracy (tests/test_light.c's inputs, reference and
+#                   §8 bounds) natively, plus the NEON row cross-built and run
+#                   under qemu-aarch64 (installed when missing, as for
+#                   test-neon) → $(BUILD)/accuracy.md and stdout
+ACCURACY_MD = $(BUILD)/accuracy.md
+$(BUILD)/bench/accuracy: bench/accuracy.c tests/test_light.c $(KERNEL_BENCH_OBJS) \
+                         $(wildcard src/*.h include/illum/*.h)
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(SANFLAGS) $(shell pkg-config --cflags cmocka) -o $@ $< \
+	    $(KERNEL_BENCH_OBJS) $(shell pkg-config --libs cmocka) -lm
+
+.PHONY: accuracy
+# A value beyond its bound shows in bold and fails the target, after the
+# table is written.
+accuracy: $(BUILD)/bench/accuracy
+ifneq ($(ARCH),aarch64)
+	$(call install_missing,$(NEON_PACKAGES),arm64)
+	@mkdir -p $(BUILD)/neon
+	$(NEON_CC) -std=c11 $(OPT) -g $(WARN) -D_POSIX_C_SOURCE=200809L $(FPFLAGS) -Iinclude -Isrc \
+	    -o $(BUILD)/neon/accuracy bench/accuracy.c $(NEON_SRC) \
+	    -L/usr/lib/aarch64-linux-gnu -lcmocka -lm
+endif
+	@st=0; $(BUILD)/bench/accuracy > $(ACCURACY_MD).tmp || st=$$?; \
+	$(if $(filter aarch64,$(ARCH)),,qemu-aarch64 -L /usr/aarch64-linux-gnu $(BUILD)/neon/accuracy \
+	    --isa neon --no-header --qemu >> $(ACCURACY_MD).tmp || st=$$?;) \
+	mv $(ACCURACY_MD).tmp $(ACCURACY_MD); echo "== $(ACCURACY_MD)"; cat $(ACCURACY_MD); exit $$st
+
+# The image error of each class on the built-in board (spheres-64, 960 × 540,
+# float EXR) against the reference path: bench/accuracy_board.py →
+# $(BUILD)/accuracy-board.md and stdout.
+.PHONY: accuracy-board
+accuracy-board: all
+	python3 bench/accuracy_board.py --illum $(BUILD)/illum --out $(BUILD)
 
 # ---- Run time against error (issue 6) ---------------------------------------
 #
@@ -359,6 +466,12 @@ CORE_ARCH    := $(shell $(CORE_CC) -dumpmachine 2>/dev/null | cut -d- -f1)
 ifeq ($(CORE_ARCH),aarch64)
 CORE_C = $(filter-out $(CORE_EXCLUDE) src/light_sse2.c src/light_avx2.c src/light_avx512.c, \
                       $(wildcard src/*.c))
+else ifneq ($(filter arm,$(CORE_ARCH))$(CORE_SCALAR),)
+# The scalar kernel alone (issue 16): a Cortex-M (arm-none-eabi), or
+# CORE_SCALAR=1 on x86-64 (the scalar-only figure of core-size).
+CORE_C = $(filter-out $(CORE_EXCLUDE) src/light_neon.c src/light_sse2.c src/light_avx2.c \
+                      src/light_avx512.c, $(wildcard src/*.c))
+CORE_KERNELS = -DLIGHT_NO_SSE2 -DLIGHT_NO_AVX2 -DLIGHT_NO_AVX512
 else
 # x86-64: the scalar kernel and the AVX2 one (light_dispatch.c builds
 # without the others), within the size budget of issue 8.
@@ -368,12 +481,13 @@ CORE_KERNELS = -DLIGHT_NO_SSE2 -DLIGHT_NO_AVX512
 endif
 CORE_OBJS    = $(CORE_C:src/%.c=$(CORE_BUILD)/%.o)
 CORE_LIB     = $(CORE_BUILD)/libillum-core.a
-CORE_CFLAGS  = -std=c11 $(CORE_OPT) -g $(WARN) -D_POSIX_C_SOURCE=200809L -fno-math-errno \
+CORE_CFLAGS  = -std=c11 $(CORE_OPT) -g $(WARN) -D_POSIX_C_SOURCE=200809L $(FPFLAGS) \
                -DILLUM_THREADS=$(CORE_THREADS) $(CORE_KERNELS)
 # pthreads for the threaded variant only (glibc ≥ 2.34 has them in libc,
 # older ones need the flag).
 CORE_LIBS    = -lm $(if $(filter 0,$(CORE_THREADS)),,-lpthread)
-CORE_TESTS   = $(CORE_BUILD)/tests/test_fb_format $(CORE_BUILD)/tests/test_core
+CORE_TESTS   = $(CORE_BUILD)/tests/test_fb_format $(CORE_BUILD)/tests/test_core \
+               $(CORE_BUILD)/tests/test_golden
 # Run a core binary: directly, or under qemu-user for a cross build.
 CORE_RUN     ?=
 
@@ -405,7 +519,7 @@ core-lib: $(CORE_LIB)
 CORE_CMOCKA ?= $(shell pkg-config --libs cmocka)
 $(CORE_BUILD)/tests/%: tests/%.c $(CORE_LIB)
 	@mkdir -p $(@D)
-	$(CORE_CC) $(CPPFLAGS) $(CORE_CFLAGS) -o $@ $< $(CORE_LIB) $(CORE_CMOCKA) $(CORE_LIBS)
+	$(CORE_CC) $(CPPFLAGS) $(CORE_CFLAGS) -DILLUM_TEST_CORE -o $@ $< $(CORE_LIB) $(CORE_CMOCKA) $(CORE_LIBS)
 
 # The example of "Embedding illum": the ```c block that holds embed.c, and the
 # output printed under it (the block after it), so the text is what runs.
@@ -484,6 +598,10 @@ core-size: core-deps
 	    CORE_OPT=-Os CORE_CC=$(CORE_SIZE_X86_CC) CORE_TOOLS=$(CORE_SIZE_X86_TOOLS)
 	@$(MAKE) --no-print-directory core-size-one CORE_NAME=aarch64 CORE_BUILD=build/core-size-aarch64 \
 	    CORE_OPT=-Os CORE_CC=$(CORE_SIZE_ARM_CC) CORE_TOOLS=$(CORE_SIZE_ARM_TOOLS)
+	@$(MAKE) --no-print-directory core-size-by-object CORE_NAME="x86-64, scalar kernel only" \
+	    CORE_BUILD=build/core-size-x86_64-scalar CORE_OPT=-Os CORE_SCALAR=1 \
+	    CORE_CC=$(CORE_SIZE_X86_CC) CORE_TOOLS=$(CORE_SIZE_X86_TOOLS)
+	@$(MAKE) --no-print-directory core-size-cortexm
 
 .PHONY: core-size-one
 core-size-one: $(CORE_LIB)
@@ -502,3 +620,101 @@ core-size-one: $(CORE_LIB)
 	              s <= max ? "met" : "NOT met"; \
 	          if (extra) printf "  (the archive as built, with SSE2 and AVX-512 too: %s, %s)\n", \
 	              kib(t + d), t + d <= max ? "within the target" : "over the target" }'
+
+# ---- Bare-metal Cortex-M (issue 16) -----------------------------------------
+#
+#   make test-cortexm       the core cross-built for a Cortex-M4F (gcc-arm-none-eabi,
+#                           newlib; ILLUM_THREADS=0, the scalar kernel alone) and
+#                           linked with tests/cortexm/ (vector table, FPU enable,
+#                           linker script, semihosting) into
+#                           $(CM_BUILD)/illum-cortexm.elf, run under qemu-system-arm
+#                           -M mps2-an386; the same program built natively against the
+#                           scalar-only host core, run with and without the subnormal
+#                           flush; fails unless all three print the same hash lines
+#                           (SHADING.md §8). Part of make test; installs its packages.
+#   make core-size-cortexm  text + data of that core at -Os (Thumb-2), by object,
+#                           against the 40 KiB of issue 16 (part of make core-size)
+CM_PACKAGES = gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
+CM_BUILD   ?= build/cortexm
+CM_MFLAGS   = -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
+# cglm (scene.c) is header-only: its folder is linked into CM_INC, so that
+# the cross compiler does not see the host's /usr/include. newlib declares
+# clock_gettime and CLOCK_MONOTONIC only under the two feature macros (and
+# has no clock_gettime: tests/cortexm/startup.c supplies it).
+CM_INC      = $(CM_BUILD)/include
+CM_CC       = arm-none-eabi-gcc $(CM_MFLAGS) -ffunction-sections -fdata-sections \
+              -D_POSIX_TIMERS -D_POSIX_MONOTONIC_CLOCK -I$(CM_INC)
+CM_CORE     = CORE_CC="$(CM_CC)" CORE_TOOLS=arm-none-eabi- CORE_THREADS=0
+CM_PROG     = tests/cortexm/main.c
+CM_QEMU     = qemu-system-arm -M mps2-an386 -cpu cortex-m4 -nographic -monitor none \
+              -serial none -semihosting -kernel
+CM_TIMEOUT ?= 120
+
+.PHONY: test-cortexm cortexm-deps core-size-cortexm core-size-by-object
+cortexm-deps:
+	$(call install_missing,$(CM_PACKAGES))
+
+$(CM_INC)/cglm:
+	@mkdir -p $(@D)
+	ln -sfn $(shell pkg-config --variable=includedir cglm)/cglm $@
+
+test-cortexm: cortexm-deps $(CM_INC)/cglm
+	@$(MAKE) --no-print-directory $(CM_CORE) CORE_BUILD=$(CM_BUILD)/core \
+	    $(CM_BUILD)/core/libillum-core.a
+	@bad=$$(arm-none-eabi-nm -u $(CM_BUILD)/core/libillum-core.a | awk 'NF { print $$NF }' | \
+	    sort -u | grep -E '^(exr_|png_|_Z|__cxa_|__gxx_|_Unwind_|tinygltf|pthread_)'); \
+	if [ -n "$$bad" ]; then echo "the Cortex-M core references what it must not:" $$bad; exit 1; fi
+	$(CM_CC) -std=c11 -O2 -g $(WARN) -Werror $(FPFLAGS) -Iinclude -Isrc --specs=rdimon.specs \
+	    -T tests/cortexm/link.ld -Wl,--gc-sections -o $(CM_BUILD)/illum-cortexm.elf \
+	    $(CM_PROG) tests/cortexm/startup.c $(CM_BUILD)/core/libillum-core.a -lm
+	@$(MAKE) --no-print-directory CORE_BUILD=$(CM_BUILD)/host-core CORE_THREADS=0 CORE_SCALAR=1 \
+	    $(CM_BUILD)/host-core/libillum-core.a
+	$(CC) -std=c11 -O2 -g $(WARN) -Werror -D_POSIX_C_SOURCE=200809L $(FPFLAGS) -Iinclude -Isrc \
+	    -o $(CM_BUILD)/illum-cortexm-host $(CM_PROG) $(CM_BUILD)/host-core/libillum-core.a -lm
+	@echo "== $(CM_QEMU) $(CM_BUILD)/illum-cortexm.elf"
+	@t0=$$(date +%s%N); st=0; cd $(CM_BUILD) && \
+	    timeout $(CM_TIMEOUT) $(CM_QEMU) illum-cortexm.elf > cortexm.out || st=$$?; \
+	    cat cortexm.out; echo "(qemu: $$(( ($$(date +%s%N) - t0) / 1000000 )) ms, status $$st)"; \
+	    exit $$st
+	cd $(CM_BUILD) && ./illum-cortexm-host > host.out && ILLUM_FTZ=0 ./illum-cortexm-host > host-noftz.out
+	@cd $(CM_BUILD) && for f in cortexm host host-noftz; do grep -v '^#' $$f.out > $$f.hashes; done && \
+	    grep -qx done cortexm.hashes && diff -u host.hashes cortexm.hashes && \
+	    diff -u host-noftz.hashes cortexm.hashes && \
+	    echo "test-cortexm: $$(grep -c rgba32f cortexm.hashes) frames, the same bits on the Cortex-M4F and the host"
+	@cd $(CM_BUILD) && for f in cortexm-*.rgb565; do \
+	    cmp $$f host-$${f#cortexm-} && python3 $(CURDIR)/tests/cortexm/rgb565_png.py $$f 320 240 \
+	        $${f%.rgb565}.png || exit 1; done; echo "PNG of the Cortex-M framebuffers:" $(CM_BUILD)/cortexm-*.png
+
+# $(call cm_size_awk): text + data of an archive (size's output), each object
+# and the total, against CM_SIZE_MAX; scene_gen.o (the built-in scenes,
+# linked only by illum_scene_generate) also left out in a second total.
+CM_SIZE_MAX = 40960
+CM_SIZE_AWK = function kib(b) { return sprintf("%.1f KiB", b / 1024) } \
+    NR == 1 { next } \
+    $$NF == "(TOTALS)" { t = $$1 + $$2; next } \
+    { n[$$6] = $$1 + $$2; if ($$6 == "scene_gen.o") gen = $$1 + $$2 } \
+    END { printf "libillum-core.a, %s, -Os: text + data = %d bytes (%s), target %s: %s\n", \
+              name, t, kib(t), kib(max), t <= max ? "met" : "NOT met"; \
+          printf "  without scene_gen.o (the built-in scenes): %s, %s\n", kib(t - gen), \
+              t - gen <= max ? "met" : "NOT met"; \
+          printf "  by object:"; k = 0; \
+          for (o in n) order[++k] = o; \
+          for (i = 1; i <= k; i++) for (j = i + 1; j <= k; j++) \
+              if (n[order[j]] > n[order[i]]) { x = order[i]; order[i] = order[j]; order[j] = x } \
+          for (i = 1; i <= k; i++) printf "%s %s %s", i % 4 == 1 ? "\n   " : "", order[i], kib(n[order[i]]); \
+          printf "\n" }
+
+core-size-by-object: $(CORE_LIB)
+	@$(CORE_TOOLS)size -t $(CORE_LIB) | awk -v name="$(CORE_NAME)" -v max=$(CM_SIZE_MAX) '$(CM_SIZE_AWK)'
+
+# Then what tests/cortexm/main.c links of it at -Os with --gc-sections (the
+# linker map, tests/cortexm/map_size.py): the figure an embedded program pays.
+core-size-cortexm: cortexm-deps $(CM_INC)/cglm
+	@$(MAKE) --no-print-directory core-size-by-object $(CM_CORE) CORE_OPT=-Os \
+	    CORE_NAME="Cortex-M4F (Thumb-2, scalar kernel)" CORE_BUILD=$(CM_BUILD)/core-size
+	@$(CM_CC) -std=c11 -Os $(FPFLAGS) -Iinclude -Isrc --specs=rdimon.specs -T tests/cortexm/link.ld \
+	    -Wl,--gc-sections -Wl,-Map=$(CM_BUILD)/core-size/program.map \
+	    -o $(CM_BUILD)/core-size/program.elf $(CM_PROG) tests/cortexm/startup.c \
+	    $(CM_BUILD)/core-size/libillum-core.a -lm
+	@python3 tests/cortexm/map_size.py $(CM_BUILD)/core-size/program.map libillum-core.a \
+	    $(CM_SIZE_MAX)
