@@ -27,6 +27,7 @@
 #include "render.h"
 #include "fb.h"
 #include "light_queue.h"
+#include "mode.h"
 #include "pool.h"
 #include "raster.h"
 #include "scene.h"
@@ -108,6 +109,7 @@ typedef struct chunk {
 
 struct illum_renderer {
     illum_renderer_desc desc;
+    const mode_row *mode; /* the shading mode's row (mode.h) */
     fb fb;
     pool *pool;
     int nworkers, nbands, band_rows;
@@ -165,8 +167,8 @@ static bool desc_valid(const illum_renderer_desc *d) {
 }
 
 static fb_layout layout_of(const illum_renderer_desc *d) {
-    bool gbuffer6 = d->shading == ILLUM_SHADING_PHONG && !d->reference;
-    return (fb_layout){.g_planes = gbuffer6 ? 6 : 3, .rgba = d->band_fn == NULL, .z = d->depth};
+    return (fb_layout){.g_planes = mode_of(d->shading, d->reference)->g_planes,
+                       .rgba = d->band_fn == NULL, .z = d->depth};
 }
 
 /* Rows of a band of the sample grid: at least 16, few enough bands, and a
@@ -178,8 +180,8 @@ static int band_rows_of(int height, int n) {
 }
 
 /* Bytes a transformed vertex (xform_verts planes for mode s). */
-static size_t bytes_per_vertex(illum_shading s) {
-    return 8 * sizeof(float) + 2 * sizeof(int32_t) + 2 + (s == ILLUM_SHADING_GOURAUD ? 6 * sizeof(float) : 0);
+static size_t bytes_per_vertex(const mode_row *m) {
+    return 8 * sizeof(float) + 2 * sizeof(int32_t) + 2 + (size_t)m->vertex_colour_planes * sizeof(float);
 }
 
 /* The largest vertex count of the meshes that are set up from the shared
@@ -207,11 +209,12 @@ static void footprint(const illum_renderer_desc *d, int nworkers, const illum_sc
     f->bytes_per_pixel = n * n * fb_bytes_per_pixel(&l) +
                          (n > 1 ? (d->band_fn ? 0 : 4 * sizeof(float)) + (d->depth ? sizeof(float) : 0) : 0);
     f->records = (size_t)nworkers * z.arena;
-    bool tints = d->shading == ILLUM_SHADING_PHONG && s && scene_has_colors(s);
-    if (tints && !d->reference) f->bytes_per_pixel += n * n * 3 * sizeof(float);
-    f->bytes_per_record = sizeof(tri) + setup_attr_size(d->shading, tints) +
+    const mode_row *mode = mode_of(d->shading, d->reference);
+    bool tints = mode_tints(mode, s && scene_has_colors(s));
+    if (tints) f->bytes_per_pixel += n * n * (size_t)mode->g_tint_planes * sizeof(float);
+    f->bytes_per_record = sizeof(tri) + mode_attr_size(mode, tints) +
                           (z.bins * sizeof(uint32_t) + z.arena - 1) / z.arena;
-    f->bytes_per_vertex = bytes_per_vertex(d->shading);
+    f->bytes_per_vertex = bytes_per_vertex(mode);
     f->vertices = shared_vertices(&z, s);
     f->fixed = sizeof(struct illum_renderer) + MAX_CHUNKS * sizeof(chunk) +
                (size_t)nworkers * (sizeof(worker) + sizeof(light_queue) +
@@ -237,7 +240,7 @@ illum_result illum_renderer_footprint(const illum_renderer_desc *desc, const ill
 
 static bool worker_init(illum_renderer *r, worker *wk) {
     const illum_allocator *a = &r->desc.allocator;
-    size_t attr = setup_attr_size(r->desc.shading, false);
+    size_t attr = mode_attr_size(r->mode, false);
     wk->queue = illum_alloc(a, sizeof(light_queue));
     wk->arena.tris = illum_alloc(a, r->sz.arena * sizeof(tri));
     wk->arena.attrs = illum_alloc(a, r->sz.arena * attr);
@@ -251,7 +254,7 @@ static bool worker_init(illum_renderer *r, worker *wk) {
         wk->band_out = illum_alloc(a, (size_t)(r->band_rows / r->n) * r->desc.width * 4 * sizeof(float));
     return wk->queue && wk->arena.tris && wk->arena.attrs && wk->bins.index && wk->offs &&
            (!band_buffers || wk->band_rgba) && (!band_out || wk->band_out) &&
-           xform_verts_reserve(&wk->verts, r->sz.small_verts, r->desc.shading == ILLUM_SHADING_GOURAUD, a);
+           xform_verts_reserve(&wk->verts, r->sz.small_verts, r->mode->vertex_colour_planes > 0, a);
 }
 
 /* An empty image (after create, or a failed frame). */
@@ -285,6 +288,7 @@ illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_render
     if (!r) return ILLUM_OUT_OF_MEMORY;
     memset(r, 0, sizeof *r);
     r->desc = d;
+    r->mode = mode_of(d.shading, d.reference);
     r->n = d.ssaa, r->w = d.width * d.ssaa, r->h = d.height * d.ssaa;
     r->sz = sizes_of(&d);
     r->band_rows = r->sz.band_rows;
@@ -353,22 +357,22 @@ illum_result illum_renderer_reserve(illum_renderer *r, const illum_scene *scene)
                   "the budget is %zu", fp.total, fp.vertices, r->desc.memory_budget);
         return ILLUM_TOO_LARGE;
     }
-    if (!xform_verts_reserve(&r->shared, shared_vertices(&r->sz, scene), r->desc.shading == ILLUM_SHADING_GOURAUD, a))
+    if (!xform_verts_reserve(&r->shared, shared_vertices(&r->sz, scene), r->mode->vertex_colour_planes > 0, a))
         return ILLUM_OUT_OF_MEMORY;
-    bool tints = r->desc.shading == ILLUM_SHADING_PHONG && scene_has_colors(scene);
+    bool tints = mode_tints(r->mode, scene_has_colors(scene));
     /* An arena of capacity 0 is one a failed reserve left in neither
      * layout: every arena is made again. */
     bool lost = false;
     for (int w = 0; w < r->nworkers; w++) lost = lost || r->workers[w].arena.cap == 0;
     if (tints != r->tints || lost) { /* the records' layout changes: new arenas */
-        size_t size = r->sz.arena * setup_attr_size(r->desc.shading, tints);
+        size_t size = r->sz.arena * mode_attr_size(r->mode, tints);
         bool ok = true;
         for (int w = 0; w < r->nworkers; w++) {
             illum_free(a, r->workers[w].arena.attrs);
             r->workers[w].arena.attrs = ok ? illum_alloc(a, size) : NULL;
             ok = ok && r->workers[w].arena.attrs;
         }
-        ok = ok && (r->desc.reference || fb_tints(&r->fb, tints, a));
+        ok = ok && (r->mode->g_tint_planes == 0 || fb_tints(&r->fb, tints, a));
         for (int w = 0; w < r->nworkers; w++) r->workers[w].arena.cap = ok ? r->sz.arena : 0;
         if (!ok) return ILLUM_OUT_OF_MEMORY;
         r->tints = tints;
@@ -408,7 +412,7 @@ static void light_vertices(light_queue *q, xform_verts *v, const illum_material 
 static void vertex_work(illum_renderer *r, worker *wk, const scene_mesh *m, const xform_mesh *xm,
                         xform_verts *v, uint32_t first, uint32_t end) {
     xform_vertices(&r->view, xm, m, first, end, v);
-    if (r->desc.shading == ILLUM_SHADING_GOURAUD) {
+    if (r->mode->light_at == MODE_LIGHT_VERTEX) {
         uint64_t before = wk->queue->evaluated;
         light_vertices(wk->queue, v, &r->scene->materials[m->material], m->colors, first, end);
         wk->vertices_lit += wk->queue->evaluated - before;
@@ -441,7 +445,7 @@ static illum_result setup_chunk(illum_renderer *r, int w, chunk *c) {
         xm = &own, v = &wk->verts;
     }
     double t1 = now_ms();
-    setup_ctx sc = {.view = &r->view, .shading = r->desc.shading, .tints = r->tints,
+    setup_ctx sc = {.view = &r->view, .mode = r->mode, .tints = r->tints,
                     .materials = r->scene->materials,
                     .queue = wk->queue, .alloc = &r->desc.allocator, .out = &wk->arena};
     c->worker = w;
@@ -452,7 +456,7 @@ static illum_result setup_chunk(illum_renderer *r, int w, chunk *c) {
     /* the points setup lit: flat, one a record; Gouraud, the vertices of
      * the records without vertex normals */
     uint64_t lit = wk->queue->evaluated - before;
-    if (r->desc.shading == ILLUM_SHADING_FLAT) wk->triangles_lit += lit;
+    if (r->mode->light_at == MODE_LIGHT_FACE) wk->triangles_lit += lit;
     else wk->vertices_lit += lit;
     c->rec_end = wk->arena.count;
     const setup_stats *s = &sc.stats;
@@ -499,7 +503,7 @@ static int band_end(const illum_renderer *r, int y0) {
 typedef void (*record_visit)(void *ctx, const tri *t, const void *attrs, uint32_t id);
 
 static void band_records(const illum_renderer *r, size_t b, record_visit visit, void *ctx) {
-    const size_t stride = setup_attr_size(r->desc.shading, r->tints);
+    const size_t stride = mode_attr_size(r->mode, r->tints);
     for (size_t c = 0; c < r->job_first; c++) {
         const chunk *ch = &r->chunks[c];
         const worker *owner = &r->workers[ch->worker];
@@ -538,7 +542,7 @@ static void resolve_record(void *ctx, const tri *t, const void *attrs, uint32_t 
 static void job_raster(void *arg, int w) {
     illum_renderer *r = arg;
     worker *wk = &r->workers[w];
-    shade_ctx sc = {.shading = r->desc.shading, .reference = r->desc.reference, .tints = r->tints,
+    shade_ctx sc = {.mode = r->mode, .tints = r->tints,
                     .materials = r->scene->materials, .env = &r->env};
     tri_arena arenas[POOL_MAX_WORKERS];
     for (int k = 0; k < r->nworkers; k++) arenas[k] = r->workers[k].arena;
@@ -595,7 +599,7 @@ static void job_finish(void *arg, int w) {
     illum_renderer *r = arg;
     worker *wk = &r->workers[w];
     const illum_renderer_desc *d = &r->desc;
-    shade_ctx sc = {.shading = d->shading, .reference = d->reference, .tints = r->tints,
+    shade_ctx sc = {.mode = r->mode, .tints = r->tints,
                     .materials = r->scene->materials,
                     .background = {d->background[0], d->background[1], d->background[2]}};
     for (;;) {
@@ -765,8 +769,8 @@ static void gather_stats(illum_renderer *r, double t_frame0, double t_geom, doub
     st->total_ms = now_ms() - t_frame0;
     st->bands = (uint64_t)r->nbands;
     st->threads = r->nworkers;
-    st->isa = r->desc.reference ? ILLUM_ISA_SCALAR : r->kernel.isa;
-    st->kernel = r->desc.reference ? "reference (double)" : r->kernel.variant;
+    st->isa = r->mode->reference ? ILLUM_ISA_SCALAR : r->kernel.isa;
+    st->kernel = r->mode->reference ? "reference (double)" : r->kernel.variant;
 }
 
 illum_result illum_render(illum_renderer *r, const illum_scene *scene) {
@@ -799,7 +803,7 @@ illum_result illum_render(illum_renderer *r, const illum_scene *scene) {
                     r->lights, r->lights_d, &r->env);
     light_kernel_select(d->isa, d->precision, &r->env, &r->kernel);
     for (int w = 0; w < r->nworkers; w++)
-        light_queue_init(r->workers[w].queue, &r->env, r->kernel.fn, d->reference);
+        light_queue_init(r->workers[w].queue, &r->env, r->kernel.fn, r->mode->reference);
 
     res = geometry(r);
     double t1 = now_ms();

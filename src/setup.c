@@ -3,6 +3,7 @@
  */
 #include "setup.h"
 #include "clip.h"
+#include "mode.h"
 #include "raster.h"
 
 #include <math.h>
@@ -19,11 +20,7 @@ _Static_assert(FIXED_ONE == 256, "xform_project snaps to 8 fractional bits");
 _Static_assert(SETUP_MAX_RECORDS_PER_TRIANGLE == CLIP_MAX_VERTS - 2, "a fan of the clipped polygon");
 
 size_t setup_attr_size(illum_shading s, bool tints) {
-    switch (s) {
-    case ILLUM_SHADING_FLAT: return sizeof(attr_flat);
-    case ILLUM_SHADING_GOURAUD: return sizeof(attr_gouraud);
-    default: return sizeof(attr_phong) + (tints ? 9 * sizeof(float) : 0);
-    }
+    return mode_attr_size(mode_of(s, false), tints);
 }
 
 void tri_arena_free(tri_arena *a, const illum_allocator *al) {
@@ -50,7 +47,7 @@ static bool reserve(setup_ctx *ctx) {
 
 /* What one source triangle brings to each of its records; the face
  * normal and centroid are computed when first needed. */
-typedef struct source {
+typedef struct setup_source {
     uint32_t idx[3];
     const float *colors; /* the mesh's vertex colours, or NULL */
     bool clipped;
@@ -61,7 +58,7 @@ typedef struct source {
 } source;
 
 /* A vertex of a record before orientation. */
-typedef struct svert {
+typedef struct setup_vert {
     int32_t x, y;
     double d, inv_w;
     int k;          /* the source vertex it is, or −1 for a clipped one */
@@ -134,71 +131,83 @@ static void face_lit(setup_ctx *ctx, const xform_verts *xv, const source *s, con
         }
 }
 
-static void write_attrs(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv, source *s,
-                        const illum_material *mat, uint32_t material, bool back,
-                        const svert *const v[3], void *out) {
+/* The attribute writers of the mode rows (mode.h). */
+void setup_write_flat(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv, source *s,
+                      const illum_material *mat, uint32_t material, bool back,
+                      const svert *const v[3], void *out) {
+    (void)material;
     float flip = back ? -1.0f : 1.0f;
-    if (ctx->shading == ILLUM_SHADING_FLAT) {
-        attr_flat *a = out;
-        float p[3][3], pf[3], nf[3];
-        const float *n = face_normal(s, xm);
-        for (int j = 0; j < 3; j++) {
-            a->inv_w[j] = (float)v[j]->inv_w;
-            position(xv, s, v[j], p[j]);
-            a->zv[j] = -p[j][2];
-        }
-        for (int c = 0; c < 3; c++) {
-            uint32_t i0 = s->idx[0], i1 = s->idx[1], i2 = s->idx[2];
-            const float *plane = c == 0 ? xv->vx : c == 1 ? xv->vy : xv->vz;
-            pf[c] = (float)(((double)plane[i0] + plane[i1] + plane[i2]) / 3.0);
-            nf[c] = flip * n[c];
-        }
-        float mean[3];
-        if (s->colors)
-            for (int c = 0; c < 3; c++)
-                mean[c] = (float)(((double)s->colors[3 * s->idx[0] + c] + s->colors[3 * s->idx[1] + c] +
-                                   s->colors[3 * s->idx[2] + c]) / 3.0);
-        light_queue_push(ctx->queue, nf, pf, mat, s->colors ? mean : NULL, a->col);
-    } else if (ctx->shading == ILLUM_SHADING_GOURAUD) {
-        attr_gouraud *a = out;
-        for (int j = 0; j < 3; j++) {
-            a->inv_w[j] = (float)v[j]->inv_w;
-            a->zv[j] = -at(xv->vz, s, v[j]);
-        }
-        if (s->vn_ok) {
-            for (int j = 0; j < 3; j++) at3(xv->col[back], s, v[j], a->col[j]);
-        } else {
-            const float *n = face_normal(s, xm);
-            float nf[3] = {flip * n[0], flip * n[1], flip * n[2]};
-            if (!s->clipped) {
-                for (int j = 0; j < 3; j++) {
-                    float p[3];
-                    position(xv, s, v[j], p);
-                    light_queue_push(ctx->queue, nf, p, mat, tint_of(s, v[j]->k), a->col[j]);
-                }
-            } else {
-                face_lit(ctx, xv, s, nf, mat, v, a->col);
-            }
-        }
+    attr_flat *a = out;
+    float p[3][3], pf[3], nf[3];
+    const float *n = face_normal(s, xm);
+    for (int j = 0; j < 3; j++) {
+        a->inv_w[j] = (float)v[j]->inv_w;
+        position(xv, s, v[j], p[j]);
+        a->zv[j] = -p[j][2];
+    }
+    for (int c = 0; c < 3; c++) {
+        uint32_t i0 = s->idx[0], i1 = s->idx[1], i2 = s->idx[2];
+        const float *plane = c == 0 ? xv->vx : c == 1 ? xv->vy : xv->vz;
+        pf[c] = (float)(((double)plane[i0] + plane[i1] + plane[i2]) / 3.0);
+        nf[c] = flip * n[c];
+    }
+    float mean[3];
+    if (s->colors)
+        for (int c = 0; c < 3; c++)
+            mean[c] = (float)(((double)s->colors[3 * s->idx[0] + c] + s->colors[3 * s->idx[1] + c] +
+                               s->colors[3 * s->idx[2] + c]) / 3.0);
+    light_queue_push(ctx->queue, nf, pf, mat, s->colors ? mean : NULL, a->col);
+}
+
+void setup_write_gouraud(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv, source *s,
+                         const illum_material *mat, uint32_t material, bool back,
+                         const svert *const v[3], void *out) {
+    (void)material;
+    float flip = back ? -1.0f : 1.0f;
+    attr_gouraud *a = out;
+    for (int j = 0; j < 3; j++) {
+        a->inv_w[j] = (float)v[j]->inv_w;
+        a->zv[j] = -at(xv->vz, s, v[j]);
+    }
+    if (s->vn_ok) {
+        for (int j = 0; j < 3; j++) at3(xv->col[back], s, v[j], a->col[j]);
     } else {
-        attr_phong *a = out;
-        a->material = material;
-        const float *n = s->vn_ok ? NULL : face_normal(s, xm);
-        for (int j = 0; j < 3; j++) {
-            a->inv_w[j] = (float)v[j]->inv_w;
-            position(xv, s, v[j], a->pos[j]);
-            if (n) {
-                for (int c = 0; c < 3; c++) a->nrm[j][c] = flip * n[c];
-            } else {
-                a->nrm[j][0] = flip * at(xv->nx, s, v[j]);
-                a->nrm[j][1] = flip * at(xv->ny, s, v[j]);
-                a->nrm[j][2] = flip * at(xv->nz, s, v[j]);
+        const float *n = face_normal(s, xm);
+        float nf[3] = {flip * n[0], flip * n[1], flip * n[2]};
+        if (!s->clipped) {
+            for (int j = 0; j < 3; j++) {
+                float p[3];
+                position(xv, s, v[j], p);
+                light_queue_push(ctx->queue, nf, p, mat, tint_of(s, v[j]->k), a->col[j]);
             }
-            if (ctx->tints) {
-                static const float white[3] = {1.0f, 1.0f, 1.0f};
-                if (s->colors) at3(s->colors, s, v[j], attr_tints(a)[j]);
-                else memcpy(attr_tints(a)[j], white, sizeof white);
-            }
+        } else {
+            face_lit(ctx, xv, s, nf, mat, v, a->col);
+        }
+    }
+}
+
+void setup_write_phong(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv, source *s,
+                       const illum_material *mat, uint32_t material, bool back,
+                       const svert *const v[3], void *out) {
+    (void)mat;
+    float flip = back ? -1.0f : 1.0f;
+    attr_phong *a = out;
+    a->material = material;
+    const float *n = s->vn_ok ? NULL : face_normal(s, xm);
+    for (int j = 0; j < 3; j++) {
+        a->inv_w[j] = (float)v[j]->inv_w;
+        position(xv, s, v[j], a->pos[j]);
+        if (n) {
+            for (int c = 0; c < 3; c++) a->nrm[j][c] = flip * n[c];
+        } else {
+            a->nrm[j][0] = flip * at(xv->nx, s, v[j]);
+            a->nrm[j][1] = flip * at(xv->ny, s, v[j]);
+            a->nrm[j][2] = flip * at(xv->nz, s, v[j]);
+        }
+        if (ctx->tints) {
+            static const float white[3] = {1.0f, 1.0f, 1.0f};
+            if (s->colors) at3(s->colors, s, v[j], attr_tints(a)[j]);
+            else memcpy(attr_tints(a)[j], white, sizeof white);
         }
     }
 }
@@ -256,10 +265,10 @@ static illum_result emit(setup_ctx *ctx, const xform_mesh *xm, const xform_verts
     if (!reserve(ctx)) return ILLUM_OUT_OF_MEMORY;
     tri_arena *a = ctx->out;
     a->tris[a->count] = t;
-    void *attrs = a->attrs + a->count * setup_attr_size(ctx->shading, ctx->tints);
+    void *attrs = a->attrs + a->count * mode_attr_size(ctx->mode, ctx->tints);
     a->count++;
     ctx->stats.front++;
-    write_attrs(ctx, xm, xv, s, mat, material, back, v, attrs);
+    ctx->mode->write(ctx, xm, xv, s, mat, material, back, v, attrs);
     return ILLUM_OK;
 }
 
@@ -302,6 +311,7 @@ illum_result setup_triangles(setup_ctx *ctx, const scene_mesh *m, const xform_me
                              const xform_verts *xv, uint32_t first, uint32_t end) {
     const illum_material *mat = &ctx->materials[m->material];
     const xform_view *view = ctx->view;
+    if (!ctx->mode) ctx->mode = mode_of(ctx->shading, false);
     for (uint32_t t = first; t < end; t++) {
         const uint32_t *idx = &m->indices[3 * t];
         unsigned c0 = xv->code[idx[0]], c1 = xv->code[idx[1]], c2 = xv->code[idx[2]];

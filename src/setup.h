@@ -22,6 +22,7 @@
 #define ILLUM_SETUP_H
 
 #include "light_queue.h"
+#include "mode.h"
 #include "xform.h"
 
 /* Fixed point: image coordinates with FIXED_ORDER fractional bits, rounded
@@ -73,7 +74,8 @@ static inline float (*attr_tints(void *phong_attrs))[3] {
 }
 
 /* The size of a record's attributes in mode s (tints: Phong with vertex
- * colours; the other modes light with the colours in setup). */
+ * colours; the other modes light with the colours in setup): the row's
+ * (mode.h), for callers that hold a shading mode rather than a row. */
 size_t setup_attr_size(illum_shading s, bool tints);
 
 /* A record's id in the visibility buffer: its worker and its index in
@@ -106,7 +108,8 @@ typedef struct setup_stats {
 
 typedef struct setup_ctx {
     const xform_view *view;
-    illum_shading shading;
+    const mode_row *mode;        /* the row whose writer fills the attributes */
+    illum_shading shading;       /* when mode is NULL: the row of this mode (tests) */
     bool tints;                  /* Phong records carry vertex colours */
     const illum_material *materials;
     light_queue *queue;
@@ -127,6 +130,18 @@ typedef struct tri_bins {
 
 bool setup_bin(const tri_arena *a, size_t first, size_t end, int band_rows, int nbands,
                uint32_t *offs, tri_bins *bins);
+
+/* The attribute writers of the mode rows (mode.h); source and vertex are
+ * setup.c's own. */
+void setup_write_flat(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv,
+                      struct setup_source *s, const illum_material *mat, uint32_t material,
+                      bool back, const struct setup_vert *const v[3], void *out);
+void setup_write_gouraud(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv,
+                         struct setup_source *s, const illum_material *mat, uint32_t material,
+                         bool back, const struct setup_vert *const v[3], void *out);
+void setup_write_phong(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv,
+                       struct setup_source *s, const illum_material *mat, uint32_t material,
+                       bool back, const struct setup_vert *const v[3], void *out);
 
 /* The guard band for an image size. */
 void setup_guard_band(int width, int height, double *gx, double *gy);

@@ -72,20 +72,19 @@ static void resolve_phong(const attr_phong *a, bool tints, const int64_t e[3], f
     if (f->z) f->z[i] = -p[2];
 }
 
-static void resolve_gouraud(const shade_ctx *ctx, const attr_gouraud *a, const int64_t e[3],
-                            float rgb[3], float *z) {
-    if (ctx->reference) {
-        double l[3], c[3];
-        interp_weights_d(e, a->inv_w, l);
-        interp_colour_d(l, a->col, c);
-        for (int k = 0; k < 3; k++) rgb[k] = (float)c[k];
-        if (z) *z = (float)(l[0] * a->zv[0] + l[1] * a->zv[1] + l[2] * a->zv[2]);
-    } else {
-        float l[3];
-        interp_weights(e, a->inv_w, l);
-        interp_colour(l, a->col, rgb);
-        if (z) *z = l[0] * a->zv[0] + l[1] * a->zv[1] + l[2] * a->zv[2];
-    }
+static void resolve_gouraud(const attr_gouraud *a, const int64_t e[3], float rgb[3], float *z) {
+    float l[3];
+    interp_weights(e, a->inv_w, l);
+    interp_colour(l, a->col, rgb);
+    if (z) *z = l[0] * a->zv[0] + l[1] * a->zv[1] + l[2] * a->zv[2];
+}
+
+static void resolve_gouraud_ref(const attr_gouraud *a, const int64_t e[3], float rgb[3], float *z) {
+    double l[3], c[3];
+    interp_weights_d(e, a->inv_w, l);
+    interp_colour_d(l, a->col, c);
+    for (int k = 0; k < 3; k++) rgb[k] = (float)c[k];
+    if (z) *z = (float)(l[0] * a->zv[0] + l[1] * a->zv[1] + l[2] * a->zv[2]);
 }
 
 static void resolve_flat(const attr_flat *a, const int64_t e[3], float rgb[3], float *z) {
@@ -97,25 +96,57 @@ static void resolve_flat(const attr_flat *a, const int64_t e[3], float rgb[3], f
     }
 }
 
-/* One pixel i won by record t, e its edge functions there: the attributes
- * into the G-buffer (and Z), and the pixel marked resolved. Returns 1 when
- * the reference Phong lighting ran for it, else 0. */
-static unsigned resolve_pixel(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3],
-                              size_t i) {
-    float *z = f->z ? &f->z[i] : NULL;
-    unsigned lit = 0;
-    if (ctx->shading == ILLUM_SHADING_PHONG && !ctx->reference) {
-        resolve_phong(a, ctx->tints, e, f, i);
-    } else {
-        float rgb[3];
-        if (ctx->shading == ILLUM_SHADING_FLAT) resolve_flat(a, e, rgb, z);
-        else if (ctx->shading == ILLUM_SHADING_GOURAUD) resolve_gouraud(ctx, a, e, rgb, z);
-        else {
-            resolve_phong_ref(ctx, a, e, rgb, z);
-            lit = 1;
-        }
-        for (int k = 0; k < 3; k++) f->g[k][i] = rgb[k];
-    }
+/* The resolvers of the mode rows (mode.h): pixel i, e its edge functions,
+ * won by a record with attributes a. The colour modes write the colour
+ * g[0..2]; Phong the G-buffer; each Z when asked for. */
+static void store_rgb(fb *f, size_t i, const float rgb[3]) {
+    for (int k = 0; k < 3; k++) f->g[k][i] = rgb[k];
+}
+
+unsigned shade_resolve_flat(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3], size_t i) {
+    (void)ctx;
+    float rgb[3];
+    resolve_flat(a, e, rgb, f->z ? &f->z[i] : NULL);
+    store_rgb(f, i, rgb);
+    return 0;
+}
+
+unsigned shade_resolve_gouraud(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3],
+                               size_t i) {
+    (void)ctx;
+    float rgb[3];
+    resolve_gouraud(a, e, rgb, f->z ? &f->z[i] : NULL);
+    store_rgb(f, i, rgb);
+    return 0;
+}
+
+unsigned shade_resolve_gouraud_ref(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3],
+                                   size_t i) {
+    (void)ctx;
+    float rgb[3];
+    resolve_gouraud_ref(a, e, rgb, f->z ? &f->z[i] : NULL);
+    store_rgb(f, i, rgb);
+    return 0;
+}
+
+unsigned shade_resolve_phong(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3], size_t i) {
+    resolve_phong(a, ctx->tints, e, f, i);
+    return 0;
+}
+
+unsigned shade_resolve_phong_ref(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3],
+                                 size_t i) {
+    float rgb[3];
+    resolve_phong_ref(ctx, a, e, rgb, f->z ? &f->z[i] : NULL);
+    store_rgb(f, i, rgb);
+    return 1;
+}
+
+/* One pixel i won by a record: the row's resolver, and the pixel marked
+ * resolved. Returns 1 when lighting ran for it (reference Phong), else 0. */
+static inline unsigned resolve_pixel(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3],
+                                     size_t i) {
+    unsigned lit = ctx->mode->resolve(ctx, f, a, e, i);
     f->id[i] = FB_RESOLVED;
     return lit;
 }
@@ -139,7 +170,7 @@ uint64_t shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const v
 }
 
 uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1) {
-    const size_t stride = setup_attr_size(ctx->shading, ctx->tints);
+    const size_t stride = mode_attr_size(ctx->mode, ctx->tints);
     uint64_t lit = 0;
     for (int y = y0; y < y1; y++) {
         size_t row = (size_t)y * (size_t)f->width;
@@ -171,7 +202,7 @@ uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1) {
 
 uint64_t shade_finish(const shade_ctx *ctx, light_queue *q, fb *f, int y0, int y1, float *rgba,
                       uint64_t *lit) {
-    const bool phong = ctx->shading == ILLUM_SHADING_PHONG && !ctx->reference;
+    const bool phong = ctx->mode->light_at == MODE_LIGHT_PIXEL;
     const uint64_t before = q->evaluated;
     uint64_t covered = 0;
     for (int y = y0; y < y1; y++) {

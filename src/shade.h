@@ -20,17 +20,27 @@
 
 #include "fb.h"
 #include "light_queue.h"
+#include "mode.h"
 #include "setup.h"
 
 typedef struct shade_ctx {
-    illum_shading shading;
-    bool reference;
+    const mode_row *mode;    /* its resolver; finish lights where it says */
     bool tints;              /* Phong records carry vertex colours (setup.h) */
     float background[3];     /* finish: the colour of uncovered pixels */
     const illum_material *materials;
     const tri_arena *arenas; /* per worker, indexed by the record id's worker */
     const light_env *env;    /* reference Phong */
 } shade_ctx;
+
+/* The resolvers of the mode rows (mode.h). */
+unsigned shade_resolve_flat(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3], size_t i);
+unsigned shade_resolve_gouraud(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3],
+                               size_t i);
+unsigned shade_resolve_gouraud_ref(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3],
+                                   size_t i);
+unsigned shade_resolve_phong(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3], size_t i);
+unsigned shade_resolve_phong_ref(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3],
+                                 size_t i);
 
 /* Resolves rows [y0, y1): each pixel whose id names a record. Returns the
  * pixels the reference Phong lighting ran for (0 on the other paths): a

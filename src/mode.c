@@ -1,0 +1,42 @@
+/*
+ * mode — the rows of the shading modes (see mode.h).
+ */
+#include "mode.h"
+#include "fb.h"
+#include "setup.h"
+#include "shade.h"
+
+#include <assert.h>
+
+#define TINTS (3 * 3 * sizeof(float)) /* a colour at each vertex (attr_tints) */
+
+static const mode_row rows[ILLUM_SHADING_COUNT][2] = {
+    [ILLUM_SHADING_FLAT] = {
+        {.name = "flat", .attr_size = sizeof(attr_flat), .g_planes = 3,
+         .light_at = MODE_LIGHT_FACE, .write = setup_write_flat, .resolve = shade_resolve_flat},
+        {.name = "flat (reference)", .attr_size = sizeof(attr_flat), .g_planes = 3,
+         .light_at = MODE_LIGHT_FACE, .reference = true, .write = setup_write_flat,
+         .resolve = shade_resolve_flat},
+    },
+    [ILLUM_SHADING_GOURAUD] = {
+        {.name = "Gouraud", .attr_size = sizeof(attr_gouraud), .g_planes = 3,
+         .vertex_colour_planes = 6, .light_at = MODE_LIGHT_VERTEX, .write = setup_write_gouraud,
+         .resolve = shade_resolve_gouraud},
+        {.name = "Gouraud (reference)", .attr_size = sizeof(attr_gouraud), .g_planes = 3,
+         .vertex_colour_planes = 6, .light_at = MODE_LIGHT_VERTEX, .reference = true,
+         .write = setup_write_gouraud, .resolve = shade_resolve_gouraud_ref},
+    },
+    [ILLUM_SHADING_PHONG] = {
+        {.name = "Phong", .attr_size = sizeof(attr_phong), .attr_tint_size = TINTS, .g_planes = 6,
+         .g_tint_planes = 3, .light_at = MODE_LIGHT_PIXEL, .write = setup_write_phong,
+         .resolve = shade_resolve_phong},
+        {.name = "Phong (reference)", .attr_size = sizeof(attr_phong), .attr_tint_size = TINTS,
+         .g_planes = 3, .light_at = MODE_LIGHT_RESOLVE, .reference = true,
+         .write = setup_write_phong, .resolve = shade_resolve_phong_ref},
+    },
+};
+
+const mode_row *mode_of(illum_shading s, bool reference) {
+    assert(s > ILLUM_SHADING_DEFAULT && s < ILLUM_SHADING_COUNT);
+    return &rows[s][reference];
+}

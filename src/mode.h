@@ -1,0 +1,74 @@
+/*
+ * mode — what differs between the shading modes, one row a mode (DESIGN.md
+ * "Tables, not ifs"). Setup, shade and the memory plan read the row; no
+ * stage tests ILLUM_SHADING_* or the reference flag itself.
+ *
+ * The reference path is a row of its own for each mode: its writer is the
+ * mode's, its resolver interpolates (and, Phong, lights) in double, and its
+ * light queue evaluates in double (light_queue.h).
+ *
+ *   row               attributes            G-buffer  vertex   lighting runs
+ *                                           planes    colours
+ *   flat              attr_flat             3         0        FACE: setup, once a record
+ *   Gouraud           attr_gouraud          3         6        VERTEX: after transform
+ *   Phong             attr_phong (+ tints)  6 (+ 3)   0        PIXEL: finish, once a pixel
+ *   … reference       the mode's            3         the mode's  Phong: RESOLVE, in double
+ */
+#ifndef ILLUM_MODE_H
+#define ILLUM_MODE_H
+
+#include "common.h"
+
+struct setup_ctx;
+struct setup_source;
+struct setup_vert;
+struct shade_ctx;
+struct fb;
+struct xform_mesh;
+struct xform_verts;
+
+/* Where the lighting kernel runs. */
+typedef enum mode_light {
+    MODE_LIGHT_FACE,    /* once a record, in setup (flat) */
+    MODE_LIGHT_VERTEX,  /* once a vertex after transform; face-lit vertices in setup (Gouraud) */
+    MODE_LIGHT_PIXEL,   /* once a visible pixel, at finish, from the G-buffer (Phong) */
+    MODE_LIGHT_RESOLVE, /* once a pixel resolved, in double (reference Phong) */
+} mode_light;
+
+/* Setup: the attributes of one record (setup.c). */
+typedef void (*mode_writer)(struct setup_ctx *ctx, const struct xform_mesh *xm,
+                            const struct xform_verts *xv, struct setup_source *s,
+                            const illum_material *mat, uint32_t material, bool back,
+                            const struct setup_vert *const v[3], void *out);
+
+/* Resolve: pixel i of f from attributes a and its edge functions e into the
+ * G-buffer (and Z); returns 1 when lighting ran for it, else 0 (shade.c). */
+typedef unsigned (*mode_resolver)(const struct shade_ctx *ctx, struct fb *f, const void *a,
+                                  const int64_t e[3], size_t i);
+
+typedef struct mode_row {
+    const char *name;
+    size_t attr_size;          /* bytes of a record's attributes */
+    size_t attr_tint_size;     /* and with vertex colours (0: the mode lights them in setup) */
+    int g_planes;              /* G-buffer planes (fb.h: 3, or 6 with the material plane) */
+    int g_tint_planes;         /* G-buffer planes added with vertex colours */
+    int vertex_colour_planes;  /* floats a vertex in xform_verts' colour planes */
+    mode_light light_at;
+    bool reference;            /* light queues evaluate in double (light_queue.h) */
+    mode_writer write;
+    mode_resolver resolve;
+} mode_row;
+
+/* The row of shading s (not DEFAULT: resolved by illum_renderer_desc_defaults). */
+const mode_row *mode_of(illum_shading s, bool reference);
+
+/* Do records carry vertex colours in this mode for a scene that has them? */
+static inline bool mode_tints(const mode_row *m, bool scene_has_colours) {
+    return m->attr_tint_size > 0 && scene_has_colours;
+}
+
+static inline size_t mode_attr_size(const mode_row *m, bool tints) {
+    return m->attr_size + (tints ? m->attr_tint_size : 0);
+}
+
+#endif
