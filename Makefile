@@ -1,6 +1,7 @@
 # illum — build, test, run.
 #
-#   make            build/illum and build/libillum.a
+#   make            build/illum, build/libillum.a (the renderer) and
+#                   build/libillum-tools.a (the tools of the CLI)
 #   make run        install missing Debian packages, build, render the board
 #   make test       the same set-up, then every test: plain (with the check
 #                   for estimate instructions), under ASan+UBSan, under
@@ -48,11 +49,22 @@ LIBS       = $(EXR_LIBS) $(PNG_LIBS) -lm -lpthread
 
 ARCH := $(shell $(CC) -dumpmachine | cut -d- -f1)
 
-# Every src/*.c is part of the library but the CLI (main.c, cli_*.c); SIMD
-# kernels of another architecture are left out.
-CLI_C    = src/main.c $(wildcard src/cli_*.c)
+# What is in which library is said by the folders:
+#   src/*.c, src/*.cpp  the renderer: libillum.a (SIMD kernels of another
+#                       architecture left out); the embedded core is the same
+#                       files less the file formats (CORE_FORMATS below)
+#   src/tools/          the tools of the CLI (image error, contact sheet, the
+#                       analytic spheres): libillum-tools.a, on top of
+#                       libillum.a, linked by the program and the tests of the
+#                       tools
+#   src/cli/            the program: main.c calls the commands (cli_*.c),
+#                       which share cli.c
+CLI_C    = $(wildcard src/cli/*.c)
 CLI_OBJS = $(CLI_C:src/%.c=$(BUILD)/%.o)
-ALL_C    = $(filter-out $(CLI_C),$(wildcard src/*.c))
+TOOLS_C  = $(wildcard src/tools/*.c)
+TOOLS_OBJS = $(TOOLS_C:src/%.c=$(BUILD)/%.o)
+TOOLS_LIB  = $(BUILD)/libillum-tools.a
+ALL_C    = $(wildcard src/*.c)
 ifeq ($(ARCH),aarch64)
 LIB_C    = $(filter-out src/light_sse2.c src/light_avx2.c src/light_avx512.c,$(ALL_C))
 else
@@ -62,6 +74,9 @@ LIB_CXX  = $(wildcard src/*.cpp)
 LIB_OBJS = $(LIB_C:src/%.c=$(BUILD)/%.o) $(LIB_CXX:src/%.cpp=$(BUILD)/%.o)
 TESTS    = $(patsubst tests/%.c,$(BUILD)/tests/%,$(wildcard tests/test_*.c))
 TEST_SUPPORT = $(filter-out tests/test_%.c,$(wildcard tests/*.c))
+# The tests of the tools (they link libillum-tools.a too).
+TOOLS_TESTS = $(BUILD)/tests/test_analytic $(BUILD)/tests/test_compare $(BUILD)/tests/test_modes
+SRC_H    = $(wildcard src/*.h include/illum/*.h)
 
 # Per-file ISA flags: each SIMD kernel is built for its own ISA and guarded
 # in the file; everything else stays at the baseline.
@@ -81,18 +96,32 @@ $(BUILD)/libillum.a: $(LIB_OBJS)
 	@rm -f $@
 	ar rcs $@ $^
 
-$(BUILD)/illum: $(CLI_OBJS) $(BUILD)/libillum.a
+$(TOOLS_LIB): $(TOOLS_OBJS)
+	@rm -f $@
+	ar rcs $@ $^
+
+$(BUILD)/illum: $(CLI_OBJS) $(TOOLS_LIB) $(BUILD)/libillum.a
 	$(CXX) $(SANFLAGS) -o $@ $^ $(LIBS)
 
-$(BUILD)/%.o: src/%.c $(wildcard src/*.h include/illum/*.h) | $(BUILD)
+$(BUILD)/%.o: src/%.c $(SRC_H) | $(BUILD)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(ISAFLAGS) $(EXTRA_CFLAGS) $(SANFLAGS) -c -o $@ $<
 
-$(BUILD)/%.o: src/%.cpp $(wildcard src/*.h include/illum/*.h) | $(BUILD)
+$(BUILD)/tools/%.o: src/tools/%.c $(SRC_H) $(wildcard src/tools/*.h)
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(SANFLAGS) -c -o $@ $<
+
+$(BUILD)/cli/%.o: src/cli/%.c $(SRC_H) $(wildcard src/cli/*.h src/tools/*.h)
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(SANFLAGS) -c -o $@ $<
+
+$(BUILD)/%.o: src/%.cpp $(SRC_H) | $(BUILD)
 	$(CXX) $(CPPFLAGS) $(CXXFLAGS) $(SANFLAGS) -c -o $@ $<
 
+$(TOOLS_TESTS): $(TOOLS_LIB) $(wildcard src/tools/*.h)
+$(TOOLS_TESTS): private TEST_LIBS = $(TOOLS_LIB)
 $(BUILD)/tests/%: tests/%.c $(TEST_SUPPORT) $(wildcard tests/*.h) $(BUILD)/libillum.a | $(BUILD)/tests
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(EXR_CFLAGS) $(SANFLAGS) $(shell pkg-config --cflags cmocka) \
-	    -o $@ $< $(TEST_SUPPORT) $(BUILD)/libillum.a $(shell pkg-config --libs cmocka) $(LIBS) -lstdc++
+	    -o $@ $< $(TEST_SUPPORT) $(TEST_LIBS) $(BUILD)/libillum.a $(shell pkg-config --libs cmocka) $(LIBS) -lstdc++
 
 $(BUILD) $(BUILD)/tests:
 	mkdir -p $@
@@ -219,7 +248,8 @@ clean:
 # ns per shaded pixel for every ISA × accuracy class × 1, 3, 8 lights, one
 # thread; the table on stdout, the rows in build/bench/kernel.json. Built
 # from the light_* objects alone, so it runs while other stages are broken.
-KERNEL_C          = src/light.c src/light_dispatch.c src/light_scalar.c src/light_ref.c src/detmath.c
+KERNEL_C          = src/light.c src/light_dispatch.c src/light_scalar.c src/light_ref.c src/detmath.c \
+                    src/names.c
 KERNEL_BENCH_OBJS = $(filter $(KERNEL_C:src/%.c=$(BUILD)/%.o) $(BUILD)/light_sse2.o \
                       $(BUILD)/light_avx2.o $(BUILD)/light_avx512.o $(BUILD)/light_neon.o, \
                       $(LIB_OBJS)) $(BUILD)/common.o
@@ -444,18 +474,13 @@ memcheck: all
 # Variants are built by a recursive make of core-lib with CORE_BUILD (folder),
 # CORE_CC / CORE_TOOLS (compiler, binutils prefix), CORE_THREADS and CORE_OPT.
 
-# The core is every src/*.c but these. Whoever adds a file-format module, a
-# tool of the CLI or anything that needs a library beyond libc and libm adds
-# it here; the symbol check below fails the build when such a module slips in.
-#   file formats:  exr.c exr_read.c (OpenEXR), png.c (libpng), scene_gltf*
-#                  (scene_gltf.cpp is C++ and never in this wildcard;
-#                  scene_gltf_write.c writes files)
-#   the CLI:       main.c, cli_*.c
-#   tools (issue 6): analytic.c (ray-cast reference), compare.c (image error,
-#                  heatmap PNG), sheet.c (contact sheet, PNG)
-CORE_EXCLUDE = src/exr.c src/exr_read.c src/png.c $(wildcard src/scene_gltf*.c) \
-               src/main.c $(wildcard src/cli_*.c) \
-               src/analytic.c src/compare.c src/sheet.c
+# The core is the renderer, src/*.c (the CLI is in src/cli/, its tools in
+# src/tools/), less the file formats: whoever adds a module that needs a
+# library beyond libc and libm (OpenEXR, libpng, tinygltf, the C++ runtime)
+# adds it here; the symbol check below fails the build when one slips in.
+#   exr.c exr_read.c (OpenEXR), png.c (libpng), scene_gltf*.c (the glTF
+#   writer writes files; scene_gltf.cpp is C++ and never in the wildcard)
+CORE_FORMATS = src/exr.c src/exr_read.c src/png.c $(wildcard src/scene_gltf*.c)
 
 CORE_CC      ?= $(CC)
 CORE_TOOLS   ?=
@@ -464,18 +489,18 @@ CORE_THREADS ?= 1
 CORE_OPT     ?= -O2
 CORE_ARCH    := $(shell $(CORE_CC) -dumpmachine 2>/dev/null | cut -d- -f1)
 ifeq ($(CORE_ARCH),aarch64)
-CORE_C = $(filter-out $(CORE_EXCLUDE) src/light_sse2.c src/light_avx2.c src/light_avx512.c, \
+CORE_C = $(filter-out $(CORE_FORMATS) src/light_sse2.c src/light_avx2.c src/light_avx512.c, \
                       $(wildcard src/*.c))
 else ifneq ($(filter arm,$(CORE_ARCH))$(CORE_SCALAR),)
 # The scalar kernel alone (issue 16): a Cortex-M (arm-none-eabi), or
 # CORE_SCALAR=1 on x86-64 (the scalar-only figure of core-size).
-CORE_C = $(filter-out $(CORE_EXCLUDE) src/light_neon.c src/light_sse2.c src/light_avx2.c \
+CORE_C = $(filter-out $(CORE_FORMATS) src/light_neon.c src/light_sse2.c src/light_avx2.c \
                       src/light_avx512.c, $(wildcard src/*.c))
 CORE_KERNELS = -DLIGHT_NO_SSE2 -DLIGHT_NO_AVX2 -DLIGHT_NO_AVX512
 else
 # x86-64: the scalar kernel and the AVX2 one (light_dispatch.c builds
 # without the others), within the size budget of issue 8.
-CORE_C = $(filter-out $(CORE_EXCLUDE) src/light_neon.c src/light_sse2.c src/light_avx512.c, \
+CORE_C = $(filter-out $(CORE_FORMATS) src/light_neon.c src/light_sse2.c src/light_avx512.c, \
                       $(wildcard src/*.c))
 CORE_KERNELS = -DLIGHT_NO_SSE2 -DLIGHT_NO_AVX512
 endif
@@ -543,13 +568,14 @@ core-run: core-lib $(CORE_TESTS) $(CORE_BUILD)/embed
 	    diff -u $(CORE_BUILD)/embed.expected $(CORE_BUILD)/embed.out && cat $(CORE_BUILD)/embed.out
 
 .PHONY: core core-lib core-run core-check test-core-aarch64 core-size core-deps
+# CORE_BUILD (default build/core) and CORE_BUILD-nothreads.
 core:
-	@$(MAKE) --no-print-directory core-lib CORE_BUILD=build/core
-	@$(MAKE) --no-print-directory core-lib CORE_BUILD=build/core-nothreads CORE_THREADS=0
+	@$(MAKE) --no-print-directory core-lib CORE_BUILD=$(CORE_BUILD)
+	@$(MAKE) --no-print-directory core-lib CORE_BUILD=$(CORE_BUILD)-nothreads CORE_THREADS=0
 
 core-check:
-	@$(MAKE) --no-print-directory core-run CORE_BUILD=build/core
-	@$(MAKE) --no-print-directory core-run CORE_BUILD=build/core-nothreads CORE_THREADS=0
+	@$(MAKE) --no-print-directory core-run CORE_BUILD=$(CORE_BUILD)
+	@$(MAKE) --no-print-directory core-run CORE_BUILD=$(CORE_BUILD)-nothreads CORE_THREADS=0
 
 # The cross compiler, qemu-user and arm64 cmocka (as test-neon installs them).
 core-deps:

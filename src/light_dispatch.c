@@ -12,7 +12,6 @@
 
 #include <stdio.h>
 #include <stdlib.h>
-#include <string.h>
 
 #if defined(__x86_64__) || defined(__i386__)
 #define LIGHT_X86 1
@@ -37,12 +36,6 @@
 #else
 #define HAS_AVX512 1
 #endif
-
-const char *illum_isa_name(illum_isa isa) {
-    static const char *const names[ILLUM_ISA_COUNT] = {"default", "scalar", "sse2",
-                                                       "avx2",    "avx512", "neon"};
-    return (unsigned)isa < ILLUM_ISA_COUNT ? names[isa] : "unknown";
-}
 
 /* x86: __builtin_cpu_supports reads cpuid and, for "avx2"/"avx512f", also
  * checks with xgetbv that the OS saves the YMM (XCR0 bits 1–2) and the
@@ -79,21 +72,11 @@ illum_isa light_isa_detect(void) {
     return ILLUM_ISA_SCALAR;
 }
 
-static const char *precision_name(illum_precision p) {
-    switch (p) {
-    case ILLUM_PRECISION_EXACT: return "exact";
-    case ILLUM_PRECISION_FAST: return "fast";
-    default: return "half";
-    }
-}
-
 /* ILLUM_ISA=scalar|sse2|avx2|avx512|neon; anything else is ignored. */
 static illum_isa isa_from_env(void) {
     const char *s = getenv("ILLUM_ISA");
-    if (!s) return ILLUM_ISA_DEFAULT;
-    for (int i = ILLUM_ISA_SCALAR; i < ILLUM_ISA_COUNT; i++)
-        if (strcmp(s, illum_isa_name((illum_isa)i)) == 0) return (illum_isa)i;
-    return ILLUM_ISA_DEFAULT;
+    illum_isa isa = s ? illum_isa_parse(s) : ILLUM_ISA_DEFAULT;
+    return isa == ILLUM_ISA_COUNT ? ILLUM_ISA_DEFAULT : isa;
 }
 
 /* min(requested, detected) within the CPU's family: x86 ISAs are ordered
@@ -152,6 +135,7 @@ void light_kernel_select(illum_isa isa, illum_precision precision, const light_e
     out->precision = precision;
     static const char *const path_names[LIGHT_PATH_COUNT] = {"dir", "point", "any"};
     snprintf(out->variant, sizeof out->variant, "%s/%s/%ddir+%dpoint+%dspot/%s/%s-path%s",
-             illum_isa_name(isa), precision_name(precision), ndir, npoint, nspot,
-             env->blinn ? "blinn" : "phong", path_names[path], ambient ? "" : "/no-ambient");
+             illum_isa_name(isa), illum_precision_name(precision), ndir, npoint, nspot,
+             illum_specular_name(env->blinn ? ILLUM_SPECULAR_BLINN : ILLUM_SPECULAR_PHONG),
+             path_names[path], ambient ? "" : "/no-ambient");
 }

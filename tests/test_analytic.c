@@ -7,8 +7,8 @@
  * the built-in board and on a transformed mesh; the error paths; and the
  * whole board against the rasteriser's Phong image.
  */
-#include "analytic.h"
-#include "compare.h"
+#include "tools/analytic.h"
+#include "tools/compare.h"
 #include "support.h"
 
 #include <math.h>

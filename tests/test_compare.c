@@ -6,8 +6,8 @@
  * exit status of --tolerance through $ILLUM.
  */
 #define _XOPEN_SOURCE 700 /* realpath, mkdtemp */
-#include "compare.h"
-#include "sheet.h"
+#include "tools/compare.h"
+#include "tools/sheet.h"
 #include "support.h"
 
 #include <math.h>

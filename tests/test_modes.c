@@ -6,7 +6,7 @@
  * (the sheet's size is the layout's, the CSV has a row per comparison).
  */
 #define _XOPEN_SOURCE 700 /* realpath, mkdtemp */
-#include "sheet.h"
+#include "tools/sheet.h"
 #include "support.h"
 
 #include <math.h>

@@ -137,6 +137,15 @@ typedef enum illum_light_type {
     ILLUM_LIGHT_COUNT
 } illum_light_type;
 
+/* Names of enum values. Each public enum has a pair: illum_<enum>_name
+ * gives a static string ("default" for the DEFAULT value, "unknown" for a
+ * value out of range; never NULL) and illum_<enum>_parse the value of a
+ * name — the DEFAULT value for "default", the enum's _COUNT for a name it
+ * does not know. name must not be NULL. Both are part of the embedded core.
+ * Light types: "directional", "point", "spot" (KHR_lights_punctual's). */
+const char *illum_light_type_name(illum_light_type type);
+illum_light_type illum_light_type_parse(const char *name);
+
 /* World space. SHADING.md §3. */
 typedef struct illum_light {
     illum_light_type type;
@@ -155,6 +164,10 @@ typedef enum illum_projection {
     ILLUM_PROJECTION_ORTHOGRAPHIC,
     ILLUM_PROJECTION_COUNT
 } illum_projection;
+
+/* "perspective", "orthographic" (see illum_light_type_name). */
+const char *illum_projection_name(illum_projection projection);
+illum_projection illum_projection_parse(const char *name);
 
 typedef struct illum_camera {
     illum_projection projection;
@@ -232,12 +245,20 @@ typedef enum illum_shading {
     ILLUM_SHADING_COUNT
 } illum_shading;
 
+/* "flat", "gouraud", "phong" (see illum_light_type_name). */
+const char *illum_shading_name(illum_shading shading);
+illum_shading illum_shading_parse(const char *name);
+
 typedef enum illum_specular {
     ILLUM_SPECULAR_DEFAULT = 0, /* = ILLUM_SPECULAR_PHONG */
     ILLUM_SPECULAR_PHONG,
     ILLUM_SPECULAR_BLINN,
     ILLUM_SPECULAR_COUNT
 } illum_specular;
+
+/* "phong", "blinn" (see illum_light_type_name). */
+const char *illum_specular_name(illum_specular specular);
+illum_specular illum_specular_parse(const char *name);
 
 /* Accuracy class of the lighting kernel (SHADING.md §8). */
 typedef enum illum_precision {
@@ -247,6 +268,10 @@ typedef enum illum_precision {
     ILLUM_PRECISION_FAST,
     ILLUM_PRECISION_COUNT
 } illum_precision;
+
+/* "exact", "half", "fast" (see illum_light_type_name). */
+const char *illum_precision_name(illum_precision precision);
+illum_precision illum_precision_parse(const char *name);
 
 /* Instruction set of the lighting kernel. DEFAULT: the best the CPU has,
  * or the one named by the environment variable ILLUM_ISA
@@ -262,8 +287,9 @@ typedef enum illum_isa {
     ILLUM_ISA_COUNT
 } illum_isa;
 
-/* "scalar", "sse2", …; "default" for ILLUM_ISA_DEFAULT. */
+/* "scalar", "sse2", "avx2", "avx512", "neon" (see illum_light_type_name). */
 const char *illum_isa_name(illum_isa isa);
+illum_isa illum_isa_parse(const char *name);
 
 /* An image: linear scene-referred colour, unexposed and unclamped. The
  * renderer's (illum_renderer_image) stays valid until its next illum_render
@@ -429,6 +455,10 @@ typedef enum illum_pixel_format {
     ILLUM_PIXEL_FORMAT_RGB565,
     ILLUM_PIXEL_FORMAT_COUNT
 } illum_pixel_format;
+
+/* "rgba32f", "rgba16f", "rgba8-srgb", "rgb565" (see illum_light_type_name). */
+const char *illum_pixel_format_name(illum_pixel_format format);
+illum_pixel_format illum_pixel_format_parse(const char *name);
 
 /* Bytes a pixel of format takes (16, 8, 4, 2); 0 for a value out of
  * range. */

@@ -11,11 +11,12 @@
  * the Phong reference path of the same triangles against it: what the
  * tessellation alone gives away.
  */
-#include "analytic.h"
+#include "tools/analytic.h"
 #include "cli.h"
-#include "compare.h"
+#include "cli_commands.h"
+#include "tools/compare.h"
 #include "image.h"
-#include "sheet.h"
+#include "tools/sheet.h"
 
 #include <errno.h>
 #include <math.h>
@@ -51,21 +52,15 @@ static int bad(const char *what, const char *value) {
     return 2;
 }
 
-static double now_ms(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-
 
 /* One frame of the rasteriser, copied out of the renderer (owned). */
 static illum_result render_copy(const illum_scene *scene, illum_renderer_desc desc,
                                 illum_image *out, double *ms) {
     illum_renderer *r = NULL;
     illum_result res = illum_renderer_create(&desc, &r);
-    double t0 = now_ms();
+    double t0 = cli_now_ms();
     if (res == ILLUM_OK) res = illum_render(r, scene);
-    *ms = now_ms() - t0;
+    *ms = cli_now_ms() - t0;
     if (res == ILLUM_OK) {
         illum_image img;
         illum_renderer_image(r, &img);
@@ -120,8 +115,6 @@ static illum_result write_csv(const char *path, const char *scene, const char *r
 }
 
 int cli_modes(int argc, char **argv) {
-    static const char *const specs[] = {"phong", "blinn", NULL};
-    static const char *const precisions[] = {"exact", "half", "fast", NULL};
     const char *name = NULL, *dir = NULL;
     illum_renderer_desc desc = {.width = 640, .height = 360};
     float ev = 0.0f;
@@ -140,10 +133,12 @@ int cli_modes(int argc, char **argv) {
         if (!v) return bad("missing value for", a);
         i++;
         if (!strcmp(a, "--out")) dir = v;
-        else if (!strcmp(a, "--spec") && (k = cli_pick(v, specs)) >= 0)
-            desc.specular = (illum_specular)(ILLUM_SPECULAR_PHONG + k);
-        else if (!strcmp(a, "--precision") && (k = cli_pick(v, precisions)) >= 0)
-            desc.precision = (illum_precision)(ILLUM_PRECISION_EXACT + k);
+        else if (!strcmp(a, "--spec") && (k = illum_specular_parse(v)) != ILLUM_SPECULAR_DEFAULT &&
+                 k != ILLUM_SPECULAR_COUNT)
+            desc.specular = (illum_specular)k;
+        else if (!strcmp(a, "--precision") && (k = illum_precision_parse(v)) != ILLUM_PRECISION_DEFAULT &&
+                 k != ILLUM_PRECISION_COUNT)
+            desc.precision = (illum_precision)k;
         else if (!strcmp(a, "--threads")) {
             char *end;
             long n = strtol(v, &end, 10);
@@ -177,7 +172,10 @@ int cli_modes(int argc, char **argv) {
     cli_log_state state = {0};
     illum_logger log = cli_logger(&state);
     desc.logger = log;
-    static const char *const col_names[COLS] = {"flat", "gouraud", "phong", "reference"};
+    /* the three modes (illum_shading_name), then the reference */
+    const char *const col_names[COLS] = {illum_shading_name(ILLUM_SHADING_FLAT),
+                                         illum_shading_name(ILLUM_SHADING_GOURAUD),
+                                         illum_shading_name(ILLUM_SHADING_PHONG), "reference"};
     static const char *const titles[COLS] = {"FLAT", "GOURAUD", "PHONG", "REFERENCE"};
     illum_image img[COLS + 1] = {{0}}; /* + the Phong reference path, with the analytic one */
     double ms[COLS + 1] = {0};
@@ -197,9 +195,9 @@ int cli_modes(int argc, char **argv) {
     if (res == ILLUM_OK && analytic) {
         analytic_desc ad = {.width = desc.width, .height = desc.height, .specular = desc.specular,
                             .logger = log};
-        double t0 = now_ms();
+        double t0 = cli_now_ms();
         res = analytic_render(scene, &ad, &img[COL_REF]);
-        ms[COL_REF] = now_ms() - t0;
+        ms[COL_REF] = cli_now_ms() - t0;
         if (res == ILLUM_OK) res = render_copy(scene, rd, &img[COLS], &ms[COLS]);
     } else if (res == ILLUM_OK) {
         res = render_copy(scene, rd, &img[COL_REF], &ms[COL_REF]);
@@ -237,8 +235,8 @@ int cli_modes(int argc, char **argv) {
         illum_renderer_desc dd = desc;
         illum_renderer_desc_defaults(&dd);
         snprintf(buf, sizeof buf, "ILLUM MODES  %s  %dx%d  spec %s  precision %s  threads %d  "
-                 "reference: %s", name, w, h, dd.specular == ILLUM_SPECULAR_BLINN ? "blinn" : "phong",
-                 precisions[dd.precision - ILLUM_PRECISION_EXACT], dd.threads,
+                 "reference: %s", name, w, h, illum_specular_name(dd.specular),
+                 illum_precision_name(dd.precision), dd.threads,
                  analytic ? "analytic spheres (ray-cast, double)" : "reference path (Phong, double)");
         sheet_text(&c, L.title.x, L.title.y, ts, buf, ink);
         for (int k = 0; k < COLS; k++) {
@@ -267,7 +265,7 @@ int cli_modes(int argc, char **argv) {
         res = sheet_write_png(&c, path, &log);
     }
     if (res == ILLUM_OK) {
-        const char *names[COLS] = {"flat", "gouraud", "phong", "phong-reference-path"};
+        const char *names[COLS] = {col_names[0], col_names[1], col_names[2], "phong-reference-path"};
         snprintf(path, sizeof path, "%s/modes.csv", dir);
         res = write_csv(path, name, ref_name, names, ms, cmp, ncmp, &log);
     }

@@ -1,24 +1,12 @@
 /*
- * cli — the subcommands of the illum program. Each takes the arguments
- * after the program name (argv[0] is the subcommand) and returns the exit
- * status; messages go to stderr, one line per problem.
+ * cli — what the commands of the illum program share (cli.c): the logger,
+ * loading a scene, option values, the renderer options, a clock. The
+ * commands are declared in cli_commands.h; this file knows none of them.
  */
 #ifndef ILLUM_CLI_H
 #define ILLUM_CLI_H
 
 #include "illum/illum.h"
-
-int cli_render(int argc, char **argv); /* main.c */
-int cli_info(int argc, char **argv);   /* cli_scene.c: illum info SCENE */
-int cli_gen(int argc, char **argv);    /* cli_scene.c: illum gen NAME OUT.gltf */
-int cli_bench(int argc, char **argv);  /* cli_bench.c: illum bench SCENE … */
-int cli_compare(int argc, char **argv); /* cli_compare.c: illum compare A.exr B.exr */
-int cli_modes(int argc, char **argv);   /* cli_modes.c: illum modes SCENE --out DIR */
-
-/* cli_analytic.c: the --analytic branch of illum render (exit status). */
-int cli_render_analytic(const struct illum_scene *scene, const char *name,
-                        const illum_renderer_desc *desc, const illum_output_options *output,
-                        bool auto_exposure, const char *out, const char *png, bool verbose);
 
 /* Loads SCENE: a .gltf/.glb path, else a built-in name (spheres-S,
  * overdraw-L). scene_index / camera_index as illum_gltf_options. Prints
@@ -39,7 +27,11 @@ void cli_log(void *user, illum_log_level level, const char *message);
 /* Option values, shared by the commands. */
 bool cli_parse_int(const char *s, long lo, long hi, long *out); /* a whole number in [lo, hi] */
 bool cli_parse_size(const char *s, int *w, int *h);            /* WxH, each 1 … 16384 */
-int cli_pick(const char *s, const char *const *names);        /* index in a NULL-ended list, or −1 */
+bool cli_parse_float(const char *s, float *out);              /* a finite number */
+bool cli_ends_with(const char *s, const char *suffix);
+
+/* Milliseconds of CLOCK_MONOTONIC. */
+double cli_now_ms(void);
 
 /* The renderer options every rendering command takes: --mode, --spec,
  * --precision, --isa, --threads, --size, --ssaa. Returns 1 when opt is one

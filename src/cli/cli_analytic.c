@@ -5,17 +5,12 @@
  * the same exposure and clamp). Options of the rasteriser (mode,
  * precision, ISA, threads, reference) do not apply and are ignored.
  */
-#include "analytic.h"
+#include "tools/analytic.h"
 #include "cli.h"
+#include "cli_commands.h"
 
 #include <stdio.h>
 #include <time.h>
-
-static double now_ms(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 int cli_render_analytic(const illum_scene *scene, const char *name, const illum_renderer_desc *desc,
                         const illum_output_options *output, bool auto_exposure, const char *out,
@@ -25,9 +20,9 @@ int cli_render_analytic(const illum_scene *scene, const char *name, const illum_
     analytic_desc ad = {.width = desc->width, .height = desc->height, .specular = desc->specular,
                         .depth = desc->depth, .logger = log};
     illum_image img;
-    double t0 = now_ms();
+    double t0 = cli_now_ms();
     illum_result res = analytic_render(scene, &ad, &img);
-    double ms = now_ms() - t0;
+    double ms = cli_now_ms() - t0;
     if (res != ILLUM_OK) {
         if (!state.errors)
             fprintf(stderr, "illum: error: %s: analytic render failed (%s)\n", name, illum_result_str(res));

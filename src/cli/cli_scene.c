@@ -8,6 +8,7 @@
  * gen:  a built-in scene of BENCH.md written as glTF 2.0 (.gltf + .bin).
  */
 #include "cli.h"
+#include "cli_commands.h"
 #include "scene.h"
 
 #include <errno.h>
@@ -55,7 +56,7 @@ static void print3(const float *v) {
 static void print3d(const double *v) { printf("(%.4g, %.4g, %.4g)", v[0], v[1], v[2]); }
 
 static const char *light_type(illum_light_type t) {
-    return t == ILLUM_LIGHT_POINT ? "point" : t == ILLUM_LIGHT_SPOT ? "spot" : "directional";
+    return illum_light_type_name(t == ILLUM_LIGHT_POINT || t == ILLUM_LIGHT_SPOT ? t : ILLUM_LIGHT_DIRECTIONAL);
 }
 
 static void print_meshes(const illum_scene *s, bool all) {

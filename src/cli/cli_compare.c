@@ -6,7 +6,8 @@
  * that cannot be read or written (as cmp and diff do).
  */
 #include "cli.h"
-#include "compare.h"
+#include "cli_commands.h"
+#include "tools/compare.h"
 
 #include <errno.h>
 #include <math.h>
@@ -35,11 +36,6 @@ static int bad(const char *what, const char *value) {
     fprintf(stderr, "illum: error: %s%s%s (illum compare --help)\n", what, value ? ": " : "",
             value ? value : "");
     return 2;
-}
-
-static bool ends_with(const char *s, const char *suffix) {
-    size_t n = strlen(s), m = strlen(suffix);
-    return n >= m && strcmp(s + n - m, suffix) == 0;
 }
 
 static void json_string(const char *s) {
@@ -162,7 +158,7 @@ int cli_compare(int argc, char **argv) {
             json = true;
         } else if (!strcmp(a, "--heatmap")) {
             if (!v) return bad("missing value for", a);
-            if (!ends_with(v, ".png")) return bad("--heatmap must name a .png file", v);
+            if (!cli_ends_with(v, ".png")) return bad("--heatmap must name a .png file", v);
             heatmap = v, i++;
         } else if (!strcmp(a, "--list")) {
             if (!v) return bad("missing value for", a);

@@ -4,6 +4,7 @@
  * (the peer prints the same ones, so the two compare row by row).
  */
 #include "cli.h"
+#include "cli_commands.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -30,12 +31,6 @@ static const char USAGE[] =
     "batches_spot, batches_emissive, mtri_per_s, mfrag_per_s, the median time\n"
     "of each stage (stage_ms), the skips (skipped; specular, spot and\n"
     "emission in kernel batches), isa, kernel, threads and peak_rss_mb.\n";
-
-static double now_ms(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 static int cmp_double(const void *a, const void *b) {
     double x = *(const double *)a, y = *(const double *)b;
@@ -79,10 +74,10 @@ int cli_bench(int argc, char **argv) {
     }
     if (!name) name = "spheres-64";
 
-    double t0 = now_ms();
+    double t0 = cli_now_ms();
     illum_scene *scene = cli_load_scene(name, 0, 0, false);
     if (!scene) return 1;
-    double load_ms = now_ms() - t0;
+    double load_ms = cli_now_ms() - t0;
     cli_log_state state = {0};
     desc.logger = cli_logger(&state);
     illum_renderer *r = NULL;
@@ -94,9 +89,9 @@ int cli_bench(int argc, char **argv) {
     double first_ms = 0.0;
     illum_stats st = {0};
     for (long f = 0; res == ILLUM_OK && f < warmup + frames; f++) {
-        double a = now_ms();
+        double a = cli_now_ms();
         res = illum_render(r, scene);
-        double t = now_ms() - a;
+        double t = cli_now_ms() - a;
         if (f == 0) first_ms = t;
         illum_renderer_stats(r, &st);
         if (f >= warmup) {
@@ -122,11 +117,10 @@ int cli_bench(int argc, char **argv) {
         for (int s = 0; s < 5; s++) smed[s] = median(stage[s], (int)frames);
         struct rusage ru;
         getrusage(RUSAGE_SELF, &ru);
-        static const char *const mode_names[] = {"", "flat", "gouraud", "phong"};
         printf("{\"scene\":\"%s\",\"mode\":\"%s\",\"spec\":\"%s\",\"width\":%d,\"height\":%d,"
                "\"frames\":%ld,\"warmup\":%ld,\"median_ms\":%.3f,\"min_ms\":%.3f,\"max_ms\":%.3f,"
                "\"mean_ms\":%.3f,\"first_frame_ms\":%.3f,\"load_ms\":%.3f,",
-               name, mode_names[desc.shading], desc.specular == ILLUM_SPECULAR_BLINN ? "blinn" : "phong",
+               name, illum_shading_name(desc.shading), illum_specular_name(desc.specular),
                desc.width, desc.height, frames, warmup, med, sorted[0], sorted[frames - 1], mean,
                first_ms, load_ms);
         printf("\"triangles\":%llu,\"triangles_front\":%llu,\"fragments\":%llu,\"pixels_covered\":%llu,"

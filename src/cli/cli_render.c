@@ -1,9 +1,11 @@
 /*
- * main — the illum program: `illum render`, `illum info`, `illum gen`.
- * Each problem is one line on stderr and a non-zero exit status; a failed
- * run leaves no output file.
+ * cli_render — illum render SCENE: one frame (or --orbit N frames) to
+ * OpenEXR and a PNG preview; --analytic goes to cli_analytic.c. Each
+ * problem is one line on stderr and a non-zero exit status; a failed run
+ * leaves no output file.
  */
 #include "cli.h"
+#include "cli_commands.h"
 #include "illum/illum.h"
 
 #include <errno.h>
@@ -11,25 +13,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include <sys/stat.h>
 #include <unistd.h>
-
-static const char USAGE[] =
-    "usage: illum <command> [options]\n"
-    "\n"
-    "commands:\n"
-    "  render [SCENE]       render a scene to OpenEXR (and a PNG preview)\n"
-    "  info SCENE           summary of a scene: meshes, materials, lights, cameras\n"
-    "  gen NAME OUT.gltf    write a built-in scene as glTF 2.0\n"
-    "  bench [SCENE]        time frames of one configuration (one JSON line)\n"
-    "  compare A.exr B.exr  image error of B against A (max, RMS, PSNR, heatmap)\n"
-    "  modes [SCENE]        contact sheet: flat, Gouraud, Phong, reference, errors\n"
-    "\n"
-    "SCENE is a .gltf or .glb file, or a built-in scene: spheres-S (S stacks,\n"
-    "2 <= S <= 1024) or overdraw-L (1 <= L <= 4096); the default is spheres-64.\n"
-    "\n"
-    "  illum --help | illum <command> --help | illum --version\n";
 
 static const char RENDER_USAGE[] =
     "usage: illum render [SCENE] [options]\n"
@@ -62,127 +47,6 @@ static const char RENDER_USAGE[] =
     "  --camera N                  glTF: use the N-th camera node\n"
     "  -v, --verbose               print the scene, the kernel and per-stage times\n"
     "  -h, --help                  this text\n";
-
-void cli_log(void *user, illum_log_level level, const char *message) {
-    cli_log_state *state = user;
-    if (level == ILLUM_LOG_INFO && !(state && state->verbose)) return;
-    if (state && level != ILLUM_LOG_WARNING && level != ILLUM_LOG_INFO) state->errors++;
-    const char *kind = level == ILLUM_LOG_WARNING ? "warning: " : level == ILLUM_LOG_INFO ? "" : "error: ";
-    fprintf(stderr, "illum: %s%s\n", kind, message);
-}
-
-illum_logger cli_logger(cli_log_state *state) {
-    return (illum_logger){.fn = cli_log, .user = state};
-}
-
-static bool ends_with(const char *s, const char *suffix) {
-    size_t n = strlen(s), m = strlen(suffix);
-    return n >= m && strcmp(s + n - m, suffix) == 0;
-}
-
-illum_scene *cli_load_scene(const char *name, unsigned scene_index, unsigned camera_index,
-                            bool verbose) {
-    cli_log_state state = {.verbose = verbose};
-    illum_logger log = cli_logger(&state);
-    illum_scene *scene = NULL;
-    illum_result r;
-    if (ends_with(name, ".gltf") || ends_with(name, ".glb")) {
-        illum_gltf_options opt = {.scene = scene_index, .camera = camera_index, .logger = log};
-        r = illum_scene_load_gltf(name, &opt, &scene);
-    } else {
-        if (scene_index || camera_index) {
-            fprintf(stderr, "illum: error: %s: --scene and --camera apply to glTF files only\n", name);
-            return NULL;
-        }
-        r = illum_scene_generate(name, &(illum_scene_desc){.logger = log}, &scene);
-    }
-    if (r != ILLUM_OK) {
-        if (!state.errors)
-            fprintf(stderr, "illum: error: %s: cannot load the scene (%s)\n", name, illum_result_str(r));
-        return NULL;
-    }
-    return scene;
-}
-
-/* A whole decimal number in [lo, hi]. */
-bool cli_parse_int(const char *s, long lo, long hi, long *out) {
-    if (!s || !*s) return false;
-    char *end;
-    errno = 0;
-    long v = strtol(s, &end, 10);
-    if (errno || *end || v < lo || v > hi) return false;
-    *out = v;
-    return true;
-}
-
-static bool parse_float(const char *s, float *out) {
-    if (!s || !*s) return false;
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (errno || *end || !isfinite(v)) return false;
-    *out = (float)v;
-    return true;
-}
-
-bool cli_parse_size(const char *s, int *w, int *h) {
-    const char *x = s ? strchr(s, 'x') : NULL;
-    if (!x) return false;
-    char width[32];
-    size_t n = (size_t)(x - s);
-    if (n == 0 || n >= sizeof width) return false;
-    memcpy(width, s, n);
-    width[n] = '\0';
-    long a, b;
-    if (!cli_parse_int(width, 1, 16384, &a) || !cli_parse_int(x + 1, 1, 16384, &b)) return false;
-    *w = (int)a, *h = (int)b;
-    return true;
-}
-
-/* Index of s in names (NULL-terminated), or -1. */
-int cli_pick(const char *s, const char *const *names) {
-    for (int i = 0; s && names[i]; i++)
-        if (strcmp(s, names[i]) == 0) return i;
-    return -1;
-}
-
-int cli_renderer_option(const char *command, const char *opt, const char *val,
-                        illum_renderer_desc *d) {
-    static const char *const modes[] = {"flat", "gouraud", "phong", NULL};
-    static const char *const specs[] = {"phong", "blinn", NULL};
-    static const char *const precisions[] = {"exact", "half", "fast", NULL};
-    static const char *const isas[] = {"scalar", "sse2", "avx2", "avx512", "neon", NULL};
-    const char *problem = NULL;
-    int k;
-    long n;
-    if (!strcmp(opt, "--mode")) {
-        if ((k = cli_pick(val, modes)) >= 0) d->shading = (illum_shading)(ILLUM_SHADING_FLAT + k);
-        else problem = "--mode takes flat, gouraud or phong";
-    } else if (!strcmp(opt, "--spec")) {
-        if ((k = cli_pick(val, specs)) >= 0) d->specular = (illum_specular)(ILLUM_SPECULAR_PHONG + k);
-        else problem = "--spec takes phong or blinn";
-    } else if (!strcmp(opt, "--precision")) {
-        if ((k = cli_pick(val, precisions)) >= 0) d->precision = (illum_precision)(ILLUM_PRECISION_EXACT + k);
-        else problem = "--precision takes exact, half or fast";
-    } else if (!strcmp(opt, "--isa")) {
-        if ((k = cli_pick(val, isas)) >= 0) d->isa = (illum_isa)(ILLUM_ISA_SCALAR + k);
-        else problem = "--isa takes scalar, sse2, avx2, avx512 or neon";
-    } else if (!strcmp(opt, "--threads")) {
-        if (cli_parse_int(val, 1, 32, &n)) d->threads = (int)n;
-        else problem = "--threads takes 1 to 32";
-    } else if (!strcmp(opt, "--size")) {
-        if (!cli_parse_size(val, &d->width, &d->height)) problem = "--size takes WxH, each 1 to 16384";
-    } else if (!strcmp(opt, "--ssaa")) {
-        if (cli_parse_int(val, 1, 8, &n)) d->ssaa = (int)n;
-        else problem = "--ssaa takes 1 to 8";
-    } else {
-        return 0;
-    }
-    if (!problem) return 1;
-    fprintf(stderr, "illum: error: %s: %s (illum %s --help)\n", problem, val ? val : "", command);
-    return -1;
-}
-
 /* The folder of path can take a new file. */
 static bool writable_dir(const char *path) {
     char dir[4096];
@@ -194,13 +58,6 @@ static bool writable_dir(const char *path) {
     dir[n] = '\0';
     return access(n ? dir : "/", W_OK | X_OK) == 0;
 }
-
-static double now_ms(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-
 /* Camera options: each only where given. */
 typedef struct camera_opts {
     bool fit, has_from, has_at, has_up;
@@ -228,7 +85,7 @@ static bool parse_vec3(const char *s, float out[3]) {
         char *comma = strchr(p, ',');
         if ((k < 2) != (comma != NULL)) return false;
         if (comma) *comma = '\0';
-        if (!parse_float(p, &out[k])) return false;
+        if (!cli_parse_float(p, &out[k])) return false;
         p = comma ? comma + 1 : p;
     }
     return true;
@@ -340,7 +197,7 @@ static int parse_render(int argc, char **argv, render_opts *o) {
                 o->png = v;
             } else if (!strcmp(a, "--exposure")) {
                 if (!strcmp(v, "auto")) o->auto_exposure = true;
-                else if (!parse_float(v, &o->output.exposure) || fabsf(o->output.exposure) > 1000.0f)
+                else if (!cli_parse_float(v, &o->output.exposure) || fabsf(o->output.exposure) > 1000.0f)
                     return bad("--exposure takes a number of stops (|EV| <= 1000) or auto", v);
             } else if (!strcmp(a, "--background")) {
                 if (!parse_vec3(v, o->desc.background)) return bad("--background takes R,G,B", v);
@@ -354,10 +211,10 @@ static int parse_render(int argc, char **argv, render_opts *o) {
                 if (!parse_vec3(v, o->cam.up) || len3(o->cam.up) == 0.0f) return bad("--up takes X,Y,Z, not zero", v);
                 o->cam.has_up = true;
             } else if (!strcmp(a, "--fov")) {
-                if (!parse_float(v, &o->cam.fov_deg) || !(o->cam.fov_deg > 0.0f && o->cam.fov_deg < 180.0f))
+                if (!cli_parse_float(v, &o->cam.fov_deg) || !(o->cam.fov_deg > 0.0f && o->cam.fov_deg < 180.0f))
                     return bad("--fov takes degrees between 0 and 180", v);
             } else if (!strcmp(a, "--ortho")) {
-                if (!parse_float(v, &o->cam.ortho_height) || !(o->cam.ortho_height > 0.0f))
+                if (!cli_parse_float(v, &o->cam.ortho_height) || !(o->cam.ortho_height > 0.0f))
                     return bad("--ortho takes the view height, > 0", v);
             } else if (!strcmp(a, "--orbit")) {
                 if (!cli_parse_int(v, 1, 100000, &o->orbit)) return bad("--orbit takes a frame count, 1 to 100000", v);
@@ -380,11 +237,11 @@ static int parse_render(int argc, char **argv, render_opts *o) {
     }
     if (o->orbit) {
         if (o->png) return bad("--orbit writes EXR frames only; --png does not apply", o->png);
-        if (!ends_with(o->out, "/")) return bad("--orbit needs --out DIR/ (a folder, ending in /)", o->out);
+        if (!cli_ends_with(o->out, "/")) return bad("--orbit needs --out DIR/ (a folder, ending in /)", o->out);
         return 0;
     }
-    if (!ends_with(o->out, ".exr")) return bad("--out must name a .exr file", o->out);
-    if (o->png && !ends_with(o->png, ".png")) return bad("--png must name a .png file", o->png);
+    if (!cli_ends_with(o->out, ".exr")) return bad("--out must name a .exr file", o->out);
+    if (o->png && !cli_ends_with(o->png, ".png")) return bad("--png must name a .png file", o->png);
     return 0;
 }
 
@@ -424,9 +281,9 @@ static int render_orbit(const render_opts *o, illum_scene *scene, illum_renderer
             status = 1;
             break;
         }
-        double t0 = now_ms();
+        double t0 = cli_now_ms();
         illum_result res = illum_render(r, scene);
-        ms[k] = now_ms() - t0;
+        ms[k] = cli_now_ms() - t0;
         total += ms[k];
         char path[4200];
         snprintf(path, sizeof path, "%sframe-%04ld.exr", dir, k);
@@ -456,10 +313,6 @@ static int render_orbit(const render_opts *o, illum_scene *scene, illum_renderer
 static int cmp_ms(const void *a, const void *b) {
     double x = *(const double *)a, y = *(const double *)b;
     return (x > y) - (x < y);
-}
-
-static const char *mode_name(illum_shading s) {
-    return s == ILLUM_SHADING_FLAT ? "flat" : s == ILLUM_SHADING_GOURAUD ? "gouraud" : "phong";
 }
 
 int cli_render(int argc, char **argv) {
@@ -513,13 +366,13 @@ int cli_render(int argc, char **argv) {
     illum_image img;
     illum_renderer_image(r, &img);
     if (o.auto_exposure) o.output.exposure = illum_image_auto_exposure(&img);
-    double t = now_ms();
+    double t = cli_now_ms();
     res = illum_image_write_exr(&img, o.out, &o.output);
     if (res == ILLUM_OK && o.png) {
         res = illum_image_write_png(&img, o.png, &o.output);
         if (res != ILLUM_OK) remove(o.out); /* all or nothing */
     }
-    double t_write = now_ms() - t;
+    double t_write = cli_now_ms() - t;
     status = res == ILLUM_OK ? 0 : 1;
     if (res != ILLUM_OK) {
         if (!state.errors)
@@ -530,7 +383,7 @@ int cli_render(int argc, char **argv) {
         illum_renderer_desc d = o.desc;
         illum_renderer_desc_defaults(&d);
         printf("%s: %s %dx%d %s, %.1f ms%s%s\n", o.out, o.scene, d.width, d.height,
-               mode_name(d.shading), st.total_ms, o.png ? ", preview " : "", o.png ? o.png : "");
+               illum_shading_name(d.shading), st.total_ms, o.png ? ", preview " : "", o.png ? o.png : "");
         if (o.verbose) {
             illum_scene_info si;
             illum_scene_get_info(scene, &si);
@@ -570,28 +423,4 @@ int cli_render(int argc, char **argv) {
     illum_renderer_destroy(r);
     illum_scene_destroy(scene);
     return status;
-}
-
-int main(int argc, char **argv) {
-    if (argc < 2) {
-        fputs(USAGE, stderr);
-        return 2;
-    }
-    const char *cmd = argv[1];
-    if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) {
-        fputs(USAGE, stdout);
-        return 0;
-    }
-    if (!strcmp(cmd, "--version")) {
-        printf("illum %s\n", ILLUM_VERSION_STRING);
-        return 0;
-    }
-    if (!strcmp(cmd, "render")) return cli_render(argc - 1, argv + 1);
-    if (!strcmp(cmd, "info")) return cli_info(argc - 1, argv + 1);
-    if (!strcmp(cmd, "gen")) return cli_gen(argc - 1, argv + 1);
-    if (!strcmp(cmd, "bench")) return cli_bench(argc - 1, argv + 1);
-    if (!strcmp(cmd, "compare")) return cli_compare(argc - 1, argv + 1);
-    if (!strcmp(cmd, "modes")) return cli_modes(argc - 1, argv + 1);
-    fprintf(stderr, "illum: error: unknown command: %s (illum --help)\n", cmd);
-    return 2;
 }
