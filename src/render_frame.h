@@ -1,0 +1,149 @@
+/*
+ * render_frame — the frame's private types and constants, shared by the
+ * files of the frame stage:
+ *
+ *   render_plan.c  the memory plan (every buffer a renderer and a reserved
+ *                  scene need), validation and defaults, create, reserve,
+ *                  destroy;
+ *   render_jobs.c  the work on the workers: vertex passes, setup chunks,
+ *                  flushes (raster and resolve band by band), the finish
+ *                  pass, SSAA downsampling;
+ *   render.c       the frame itself (illum_render), stage by stage.
+ *
+ * Work is split so that nothing depends on the number of workers: chunks
+ * are fixed ranges of triangles, bands fixed ranges of rows, each band
+ * takes the chunks in draw order, and a flush happens at the same chunk
+ * whoever set it up. Images are bit-identical for any count.
+ */
+#ifndef ILLUM_RENDER_FRAME_H
+#define ILLUM_RENDER_FRAME_H
+
+#include "render.h"
+#include "fb.h"
+#include "light_queue.h"
+#include "mode.h"
+#include "pool.h"
+#include "scene.h"
+#include "setup.h"
+#include "xform.h"
+
+#include <stdatomic.h>
+#include <time.h>
+
+#define CHUNK_TRIS 4096          /* triangles a chunk (the unit of setup), at most */
+#define JOB_CHUNKS 64            /* chunks a setup job */
+#define ARENA_RECORDS (1u << 18) /* records a worker holds before a flush, by default */
+#define MAX_CHUNKS 2048          /* chunks between flushes */
+#define MAX_BANDS 128            /* bands are at least 16 rows, more on tall images */
+#define RESOLVE_BY_RECORD 256    /* box size (pixels) up to which a record resolves itself */
+#define MAX_SIZE 16384
+
+/* The fixed sizes that follow from a descriptor. */
+typedef struct sizes {
+    size_t arena;         /* records a worker holds */
+    uint32_t chunk_tris;  /* triangles a chunk: an arena holds four chunks' worst case */
+    size_t chunk_records; /* the most records a chunk can make */
+    size_t bins;          /* bins a worker holds: a chunk whose every record spans
+                             every band, twice over */
+    int band_rows, nbands;
+    uint32_t small_verts; /* a mesh up to chunk_tris triangles and this many
+                             vertices is one chunk with its own vertices */
+} sizes;
+
+/* What each worker owns; each on its own cache lines (the counters below
+ * are its alone, summed in gather_stats). */
+typedef struct worker {
+    _Alignas(ILLUM_ALIGN) light_queue *queue;
+    xform_verts verts;   /* the vertices of the small mesh it is setting up */
+    tri_arena arena;
+    tri_bins bins;
+    uint32_t *offs;      /* per chunk: nbands + 1 offsets into bins */
+    size_t offs_count;
+    float *band_rgba;    /* one band's samples' colour (band output or SSAA) */
+    float *band_out;     /* one band's pixels (band output with SSAA) */
+    setup_stats setup;
+    uint64_t fragments, covered, bands_empty;
+    uint64_t lit;          /* Phong: pixels (samples) lit, at finish or, reference, at resolve */
+    uint64_t vertices_lit; /* Gouraud: vertices lit after transform and, face-lit, in setup */
+    uint64_t triangles_lit; /* flat: records lit in setup */
+    double t_xform, t_setup, t_raster, t_resolve;
+    illum_result error;
+} worker;
+
+/* A chunk: triangles [first, end) of a mesh; a small mesh is one chunk
+ * that transforms its own vertices. */
+typedef struct chunk {
+    uint32_t mesh, first, end;
+    bool own_vertices;
+    /* filled by the worker that set it up */
+    int worker;
+    size_t offs;         /* index of its offsets in the worker's offs */
+    size_t rec_first, rec_end;
+} chunk;
+
+struct illum_renderer {
+    illum_renderer_desc desc;
+    const mode_row *mode; /* the shading mode's row (mode.h) */
+    fb fb;
+    pool *pool;
+    int nworkers, nbands, band_rows;
+    int n, w, h;         /* SSAA factor and the sample grid (n·width × n·height) */
+    bool tints;          /* Phong with vertex colours: records and G-buffer carry them */
+    sizes sz;
+    float *out_rgba, *out_z; /* with SSAA: the pixels (rgba NULL with band output) */
+    worker *workers;
+    xform_verts shared;  /* the vertices of the big mesh being set up */
+    light_src *lights;
+    light_src_d *lights_d;
+    size_t light_cap;
+    light_kernel kernel;
+    illum_stats stats;
+    uint32_t *ids;       /* render_keep_ids: record ids before resolve */
+    size_t flush_records, job_chunks; /* FLUSH/JOB sizes, smaller in tests */
+    /* the frame in flight */
+    const illum_scene *scene;
+    xform_view view;
+    light_env env;
+    chunk *chunks;       /* since the last flush, in draw order */
+    size_t chunk_count, job_first;
+    uint32_t big_mesh;   /* the mesh whose vertices are in shared */
+    xform_mesh big_xm;
+    atomic_size_t next;
+    bool cleared;        /* the visibility buffer was cleared this frame */
+    bool stale;          /* the arenas hold flushed records, dropped before setup */
+};
+
+static inline double now_ms(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+/* A mesh set up as one chunk with its own vertices (a worker's), rather
+ * than from the shared vertex planes. */
+static inline bool render_small_mesh(const sizes *z, const scene_mesh *m) {
+    return m->triangle_count <= z->chunk_tris && m->vertex_count <= z->small_verts;
+}
+
+/* render_plan.c */
+/* An empty image (after create, or a failed frame). */
+void render_clear_image(illum_renderer *r);
+
+/* render_jobs.c: the jobs, and the chunk queue that feeds them */
+/* The vertices of big mesh r->big_mesh into r->shared, split over the workers. */
+void render_big_vertices(illum_renderer *r);
+/* Queues triangles [first, end) of mesh as a chunk (own: a small mesh with
+ * its own vertices); sets up and flushes as the queue fills. */
+illum_result render_queue_chunk(illum_renderer *r, uint32_t mesh, uint32_t first, uint32_t end,
+                                bool own);
+/* Sets up every queued chunk, flushing whenever a worker runs out of room. */
+illum_result render_setup_queued(illum_renderer *r);
+/* Rasterises and resolves the chunks set up so far, then drops them. */
+void render_flush(illum_renderer *r);
+/* The last pass, band by band: colours into the image or the band callback. */
+void render_finish(illum_renderer *r);
+/* Drops every record the arenas hold. */
+void render_drop_records(illum_renderer *r);
+size_t render_pending_records(const illum_renderer *r);
+
+#endif

@@ -1,0 +1,335 @@
+/*
+ * render_jobs — the frame's work on the workers (see render_frame.h):
+ *
+ *   vertices  a big mesh's vertices, split evenly (Gouraud: lit);
+ *   setup     chunks of triangles in draw order → records in each worker's
+ *             fixed arena, binned to bands of rows (flat: face lighting);
+ *   raster    band by band, chunks in draw order → visibility buffer, then
+ *             resolve (interpolation into the G-buffer);
+ *             … setup, raster and resolve repeat whenever an arena fills,
+ *             so memory does not grow with the scene (llvmpipe flushes its
+ *             bins alike) …
+ *   finish    band by band: Phong lights each visible pixel once; the
+ *             colour goes to the image or to the band callback (SSAA:
+ *             downsampled first).
+ */
+#include "render_frame.h"
+#include "raster.h"
+#include "shade.h"
+
+#include <math.h>
+#include <string.h>
+
+
+/* Gouraud: vertices [first, end) with a usable normal lit once (twice for a
+ * double-sided material: with the normal flipped for its back faces). */
+static void light_vertices(light_queue *q, xform_verts *v, const illum_material *mat,
+                           const float *colors, uint32_t first, uint32_t end) {
+    for (uint32_t i = first; i < end; i++) {
+        if (!v->normal_ok[i]) continue;
+        float n[3] = {v->nx[i], v->ny[i], v->nz[i]}, p[3] = {v->vx[i], v->vy[i], v->vz[i]};
+        const float *tint = colors ? &colors[3 * i] : NULL;
+        light_queue_push(q, n, p, mat, tint, &v->col[0][3 * i]);
+        if (mat->double_sided) {
+            float nb[3] = {-n[0], -n[1], -n[2]};
+            light_queue_push(q, nb, p, mat, tint, &v->col[1][3 * i]);
+        }
+    }
+    light_queue_flush(q);
+}
+
+/* Transforms (and for Gouraud lights) vertices [first, end) of mesh m. */
+static void vertex_work(illum_renderer *r, worker *wk, const scene_mesh *m, const xform_mesh *xm,
+                        xform_verts *v, uint32_t first, uint32_t end) {
+    xform_vertices(&r->view, xm, m, first, end, v);
+    if (r->mode->light_at == MODE_LIGHT_VERTEX) {
+        uint64_t before = wk->queue->evaluated;
+        light_vertices(wk->queue, v, &r->scene->materials[m->material], m->colors, first, end);
+        wk->vertices_lit += wk->queue->evaluated - before;
+    }
+}
+
+/* The vertices of one big mesh, split evenly over the workers. */
+static void job_vertices(void *arg, int w) {
+    illum_renderer *r = arg;
+    worker *wk = &r->workers[w];
+    const scene_mesh *m = &r->scene->meshes[r->big_mesh];
+    uint64_t n = m->vertex_count;
+    uint32_t first = (uint32_t)(n * (uint64_t)w / (uint64_t)r->nworkers);
+    uint32_t end = (uint32_t)(n * (uint64_t)(w + 1) / (uint64_t)r->nworkers);
+    double t0 = now_ms();
+    vertex_work(r, wk, m, &r->big_xm, &r->shared, first, end);
+    wk->t_xform += now_ms() - t0;
+}
+
+static illum_result setup_chunk(illum_renderer *r, int w, chunk *c) {
+    worker *wk = &r->workers[w];
+    const scene_mesh *m = &r->scene->meshes[c->mesh];
+    xform_mesh own;
+    const xform_mesh *xm = &r->big_xm;
+    const xform_verts *v = &r->shared;
+    double t0 = now_ms();
+    if (c->own_vertices) {
+        xform_mesh_init(&r->view, m, &own);
+        vertex_work(r, wk, m, &own, &wk->verts, 0, m->vertex_count);
+        xm = &own, v = &wk->verts;
+    }
+    double t1 = now_ms();
+    setup_ctx sc = {.view = &r->view, .mode = r->mode, .tints = r->tints,
+                    .materials = r->scene->materials,
+                    .queue = wk->queue, .alloc = &r->desc.allocator, .out = &wk->arena};
+    c->worker = w;
+    c->rec_first = wk->arena.count;
+    const uint64_t before = wk->queue->evaluated;
+    illum_result res = setup_triangles(&sc, m, xm, v, c->first, c->end);
+    light_queue_flush(wk->queue);
+    /* the points setup lit: flat, one a record; Gouraud, the vertices of
+     * the records without vertex normals */
+    uint64_t lit = wk->queue->evaluated - before;
+    if (r->mode->light_at == MODE_LIGHT_FACE) wk->triangles_lit += lit;
+    else wk->vertices_lit += lit;
+    c->rec_end = wk->arena.count;
+    const setup_stats *s = &sc.stats;
+    wk->setup.front += s->front, wk->setup.nonfinite += s->nonfinite;
+    wk->setup.outside += s->outside, wk->setup.back += s->back;
+    wk->setup.empty += s->empty, wk->setup.clipped += s->clipped;
+    c->offs = wk->offs_count;
+    if (res == ILLUM_OK && !setup_bin(&wk->arena, c->rec_first, c->rec_end, r->band_rows, r->nbands,
+                                      wk->offs + c->offs, &wk->bins))
+        res = ILLUM_OUT_OF_MEMORY; /* cannot happen: room was checked */
+    wk->offs_count += (size_t)r->nbands + 1;
+    double t2 = now_ms();
+    wk->t_xform += t1 - t0;
+    wk->t_setup += t2 - t1;
+    return res;
+}
+
+/* Does a worker have room for one more chunk (records and bins)? */
+static bool room(const illum_renderer *r, const worker *wk) {
+    return wk->arena.cap - wk->arena.count >= r->sz.chunk_records &&
+           wk->bins.cap - wk->bins.count >= r->sz.chunk_records * (size_t)r->nbands;
+}
+
+/* Chunks from job_first on, taken in turn by whichever worker is free; a
+ * worker without room for another stops (the frame then flushes). */
+static void job_setup(void *arg, int w) {
+    illum_renderer *r = arg;
+    worker *wk = &r->workers[w];
+    while (room(r, wk)) {
+        size_t k = r->job_first + atomic_fetch_add(&r->next, 1);
+        if (k >= r->chunk_count) break;
+        illum_result res = setup_chunk(r, w, &r->chunks[k]);
+        if (res != ILLUM_OK) wk->error = res;
+    }
+}
+
+static int band_end(const illum_renderer *r, int y0) {
+    int y1 = y0 + r->band_rows;
+    return y1 > r->h ? r->h : y1;
+}
+
+/* Calls visit for every record binned to band b, chunk by chunk in draw
+ * order (chunks [0, job_first) are set up). */
+typedef void (*record_visit)(void *ctx, const tri *t, const void *attrs, uint32_t id);
+
+static void band_records(const illum_renderer *r, size_t b, record_visit visit, void *ctx) {
+    const size_t stride = mode_attr_size(r->mode, r->tints);
+    for (size_t c = 0; c < r->job_first; c++) {
+        const chunk *ch = &r->chunks[c];
+        const worker *owner = &r->workers[ch->worker];
+        const uint32_t *offs = owner->offs + ch->offs;
+        for (uint32_t k = offs[b]; k < offs[b + 1]; k++) {
+            uint32_t idx = owner->bins.index[k];
+            visit(ctx, &owner->arena.tris[idx], owner->arena.attrs + idx * stride,
+                  record_id(ch->worker, idx));
+        }
+    }
+}
+
+typedef struct band_pass {
+    fb *fb;
+    int y0, y1;
+    uint64_t fragments;
+    uint64_t lit; /* reference Phong: pixels lit at resolve */
+    const shade_ctx *sc;
+} band_pass;
+
+static void raster_record(void *ctx, const tri *t, const void *attrs, uint32_t id) {
+    band_pass *p = ctx;
+    (void)attrs;
+    p->fragments += raster_tri(t, id, p->y0, p->y1, p->fb);
+}
+
+/* Small records resolve in record order (their boxes are cheap to walk);
+ * what is left, shade_resolve takes pixel by pixel. */
+static void resolve_record(void *ctx, const tri *t, const void *attrs, uint32_t id) {
+    band_pass *p = ctx;
+    if ((t->col1 - t->col0) * (t->row1 - t->row0) <= RESOLVE_BY_RECORD)
+        p->lit += shade_resolve_record(p->sc, p->fb, t, attrs, id, p->y0, p->y1);
+}
+
+/* Bands taken in turn: raster every binned record, then resolve the band. */
+static void job_raster(void *arg, int w) {
+    illum_renderer *r = arg;
+    worker *wk = &r->workers[w];
+    shade_ctx sc = {.mode = r->mode, .tints = r->tints,
+                    .materials = r->scene->materials, .env = &r->env};
+    tri_arena arenas[POOL_MAX_WORKERS];
+    for (int k = 0; k < r->nworkers; k++) arenas[k] = r->workers[k].arena;
+    sc.arenas = arenas;
+    for (;;) {
+        size_t b = atomic_fetch_add(&r->next, 1);
+        if (b >= (size_t)r->nbands) break;
+        band_pass p = {.fb = &r->fb, .y0 = (int)b * r->band_rows, .sc = &sc};
+        p.y1 = band_end(r, p.y0);
+        double t0 = now_ms();
+        if (!r->cleared) fb_clear_visibility(&r->fb, p.y0, p.y1);
+        band_records(r, b, raster_record, &p);
+        double t1 = now_ms();
+        if (r->ids)
+            memcpy(r->ids + (size_t)p.y0 * r->w, r->fb.id + (size_t)p.y0 * r->w,
+                   sizeof(uint32_t) * (size_t)(p.y1 - p.y0) * r->w);
+        band_records(r, b, resolve_record, &p);
+        p.lit += shade_resolve(&sc, &r->fb, p.y0, p.y1);
+        wk->fragments += p.fragments;
+        wk->lit += p.lit;
+        wk->t_raster += t1 - t0;
+        wk->t_resolve += now_ms() - t1;
+    }
+}
+
+/* SSAA: pixel rows [y0 / n, y1 / n) from the sample rows [y0, y1) — the
+ * mean colour and coverage, the nearest Z — into rgba and z (those rows). */
+static void downsample(const illum_renderer *r, int y0, int y1, const float *samples, float *rgba,
+                       float *z) {
+    const int n = r->n, W = r->desc.width;
+    const float inv = 1.0f / (float)(n * n);
+    for (int py = 0; py < (y1 - y0) / n; py++)
+        for (int px = 0; px < W; px++) {
+            float sum[4] = {0, 0, 0, 0}, near = INFINITY;
+            for (int j = 0; j < n; j++) {
+                const float *row = samples + ((size_t)(py * n + j) * r->w + (size_t)px * n) * 4;
+                for (int i = 0; i < n; i++)
+                    for (int c = 0; c < 4; c++) sum[c] += row[4 * i + c];
+                if (z) {
+                    const float *zr = r->fb.z + (size_t)(y0 + py * n + j) * r->w + (size_t)px * n;
+                    for (int i = 0; i < n; i++) near = zr[i] < near ? zr[i] : near;
+                }
+            }
+            float *o = rgba + ((size_t)py * W + px) * 4;
+            for (int c = 0; c < 4; c++) o[c] = sum[c] * inv;
+            if (z) z[(size_t)py * W + px] = near;
+        }
+}
+
+/* The last pass, band by band: colours (Phong: the kernel, once a sample)
+ * into the image, or into the worker's band buffer for SSAA and the band
+ * callback. */
+static void job_finish(void *arg, int w) {
+    illum_renderer *r = arg;
+    worker *wk = &r->workers[w];
+    const illum_renderer_desc *d = &r->desc;
+    shade_ctx sc = {.mode = r->mode, .tints = r->tints,
+                    .materials = r->scene->materials,
+                    .background = {d->background[0], d->background[1], d->background[2]}};
+    for (;;) {
+        size_t b = atomic_fetch_add(&r->next, 1);
+        if (b >= (size_t)r->nbands) break;
+        int y0 = (int)b * r->band_rows, y1 = band_end(r, y0);
+        size_t row0 = (size_t)y0 * (size_t)r->w;
+        float *out = wk->band_rgba ? wk->band_rgba : r->fb.rgba + 4 * row0;
+        uint64_t lit, covered = shade_finish(&sc, wk->queue, &r->fb, y0, y1, out, &lit);
+        wk->covered += covered;
+        wk->lit += lit;
+        wk->bands_empty += covered == 0;
+        /* the band's pixels: rows [p0, p1) of the image */
+        int p0 = y0 / r->n, p1 = y1 / r->n;
+        const float *pix = out, *pz = r->fb.z ? r->fb.z + row0 : NULL;
+        if (r->n > 1) {
+            float *dst = d->band_fn ? wk->band_out : r->out_rgba + (size_t)p0 * d->width * 4;
+            float *zdst = r->out_z ? r->out_z + (size_t)p0 * d->width : NULL;
+            downsample(r, y0, y1, out, dst, zdst);
+            pix = dst, pz = zdst;
+        }
+        if (d->band_fn) {
+            illum_image band = {.width = d->width, .height = p1 - p0, .rgba = pix, .depth = pz};
+            d->band_fn(d->band_user, &band, p0, p1);
+        }
+    }
+}
+
+static void run(illum_renderer *r, pool_job job) {
+    atomic_store(&r->next, 0);
+    pool_run(r->pool, job, r);
+}
+
+static illum_result worker_errors(illum_renderer *r) {
+    for (int w = 0; w < r->nworkers; w++)
+        if (r->workers[w].error != ILLUM_OK) return r->workers[w].error;
+    return ILLUM_OK;
+}
+
+
+size_t render_pending_records(const illum_renderer *r) {
+    size_t n = 0;
+    for (int w = 0; w < r->nworkers; w++) n += r->workers[w].arena.count;
+    return n;
+}
+
+/* The chunks queued but not set up move to the front. */
+void render_flush(illum_renderer *r) {
+    run(r, job_raster);
+    r->cleared = true;
+    r->stale = true; /* kept until more setup needs the room (tests read them) */
+    r->stats.flushes++;
+    memmove(r->chunks, r->chunks + r->job_first, (r->chunk_count - r->job_first) * sizeof(chunk));
+    r->chunk_count -= r->job_first;
+    r->job_first = 0;
+}
+
+static bool any_worker_full(const illum_renderer *r) {
+    for (int w = 0; w < r->nworkers; w++)
+        if (!room(r, &r->workers[w])) return true;
+    return false;
+}
+
+void render_drop_records(illum_renderer *r) {
+    for (int w = 0; w < r->nworkers; w++) {
+        worker *wk = &r->workers[w];
+        wk->arena.count = wk->bins.count = wk->offs_count = 0;
+    }
+    r->stale = false;
+}
+
+illum_result render_setup_queued(illum_renderer *r) {
+    while (r->job_first < r->chunk_count) {
+        if (r->stale) render_drop_records(r);
+        run(r, job_setup);
+        size_t taken = atomic_load(&r->next), left = r->chunk_count - r->job_first;
+        r->job_first += taken < left ? taken : left;
+        illum_result res = worker_errors(r);
+        if (res != ILLUM_OK) return res;
+        if (r->job_first < r->chunk_count || any_worker_full(r) ||
+            render_pending_records(r) >= r->flush_records)
+            render_flush(r);
+    }
+    return ILLUM_OK;
+}
+
+illum_result render_queue_chunk(illum_renderer *r, uint32_t mesh, uint32_t first, uint32_t end,
+                                bool own) {
+    r->chunks[r->chunk_count++] = (chunk){.mesh = mesh, .first = first, .end = end, .own_vertices = own};
+    illum_result res = ILLUM_OK;
+    if (r->chunk_count - r->job_first >= r->job_chunks) res = render_setup_queued(r);
+    if (res == ILLUM_OK && r->chunk_count >= MAX_CHUNKS - r->job_chunks) render_flush(r);
+    return res;
+}
+
+
+void render_big_vertices(illum_renderer *r) {
+    run(r, job_vertices);
+}
+
+void render_finish(illum_renderer *r) {
+    run(r, job_finish);
+}
