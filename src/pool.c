@@ -112,6 +112,10 @@ int pool_cpus(void) {
     return n < 1 ? 1 : n > POOL_MAX_WORKERS ? POOL_MAX_WORKERS : (int)n;
 }
 
+size_t pool_bytes(void) {
+    return sizeof(pool);
+}
+
 illum_result pool_create(int n, const illum_allocator *a, pool **out) {
     *out = NULL;
     if (n < 1 || n > POOL_MAX_WORKERS) return ILLUM_INVALID_ARGUMENT;
@@ -170,6 +174,10 @@ void pool_run(pool *p, pool_job job, void *arg) {
 #else
 int pool_cpus(void) {
     return 1;
+}
+
+size_t pool_bytes(void) {
+    return sizeof(pool);
 }
 
 illum_result pool_create(int n, const illum_allocator *a, pool **out) {

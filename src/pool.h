@@ -17,6 +17,9 @@ typedef void (*pool_job)(void *arg, int worker);
 
 /* n workers (1 … POOL_MAX_WORKERS), n − 1 threads. */
 illum_result pool_create(int n, const illum_allocator *a, pool **out);
+/* Bytes pool_create takes from the allocator (threads' own stacks are the
+ * system's). */
+size_t pool_bytes(void);
 void pool_destroy(pool *p, const illum_allocator *a);
 int pool_workers(const pool *p);
 void pool_run(pool *p, pool_job job, void *arg);

@@ -23,4 +23,15 @@ size_t render_record_count(const illum_renderer *r);
 const tri *render_record(const illum_renderer *r, size_t k);
 const tri *render_record_by_id(const illum_renderer *r, uint32_t id);
 
+/* The memory plan (render_frame.h) of desc and scene, block by block: what
+ * a fresh renderer holds after create and reserve(scene), one entry an
+ * allocation (any order). Returns the number of blocks; writes at most cap.
+ * 0 for an invalid desc. */
+typedef struct render_block {
+    const char *name;
+    size_t bytes;
+} render_block;
+size_t render_plan_blocks(const illum_renderer_desc *desc, const illum_scene *scene,
+                          render_block *out, size_t cap);
+
 #endif

@@ -113,6 +113,56 @@ struct illum_renderer {
     bool stale;          /* the arenas hold flushed records, dropped before setup */
 };
 
+/* ---- The memory plan (render_plan.c) -------------------------------------
+ *
+ * Every buffer a renderer and a reserved scene hold, one row each: who owns
+ * it (the renderer, or each worker one), when it is allocated (create, or
+ * reserve for what a scene adds), the footprint term it counts in, and its
+ * size — blocks of units × unit_bytes. illum_renderer_footprint sums the
+ * rows; create and reserve allocate each block from its row; test_memory
+ * checks the allocator hooks see exactly these blocks. A block of 0 bytes
+ * is not allocated. */
+typedef enum plan_id {
+    /* create, the renderer's */
+    PLAN_RENDERER, PLAN_POOL, PLAN_DEPTH, PLAN_ID, PLAN_GBUFFER, PLAN_GMAT, PLAN_RGBA, PLAN_Z,
+    PLAN_CHUNKS, PLAN_OUT_RGBA, PLAN_OUT_Z, PLAN_WORKERS,
+    /* create, each worker's */
+    PLAN_QUEUE, PLAN_TRIS, PLAN_ATTRS, PLAN_BINS, PLAN_OFFS, PLAN_BAND_RGBA, PLAN_BAND_OUT,
+    PLAN_VERTS_FLOAT, PLAN_VERTS_COLOUR, PLAN_VERTS_INT, PLAN_VERTS_BYTE,
+    /* reserve: what a scene adds */
+    PLAN_SHARED_FLOAT, PLAN_SHARED_COLOUR, PLAN_SHARED_INT, PLAN_SHARED_BYTE, PLAN_TINTS,
+    PLAN_LIGHTS, PLAN_LIGHTS_D,
+    PLAN_COUNT
+} plan_id;
+
+typedef enum plan_owner { PLAN_OWNER_RENDERER, PLAN_OWNER_WORKER } plan_owner;
+typedef enum plan_life { PLAN_LIFE_CREATE, PLAN_LIFE_RESERVE } plan_life;
+/* The illum_footprint term a buffer counts in. */
+typedef enum plan_term { PLAN_TERM_PIXEL, PLAN_TERM_RECORD, PLAN_TERM_VERTEX, PLAN_TERM_FIXED } plan_term;
+
+typedef struct plan_row {
+    const char *name;
+    plan_owner owner;
+    plan_life life;
+    plan_term term;
+    size_t units, unit_bytes, blocks; /* a block is units × unit_bytes */
+} plan_row;
+
+typedef struct plan {
+    plan_row row[PLAN_COUNT];
+    int workers;
+    size_t pixels, records, vertices; /* the footprint's units */
+    bool tints;                       /* the scene's records carry vertex colours */
+} plan;
+
+/* The plan of desc (valid, defaults applied) with nworkers workers and
+ * scene (NULL: what create allocates). */
+void render_plan(const illum_renderer_desc *desc, int nworkers, const illum_scene *scene, plan *out);
+
+static inline size_t plan_block(const plan *p, plan_id id) {
+    return p->row[id].units * p->row[id].unit_bytes;
+}
+
 static inline double now_ms(void) {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);

@@ -48,9 +48,11 @@ static bool desc_valid(const illum_renderer_desc *d) {
            (unsigned)d->precision < ILLUM_PRECISION_COUNT && (unsigned)d->isa < ILLUM_ISA_COUNT;
 }
 
+/* The framebuffer's planes: the samples' colour only without SSAA or band
+ * output (with either, colour goes band by band). */
 static fb_layout layout_of(const illum_renderer_desc *d) {
     return (fb_layout){.g_planes = mode_of(d->shading, d->reference)->g_planes,
-                       .rgba = d->band_fn == NULL, .z = d->depth};
+                       .rgba = d->band_fn == NULL && d->ssaa == 1, .z = d->depth};
 }
 
 /* Rows of a band of the sample grid: at least 16, few enough bands, and a
@@ -59,11 +61,6 @@ static int band_rows_of(int height, int n) {
     int rows = (height + MAX_BANDS - 1) / MAX_BANDS;
     rows = rows < 16 ? 16 : rows;
     return (rows + n - 1) / n * n;
-}
-
-/* Bytes a transformed vertex (xform_verts planes for mode s). */
-static size_t bytes_per_vertex(const mode_row *m) {
-    return 8 * sizeof(float) + 2 * sizeof(int32_t) + 2 + (size_t)m->vertex_colour_planes * sizeof(float);
 }
 
 /* The largest vertex count of the meshes that are set up from the shared
@@ -75,34 +72,125 @@ static size_t shared_vertices(const sizes *z, const illum_scene *s) {
     return n;
 }
 
+/* ---- The memory plan ---------------------------------------------------- */
+
+/* Names, owners, lifetimes and footprint terms; the sizes follow in
+ * render_plan(). */
+#define ROW(id, nm, own, lf, tm) [id] = {.name = nm, .owner = PLAN_OWNER_##own, .life = PLAN_LIFE_##lf, .term = PLAN_TERM_##tm}
+static const plan_row rows[PLAN_COUNT] = {
+    ROW(PLAN_RENDERER, "renderer", RENDERER, CREATE, FIXED),
+    ROW(PLAN_POOL, "worker pool", RENDERER, CREATE, FIXED),
+    ROW(PLAN_DEPTH, "depth (samples)", RENDERER, CREATE, PIXEL),
+    ROW(PLAN_ID, "record ids (samples)", RENDERER, CREATE, PIXEL),
+    ROW(PLAN_GBUFFER, "G-buffer planes (samples)", RENDERER, CREATE, PIXEL),
+    ROW(PLAN_GMAT, "G-buffer material (samples)", RENDERER, CREATE, PIXEL),
+    ROW(PLAN_RGBA, "colour (samples)", RENDERER, CREATE, PIXEL),
+    ROW(PLAN_Z, "Z (samples)", RENDERER, CREATE, PIXEL),
+    ROW(PLAN_CHUNKS, "chunk table", RENDERER, CREATE, FIXED),
+    ROW(PLAN_OUT_RGBA, "SSAA colour (pixels)", RENDERER, CREATE, PIXEL),
+    ROW(PLAN_OUT_Z, "SSAA Z (pixels)", RENDERER, CREATE, PIXEL),
+    ROW(PLAN_WORKERS, "workers", RENDERER, CREATE, FIXED),
+    ROW(PLAN_QUEUE, "light queue", WORKER, CREATE, FIXED),
+    ROW(PLAN_TRIS, "records", WORKER, CREATE, RECORD),
+    ROW(PLAN_ATTRS, "record attributes", WORKER, CREATE, RECORD), /* remade by reserve for vertex colours */
+    ROW(PLAN_BINS, "bins", WORKER, CREATE, RECORD),
+    ROW(PLAN_OFFS, "bin offsets", WORKER, CREATE, FIXED),
+    ROW(PLAN_BAND_RGBA, "band colour (samples)", WORKER, CREATE, FIXED),
+    ROW(PLAN_BAND_OUT, "band colour (pixels)", WORKER, CREATE, FIXED),
+    ROW(PLAN_VERTS_FLOAT, "small mesh vertices: float planes", WORKER, CREATE, FIXED),
+    ROW(PLAN_VERTS_COLOUR, "small mesh vertices: colour planes", WORKER, CREATE, FIXED),
+    ROW(PLAN_VERTS_INT, "small mesh vertices: int planes", WORKER, CREATE, FIXED),
+    ROW(PLAN_VERTS_BYTE, "small mesh vertices: byte planes", WORKER, CREATE, FIXED),
+    ROW(PLAN_SHARED_FLOAT, "big mesh vertices: float planes", RENDERER, RESERVE, VERTEX),
+    ROW(PLAN_SHARED_COLOUR, "big mesh vertices: colour planes", RENDERER, RESERVE, VERTEX),
+    ROW(PLAN_SHARED_INT, "big mesh vertices: int planes", RENDERER, RESERVE, VERTEX),
+    ROW(PLAN_SHARED_BYTE, "big mesh vertices: byte planes", RENDERER, RESERVE, VERTEX),
+    ROW(PLAN_TINTS, "G-buffer vertex colours (samples)", RENDERER, RESERVE, PIXEL),
+    ROW(PLAN_LIGHTS, "lights", RENDERER, RESERVE, FIXED),
+    ROW(PLAN_LIGHTS_D, "lights (double)", RENDERER, RESERVE, FIXED),
+};
+#undef ROW
+
+static void size(plan *p, plan_id id, size_t units, size_t unit_bytes, size_t blocks) {
+    p->row[id].units = units, p->row[id].unit_bytes = unit_bytes, p->row[id].blocks = blocks;
+}
+
+/* xform_verts' planes for n vertices (xform.h), from row first on. */
+static void vertex_planes(plan *p, plan_id first, size_t n, bool colours) {
+    size(p, first, n, sizeof(float), XFORM_FLOAT_PLANES);
+    size(p, first + 1, n, XFORM_COLOUR_BYTES, colours ? XFORM_COLOUR_PLANES : 0);
+    size(p, first + 2, n, sizeof(int32_t), XFORM_INT_PLANES);
+    size(p, first + 3, n, sizeof(uint8_t), XFORM_BYTE_PLANES);
+}
+
+void render_plan(const illum_renderer_desc *d, int nworkers, const illum_scene *s, plan *p) {
+    const mode_row *mode = mode_of(d->shading, d->reference);
+    const sizes z = sizes_of(d);
+    const size_t n = (size_t)d->ssaa, W = (size_t)d->width, H = (size_t)d->height;
+    const size_t samples = n * n * W * H, pixels = W * H;
+    const bool ssaa = n > 1, bands = d->band_fn != NULL, colours = mode->vertex_colour_planes > 0;
+    memcpy(p->row, rows, sizeof rows);
+    p->workers = nworkers;
+    p->pixels = pixels;
+    p->records = (size_t)nworkers * z.arena;
+    p->vertices = shared_vertices(&z, s);
+    p->tints = mode_tints(mode, s && scene_has_colors(s));
+    const size_t lights = s ? light_env_count(s) : 0;
+    /* fb.h: the planes of layout_of (the samples' colour only band by band
+     * with SSAA) */
+    fb_layout l = layout_of(d);
+    size(p, PLAN_RENDERER, 1, sizeof(struct illum_renderer), 1);
+    size(p, PLAN_POOL, 1, pool_bytes(), 1);
+    size(p, PLAN_DEPTH, samples, sizeof(float), 1);
+    size(p, PLAN_ID, samples, sizeof(uint32_t), 1);
+    size(p, PLAN_GBUFFER, samples, sizeof(float), (size_t)l.g_planes);
+    size(p, PLAN_GMAT, samples, sizeof(uint32_t), l.g_planes >= 6);
+    size(p, PLAN_RGBA, samples, 4 * sizeof(float), l.rgba);
+    size(p, PLAN_Z, samples, sizeof(float), l.z);
+    size(p, PLAN_CHUNKS, MAX_CHUNKS, sizeof(chunk), 1);
+    size(p, PLAN_OUT_RGBA, pixels, 4 * sizeof(float), ssaa && !bands);
+    size(p, PLAN_OUT_Z, pixels, sizeof(float), ssaa && d->depth);
+    size(p, PLAN_WORKERS, (size_t)nworkers, sizeof(worker), 1);
+    size(p, PLAN_QUEUE, 1, sizeof(light_queue), 1);
+    size(p, PLAN_TRIS, z.arena, sizeof(tri), 1);
+    size(p, PLAN_ATTRS, z.arena, mode_attr_size(mode, p->tints), 1);
+    size(p, PLAN_BINS, z.bins, sizeof(uint32_t), 1);
+    size(p, PLAN_OFFS, MAX_CHUNKS * (size_t)(z.nbands + 1), sizeof(uint32_t), 1);
+    size(p, PLAN_BAND_RGBA, (size_t)z.band_rows * W * n, 4 * sizeof(float), bands || ssaa);
+    size(p, PLAN_BAND_OUT, (size_t)z.band_rows / n * W, 4 * sizeof(float), bands && ssaa);
+    vertex_planes(p, PLAN_VERTS_FLOAT, z.small_verts, colours);
+    vertex_planes(p, PLAN_SHARED_FLOAT, p->vertices, colours);
+    size(p, PLAN_TINTS, samples, sizeof(float), p->tints ? (size_t)mode->g_tint_planes : 0);
+    size(p, PLAN_LIGHTS, lights, sizeof(light_src), 1);
+    size(p, PLAN_LIGHTS_D, lights, sizeof(light_src_d), 1);
+}
+
+/* Bytes of row id in all (every worker's for a worker's row). */
+static size_t row_bytes(const plan *p, plan_id id) {
+    const plan_row *r = &p->row[id];
+    return plan_block(p, id) * r->blocks * (r->owner == PLAN_OWNER_WORKER ? (size_t)p->workers : 1);
+}
+
+/* The footprint: the rows summed by term; total is their exact sum, fixed
+ * what the per-unit terms (rounded up) leave. */
 static void footprint(const illum_renderer_desc *d, int nworkers, const illum_scene *s,
                       illum_footprint *f) {
-    fb_layout l = layout_of(d);
-    const size_t n = (size_t)d->ssaa, W = (size_t)d->width, H = (size_t)d->height;
-    if (n > 1) l.rgba = false; /* samples' colour only band by band */
-    const sizes z = sizes_of(d);
-    int rows = z.band_rows, nbands = z.nbands;
-    bool band_buffers = d->band_fn || n > 1;
+    plan p;
+    render_plan(d, nworkers, s, &p);
+    size_t term[4] = {0, 0, 0, 0}, per_vertex = 0;
     *f = (illum_footprint){0};
-    f->bytes_per_pixel = n * n * fb_bytes_per_pixel(&l) +
-                         (n > 1 ? (d->band_fn ? 0 : 4 * sizeof(float)) + (d->depth ? sizeof(float) : 0) : 0);
-    f->records = (size_t)nworkers * z.arena;
-    const mode_row *mode = mode_of(d->shading, d->reference);
-    bool tints = mode_tints(mode, s && scene_has_colors(s));
-    if (tints) f->bytes_per_pixel += n * n * (size_t)mode->g_tint_planes * sizeof(float);
-    f->bytes_per_record = sizeof(tri) + mode_attr_size(mode, tints) +
-                          (z.bins * sizeof(uint32_t) + z.arena - 1) / z.arena;
-    f->bytes_per_vertex = bytes_per_vertex(mode);
-    f->vertices = shared_vertices(&z, s);
-    f->fixed = sizeof(struct illum_renderer) + MAX_CHUNKS * sizeof(chunk) +
-               (size_t)nworkers * (sizeof(worker) + sizeof(light_queue) +
-                                   z.small_verts * f->bytes_per_vertex +
-                                   MAX_CHUNKS * (size_t)(nbands + 1) * sizeof(uint32_t) +
-                                   (band_buffers ? (size_t)rows * W * n * 4 * sizeof(float) : 0) +
-                                   (d->band_fn && n > 1 ? (size_t)rows / n * W * 4 * sizeof(float) : 0)) +
-               (s ? light_env_count(s) * (sizeof(light_src) + sizeof(light_src_d)) : 0);
-    f->total = f->bytes_per_pixel * W * H + f->bytes_per_record * f->records +
-               f->bytes_per_vertex * f->vertices + f->fixed;
+    for (int id = 0; id < PLAN_COUNT; id++) {
+        term[p.row[id].term] += row_bytes(&p, (plan_id)id);
+        f->total += row_bytes(&p, (plan_id)id);
+        if (p.row[id].term == PLAN_TERM_VERTEX) per_vertex += p.row[id].unit_bytes * p.row[id].blocks;
+    }
+    f->bytes_per_pixel = term[PLAN_TERM_PIXEL] / p.pixels;
+    f->records = p.records;
+    f->bytes_per_record = (term[PLAN_TERM_RECORD] + p.records - 1) / p.records;
+    f->vertices = p.vertices;
+    f->bytes_per_vertex = per_vertex;
+    f->fixed = f->total - f->bytes_per_pixel * p.pixels - f->bytes_per_record * f->records -
+               f->bytes_per_vertex * f->vertices;
 }
 
 illum_result illum_renderer_footprint(const illum_renderer_desc *desc, const illum_scene *scene,
@@ -114,25 +202,53 @@ illum_result illum_renderer_footprint(const illum_renderer_desc *desc, const ill
     return ILLUM_OK;
 }
 
+size_t render_plan_blocks(const illum_renderer_desc *desc, const illum_scene *scene,
+                          render_block *out, size_t cap) {
+    illum_renderer_desc d = desc ? *desc : (illum_renderer_desc){0};
+    illum_renderer_desc_defaults(&d);
+    if (!desc_valid(&d)) return 0;
+    plan p;
+    render_plan(&d, d.threads, scene, &p);
+    size_t k = 0;
+    for (int id = 0; id < PLAN_COUNT; id++) {
+        const plan_row *r = &p.row[id];
+        size_t bytes = plan_block(&p, (plan_id)id);
+        size_t blocks = bytes ? r->blocks * (r->owner == PLAN_OWNER_WORKER ? (size_t)p.workers : 1) : 0;
+        for (size_t b = 0; b < blocks; b++, k++)
+            if (k < cap) out[k] = (render_block){r->name, bytes};
+    }
+    return k;
+}
+
 /* ---- Lifetime ----------------------------------------------------------- */
 
-static bool worker_init(illum_renderer *r, worker *wk) {
+/* One block of row id, or NULL when the plan needs none; got() tells a
+ * failure from that. */
+static void *take(const plan *p, plan_id id, const illum_allocator *a) {
+    return p->row[id].blocks && plan_block(p, id) ? illum_alloc(a, plan_block(p, id)) : NULL;
+}
+
+static bool got(const plan *p, plan_id id, const void *block) {
+    return block || !p->row[id].blocks || !plan_block(p, id);
+}
+
+static bool worker_init(illum_renderer *r, const plan *p, worker *wk) {
     const illum_allocator *a = &r->desc.allocator;
-    size_t attr = mode_attr_size(r->mode, false);
-    wk->queue = illum_alloc(a, sizeof(light_queue));
-    wk->arena.tris = illum_alloc(a, r->sz.arena * sizeof(tri));
-    wk->arena.attrs = illum_alloc(a, r->sz.arena * attr);
-    wk->arena.cap = r->sz.arena;
-    wk->bins.cap = r->sz.bins;
-    wk->bins.index = illum_alloc(a, wk->bins.cap * sizeof(uint32_t));
-    wk->offs = illum_alloc(a, MAX_CHUNKS * (size_t)(r->nbands + 1) * sizeof(uint32_t));
-    bool band_buffers = r->desc.band_fn || r->n > 1, band_out = r->desc.band_fn && r->n > 1;
-    if (band_buffers) wk->band_rgba = illum_alloc(a, (size_t)r->band_rows * r->w * 4 * sizeof(float));
-    if (band_out)
-        wk->band_out = illum_alloc(a, (size_t)(r->band_rows / r->n) * r->desc.width * 4 * sizeof(float));
-    return wk->queue && wk->arena.tris && wk->arena.attrs && wk->bins.index && wk->offs &&
-           (!band_buffers || wk->band_rgba) && (!band_out || wk->band_out) &&
-           xform_verts_reserve(&wk->verts, r->sz.small_verts, r->mode->vertex_colour_planes > 0, a);
+    wk->queue = take(p, PLAN_QUEUE, a);
+    wk->arena.tris = take(p, PLAN_TRIS, a);
+    wk->arena.attrs = take(p, PLAN_ATTRS, a);
+    wk->arena.cap = p->row[PLAN_TRIS].units;
+    wk->bins.cap = p->row[PLAN_BINS].units;
+    wk->bins.index = take(p, PLAN_BINS, a);
+    wk->offs = take(p, PLAN_OFFS, a);
+    wk->band_rgba = take(p, PLAN_BAND_RGBA, a);
+    wk->band_out = take(p, PLAN_BAND_OUT, a);
+    return got(p, PLAN_QUEUE, wk->queue) && got(p, PLAN_TRIS, wk->arena.tris) &&
+           got(p, PLAN_ATTRS, wk->arena.attrs) && got(p, PLAN_BINS, wk->bins.index) &&
+           got(p, PLAN_OFFS, wk->offs) && got(p, PLAN_BAND_RGBA, wk->band_rgba) &&
+           got(p, PLAN_BAND_OUT, wk->band_out) &&
+           xform_verts_reserve(&wk->verts, p->row[PLAN_VERTS_FLOAT].units,
+                               p->row[PLAN_VERTS_COLOUR].blocks > 0, a);
 }
 
 void render_clear_image(illum_renderer *r) {
@@ -160,8 +276,10 @@ illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_render
                   fp.total, d.memory_budget);
         return ILLUM_TOO_LARGE;
     }
+    plan p;
+    render_plan(&d, d.threads, NULL, &p);
     const illum_allocator *a = &d.allocator;
-    illum_renderer *r = illum_alloc(a, sizeof *r);
+    illum_renderer *r = take(&p, PLAN_RENDERER, a);
     if (!r) return ILLUM_OUT_OF_MEMORY;
     memset(r, 0, sizeof *r);
     r->desc = d;
@@ -173,20 +291,18 @@ illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_render
     r->flush_records = r->sz.arena * (size_t)d.threads;
     r->job_chunks = JOB_CHUNKS;
     fb_layout l = layout_of(&d);
-    if (r->n > 1) l.rgba = false;
-    size_t pixels = (size_t)d.width * (size_t)d.height;
     bool ok = pool_create(d.threads, a, &r->pool) == ILLUM_OK &&
               fb_init(&r->fb, r->w, r->h, &l, a) == ILLUM_OK &&
-              (r->chunks = illum_alloc(a, MAX_CHUNKS * sizeof(chunk))) != NULL;
-    if (ok && r->n > 1 && !d.band_fn) ok = (r->out_rgba = illum_alloc(a, pixels * 4 * sizeof(float))) != NULL;
-    if (ok && r->n > 1 && d.depth) ok = (r->out_z = illum_alloc(a, pixels * sizeof(float))) != NULL;
+              got(&p, PLAN_CHUNKS, r->chunks = take(&p, PLAN_CHUNKS, a));
+    if (ok) ok = got(&p, PLAN_OUT_RGBA, r->out_rgba = take(&p, PLAN_OUT_RGBA, a));
+    if (ok) ok = got(&p, PLAN_OUT_Z, r->out_z = take(&p, PLAN_OUT_Z, a));
     if (ok) {
         r->nworkers = pool_workers(r->pool);
-        ok = (r->workers = illum_alloc(a, sizeof(worker) * (size_t)r->nworkers)) != NULL;
+        ok = got(&p, PLAN_WORKERS, r->workers = take(&p, PLAN_WORKERS, a));
     }
     if (ok) {
         memset(r->workers, 0, sizeof(worker) * (size_t)r->nworkers);
-        for (int w = 0; w < r->nworkers; w++) ok = worker_init(r, &r->workers[w]) && ok;
+        for (int w = 0; w < r->nworkers; w++) ok = worker_init(r, &p, &r->workers[w]) && ok;
     }
     if (!ok) {
         illum_renderer_destroy(r);
@@ -234,32 +350,33 @@ illum_result illum_renderer_reserve(illum_renderer *r, const illum_scene *scene)
                   "the budget is %zu", fp.total, fp.vertices, r->desc.memory_budget);
         return ILLUM_TOO_LARGE;
     }
-    if (!xform_verts_reserve(&r->shared, shared_vertices(&r->sz, scene), r->mode->vertex_colour_planes > 0, a))
+    plan p;
+    render_plan(&r->desc, r->nworkers, scene, &p);
+    if (!xform_verts_reserve(&r->shared, p.row[PLAN_SHARED_FLOAT].units,
+                             p.row[PLAN_SHARED_COLOUR].blocks > 0, a))
         return ILLUM_OUT_OF_MEMORY;
-    bool tints = mode_tints(r->mode, scene_has_colors(scene));
     /* An arena of capacity 0 is one a failed reserve left in neither
      * layout: every arena is made again. */
     bool lost = false;
     for (int w = 0; w < r->nworkers; w++) lost = lost || r->workers[w].arena.cap == 0;
-    if (tints != r->tints || lost) { /* the records' layout changes: new arenas */
-        size_t size = r->sz.arena * mode_attr_size(r->mode, tints);
+    if (p.tints != r->tints || lost) { /* the records' layout changes: new arenas */
         bool ok = true;
         for (int w = 0; w < r->nworkers; w++) {
             illum_free(a, r->workers[w].arena.attrs);
-            r->workers[w].arena.attrs = ok ? illum_alloc(a, size) : NULL;
+            r->workers[w].arena.attrs = ok ? take(&p, PLAN_ATTRS, a) : NULL;
             ok = ok && r->workers[w].arena.attrs;
         }
-        ok = ok && (r->mode->g_tint_planes == 0 || fb_tints(&r->fb, tints, a));
+        ok = ok && (r->mode->g_tint_planes == 0 || fb_tints(&r->fb, p.tints, a));
         for (int w = 0; w < r->nworkers; w++) r->workers[w].arena.cap = ok ? r->sz.arena : 0;
         if (!ok) return ILLUM_OUT_OF_MEMORY;
-        r->tints = tints;
+        r->tints = p.tints;
     }
-    size_t n = light_env_count(scene);
+    size_t n = p.row[PLAN_LIGHTS].units;
     if (n > r->light_cap) {
         illum_free(a, r->lights);
         illum_free(a, r->lights_d);
-        r->lights = illum_alloc(a, n * sizeof *r->lights);
-        r->lights_d = illum_alloc(a, n * sizeof *r->lights_d);
+        r->lights = take(&p, PLAN_LIGHTS, a);
+        r->lights_d = take(&p, PLAN_LIGHTS_D, a);
         r->light_cap = r->lights && r->lights_d ? n : 0;
         if (!r->light_cap) return ILLUM_OUT_OF_MEMORY;
     }

@@ -187,19 +187,20 @@ void xform_verts_free(xform_verts *v, const illum_allocator *a) {
     memset(v, 0, sizeof *v);
 }
 
-bool xform_verts_reserve(xform_verts *v, size_t n, bool gouraud, const illum_allocator *a) {
+bool xform_verts_reserve(xform_verts *v, size_t n, bool colours, const illum_allocator *a) {
     if (n <= v->cap) return true;
     xform_verts_free(v, a);
-    float **planes[] = {&v->vx, &v->vy, &v->vz, &v->nx, &v->ny, &v->nz,
-                        &v->d,  &v->inv_w};
+    float **planes[XFORM_FLOAT_PLANES] = {&v->vx, &v->vy, &v->vz, &v->nx, &v->ny, &v->nz,
+                                          &v->d,  &v->inv_w};
+    int32_t **ints[XFORM_INT_PLANES] = {&v->sx, &v->sy};
+    uint8_t **bytes[XFORM_BYTE_PLANES] = {&v->code, &v->normal_ok};
+    _Static_assert(sizeof v->col / sizeof *v->col == XFORM_COLOUR_PLANES, "xform.h: the colour planes");
     bool ok = true;
-    for (size_t i = 0; i < sizeof planes / sizeof *planes; i++)
-        ok = (*planes[i] = illum_alloc(a, n * sizeof(float))) && ok;
-    for (int k = 0; gouraud && k < 2; k++) ok = (v->col[k] = illum_alloc(a, 3 * n * sizeof(float))) && ok;
-    ok = (v->sx = illum_alloc(a, n * sizeof(int32_t))) && ok;
-    ok = (v->sy = illum_alloc(a, n * sizeof(int32_t))) && ok;
-    ok = (v->code = illum_alloc(a, n)) && ok;
-    ok = (v->normal_ok = illum_alloc(a, n)) && ok;
+    for (int i = 0; i < XFORM_FLOAT_PLANES; i++) ok = (*planes[i] = illum_alloc(a, n * sizeof(float))) && ok;
+    for (int k = 0; colours && k < XFORM_COLOUR_PLANES; k++)
+        ok = (v->col[k] = illum_alloc(a, n * XFORM_COLOUR_BYTES)) && ok;
+    for (int i = 0; i < XFORM_INT_PLANES; i++) ok = (*ints[i] = illum_alloc(a, n * sizeof(int32_t))) && ok;
+    for (int i = 0; i < XFORM_BYTE_PLANES; i++) ok = (*bytes[i] = illum_alloc(a, n * sizeof(uint8_t))) && ok;
     if (!ok) {
         xform_verts_free(v, a);
         return false;

@@ -120,14 +120,30 @@ typedef struct xform_verts {
     size_t cap;
 } xform_verts;
 
+/* The planes of xform_verts, in the order xform_verts_reserve allocates
+ * them: the float planes vx … nz, d, inv_w; the two colour planes (3 floats
+ * a vertex, only with colours); sx, sy; code, normal_ok. The memory plan
+ * (render_plan.c) sums the same description. */
+#define XFORM_FLOAT_PLANES 8
+#define XFORM_COLOUR_PLANES 2
+#define XFORM_COLOUR_BYTES (3 * sizeof(float))
+#define XFORM_INT_PLANES 2
+#define XFORM_BYTE_PLANES 2
+
+/* Bytes a vertex in every plane of xform_verts. */
+static inline size_t xform_vertex_bytes(bool colours) {
+    return XFORM_FLOAT_PLANES * sizeof(float) + (colours ? XFORM_COLOUR_PLANES * XFORM_COLOUR_BYTES : 0) +
+           XFORM_INT_PLANES * sizeof(int32_t) + XFORM_BYTE_PLANES * sizeof(uint8_t);
+}
+
 /* Transforms vertices [first, end) of m into out (capacity reserved by
  * the caller). */
 void xform_vertices(const xform_view *v, const xform_mesh *xm, const scene_mesh *m,
                     uint32_t first, uint32_t end, xform_verts *out);
 
 /* Room for n vertices in every plane (contents not kept); the colour planes
- * only with gouraud. */
-bool xform_verts_reserve(xform_verts *v, size_t n, bool gouraud, const illum_allocator *a);
+ * only with colours (the Gouraud row of mode.h). */
+bool xform_verts_reserve(xform_verts *v, size_t n, bool colours, const illum_allocator *a);
 void xform_verts_free(xform_verts *v, const illum_allocator *a);
 
 /* The face normal of SHADING.md §2 in view space, unit, oriented to the side

@@ -10,6 +10,7 @@
 
 #include <setjmp.h>
 #include <stdarg.h>
+#include <stdio.h>
 #include <stdatomic.h>
 #include <stddef.h>
 #include <stdlib.h>
@@ -197,12 +198,143 @@ static void small_arena_same_image(void **state) {
     illum_scene_destroy(s);
 }
 
+/* A ledger allocator: every live block with its size, to hold against the
+ * memory plan block by block. */
+enum { LEDGER_MAX = 4096 };
+typedef struct ledger {
+    size_t n;
+    void *ptr[LEDGER_MAX];
+    size_t bytes[LEDGER_MAX];
+} ledger;
+
+static void *ledger_alloc(void *user, size_t size) {
+    ledger *l = user;
+    if (l->n == LEDGER_MAX) return NULL;
+    void *p = aligned_alloc(64, (size + 63) / 64 * 64);
+    if (!p) return NULL;
+    l->ptr[l->n] = p, l->bytes[l->n] = size, l->n++;
+    return p;
+}
+
+static void ledger_free(void *user, void *ptr) {
+    ledger *l = user;
+    for (size_t i = 0; i < l->n; i++)
+        if (l->ptr[i] == ptr) {
+            l->n--;
+            l->ptr[i] = l->ptr[l->n], l->bytes[i] = l->bytes[l->n];
+            free(ptr);
+            return;
+        }
+    fail_msg("freed a block the allocator never gave");
+}
+
+static int by_size(const void *a, const void *b) {
+    size_t x = *(const size_t *)a, y = *(const size_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+static int block_by_size(const void *a, const void *b) {
+    return by_size(&((const render_block *)a)->bytes, &((const render_block *)b)->bytes);
+}
+
+static void no_band(void *user, const illum_image *band, int y0, int y1) {
+    (void)user, (void)band, (void)y0, (void)y1;
+}
+
+/* The live blocks equal the plan of (d, s), block by block. */
+static void holds_the_plan(const ledger *l, const illum_renderer_desc *d, const illum_scene *s,
+                           const char *what) {
+    static render_block plan[LEDGER_MAX];
+    static size_t live[LEDGER_MAX];
+    size_t n = render_plan_blocks(d, s, plan, LEDGER_MAX), total = 0, planned = 0;
+    assert_true(n > 0 && n <= LEDGER_MAX);
+    memcpy(live, l->bytes, l->n * sizeof *live);
+    qsort(live, l->n, sizeof *live, by_size);
+    qsort(plan, n, sizeof *plan, block_by_size);
+    for (size_t i = 0; i < l->n; i++) total += live[i];
+    for (size_t i = 0; i < n; i++) planned += plan[i].bytes;
+    for (size_t i = 0; i < n && i < l->n; i++)
+        if (plan[i].bytes != live[i])
+            fail_msg("%s: block %zu of %zu: the plan has %zu bytes (%s), the allocator %zu", what, i, n,
+                     plan[i].bytes, plan[i].name, live[i]);
+    if (n != l->n) fail_msg("%s: the plan has %zu blocks, the allocator %zu", what, n, l->n);
+    assert_int_equal(total, planned);
+    illum_footprint fp;
+    assert_int_equal(illum_renderer_footprint(d, s, &fp), ILLUM_OK);
+    if (fp.total != total) fail_msg("%s: footprint %zu, allocated %zu", what, fp.total, total);
+    assert_int_equal(fp.total, fp.bytes_per_pixel * (size_t)d->width * (size_t)d->height +
+                                   fp.bytes_per_record * fp.records + fp.bytes_per_vertex * fp.vertices +
+                                   fp.fixed);
+}
+
+/* What the allocator holds after create, and after reserve, is the memory
+ * plan buffer by buffer: every mode, the reference rows, SSAA, band output,
+ * Z, threads, a small arena, and a scene with vertex colours. */
+static void allocations_are_the_plan(void **state) {
+    (void)state;
+    illum_scene *plain, *coloured;
+    assert_int_equal(illum_scene_generate("spheres-40", NULL, &plain), ILLUM_OK);
+    assert_int_equal(illum_scene_generate("spheres-40", NULL, &coloured), ILLUM_OK);
+    enum { S = 48 };
+    static float pos[(S + 1) * (2 * S + 1) * 3], nrm[(S + 1) * (2 * S + 1) * 3], col[(S + 1) * (2 * S + 1) * 3];
+    static uint32_t idx[12 * S * (S - 1)];
+    uint32_t ni = support_uv_sphere(S, (const double[3]){0, 0, 0}, 1.0, pos, nrm, idx);
+    for (size_t i = 0; i < sizeof col / sizeof *col; i++) col[i] = (float)(i % 3) * 0.5f;
+    illum_mesh mesh = {.positions = pos, .normals = nrm, .colors = col, .indices = idx,
+                       .vertex_count = (S + 1) * (2 * S + 1), .index_count = ni};
+    assert_int_equal(illum_scene_add_mesh(coloured, &mesh), ILLUM_OK);
+    const struct {
+        illum_shading shading;
+        bool reference, depth, bands;
+        int ssaa, threads;
+        size_t arena;
+    } cases[] = {
+        {ILLUM_SHADING_FLAT, false, false, false, 1, 1, 0},
+        {ILLUM_SHADING_FLAT, true, true, false, 1, 2, 0},
+        {ILLUM_SHADING_GOURAUD, false, true, false, 1, 2, 0},
+        {ILLUM_SHADING_GOURAUD, true, false, false, 2, 1, 0},
+        {ILLUM_SHADING_PHONG, false, false, false, 1, 1, 0},
+        {ILLUM_SHADING_PHONG, false, true, false, 1, 3, 1024},
+        {ILLUM_SHADING_PHONG, true, true, false, 1, 2, 0},
+        {ILLUM_SHADING_PHONG, false, true, false, 2, 2, 0},
+        {ILLUM_SHADING_PHONG, false, false, false, 3, 1, 0},
+        {ILLUM_SHADING_PHONG, false, true, true, 1, 2, 0},
+        {ILLUM_SHADING_PHONG, false, true, true, 2, 2, 0},
+        {ILLUM_SHADING_GOURAUD, false, false, true, 2, 1, 4096},
+    };
+    ledger *l = calloc(1, sizeof *l);
+    assert_non_null(l);
+    for (size_t c = 0; c < sizeof cases / sizeof *cases; c++)
+        for (int sc = 0; sc < 2; sc++) {
+            const illum_scene *s = sc ? coloured : plain;
+            illum_renderer_desc d = {.width = 96, .height = 64, .shading = cases[c].shading,
+                                     .reference = cases[c].reference, .depth = cases[c].depth,
+                                     .ssaa = cases[c].ssaa, .threads = cases[c].threads,
+                                     .arena_records = cases[c].arena,
+                                     .band_fn = cases[c].bands ? no_band : NULL,
+                                     .allocator = {.alloc = ledger_alloc, .free = ledger_free, .user = l}};
+            char what[64];
+            snprintf(what, sizeof what, "case %zu, %s scene", c, sc ? "coloured" : "plain");
+            illum_renderer *r;
+            assert_int_equal(illum_renderer_create(&d, &r), ILLUM_OK);
+            holds_the_plan(l, &d, NULL, what);
+            assert_int_equal(illum_renderer_reserve(r, s), ILLUM_OK);
+            holds_the_plan(l, &d, s, what);
+            illum_renderer_destroy(r);
+            assert_int_equal(l->n, 0);
+        }
+    free(l);
+    illum_scene_destroy(plain);
+    illum_scene_destroy(coloured);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(budget_is_refused_before_the_frame),
         cmocka_unit_test(reserved_scene_renders_without_allocating),
         cmocka_unit_test(bands_equal_the_full_image),
         cmocka_unit_test(small_arena_same_image),
+        cmocka_unit_test(allocations_are_the_plan),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
