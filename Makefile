@@ -75,7 +75,8 @@ LIB_OBJS = $(LIB_C:src/%.c=$(BUILD)/%.o) $(LIB_CXX:src/%.cpp=$(BUILD)/%.o)
 TESTS    = $(patsubst tests/%.c,$(BUILD)/tests/%,$(wildcard tests/test_*.c))
 TEST_SUPPORT = $(filter-out tests/test_%.c,$(wildcard tests/*.c))
 # The tests of the tools (they link libillum-tools.a too).
-TOOLS_TESTS = $(BUILD)/tests/test_analytic $(BUILD)/tests/test_compare $(BUILD)/tests/test_modes
+TOOLS_TESTS = $(BUILD)/tests/test_analytic $(BUILD)/tests/test_compare $(BUILD)/tests/test_modes \
+              $(BUILD)/tests/test_api
 SRC_H    = $(wildcard src/*.h include/illum/*.h)
 
 # Per-file ISA flags: each SIMD kernel is built for its own ISA and guarded

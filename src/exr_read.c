@@ -17,6 +17,7 @@
  */
 #include "image.h"
 
+#include <assert.h>
 #include <openexr.h>
 #include <stdlib.h>
 #include <string.h>
@@ -159,8 +160,12 @@ static float value(const unsigned char *raw, int bytes, size_t i) {
 }
 
 illum_result illum_image_read_exr(const char *path, const illum_logger *logger, illum_image *out) {
-    if (!path || !*path || !out) return ILLUM_INVALID_ARGUMENT;
+    assert(path && out); /* logger may be NULL */
     *out = (illum_image){0};
+    if (!*path) {
+        illum_log(logger, ILLUM_LOG_ERROR, "EXR reader: the path is empty");
+        return ILLUM_INVALID_ARGUMENT;
+    }
     reader rd = {0};
     illum_result r = open_file(&rd, path, logger);
     if (r == ILLUM_OK) r = decode_all(&rd, path, logger);

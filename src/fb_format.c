@@ -12,6 +12,7 @@
 #include "fb_format.h"
 #include "image.h"
 
+#include <assert.h>
 #include <math.h>
 #include <string.h>
 
@@ -143,9 +144,10 @@ illum_result illum_image_convert(const illum_image *image, int y0, int y1,
                                  illum_pixel_format format,
                                  const struct illum_output_options *options, bool dither,
                                  void *dst, size_t stride) {
+    assert(image && dst); /* options may be NULL */
     const illum_logger *logger = options ? &options->logger : NULL;
-    if (!image || !image->rgba) {
-        illum_log(logger, ILLUM_LOG_ERROR, "image convert: no image given");
+    if (!image->rgba) {
+        illum_log(logger, ILLUM_LOG_ERROR, "image convert: image->rgba is NULL (no pixels)");
         return ILLUM_INVALID_ARGUMENT;
     }
     /* The writers' limit: every pixel index fits size_t with room to spare. */
@@ -171,10 +173,6 @@ illum_result illum_image_convert(const illum_image *image, int y0, int y1,
     if (options && !isfinite(options->exposure)) {
         illum_log(logger, ILLUM_LOG_ERROR, "image convert: exposure %g is not finite",
                   (double)options->exposure);
-        return ILLUM_INVALID_ARGUMENT;
-    }
-    if (!dst) {
-        illum_log(logger, ILLUM_LOG_ERROR, "image convert: no destination buffer");
         return ILLUM_INVALID_ARGUMENT;
     }
     size_t row_bytes = (size_t)image->width * bpp, rows = (size_t)(y1 - y0);

@@ -13,6 +13,7 @@
  */
 #include "image.h"
 
+#include <assert.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
@@ -28,13 +29,10 @@
 illum_result image_check_write_args(const illum_image *image, const char *path,
                                     const illum_output_options *options, const char *format) {
     const illum_logger *logger = options ? &options->logger : NULL;
+    assert(image && path);
     const char *name = path;
-    if (!path || !path[0]) {
+    if (!path[0]) {
         illum_log(logger, ILLUM_LOG_ERROR, "%s writer: no file name given", format);
-        return ILLUM_INVALID_ARGUMENT;
-    }
-    if (!image) {
-        illum_log(logger, ILLUM_LOG_ERROR, "cannot write %s: no image given", name);
         return ILLUM_INVALID_ARGUMENT;
     }
     /* 16384 × 16384 is the renderer's limit; the byte counts of the
@@ -282,7 +280,8 @@ double image_select_luminance_bisect(const illum_image *image, size_t k) {
 }
 
 float illum_image_auto_exposure(const illum_image *image) {
-    if (!image || !image->rgba || image->width <= 0 || image->height <= 0) return 0.0f;
+    assert(image);
+    if (!image->rgba || image->width <= 0 || image->height <= 0) return 0.0f;
     size_t count = (size_t)image->width * (size_t)image->height;
 
     double *y = count <= SIZE_MAX / sizeof *y ? malloc(count * sizeof *y) : NULL;

@@ -7,6 +7,7 @@
 #include "scene.h"
 #include "detmath.h"
 
+#include <assert.h>
 #include <cglm/cglm.h>
 #include <inttypes.h>
 #include <math.h>
@@ -14,6 +15,7 @@
 #include <string.h>
 
 illum_result illum_scene_create(const illum_scene_desc *desc, illum_scene **out) {
+    assert(out);
     *out = NULL;
     illum_scene *s = calloc(1, sizeof *s);
     if (!s) return ILLUM_OUT_OF_MEMORY;
@@ -49,7 +51,7 @@ static bool reserve(void **ptr, size_t *cap, size_t count, size_t elem) {
 }
 
 illum_result illum_scene_add_material(illum_scene *s, const illum_material *m, uint32_t *index) {
-    if (!s || !m) return ILLUM_INVALID_ARGUMENT;
+    assert(s && m);
     if (s->material_count >= UINT32_MAX) return ILLUM_TOO_LARGE;
     if (!reserve((void **)&s->materials, &s->material_cap, s->material_count, sizeof *m))
         return ILLUM_OUT_OF_MEMORY;
@@ -99,7 +101,12 @@ static void *copy(const void *src, size_t bytes) {
 }
 
 illum_result illum_scene_add_mesh(illum_scene *s, const illum_mesh *m) {
-    if (!s || !m || (!m->positions && m->vertex_count)) return ILLUM_INVALID_ARGUMENT;
+    assert(s && m);
+    if (!m->positions && m->vertex_count) {
+        illum_log(&s->logger, ILLUM_LOG_ERROR, "mesh: positions is NULL with %" PRIu32 " vertices",
+                  m->vertex_count);
+        return ILLUM_INVALID_ARGUMENT;
+    }
     if (m->material >= s->material_count) {
         illum_log(&s->logger, ILLUM_LOG_ERROR,
                   "mesh: material %" PRIu32 " not added (%zu materials)", m->material,
@@ -147,7 +154,11 @@ illum_result illum_scene_add_mesh(illum_scene *s, const illum_mesh *m) {
 }
 
 illum_result illum_scene_add_light(illum_scene *s, const illum_light *l) {
-    if (!s || !l || (unsigned)l->type >= ILLUM_LIGHT_COUNT) return ILLUM_INVALID_ARGUMENT;
+    assert(s && l);
+    if ((unsigned)l->type >= ILLUM_LIGHT_COUNT) {
+        illum_log(&s->logger, ILLUM_LOG_ERROR, "light: type %d out of range", (int)l->type);
+        return ILLUM_INVALID_ARGUMENT;
+    }
     if (!reserve((void **)&s->lights, &s->light_cap, s->light_count, sizeof *l))
         return ILLUM_OUT_OF_MEMORY;
     s->lights[s->light_count++] = *l;
@@ -155,7 +166,12 @@ illum_result illum_scene_add_light(illum_scene *s, const illum_light *l) {
 }
 
 illum_result illum_scene_set_camera(illum_scene *s, const illum_camera *c) {
-    if (!s || !c || (unsigned)c->projection >= ILLUM_PROJECTION_COUNT) return ILLUM_INVALID_ARGUMENT;
+    assert(s && c);
+    if ((unsigned)c->projection >= ILLUM_PROJECTION_COUNT) {
+        illum_log(&s->logger, ILLUM_LOG_ERROR, "camera: projection %d out of range",
+                  (int)c->projection);
+        return ILLUM_INVALID_ARGUMENT;
+    }
     bool ortho = c->projection == ILLUM_PROJECTION_ORTHOGRAPHIC;
     bool ok = c->znear > 0.0f && isfinite(c->znear) &&
               (c->zfar == 0.0f ? !ortho : (c->zfar > c->znear && isfinite(c->zfar))) &&
@@ -174,6 +190,7 @@ illum_result illum_scene_set_camera(illum_scene *s, const illum_camera *c) {
 }
 
 void illum_scene_set_ambient(illum_scene *s, const float rgb[3]) {
+    assert(s && rgb);
     for (int c = 0; c < 3; c++) s->ambient[c] = rgb[c];
 }
 
@@ -184,6 +201,7 @@ bool scene_has_colors(const illum_scene *s) {
 }
 
 void illum_scene_get_info(const illum_scene *s, illum_scene_info *info) {
+    assert(s && info);
     *info = (illum_scene_info){.meshes = (uint32_t)s->mesh_count,
                                .materials = (uint32_t)s->material_count,
                                .lights = (uint32_t)s->light_count,
@@ -199,19 +217,23 @@ void illum_scene_get_info(const illum_scene *s, illum_scene_info *info) {
 }
 
 void illum_scene_get_camera(const illum_scene *s, float aspect, illum_camera *camera) {
+    assert(s && camera);
     scene_camera(s, aspect, camera);
 }
 
 void illum_scene_clear_camera(illum_scene *s) {
+    assert(s);
     s->has_camera = false;
 }
 
 void illum_scene_clear_lights(illum_scene *s) {
+    assert(s);
     s->light_count = 0;
 }
 
 illum_result illum_camera_look_at(const float eye[3], const float target[3], const float up[3],
                                   illum_camera *cam) {
+    assert(eye && target && cam); /* up may be NULL */
     vec3 e = {eye[0], eye[1], eye[2]}, t = {target[0], target[1], target[2]};
     vec3 u = {0.0f, 1.0f, 0.0f};
     if (up) glm_vec3_copy((float *)up, u);

@@ -7,6 +7,7 @@
 #include "scene.h"
 #include "detmath.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -143,8 +144,8 @@ static int parse_name(const char *name, const char *prefix, int lo, int hi) {
 
 illum_result illum_scene_generate(const char *name, const illum_scene_desc *desc,
                                   illum_scene **out) {
+    assert(name && out); /* desc may be NULL */
     *out = NULL;
-    if (!name) return ILLUM_INVALID_ARGUMENT;
     int S = parse_name(name, "spheres", 2, 1024), L = parse_name(name, "overdraw", 1, 4096);
     if (!S && !L) {
         illum_log(desc ? &desc->logger : NULL, ILLUM_LOG_ERROR,

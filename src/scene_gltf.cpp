@@ -47,6 +47,7 @@ extern "C" {
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <cassert>
 #include <cerrno>
 #include <cmath>
 #include <cstdarg>
@@ -1357,13 +1358,8 @@ extern "C" illum_result illum_scene_load_gltf_memory(const void *data, size_t si
                                                      const char *base_dir, const char *name,
                                                      const illum_gltf_options *options,
                                                      illum_scene **out) {
+    assert(out && (data || !size)); /* base_dir, name and options may be NULL */
     illum_gltf_options opt = options ? *options : illum_gltf_options{};
-    if (!out || (!data && size)) {
-        illum_log(&opt.logger, ILLUM_LOG_ERROR, "%s: %s", name ? name : "(memory)",
-                  !out ? "no place for the scene (out is NULL)" : "no data (NULL with a size)");
-        if (out) *out = nullptr;
-        return ILLUM_INVALID_ARGUMENT;
-    }
     *out = nullptr;
     try {
         loader l(name, &opt.logger, opt);
@@ -1375,12 +1371,8 @@ extern "C" illum_result illum_scene_load_gltf_memory(const void *data, size_t si
 
 extern "C" illum_result illum_scene_load_gltf(const char *path, const illum_gltf_options *options,
                                               illum_scene **out) {
+    assert(path && out); /* options may be NULL */
     illum_gltf_options opt = options ? *options : illum_gltf_options{};
-    if (!out || !path) {
-        illum_log(&opt.logger, ILLUM_LOG_ERROR, "glTF: %s is NULL", !path ? "the path" : "out");
-        if (out) *out = nullptr;
-        return ILLUM_INVALID_ARGUMENT;
-    }
     *out = nullptr;
     try {
         std::vector<unsigned char> bytes;

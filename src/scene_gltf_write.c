@@ -28,6 +28,7 @@
  */
 #include "scene.h"
 
+#include <assert.h>
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -435,7 +436,11 @@ static void write_buffers(FILE *f, const char *bin_path, uint64_t bin_len, const
 
 illum_result illum_scene_write_gltf(const illum_scene *s, const char *path,
                                     const illum_logger *logger) {
-    if (!s || !path || !*path) return ILLUM_INVALID_ARGUMENT;
+    assert(s && path); /* logger may be NULL */
+    if (!*path) {
+        illum_log(logger, ILLUM_LOG_ERROR, "glTF writer: the path is empty");
+        return ILLUM_INVALID_ARGUMENT;
+    }
     if (!scene_values_ok(s, logger)) return ILLUM_INVALID_ARGUMENT;
 
     illum_result res = ILLUM_OUT_OF_MEMORY;

@@ -55,20 +55,16 @@ static void test_error_paths(void **state) {
     compare_result r;
     illum_image a, b, c;
     float *pa = flat_image(4, 3, 0.5f, &a), *pb = flat_image(4, 3, 0.5f, &b), *pc = flat_image(3, 4, 0.5f, &c);
-    assert_int_equal(compare_images(NULL, &b, &r), ILLUM_INVALID_ARGUMENT);
-    assert_int_equal(compare_images(&a, NULL, &r), ILLUM_INVALID_ARGUMENT);
-    assert_int_equal(compare_images(&a, &b, NULL), ILLUM_INVALID_ARGUMENT);
+    /* NULL pointers are asserted (tests/test_api.c) */
     assert_int_equal(compare_images(&a, &c, &r), ILLUM_INVALID_ARGUMENT); /* 4x3 vs 3x4 */
     illum_image empty = {0};
     assert_int_equal(compare_images(&empty, &empty, &r), ILLUM_INVALID_ARGUMENT);
     float map[12];
     assert_int_equal(compare_error_map(&a, &c, map), ILLUM_INVALID_ARGUMENT);
-    assert_int_equal(compare_error_map(&a, &b, NULL), ILLUM_INVALID_ARGUMENT);
     assert_int_equal(compare_write_heatmap(&a, &c, &r, "/tmp/x.png", NULL), ILLUM_INVALID_ARGUMENT);
 
     illum_image img;
     char p[512];
-    assert_int_equal(illum_image_read_exr(NULL, NULL, &img), ILLUM_INVALID_ARGUMENT);
     assert_int_equal(illum_image_read_exr("", NULL, &img), ILLUM_INVALID_ARGUMENT);
     path_in(p, sizeof p, "missing.exr");
     assert_int_equal(illum_image_read_exr(p, NULL, &img), ILLUM_IO_ERROR);

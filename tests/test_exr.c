@@ -228,10 +228,10 @@ static void test_exr_invalid_arguments(void **state) {
     support_log log = {0};
     illum_output_options opt = {.logger = {support_log_fn, &log}};
 
-    assert_int_equal(illum_image_write_exr(NULL, path, &opt), ILLUM_INVALID_ARGUMENT);
+    /* a NULL image or path is asserted (tests/test_api.c); an image without pixels is not */
+    illum_image nopix = {.width = 4, .height = 4};
+    assert_int_equal(illum_image_write_exr(&nopix, path, &opt), ILLUM_INVALID_ARGUMENT);
     assert_int_equal(log.count, 1);
-    assert_int_equal(illum_image_write_exr(&p.image, NULL, &opt), ILLUM_INVALID_ARGUMENT);
-    assert_int_equal(illum_image_write_exr(NULL, NULL, NULL), ILLUM_INVALID_ARGUMENT);
     assert_int_equal(illum_image_write_exr(&p.image, "", &opt), ILLUM_INVALID_ARGUMENT);
 
     /* Depth asked for, none in the image. */

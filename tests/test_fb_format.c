@@ -98,7 +98,7 @@ static void errors(void **state) {
     const illum_pixel_format F = ILLUM_PIXEL_FORMAT_RGBA32F;
     logged = 0;
 
-    assert_int_equal(illum_image_convert(NULL, 0, 3, F, &opt, false, buf, s), ILLUM_INVALID_ARGUMENT);
+    /* a NULL image or dst is asserted (tests/test_api.c) */
     illum_image bad = t.img;
     bad.rgba = NULL;
     assert_int_equal(illum_image_convert(&bad, 0, 3, F, &opt, false, buf, s), ILLUM_INVALID_ARGUMENT);
@@ -124,13 +124,12 @@ static void errors(void **state) {
     assert_int_equal(illum_image_convert(&t.img, 0, 3, F, &opt, false, buf, s), ILLUM_INVALID_ARGUMENT);
     opt.exposure = 0;
     /* destination and stride */
-    assert_int_equal(illum_image_convert(&t.img, 0, 3, F, &opt, false, NULL, s), ILLUM_INVALID_ARGUMENT);
     assert_int_equal(illum_image_convert(&t.img, 0, 3, F, &opt, false, buf, s - 1), ILLUM_INVALID_ARGUMENT);
     assert_int_equal(illum_image_convert(&t.img, 0, 3, ILLUM_PIXEL_FORMAT_RGB565, &opt, false, buf, 7),
                      ILLUM_INVALID_ARGUMENT);
     assert_int_equal(illum_image_convert(&t.img, 0, 3, F, &opt, false, buf, SIZE_MAX / 2),
                      ILLUM_INVALID_ARGUMENT);
-    assert_int_equal(logged, 16);
+    assert_int_equal(logged, 14);
     assert_memory_equal(buf, ref, sizeof buf); /* nothing written on failure */
 
     /* The boundaries that are fine: no rows, a tight stride, no options. */
@@ -139,7 +138,7 @@ static void errors(void **state) {
     assert_memory_equal(buf, ref, sizeof buf);
     assert_int_equal(illum_image_convert(&t.img, 0, 3, ILLUM_PIXEL_FORMAT_RGB565, NULL, false, buf, 8),
                      ILLUM_OK);
-    assert_int_equal(logged, 16);
+    assert_int_equal(logged, 14);
 
     assert_int_equal(illum_pixel_format_size(ILLUM_PIXEL_FORMAT_DEFAULT), 16);
     assert_int_equal(illum_pixel_format_size(ILLUM_PIXEL_FORMAT_RGBA32F), 16);

@@ -77,13 +77,10 @@ static void test_check_args_errors(void **state) {
     support_log log = {0};
     illum_output_options opt = {.logger = {support_log_fn, &log}};
 
-    assert_int_equal(image_check_write_args(&img, NULL, &opt, "EXR"), ILLUM_INVALID_ARGUMENT);
+    /* a NULL image or path is asserted (tests/test_api.c) */
+    assert_int_equal(image_check_write_args(&img, "", &opt, "EXR"), ILLUM_INVALID_ARGUMENT);
     assert_int_equal(log.count, 1);
     assert_int_equal(log.level, ILLUM_LOG_ERROR);
-    assert_int_equal(image_check_write_args(&img, "", &opt, "EXR"), ILLUM_INVALID_ARGUMENT);
-    assert_int_equal(image_check_write_args(NULL, "x.exr", &opt, "EXR"), ILLUM_INVALID_ARGUMENT);
-    assert_non_null(strstr(log.last, "x.exr"));
-    assert_int_equal(image_check_write_args(NULL, "x.exr", NULL, "EXR"), ILLUM_INVALID_ARGUMENT);
 
     illum_image bad = img;
     bad.width = 0;
@@ -94,6 +91,7 @@ static void test_check_args_errors(void **state) {
     bad = img;
     bad.rgba = NULL;
     assert_int_equal(image_check_write_args(&bad, "x.exr", &opt, "EXR"), ILLUM_INVALID_ARGUMENT);
+    assert_non_null(strstr(log.last, "x.exr"));
 
     opt.exposure = NAN;
     assert_int_equal(image_check_write_args(&img, "x.exr", &opt, "EXR"), ILLUM_INVALID_ARGUMENT);
@@ -115,7 +113,7 @@ static void test_check_args_errors(void **state) {
 
 static void test_auto_exposure_degenerate(void **state) {
     (void)state;
-    assert_true(illum_image_auto_exposure(NULL) == 0.0f);
+    /* a NULL image is asserted (tests/test_api.c) */
     illum_image none = {.width = 2, .height = 2, .rgba = NULL};
     assert_true(illum_image_auto_exposure(&none) == 0.0f);
     float px[4] = {1, 1, 1, 1};

@@ -106,10 +106,10 @@ static void test_png_invalid_arguments(void **state) {
     support_log log = {0};
     illum_output_options opt = {.logger = {support_log_fn, &log}};
 
-    assert_int_equal(illum_image_write_png(NULL, path, &opt), ILLUM_INVALID_ARGUMENT);
+    /* a NULL image or path is asserted (tests/test_api.c); an image without pixels is not */
+    illum_image nopix = {.width = 2, .height = 2};
+    assert_int_equal(illum_image_write_png(&nopix, path, &opt), ILLUM_INVALID_ARGUMENT);
     assert_int_equal(log.errors, 1);
-    assert_int_equal(illum_image_write_png(&img, NULL, &opt), ILLUM_INVALID_ARGUMENT);
-    assert_int_equal(illum_image_write_png(NULL, NULL, NULL), ILLUM_INVALID_ARGUMENT);
     assert_int_equal(illum_image_write_png(&img, "", &opt), ILLUM_INVALID_ARGUMENT);
     opt.depth = true; /* the same options as for the EXR: no depth in the image */
     assert_int_equal(illum_image_write_png(&img, path, &opt), ILLUM_INVALID_ARGUMENT);

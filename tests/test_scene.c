@@ -28,7 +28,9 @@ static void builder_errors(void **state) {
     assert_int_equal(illum_scene_add_mesh(s, &m), ILLUM_INVALID_ARGUMENT); /* index 3 of 3 */
     m.index_count = 2;
     assert_int_equal(illum_scene_add_mesh(s, &m), ILLUM_INVALID_ARGUMENT); /* not 3k */
-    assert_int_equal(illum_scene_add_mesh(NULL, &m), ILLUM_INVALID_ARGUMENT);
+    /* a NULL scene or mesh is asserted (tests/test_api.c); NULL positions with vertices is not */
+    illum_mesh nopos = {.vertex_count = 3};
+    assert_int_equal(illum_scene_add_mesh(s, &nopos), ILLUM_INVALID_ARGUMENT);
     assert_int_equal(illum_scene_add_light(s, &(illum_light){.type = ILLUM_LIGHT_COUNT}),
                      ILLUM_INVALID_ARGUMENT);
     illum_camera c = {.yfov = 1.0f, .znear = 1.0f, .zfar = 0.5f};

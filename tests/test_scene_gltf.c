@@ -141,13 +141,7 @@ static void assert_near(double a, double b, double tol) {
 static void test_null_arguments(void **state) {
     (void)state;
     illum_scene *s = (illum_scene *)1;
-    assert_int_equal(illum_scene_load_gltf(NULL, NULL, &s), ILLUM_INVALID_ARGUMENT);
-    assert_null(s);
-    assert_int_equal(illum_scene_load_gltf("x.gltf", NULL, NULL), ILLUM_INVALID_ARGUMENT);
-    assert_int_equal(illum_scene_load_gltf_memory(NULL, 10, NULL, NULL, NULL, &s),
-                     ILLUM_INVALID_ARGUMENT);
-    assert_int_equal(illum_scene_load_gltf_memory("{}", 2, NULL, NULL, NULL, NULL),
-                     ILLUM_INVALID_ARGUMENT);
+    /* a NULL path, out or data (with a size) is asserted (tests/test_api.c) */
     /* No logger, no options: still a clean result. */
     assert_int_equal(illum_scene_load_gltf_memory("", 0, NULL, NULL, NULL, &s), ILLUM_PARSE_ERROR);
 }

@@ -195,8 +195,7 @@ static void test_null_arguments(void **state) {
     illum_scene *s = make_scene();
     char p[256];
     tmp_path(p, sizeof p, "n.gltf");
-    assert_int_equal(illum_scene_write_gltf(NULL, p, NULL), ILLUM_INVALID_ARGUMENT);
-    assert_int_equal(illum_scene_write_gltf(s, NULL, NULL), ILLUM_INVALID_ARGUMENT);
+    /* a NULL scene or path is asserted (tests/test_api.c) */
     assert_int_equal(illum_scene_write_gltf(s, "", NULL), ILLUM_INVALID_ARGUMENT);
     assert_int_equal(count_files(), 0);
     illum_scene_destroy(s);

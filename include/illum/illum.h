@@ -34,6 +34,14 @@
  * descriptor or options, when one is given. Passing an invalid pointer or
  * breaking a documented precondition is a programmer error (assertion).
  *
+ * NULL: a pointer argument may be NULL only where its function says so
+ * (destroy and release functions, descriptors, options and loggers, the
+ * optional outputs and inputs named "may be NULL"); any other NULL fails
+ * an assert() (libillum.a is built without NDEBUG). A value out of range —
+ * a size, an enum, a count, a pointer inside a struct such as image->rgba
+ * or mesh->positions — is data: ILLUM_INVALID_ARGUMENT, with a logger
+ * message naming the field.
+ *
  * Threads: separate objects may be used from separate threads. A scene may
  * be rendered by several renderers at once (rendering only reads it); one
  * renderer is used by one thread at a time.
@@ -189,13 +197,16 @@ typedef struct illum_scene_desc {
 } illum_scene_desc;
 
 /* An empty scene: no meshes, ambient 0.05, no lights (a frame then uses the
- * default light of SHADING.md §5) and no camera (the default camera). */
+ * default light of SHADING.md §5) and no camera (the default camera). desc
+ * may be NULL (no logger). */
 illum_result illum_scene_create(const illum_scene_desc *desc, illum_scene **out);
 void illum_scene_destroy(illum_scene *scene);
 
 /* The builders copy what they are given. They return ILLUM_INVALID_ARGUMENT
  * for values out of range (a material index not added yet, indices beyond
- * the vertices, a count not a multiple of 3) and ILLUM_OUT_OF_MEMORY. */
+ * the vertices, a count not a multiple of 3, positions NULL with vertices,
+ * an unknown light type or projection) and ILLUM_OUT_OF_MEMORY. index (of
+ * the new material) may be NULL. */
 illum_result illum_scene_add_material(illum_scene *scene, const illum_material *material,
                                       uint32_t *index);
 illum_result illum_scene_add_mesh(illum_scene *scene, const illum_mesh *mesh);
@@ -204,7 +215,8 @@ illum_result illum_scene_set_camera(illum_scene *scene, const illum_camera *came
 void illum_scene_set_ambient(illum_scene *scene, const float rgb[3]);
 
 /* A built-in scene of BENCH.md by name: "spheres-S" (S = 2 … 1024 stacks)
- * or "overdraw-L" (L = 1 … 4096 layers). ILLUM_NOT_FOUND for another name. */
+ * or "overdraw-L" (L = 1 … 4096 layers). ILLUM_NOT_FOUND for another name.
+ * desc may be NULL. */
 illum_result illum_scene_generate(const char *name, const illum_scene_desc *desc,
                                   illum_scene **out);
 
@@ -486,10 +498,10 @@ struct illum_output_options; /* the Output section below */
  * table (up to ~800 evaluations of pow), so convert bands of a few
  * thousand pixels or more.
  *
- * ILLUM_INVALID_ARGUMENT (logged to options->logger): image or its pixels
- * NULL, a size out of range, rows not within [0, height] or y0 > y1, an
- * unknown format, a non-finite exposure, dst NULL, a stride less than one
- * row. y0 = y1 writes nothing and returns ILLUM_OK. */
+ * ILLUM_INVALID_ARGUMENT (logged to options->logger): image->rgba NULL, a
+ * size out of range, rows not within [0, height] or y0 > y1, an unknown
+ * format, a non-finite exposure, a stride less than one row. y0 = y1 writes
+ * nothing and returns ILLUM_OK. image and dst must not be NULL. */
 illum_result illum_image_convert(const illum_image *image, int y0, int y1,
                                  illum_pixel_format format,
                                  const struct illum_output_options *options, bool dither,
@@ -511,12 +523,15 @@ float illum_image_auto_exposure(const illum_image *image);
 
 /* OpenEXR, channels R G B A (and Z), ZIP compression, scan lines top to
  * bottom. Written to a temporary file beside path and renamed, so a failure
- * leaves no file. ILLUM_IO_ERROR when the file cannot be written. */
+ * leaves no file. ILLUM_IO_ERROR when the file cannot be written;
+ * ILLUM_INVALID_ARGUMENT (logged) for an empty path, an image without
+ * pixels or of a size out of range, options the image cannot meet.
+ * options may be NULL. */
 illum_result illum_image_write_exr(const illum_image *image, const char *path,
                                    const illum_output_options *options);
 
 /* The exposed image clamped to [0, 1], sRGB-encoded, 8-bit RGB PNG. Same
- * temporary-file rule as the EXR writer. */
+ * temporary-file rule, results and NULL options as the EXR writer. */
 illum_result illum_image_write_png(const illum_image *image, const char *path,
                                    const illum_output_options *options);
 
@@ -529,7 +544,7 @@ illum_result illum_image_write_png(const illum_image *image, const char *path,
  * OpenEXR, corrupt chunks), ILLUM_UNSUPPORTED (tiled, deep or multi-part
  * files, subsampled or UINT channels, no RGB), ILLUM_TOO_LARGE,
  * ILLUM_OUT_OF_MEMORY; the logger gets one line naming the file. *image is
- * zeroed on failure. Thread-safe for separate images. */
+ * zeroed on failure. logger may be NULL. Thread-safe for separate images. */
 illum_result illum_image_read_exr(const char *path, const illum_logger *logger,
                                   illum_image *image);
 
@@ -552,8 +567,7 @@ typedef struct illum_gltf_options {
  * scene (*out, the caller's to destroy; NULL on failure). options may be
  * NULL (defaults, no logger). What is read and what is skipped (with one
  * warning each: points and lines, textures, skins, morph targets): see
- * README.md, "glTF 2.0". Results: ILLUM_INVALID_ARGUMENT (NULL path or
- * out), ILLUM_IO_ERROR (missing or unreadable file or buffer),
+ * README.md, "glTF 2.0". Results: ILLUM_IO_ERROR (missing or unreadable file or buffer),
  * ILLUM_PARSE_ERROR (malformed JSON or GLB, out-of-bounds accessor or view,
  * index out of range, a missing reference, a cycle in the node graph or a
  * node with two parents), ILLUM_UNSUPPORTED (a required extension illum
@@ -567,7 +581,7 @@ illum_result illum_scene_load_gltf(const char *path, const illum_gltf_options *o
 /* The same from bytes in memory (.glb or .gltf JSON; detected from the
  * magic), which are only read during the call. External buffers are looked
  * up in base_dir (NULL: none allowed, ILLUM_IO_ERROR); name is used in
- * messages (NULL: "(memory)"). */
+ * messages (NULL: "(memory)"). data may be NULL when size is 0. */
 illum_result illum_scene_load_gltf_memory(const void *data, size_t size, const char *base_dir,
                                           const char *name, const illum_gltf_options *options,
                                           illum_scene **out);
@@ -577,7 +591,7 @@ illum_result illum_scene_load_gltf_memory(const void *data, size_t size, const c
  * node, materials with extras.illum, the ambient in the scene's
  * extras.illum. illum_scene_load_gltf reads it back as the same scene, bit
  * for bit; meshes without triangles are left out. Temporary files and rename, as the image
- * writers. Results: ILLUM_INVALID_ARGUMENT (NULL or empty path, a
+ * writers. Results: ILLUM_INVALID_ARGUMENT (an empty path, a
  * non-finite material, light, transform or ambient value, which JSON cannot
  * hold), ILLUM_IO_ERROR, ILLUM_OUT_OF_MEMORY. logger may be NULL. */
 illum_result illum_scene_write_gltf(const illum_scene *scene, const char *path,

@@ -17,6 +17,7 @@
 #include "light.h"
 #include "scene.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -97,6 +98,7 @@ static bool fit_sphere(const scene_mesh *m, analytic_sphere *s) {
 
 illum_result analytic_find_spheres(const illum_scene *scene, const illum_logger *logger,
                                    analytic_sphere **out, size_t *count) {
+    assert(scene && out && count); /* logger may be NULL */
     *out = NULL, *count = 0;
     if (scene->mesh_count == 0) {
         illum_log(logger, ILLUM_LOG_ERROR, "analytic: the scene has no meshes");
@@ -152,6 +154,7 @@ static bool hit(const view_sphere *s, const double o[3], const double d[3], doub
 
 illum_result analytic_render(const illum_scene *scene, const analytic_desc *desc,
                              illum_image *out) {
+    assert(scene && desc && out);
     *out = (illum_image){0};
     int w = desc->width ? desc->width : 1920, h = desc->height ? desc->height : 1080;
     if (w < 1 || h < 1 || w > 16384 || h > 16384) return ILLUM_INVALID_ARGUMENT;

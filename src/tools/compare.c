@@ -8,6 +8,7 @@
 #include "image.h"
 #include "sheet.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -30,7 +31,7 @@ static double errd(double a, double b) {
 }
 
 static bool same_size(const illum_image *a, const illum_image *b) {
-    return a && b && a->rgba && b->rgba && a->width > 0 && a->height > 0 &&
+    return a->rgba && b->rgba && a->width > 0 && a->height > 0 &&
            a->width == b->width && a->height == b->height;
 }
 
@@ -45,7 +46,7 @@ static void finish(compare_stats *s, double sum2, uint64_t n) {
 }
 
 illum_result compare_images(const illum_image *a, const illum_image *b, compare_result *out) {
-    if (!out) return ILLUM_INVALID_ARGUMENT;
+    assert(a && b && out);
     *out = (compare_result){.max_x = -1, .max_y = -1};
     if (!same_size(a, b)) return ILLUM_INVALID_ARGUMENT;
     out->width = a->width, out->height = a->height;
@@ -89,7 +90,8 @@ illum_result compare_images(const illum_image *a, const illum_image *b, compare_
 }
 
 illum_result compare_error_map(const illum_image *a, const illum_image *b, float *map) {
-    if (!same_size(a, b) || !map) return ILLUM_INVALID_ARGUMENT;
+    assert(a && b && map);
+    if (!same_size(a, b)) return ILLUM_INVALID_ARGUMENT;
     size_t n = (size_t)a->width * (size_t)a->height;
     for (size_t i = 0; i < n; i++) {
         const float *pa = a->rgba + 4 * i, *pb = b->rgba + 4 * i;
@@ -112,6 +114,7 @@ illum_result compare_error_map(const illum_image *a, const illum_image *b, float
 
 size_t compare_worst(const illum_image *a, const illum_image *b, size_t n, double threshold,
                      compare_pixel *out, uint64_t *above, uint64_t *above_mismatch) {
+    assert(a && b && (out || !n)); /* above and above_mismatch may be NULL */
     uint64_t count = 0, count_mismatch = 0;
     size_t kept = 0;
     if (!same_size(a, b)) n = 0;
@@ -146,7 +149,8 @@ size_t compare_worst(const illum_image *a, const illum_image *b, size_t n, doubl
 illum_result compare_write_heatmap(const illum_image *a, const illum_image *b,
                                    const compare_result *res, const char *path,
                                    const illum_logger *logger) {
-    if (!same_size(a, b) || !res || !path || !*path) return ILLUM_INVALID_ARGUMENT;
+    assert(a && b && res && path); /* logger may be NULL */
+    if (!same_size(a, b) || !*path) return ILLUM_INVALID_ARGUMENT;
     int w = a->width, h = a->height;
     int scale = w >= 1280 ? 2 : 1;
     int m = 4 * scale, line = SHEET_LINE * scale;

@@ -40,7 +40,9 @@ typedef struct compare_result {
     int max_x, max_y;       /* first pixel (row-major) where rgb.max is reached; −1 if none */
 } compare_result;
 
-/* ILLUM_INVALID_ARGUMENT for a NULL or empty image or sizes that differ. */
+/* ILLUM_INVALID_ARGUMENT for an empty image (no pixels, a size < 1) or
+ * sizes that differ. The tools follow illum.h's rule: a pointer argument
+ * not said to take NULL is asserted. */
 illum_result compare_images(const illum_image *a, const illum_image *b, compare_result *out);
 
 /* 10 log10(1 / mse); +inf for mse 0. */
@@ -59,8 +61,8 @@ typedef struct compare_pixel {
 } compare_pixel;
 
 /* The n pixels (covered in either image) of largest error, largest first,
- * ties in row-major order, into out[0 … returned count − 1]; *above (may
- * be NULL) the count of pixels whose error exceeds threshold and
+ * ties in row-major order, into out[0 … returned count − 1] (out may be
+ * NULL when n is 0); *above (may be NULL) the count of pixels whose error exceeds threshold and
  * *above_mismatch how many of those are covered in one image only.
  * Returns 0 for images of different sizes. */
 size_t compare_worst(const illum_image *a, const illum_image *b, size_t n, double threshold,

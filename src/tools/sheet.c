@@ -6,6 +6,7 @@
 #include "sheet.h"
 #include "image.h"
 
+#include <assert.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -17,6 +18,7 @@ const uint8_t SHEET_MISMATCH[3] = {0, 230, 255};
 const uint8_t SHEET_EMPTY[3] = {72, 72, 72};
 
 illum_result sheet_canvas_init(sheet_canvas *c, int width, int height, const uint8_t bg[3]) {
+    assert(c && bg);
     *c = (sheet_canvas){0};
     if (width < 1 || height < 1 || width > MAX_SIDE || height > MAX_SIDE)
         return ILLUM_INVALID_ARGUMENT;
@@ -29,6 +31,7 @@ illum_result sheet_canvas_init(sheet_canvas *c, int width, int height, const uin
 }
 
 void sheet_canvas_free(sheet_canvas *c) {
+    if (!c) return;
     free(c->rgb);
     *c = (sheet_canvas){0};
 }
@@ -142,6 +145,7 @@ int sheet_text_width(const char *text, int scale) {
 }
 
 int sheet_text(sheet_canvas *c, int x, int y, int scale, const char *text, const uint8_t rgb[3]) {
+    assert(c && text && rgb);
     int pen = x;
     for (const char *p = text; *p; p++, pen += SHEET_ADVANCE * scale)
         for (int row = 0; row < SHEET_GLYPH_H; row++)
@@ -154,6 +158,7 @@ int sheet_text(sheet_canvas *c, int x, int y, int scale, const char *text, const
 /* ---- Images ---------------------------------------------------------------- */
 
 void sheet_blit_image(sheet_canvas *c, int x0, int y0, const illum_image *img, float ev) {
+    assert(c && img);
     image_exposure ex;
     image_exposure_init(ev, true, &ex);
     image_srgb8_table t;
@@ -265,6 +270,7 @@ void sheet_legend(sheet_canvas *c, sheet_rect r, const sheet_scale *s, int scale
 
 illum_result sheet_layout_grid(int cols, int rows, int cell_w, int cell_h, int label_lines,
                                int scale, sheet_layout *out) {
+    assert(out);
     memset(out, 0, sizeof *out);
     if (cols < 1 || rows < 1 || cols * rows > SHEET_MAX_CELLS || cell_w < 1 || cell_h < 1 ||
         label_lines < 0 || label_lines > 8 || scale < 1 || scale > 16)
@@ -300,6 +306,7 @@ double sheet_srgb8_to_linear(uint8_t k) {
 }
 
 illum_result sheet_write_png(const sheet_canvas *c, const char *path, const illum_logger *logger) {
+    assert(c && path); /* logger may be NULL */
     size_t n = (size_t)c->width * (size_t)c->height;
     float *rgba = malloc(n * 4 * sizeof(float));
     if (!rgba) {

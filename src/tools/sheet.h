@@ -31,7 +31,7 @@ typedef struct sheet_rect {
 
 /* ILLUM_INVALID_ARGUMENT (size < 1 or above 2^15), ILLUM_OUT_OF_MEMORY. */
 illum_result sheet_canvas_init(sheet_canvas *c, int width, int height, const uint8_t bg[3]);
-void sheet_canvas_free(sheet_canvas *c);
+void sheet_canvas_free(sheet_canvas *c); /* accepts NULL */
 
 void sheet_fill(sheet_canvas *c, sheet_rect r, const uint8_t rgb[3]);
 
