@@ -14,6 +14,7 @@
  */
 #include "render_frame.h"
 
+#include <assert.h>
 #include <string.h>
 
 static illum_result geometry(illum_renderer *r) {
@@ -92,7 +93,8 @@ static void gather_stats(illum_renderer *r, double t_frame0, double t_geom, doub
 }
 
 illum_result illum_render(illum_renderer *r, const illum_scene *scene) {
-    if (!r || !scene) return ILLUM_INVALID_ARGUMENT;
+    assert(r);
+    assert(scene);
     const illum_renderer_desc *d = &r->desc;
     double t0 = now_ms();
     memset(&r->stats, 0, sizeof r->stats);
@@ -144,12 +146,16 @@ illum_result illum_render(illum_renderer *r, const illum_scene *scene) {
 }
 
 void illum_renderer_image(const illum_renderer *r, illum_image *image) {
+    assert(r);
+    assert(image);
     *image = (illum_image){.width = r->desc.width, .height = r->desc.height,
                            .rgba = r->n > 1 ? r->out_rgba : r->fb.rgba,
                            .depth = r->n > 1 ? r->out_z : r->fb.z};
 }
 
 void illum_renderer_stats(const illum_renderer *r, illum_stats *stats) {
+    assert(r);
+    assert(stats);
     *stats = r->stats;
 }
 

@@ -8,6 +8,7 @@
  */
 #include "render_frame.h"
 
+#include <assert.h>
 #include <math.h>
 #include <string.h>
 
@@ -28,6 +29,7 @@ static sizes sizes_of(const illum_renderer_desc *d) {
 }
 
 void illum_renderer_desc_defaults(illum_renderer_desc *d) {
+    assert(d);
     if (!d->width) d->width = 1920;
     if (!d->height) d->height = 1080;
     if (!d->shading) d->shading = ILLUM_SHADING_PHONG;
@@ -39,13 +41,41 @@ void illum_renderer_desc_defaults(illum_renderer_desc *d) {
 
 /* ---- Sizes -------------------------------------------------------------- */
 
-static bool desc_valid(const illum_renderer_desc *d) {
-    return d->width >= 1 && d->height >= 1 && d->ssaa >= 1 && d->ssaa <= 8 &&
-           (long)d->width * d->ssaa <= MAX_SIZE && (long)d->height * d->ssaa <= MAX_SIZE &&
-           d->threads >= 1 && d->threads <= POOL_MAX_WORKERS &&
-           (d->arena_records == 0 || (d->arena_records >= 1024 && d->arena_records <= RECORD_MAX)) &&
-           (unsigned)d->shading < ILLUM_SHADING_COUNT && (unsigned)d->specular < ILLUM_SPECULAR_COUNT &&
-           (unsigned)d->precision < ILLUM_PRECISION_COUNT && (unsigned)d->isa < ILLUM_ISA_COUNT;
+/* One check of a descriptor: a failed one logs a message naming the field. */
+static bool check(const illum_logger *log, bool ok, const char *field, long value, long lo, long hi) {
+    if (!ok) illum_log(log, ILLUM_LOG_ERROR, "renderer: %s %ld out of range %ld … %ld", field, value, lo, hi);
+    return ok;
+}
+
+/* Every check of a descriptor (defaults applied), each logged when it
+ * fails (log may be NULL: quiet). */
+static bool desc_valid(const illum_renderer_desc *d, const illum_logger *log) {
+    const bool w = check(log, d->width >= 1 && d->width <= MAX_SIZE, "width", d->width, 1, MAX_SIZE);
+    const bool h = check(log, d->height >= 1 && d->height <= MAX_SIZE, "height", d->height, 1, MAX_SIZE);
+    const bool n = check(log, d->ssaa >= 1 && d->ssaa <= 8, "ssaa", d->ssaa, 1, 8);
+    bool ok = w && h && n;
+    /* the sample grid, when its factors are in range */
+    if (w && n)
+        ok = check(log, (long)d->width * d->ssaa <= MAX_SIZE, "width × ssaa", (long)d->width * d->ssaa, 1,
+                   MAX_SIZE) && ok;
+    if (h && n)
+        ok = check(log, (long)d->height * d->ssaa <= MAX_SIZE, "height × ssaa", (long)d->height * d->ssaa,
+                   1, MAX_SIZE) && ok;
+    ok = check(log, d->threads >= 1 && d->threads <= POOL_MAX_WORKERS, "threads", d->threads, 1,
+               POOL_MAX_WORKERS) && ok;
+    if (d->arena_records != 0 && (d->arena_records < 1024 || d->arena_records > RECORD_MAX)) {
+        illum_log(log, ILLUM_LOG_ERROR, "renderer: arena_records %zu out of range 1024 … %u (or 0)",
+                  d->arena_records, RECORD_MAX);
+        ok = false;
+    }
+    ok = check(log, (unsigned)d->shading < ILLUM_SHADING_COUNT, "shading", (long)(int)d->shading, 0,
+               ILLUM_SHADING_COUNT - 1) && ok;
+    ok = check(log, (unsigned)d->specular < ILLUM_SPECULAR_COUNT, "specular", (long)(int)d->specular, 0,
+               ILLUM_SPECULAR_COUNT - 1) && ok;
+    ok = check(log, (unsigned)d->precision < ILLUM_PRECISION_COUNT, "precision", (long)(int)d->precision, 0,
+               ILLUM_PRECISION_COUNT - 1) && ok;
+    ok = check(log, (unsigned)d->isa < ILLUM_ISA_COUNT, "isa", (long)(int)d->isa, 0, ILLUM_ISA_COUNT - 1) && ok;
+    return ok;
 }
 
 /* The framebuffer's planes: the samples' colour only without SSAA or band
@@ -195,9 +225,10 @@ static void footprint(const illum_renderer_desc *d, int nworkers, const illum_sc
 
 illum_result illum_renderer_footprint(const illum_renderer_desc *desc, const illum_scene *scene,
                                       illum_footprint *out) {
+    assert(out);
     illum_renderer_desc d = desc ? *desc : (illum_renderer_desc){0};
     illum_renderer_desc_defaults(&d);
-    if (!desc_valid(&d) || !out) return ILLUM_INVALID_ARGUMENT;
+    if (!desc_valid(&d, &d.logger)) return ILLUM_INVALID_ARGUMENT;
     footprint(&d, d.threads, scene, out);
     return ILLUM_OK;
 }
@@ -206,7 +237,7 @@ size_t render_plan_blocks(const illum_renderer_desc *desc, const illum_scene *sc
                           render_block *out, size_t cap) {
     illum_renderer_desc d = desc ? *desc : (illum_renderer_desc){0};
     illum_renderer_desc_defaults(&d);
-    if (!desc_valid(&d)) return 0;
+    if (!desc_valid(&d, NULL)) return 0;
     plan p;
     render_plan(&d, d.threads, scene, &p);
     size_t k = 0;
@@ -259,16 +290,11 @@ void render_clear_image(illum_renderer *r) {
 }
 
 illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_renderer **out) {
+    assert(out);
     *out = NULL;
     illum_renderer_desc d = desc ? *desc : (illum_renderer_desc){0};
     illum_renderer_desc_defaults(&d);
-    if (!desc_valid(&d)) {
-        illum_log(&d.logger, ILLUM_LOG_ERROR,
-                  "renderer: size %d x %d out of 1 … %d, threads %d out of 1 … %d, or an unknown "
-                  "mode, specular model, precision or ISA",
-                  d.width, d.height, MAX_SIZE, d.threads, POOL_MAX_WORKERS);
-        return ILLUM_INVALID_ARGUMENT;
-    }
+    if (!desc_valid(&d, &d.logger)) return ILLUM_INVALID_ARGUMENT;
     illum_footprint fp;
     footprint(&d, d.threads, NULL, &fp);
     if (d.memory_budget && fp.total > d.memory_budget) {
@@ -340,7 +366,8 @@ void illum_renderer_destroy(illum_renderer *r) {
 }
 
 illum_result illum_renderer_reserve(illum_renderer *r, const illum_scene *scene) {
-    if (!r || !scene) return ILLUM_INVALID_ARGUMENT;
+    assert(r);
+    assert(scene);
     const illum_allocator *a = &r->desc.allocator;
     illum_footprint fp;
     footprint(&r->desc, r->nworkers, scene, &fp);

@@ -206,6 +206,53 @@ static void flat_constant_per_triangle(void **state) {
     illum_scene_destroy(s);
 }
 
+/* Each failed check of a descriptor is one message naming its field, for
+ * create and the footprint alike; the result is ILLUM_INVALID_ARGUMENT and
+ * *out stays NULL. */
+static void each_bad_field_is_named(void **state) {
+    (void)state;
+    const struct {
+        illum_renderer_desc d;
+        int messages;
+        const char *text;
+    } cases[] = {
+        {{.width = -1}, 1, "renderer: width -1 out of range 1 … 16384"},
+        {{.width = 16385}, 1, "renderer: width 16385 out of range 1 … 16384"},
+        {{.height = 20000}, 1, "renderer: height 20000 out of range 1 … 16384"},
+        {{.width = 4000, .ssaa = 5}, 1, "renderer: width × ssaa 20000 out of range 1 … 16384"},
+        {{.width = 64, .height = 9000, .ssaa = 2}, 1, "renderer: height × ssaa 18000 out of range 1 … 16384"},
+        {{.ssaa = 9}, 1, "renderer: ssaa 9 out of range 1 … 8"},
+        {{.threads = 33}, 1, "renderer: threads 33 out of range 1 … 32"},
+        {{.threads = -2}, 1, "renderer: threads -2 out of range 1 … 32"},
+        {{.arena_records = 1000}, 1, "renderer: arena_records 1000 out of range 1024 … 134217727 (or 0)"},
+        {{.shading = ILLUM_SHADING_COUNT}, 1, "renderer: shading 4 out of range 0 … 3"},
+        {{.specular = (illum_specular)-1}, 1, "renderer: specular -1 out of range 0 …"},
+        {{.precision = ILLUM_PRECISION_COUNT}, 1, "renderer: precision"},
+        {{.isa = ILLUM_ISA_COUNT}, 1, "renderer: isa"},
+        {{.width = 0, .height = -5, .ssaa = 10, .isa = (illum_isa)99}, 3, "renderer: height -5"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
+        support_log log = {0};
+        illum_renderer_desc d = cases[i].d;
+        d.logger = support_logger(&log);
+        illum_renderer *r = (illum_renderer *)&log; /* not NULL: create must clear it */
+        assert_int_equal(illum_renderer_create(&d, &r), ILLUM_INVALID_ARGUMENT);
+        assert_null(r);
+        if (log.errors != cases[i].messages || !strstr(log.text, cases[i].text))
+            fail_msg("case %zu: %d messages, wanted %d with \"%s\":\n%s", i, log.errors,
+                     cases[i].messages, cases[i].text, log.text);
+        support_log again = {0};
+        d.logger = support_logger(&again);
+        illum_footprint fp;
+        assert_int_equal(illum_renderer_footprint(&d, NULL, &fp), ILLUM_INVALID_ARGUMENT);
+        assert_string_equal(again.text, log.text);
+    }
+    /* NULL descriptors are the defaults (illum.h) */
+    illum_footprint fp;
+    assert_int_equal(illum_renderer_footprint(NULL, NULL, &fp), ILLUM_OK);
+    assert_true(fp.total > 0);
+}
+
 static void edge_cases(void **state) {
     (void)state;
     illum_renderer *r;
@@ -226,7 +273,7 @@ static void edge_cases(void **state) {
         assert_true(img.rgba[4 * p + 3] == 0.0f && img.rgba[4 * p] == 0.0f);
         assert_true(isinf(img.depth[p]));
     }
-    assert_int_equal(illum_render(r, NULL), ILLUM_INVALID_ARGUMENT);
+    /* illum_render(r, NULL) is a programmer error: an assert (test_api.c) */
     illum_renderer_destroy(r);
     illum_scene_destroy(s);
 
@@ -686,6 +733,7 @@ static void stats_kernel_work_skipped(void **state) {
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(edge_cases),
+        cmocka_unit_test(each_bad_field_is_named),
         cmocka_unit_test(phong_matches_reference),
         cmocka_unit_test(gouraud_matches_reference_at_vertices),
         cmocka_unit_test(flat_constant_per_triangle),
