@@ -9,14 +9,6 @@
 #include <math.h>
 #include <string.h>
 
-void setup_guard_band(int width, int height, double *gx, double *gy) {
-    /* x_img = (x_ndc + 1) · W / 2 stays within ±(GUARD_PIXELS − 1) when
-     * |x_ndc| ≤ 2 (GUARD_PIXELS − 1) / W − 1; likewise y. */
-    *gx = 2.0 * (GUARD_PIXELS - 1) / width - 1.0;
-    *gy = 2.0 * (GUARD_PIXELS - 1) / height - 1.0;
-}
-
-_Static_assert(FIXED_ONE == 256, "xform_project snaps to 8 fractional bits");
 _Static_assert(SETUP_MAX_RECORDS_PER_TRIANGLE == CLIP_MAX_VERTS - 2, "a fan of the clipped polygon");
 
 size_t setup_attr_size(illum_shading s, bool tints) {

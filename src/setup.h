@@ -21,20 +21,12 @@
 #ifndef ILLUM_SETUP_H
 #define ILLUM_SETUP_H
 
+#include "fixed.h"
 #include "light_queue.h"
 #include "mode.h"
 #include "xform.h"
 
-/* Fixed point: image coordinates with FIXED_ORDER fractional bits, rounded
- * to nearest. Guard-band clipping keeps every snapped vertex within
- * ±GUARD_PIXELS, so |X|, |Y| ≤ 2^15 · 2^8 = 2^23, edge deltas ≤ 2^24, and
- * every edge function or scanline numerator — a sum of two products of
- * deltas — stays below 2^49: exact in int64. Images up to 16384 × 16384
- * fit inside the band with room on every side (≥ 16384 pixels). */
-#define FIXED_ORDER 8
-#define FIXED_ONE (1 << FIXED_ORDER)
-#define FIXED_HALF (FIXED_ONE / 2)
-#define GUARD_PIXELS 32768
+/* Fixed point and the guard band: fixed.h (FIXED_ORDER, GUARD_PIXELS). */
 
 /* What raster needs, and nothing else. Counter-clockwise in NDC, that is
  * edge(v0, v1, v2) < 0 in image coordinates; v0 has the least (y, x). */
@@ -143,8 +135,10 @@ void setup_write_phong(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *
                        struct setup_source *s, const illum_material *mat, uint32_t material,
                        bool back, const struct setup_vert *const v[3], void *out);
 
-/* The guard band for an image size. */
-void setup_guard_band(int width, int height, double *gx, double *gy);
+/* The guard band for an image size: fixed.h's, under setup's name (tests). */
+static inline void setup_guard_band(int width, int height, double *gx, double *gy) {
+    fixed_guard_band(width, height, gx, gy);
+}
 
 /* A triangle makes at most this many records (a clipped polygon of
  * CLIP_MAX_VERTS vertices, fanned). */

@@ -4,7 +4,6 @@
  */
 #include "xform.h"
 #include "detmath.h"
-#include "setup.h"
 
 #include <math.h>
 #include <string.h>
@@ -16,7 +15,7 @@ void xform_view_init(const illum_camera *cam, int width, int height, xform_view 
     double n = cam->znear, f = cam->zfar;
     out->ortho = cam->projection == ILLUM_PROJECTION_ORTHOGRAPHIC;
     out->width = width, out->height = height;
-    setup_guard_band(width, height, &out->gx, &out->gy);
+    fixed_guard_band(width, height, &out->gx, &out->gy);
     if (out->ortho) {
         out->sy = 1.0 / cam->ymag;
         out->sx = out->sy / aspect;

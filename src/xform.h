@@ -20,6 +20,7 @@
 #ifndef ILLUM_XFORM_H
 #define ILLUM_XFORM_H
 
+#include "fixed.h"
 #include "scene.h"
 
 #include <math.h>
@@ -30,7 +31,7 @@ typedef struct xform_view {
     double za, zb;    /* perspective: z_c = za·z + zb, w = −z; ortho: z_c = −z − zb, w = 1, za = f − n */
     bool ortho;
     int width, height;
-    double gx, gy;    /* guard band in NDC (setup.h) */
+    double gx, gy;    /* guard band in NDC (fixed.h) */
     double planes[6][4]; /* view-space frustum planes (inside ≥ 0), for culling spheres */
 } xform_view;
 
@@ -79,15 +80,14 @@ static inline unsigned xform_outcode(const xform_view *v, const double c[4]) {
     return code;
 }
 
-/* Divide and viewport: snapped fixed-point image position (8 fractional
- * bits, setup.h), depth d and 1 / w of a clip-space vertex with w > 0
+/* Divide and viewport: snapped fixed-point image position (FIXED_ORDER
+ * fractional bits, fixed.h), depth d and 1 / w of a clip-space vertex with w > 0
  * inside the guard band. */
 static inline void xform_project(const xform_view *v, const double c[4], int32_t *x, int32_t *y,
                                  double *d, double *inv_w) {
     double iw = 1.0 / c[3];
-    /* 256 = FIXED_ONE of setup.h (asserted there) */
-    *x = (int32_t)llrint((c[0] * iw + 1.0) * 0.5 * v->width * 256.0);
-    *y = (int32_t)llrint((1.0 - c[1] * iw) * 0.5 * v->height * 256.0);
+    *x = (int32_t)llrint((c[0] * iw + 1.0) * 0.5 * v->width * (double)FIXED_ONE);
+    *y = (int32_t)llrint((1.0 - c[1] * iw) * 0.5 * v->height * (double)FIXED_ONE);
     *d = v->ortho ? 1.0 - c[2] / v->za : c[2] * iw;
     *inv_w = iw;
 }
