@@ -92,17 +92,9 @@ static void gather_stats(illum_renderer *r, double t_frame0, double t_geom, doub
     st->kernel = r->mode->reference ? "reference (double)" : r->kernel.variant;
 }
 
-illum_result illum_render(illum_renderer *r, const illum_scene *scene) {
-    assert(r);
-    assert(scene);
-    const illum_renderer_desc *d = &r->desc;
-    double t0 = now_ms();
-    memset(&r->stats, 0, sizeof r->stats);
-    illum_result res = illum_renderer_reserve(r, scene);
-    if (res != ILLUM_OK) {
-        if (res == ILLUM_OUT_OF_MEMORY) render_clear_image(r); /* as illum.h promises */
-        return res;
-    }
+/* A new frame of scene: the workers' counters and the records of the last
+ * frame dropped. */
+static void begin(illum_renderer *r, const illum_scene *scene) {
     for (int w = 0; w < r->nworkers; w++) {
         worker *wk = &r->workers[w];
         wk->setup = (setup_stats){0};
@@ -115,33 +107,55 @@ illum_result illum_render(illum_renderer *r, const illum_scene *scene) {
     r->chunk_count = r->job_first = 0;
     r->scene = scene;
     r->cleared = false;
+}
 
+/* The camera and the view, the lights in view space, the kernel variant
+ * they need, and each worker's light queue. */
+static void view_and_lights(illum_renderer *r) {
+    const illum_renderer_desc *d = &r->desc;
     illum_camera cam;
-    scene_camera(scene, (double)d->width / d->height, &cam);
+    scene_camera(r->scene, (double)d->width / d->height, &cam);
     xform_view_init(&cam, r->w, r->h, &r->view);
-    light_env_build(scene, r->view.view, d->specular == ILLUM_SPECULAR_BLINN, r->view.ortho,
+    light_env_build(r->scene, r->view.view, d->specular == ILLUM_SPECULAR_BLINN, r->view.ortho,
                     r->lights, r->lights_d, &r->env);
     light_kernel_select(d->isa, d->precision, &r->env, &r->kernel);
     for (int w = 0; w < r->nworkers; w++)
         light_queue_init(r->workers[w].queue, &r->env, r->kernel.fn, r->mode->reference);
+}
 
-    res = geometry(r);
-    double t1 = now_ms();
+static void warn_nonfinite(const illum_renderer *r) {
     uint64_t nonfinite = 0;
     for (int w = 0; w < r->nworkers; w++) nonfinite += r->workers[w].setup.nonfinite;
     if (nonfinite)
-        illum_log(&d->logger, ILLUM_LOG_WARNING, "%llu triangles dropped: non-finite positions",
+        illum_log(&r->desc.logger, ILLUM_LOG_WARNING, "%llu triangles dropped: non-finite positions",
                   (unsigned long long)nonfinite);
+}
+
+illum_result illum_render(illum_renderer *r, const illum_scene *scene) {
+    assert(r);
+    assert(scene);
+    double t0 = now_ms();
+    memset(&r->stats, 0, sizeof r->stats);
+    illum_result res = illum_renderer_reserve(r, scene);       /* reserve */
     if (res != ILLUM_OK) {
-        illum_log(&d->logger, ILLUM_LOG_ERROR, "render: %s", illum_result_str(res));
+        if (res == ILLUM_OUT_OF_MEMORY) render_clear_image(r); /* as illum.h promises */
+        return res;
+    }
+    begin(r, scene);
+    view_and_lights(r);                                        /* lights */
+    res = geometry(r);                                         /* geometry: xform, setup, flushes */
+    double t1 = now_ms();
+    warn_nonfinite(r);
+    if (res != ILLUM_OK) {
+        illum_log(&r->desc.logger, ILLUM_LOG_ERROR, "render: %s", illum_result_str(res));
         render_clear_image(r);
         return res;
     }
-    render_flush(r); /* the last chunks; also clears the visibility of an empty frame */
+    render_flush(r); /* flush: the last chunks; also clears the visibility of an empty frame */
     double t2 = now_ms();
-    render_finish(r);
+    render_finish(r);                                          /* finish */
     double t3 = now_ms();
-    gather_stats(r, t0, t1 - t0, t2 - t1, t3 - t2);
+    gather_stats(r, t0, t1 - t0, t2 - t1, t3 - t2);            /* stats */
     return ILLUM_OK;
 }
 
