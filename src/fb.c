@@ -8,7 +8,7 @@
 
 size_t fb_bytes_per_pixel(const fb_layout *l) {
     return sizeof(float) + sizeof(uint32_t) + (size_t)l->g_planes * sizeof(float) +
-           (l->g_planes >= 6 ? sizeof(uint32_t) : 0) + (l->rgba ? 4 * sizeof(float) : 0) +
+           (fb_has_gmat(l) ? sizeof(uint32_t) : 0) + (l->rgba ? 4 * sizeof(float) : 0) +
            (l->z ? sizeof(float) : 0);
 }
 
@@ -19,7 +19,7 @@ illum_result fb_init(fb *f, int width, int height, const fb_layout *l, const ill
     bool ok = (f->depth = illum_alloc(a, n * sizeof(float))) != NULL;
     ok = (f->id = illum_alloc(a, n * sizeof(uint32_t))) && ok;
     for (int k = 0; k < l->g_planes; k++) ok = (f->g[k] = illum_alloc(a, n * sizeof(float))) && ok;
-    if (l->g_planes >= 6) ok = (f->gmat = illum_alloc(a, n * sizeof(uint32_t))) && ok;
+    if (fb_has_gmat(l)) ok = (f->gmat = illum_alloc(a, n * sizeof(uint32_t))) && ok;
     if (l->rgba) ok = (f->rgba = illum_alloc(a, n * 4 * sizeof(float))) && ok;
     if (l->z) ok = (f->z = illum_alloc(a, n * sizeof(float))) && ok;
     if (!ok) {

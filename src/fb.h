@@ -37,6 +37,11 @@ typedef struct fb_layout {
     bool rgba, z;
 } fb_layout;
 
+/* Does layout l have the material plane gmat (Phong's 6-plane G-buffer)? */
+static inline bool fb_has_gmat(const fb_layout *l) {
+    return l->g_planes >= 6;
+}
+
 /* Bytes a pixel for layout l. */
 size_t fb_bytes_per_pixel(const fb_layout *l);
 

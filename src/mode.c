@@ -20,10 +20,10 @@ static const mode_row rows[ILLUM_SHADING_COUNT][2] = {
     },
     [ILLUM_SHADING_GOURAUD] = {
         {.name = "Gouraud", .attr_size = sizeof(attr_gouraud), .g_planes = 3,
-         .vertex_colour_planes = 6, .light_at = MODE_LIGHT_VERTEX, .write = setup_write_gouraud,
+         .vertex_colour_planes = XFORM_COLOUR_PLANES, .light_at = MODE_LIGHT_VERTEX, .write = setup_write_gouraud,
          .resolve = shade_resolve_gouraud},
         {.name = "Gouraud (reference)", .attr_size = sizeof(attr_gouraud), .g_planes = 3,
-         .vertex_colour_planes = 6, .light_at = MODE_LIGHT_VERTEX, .reference = true,
+         .vertex_colour_planes = XFORM_COLOUR_PLANES, .light_at = MODE_LIGHT_VERTEX, .reference = true,
          .write = setup_write_gouraud, .resolve = shade_resolve_gouraud_ref},
     },
     [ILLUM_SHADING_PHONG] = {

@@ -7,12 +7,13 @@
  * mode's, its resolver interpolates (and, Phong, lights) in double, and its
  * light queue evaluates in double (light_queue.h).
  *
- *   row               attributes            G-buffer  vertex   lighting runs
- *                                           planes    colours
- *   flat              attr_flat             3         0        FACE: setup, once a record
- *   Gouraud           attr_gouraud          3         6        VERTEX: after transform
- *   Phong             attr_phong (+ tints)  6 (+ 3)   0        PIXEL: finish, once a pixel
- *   … reference       the mode's            3         the mode's  Phong: RESOLVE, in double
+ *   row        attributes            G-buffer   vertex-colour  lighting runs
+ *                                    planes     planes
+ *   flat       attr_flat             3          0              FACE: setup, once a record
+ *   Gouraud    attr_gouraud          3          2              VERTEX: after transform
+ *   Phong      attr_phong (+ tints)  6 (+ 3)    0              PIXEL: finish, once a pixel
+ *   reference  the mode's            3          the mode's     the mode's; Phong RESOLVE,
+ *                                                              in double
  */
 #ifndef ILLUM_MODE_H
 #define ILLUM_MODE_H
@@ -52,7 +53,7 @@ typedef struct mode_row {
     size_t attr_tint_size;     /* and with vertex colours (0: the mode lights them in setup) */
     int g_planes;              /* G-buffer planes (fb.h: 3, or 6 with the material plane) */
     int g_tint_planes;         /* G-buffer planes added with vertex colours */
-    int vertex_colour_planes;  /* floats a vertex in xform_verts' colour planes */
+    int vertex_colour_planes;  /* xform_verts' colour planes after transform (xform.h) */
     mode_light light_at;
     bool reference;            /* light queues evaluate in double (light_queue.h) */
     mode_writer write;

@@ -146,9 +146,9 @@ static void size(plan *p, plan_id id, size_t units, size_t unit_bytes, size_t bl
 }
 
 /* xform_verts' planes for n vertices (xform.h), from row first on. */
-static void vertex_planes(plan *p, plan_id first, size_t n, bool colours) {
+static void vertex_planes(plan *p, plan_id first, size_t n, size_t colour_planes) {
     size(p, first, n, sizeof(float), XFORM_FLOAT_PLANES);
-    size(p, first + 1, n, XFORM_COLOUR_BYTES, colours ? XFORM_COLOUR_PLANES : 0);
+    size(p, first + 1, n, XFORM_COLOUR_BYTES, colour_planes);
     size(p, first + 2, n, sizeof(int32_t), XFORM_INT_PLANES);
     size(p, first + 3, n, sizeof(uint8_t), XFORM_BYTE_PLANES);
 }
@@ -158,7 +158,8 @@ void render_plan(const illum_renderer_desc *d, int nworkers, const illum_scene *
     const sizes z = sizes_of(d);
     const size_t n = (size_t)d->ssaa, W = (size_t)d->width, H = (size_t)d->height;
     const size_t samples = n * n * W * H, pixels = W * H;
-    const bool ssaa = n > 1, bands = d->band_fn != NULL, colours = mode->vertex_colour_planes > 0;
+    const bool ssaa = n > 1, bands = d->band_fn != NULL;
+    const size_t colours = (size_t)mode->vertex_colour_planes;
     memcpy(p->row, rows, sizeof rows);
     p->workers = nworkers;
     p->pixels = pixels;
@@ -174,7 +175,7 @@ void render_plan(const illum_renderer_desc *d, int nworkers, const illum_scene *
     size(p, PLAN_DEPTH, samples, sizeof(float), 1);
     size(p, PLAN_ID, samples, sizeof(uint32_t), 1);
     size(p, PLAN_GBUFFER, samples, sizeof(float), (size_t)l.g_planes);
-    size(p, PLAN_GMAT, samples, sizeof(uint32_t), l.g_planes >= 6);
+    size(p, PLAN_GMAT, samples, sizeof(uint32_t), fb_has_gmat(&l));
     size(p, PLAN_RGBA, samples, 4 * sizeof(float), l.rgba);
     size(p, PLAN_Z, samples, sizeof(float), l.z);
     size(p, PLAN_CHUNKS, MAX_CHUNKS, sizeof(chunk), 1);

@@ -130,12 +130,6 @@ typedef struct xform_verts {
 #define XFORM_INT_PLANES 2
 #define XFORM_BYTE_PLANES 2
 
-/* Bytes a vertex in every plane of xform_verts. */
-static inline size_t xform_vertex_bytes(bool colours) {
-    return XFORM_FLOAT_PLANES * sizeof(float) + (colours ? XFORM_COLOUR_PLANES * XFORM_COLOUR_BYTES : 0) +
-           XFORM_INT_PLANES * sizeof(int32_t) + XFORM_BYTE_PLANES * sizeof(uint8_t);
-}
-
 /* Transforms vertices [first, end) of m into out (capacity reserved by
  * the caller). */
 void xform_vertices(const xform_view *v, const xform_mesh *xm, const scene_mesh *m,
