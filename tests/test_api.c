@@ -135,10 +135,8 @@ DEATH(d_generate_out, illum_scene_generate("spheres-4", NULL, NULL))
 /* Renderer (render.c and the files split out of it). */
 DEATH(d_desc_defaults, illum_renderer_desc_defaults(NULL))
 DEATH(d_renderer_create_out, illum_renderer_create(&fx.desc, NULL))
-DEATH(d_renderer_create_desc, illum_renderer_create(NULL, &fx.renderer))
 DEATH(d_render_renderer, illum_render(NULL, fx.scene))
 DEATH(d_render_scene, illum_render(fx.renderer, NULL))
-DEATH(d_footprint_desc, illum_renderer_footprint(NULL, NULL, &fx.footprint))
 DEATH(d_footprint_out, illum_renderer_footprint(&fx.desc, NULL, NULL))
 DEATH(d_reserve_renderer, illum_renderer_reserve(NULL, fx.scene))
 DEATH(d_reserve_scene, illum_renderer_reserve(fx.renderer, NULL))
@@ -238,10 +236,8 @@ static const death deaths[] = {
 static const death render_deaths[] = {
     {"illum_renderer_desc_defaults(NULL)", d_desc_defaults},
     {"illum_renderer_create(&desc, NULL)", d_renderer_create_out},
-    {"illum_renderer_create(NULL, &r)", d_renderer_create_desc},
     {"illum_render(NULL, s)", d_render_renderer},
     {"illum_render(r, NULL)", d_render_scene},
-    {"illum_renderer_footprint(NULL, NULL, &f)", d_footprint_desc},
     {"illum_renderer_footprint(&desc, NULL, NULL)", d_footprint_out},
     {"illum_renderer_reserve(NULL, s)", d_reserve_renderer},
     {"illum_renderer_reserve(r, NULL)", d_reserve_scene},
@@ -277,20 +273,12 @@ static void test_null_asserted(void **state) {
     assert_int_equal(failed, 0);
 }
 
-/* The same for the renderer. Its asserts are written by the other half of
- * issue 13 item 4 (render.c and its split): until the first of them lands
- * (no row dies of SIGABRT) the missing ones are listed and the test is
- * skipped; from then on every row must die of SIGABRT. */
+/* The same for the renderer (render.c and the files split out of it). */
 static void test_null_asserted_renderer(void **state) {
     (void)state;
     fixture_init();
-    size_t n = sizeof render_deaths / sizeof render_deaths[0];
-    int failed = run_deaths(render_deaths, n);
+    int failed = run_deaths(render_deaths, sizeof render_deaths / sizeof render_deaths[0]);
     fixture_free();
-    if ((size_t)failed == n) {
-        printf("  PENDING: none of the renderer's functions asserts its pointers yet\n");
-        skip();
-    }
     assert_int_equal(failed, 0);
 }
 
@@ -324,6 +312,10 @@ static void test_null_accepted(void **state) {
     assert_int_equal(illum_scene_generate("spheres-4", NULL, &s), ILLUM_OK);
     illum_scene_destroy(s);
     assert_int_equal(illum_renderer_footprint(&fx.desc, NULL, &fx.footprint), ILLUM_OK);
+    assert_int_equal(illum_renderer_footprint(NULL, NULL, &fx.footprint), ILLUM_OK); /* defaults */
+    illum_renderer *r = NULL;
+    assert_int_equal(illum_renderer_create(NULL, &r), ILLUM_OK); /* the defaults: 1920 x 1080 */
+    illum_renderer_destroy(r);
     assert_int_equal(illum_image_convert(&fx.image, 0, 4, ILLUM_PIXEL_FORMAT_RGBA8_SRGB, NULL, false,
                                          fx.buf, 16),
                      ILLUM_OK);

@@ -350,7 +350,7 @@ typedef struct illum_renderer_desc {
 void illum_renderer_desc_defaults(illum_renderer_desc *desc);
 
 /* ILLUM_INVALID_ARGUMENT for a size out of range or an unknown enum value,
- * ILLUM_OUT_OF_MEMORY. */
+ * ILLUM_OUT_OF_MEMORY. desc may be NULL (every default). */
 illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_renderer **out);
 void illum_renderer_destroy(illum_renderer *renderer);
 
@@ -381,7 +381,8 @@ typedef struct illum_footprint {
 } illum_footprint;
 
 /* What a renderer of desc would hold for scene (may be NULL: no scene
- * part). ILLUM_INVALID_ARGUMENT for a desc illum_renderer_create refuses. */
+ * part). ILLUM_INVALID_ARGUMENT for a desc illum_renderer_create refuses;
+ * desc may be NULL, as there. */
 illum_result illum_renderer_footprint(const illum_renderer_desc *desc, const illum_scene *scene,
                                       illum_footprint *out);
 
