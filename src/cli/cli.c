@@ -137,6 +137,9 @@ int cli_renderer_option(const char *command, const char *opt, const char *val,
     } else if (!strcmp(opt, "--ssaa")) {
         if (cli_parse_int(val, 1, 8, &n)) d->ssaa = (int)n;
         else problem = "--ssaa takes 1 to 8";
+    } else if (!strcmp(opt, "--arena-records")) {
+        if (cli_parse_int(val, 1024, 1L << 26, &n)) d->arena_records = (size_t)n;
+        else problem = "--arena-records takes 1024 to 67108864";
     } else {
         return 0;
     }

@@ -35,6 +35,8 @@ static const char RENDER_USAGE[] =
     "  --analytic                  the exact spheres ray-cast in double (sphere scenes)\n"
     "  --threads N                 worker threads, 1..32 (default: online CPUs)\n"
     "  --ssaa N                    N x N supersampling, 1..8 (default 1)\n"
+    "  --arena-records N           triangle records a worker holds before a flush\n"
+    "                              (default 262144; from 1024)\n"
     "  --background R,G,B          colour where nothing is drawn (default 0,0,0)\n"
     "  --look-from X,Y,Z           camera position (default: the scene's camera)\n"
     "  --look-at X,Y,Z             point looked at (default: the scene's centre)\n"
@@ -414,6 +416,12 @@ int cli_render(int argc, char **argv) {
                    (unsigned long long)st.triangles_empty, (unsigned long long)st.triangles_nonfinite,
                    (unsigned long long)st.triangles_clipped, (unsigned long long)st.bands_empty,
                    (unsigned long long)st.bands, (unsigned long long)st.flushes);
+            illum_footprint fp;
+            if (illum_renderer_footprint(&o.desc, scene, &fp) == ILLUM_OK)
+                printf("  memory %zu bytes (illum_renderer_footprint): %zu a pixel, %zu records of "
+                       "%zu, %zu vertices of %zu, %zu fixed\n",
+                       fp.total, fp.bytes_per_pixel, fp.records, fp.bytes_per_record, fp.vertices,
+                       fp.bytes_per_vertex, fp.fixed);
             printf("  ms (%d threads): transform %.2f, setup %.2f, raster %.2f, resolve %.2f, "
                    "shade %.2f, write %.2f; exposure %+.3f EV\n",
                    st.threads, st.transform_ms, st.setup_ms, st.raster_ms, st.resolve_ms,
