@@ -11,10 +11,6 @@
 
 _Static_assert(SETUP_MAX_RECORDS_PER_TRIANGLE == CLIP_MAX_VERTS - 2, "a fan of the clipped polygon");
 
-size_t setup_attr_size(illum_shading s, bool tints) {
-    return mode_attr_size(mode_of(s, false), tints);
-}
-
 void tri_arena_free(tri_arena *a, const illum_allocator *al) {
     illum_free(al, a->tris);
     illum_free(al, a->attrs);
@@ -303,7 +299,6 @@ illum_result setup_triangles(setup_ctx *ctx, const scene_mesh *m, const xform_me
                              const xform_verts *xv, uint32_t first, uint32_t end) {
     const illum_material *mat = &ctx->materials[m->material];
     const xform_view *view = ctx->view;
-    if (!ctx->mode) ctx->mode = mode_of(ctx->shading, false);
     for (uint32_t t = first; t < end; t++) {
         const uint32_t *idx = &m->indices[3 * t];
         unsigned c0 = xv->code[idx[0]], c1 = xv->code[idx[1]], c2 = xv->code[idx[2]];

@@ -65,11 +65,6 @@ static inline float (*attr_tints(void *phong_attrs))[3] {
     return (float (*)[3])((unsigned char *)phong_attrs + sizeof(attr_phong));
 }
 
-/* The size of a record's attributes in mode s (tints: Phong with vertex
- * colours; the other modes light with the colours in setup): the row's
- * (mode.h), for callers that hold a shading mode rather than a row. */
-size_t setup_attr_size(illum_shading s, bool tints);
-
 /* A record's id in the visibility buffer: its worker and its index in
  * that worker's arena. Arenas are flushed long before 2^27 records. */
 #define RECORD_INDEX_BITS 27
@@ -82,7 +77,7 @@ static inline uint32_t record_id(int worker, size_t index) {
 /* Records of one worker, grown as needed (ids are indices, never pointers). */
 typedef struct tri_arena {
     tri *tris;
-    unsigned char *attrs; /* count × setup_attr_size(mode) */
+    unsigned char *attrs; /* count × mode_attr_size(mode, tints) */
     size_t count, cap;
 } tri_arena;
 
@@ -101,7 +96,6 @@ typedef struct setup_stats {
 typedef struct setup_ctx {
     const xform_view *view;
     const mode_row *mode;        /* the row whose writer fills the attributes */
-    illum_shading shading;       /* when mode is NULL: the row of this mode (tests) */
     bool tints;                  /* Phong records carry vertex colours */
     const illum_material *materials;
     light_queue *queue;
@@ -134,11 +128,6 @@ void setup_write_gouraud(setup_ctx *ctx, const xform_mesh *xm, const xform_verts
 void setup_write_phong(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv,
                        struct setup_source *s, const illum_material *mat, uint32_t material,
                        bool back, const struct setup_vert *const v[3], void *out);
-
-/* The guard band for an image size: fixed.h's, under setup's name (tests). */
-static inline void setup_guard_band(int width, int height, double *gx, double *gy) {
-    fixed_guard_band(width, height, gx, gy);
-}
 
 /* A triangle makes at most this many records (a clipped polygon of
  * CLIP_MAX_VERTS vertices, fanned). */

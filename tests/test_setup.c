@@ -76,14 +76,14 @@ static void frame_run(frame *f, const illum_camera *cam, float *pos, uint32_t nv
     xform_verts xv = {0};
     assert_true(xform_verts_reserve(&xv, nv, false, NULL));
     xform_vertices(&f->view, &xm, &m, 0, nv, &xv);
-    f->attr_size = setup_attr_size(ILLUM_SHADING_PHONG, false);
+    f->attr_size = mode_attr_size(mode_of(ILLUM_SHADING_PHONG, false), false);
     f->arena.cap = cap;
     f->arena.tris = calloc(cap + 1, sizeof(tri));
     f->arena.attrs = calloc(cap + 1, f->attr_size);
     assert_non_null(f->arena.tris), assert_non_null(f->arena.attrs);
     illum_material mat = MAT;
     mat.double_sided = double_sided;
-    setup_ctx ctx = {.view = &f->view, .shading = ILLUM_SHADING_PHONG, .materials = &mat,
+    setup_ctx ctx = {.view = &f->view, .mode = mode_of(ILLUM_SHADING_PHONG, false), .materials = &mat,
                      .out = &f->arena};
     f->result = setup_triangles(&ctx, &m, &xm, &xv, 0, ntri);
     f->stats = ctx.stats;
@@ -557,11 +557,11 @@ static void guard_band(void **state) {
     /* Its size (setup.h): image points within ±(GUARD_PIXELS − 1), and an
      * image of 16384 pixels has ≥ 16384 pixels of band on every side. */
     double gx, gy;
-    setup_guard_band(W, H / 2, &gx, &gy);
+    fixed_guard_band(W, H / 2, &gx, &gy);
     assert_true(gx == 2.0 * (GUARD_PIXELS - 1) / W - 1.0);
     assert_true(gy == 2.0 * (GUARD_PIXELS - 1) / (H / 2) - 1.0);
     assert_true((gx + 1.0) * W / 2 == GUARD_PIXELS - 1);
-    setup_guard_band(16384, 16384, &gx, &gy);
+    fixed_guard_band(16384, 16384, &gx, &gy);
     assert_true((gx - 1.0) * 16384 / 2 >= 16383.0 && (gy - 1.0) * 16384 / 2 >= 16383.0);
     assert_true((int64_t)GUARD_PIXELS * FIXED_ONE <= (1 << 23)); /* |X|, |Y| ≤ 2^23 */
 
