@@ -51,6 +51,7 @@ typedef struct setup_vert {
     double d, inv_w;
     int k;          /* the source vertex it is, or −1 for a clipped one */
     double b[3];    /* barycentric weights in the source triangle (clipped) */
+    double p[3];    /* view-space position (clipped): from the clip position */
 } svert;
 
 static const float *face_normal(source *s, const xform_mesh *xm) {
@@ -86,8 +87,18 @@ static void at3(const float *aos, const source *s, const svert *v, float out[3])
     }
 }
 
+/* The view-space position of a record vertex. A clipped one's comes from
+ * its clip position, which the clipper cut from the edge's end nearer the
+ * plane: Σ b·p would cancel a far vertex's huge coordinates against
+ * themselves (a vertex 1e30 away put a point at the near plane 1e10 behind
+ * the eye; found by fuzz_render, bug B8). */
 static void position(const xform_verts *xv, const source *s, const svert *v, float p[3]) {
-    p[0] = at(xv->vx, s, v), p[1] = at(xv->vy, s, v), p[2] = at(xv->vz, s, v);
+    if (v->k >= 0) {
+        uint32_t i = s->idx[v->k];
+        p[0] = xv->vx[i], p[1] = xv->vy[i], p[2] = xv->vz[i];
+        return;
+    }
+    for (int c = 0; c < 3; c++) p[c] = (float)v->p[c];
 }
 
 /* The vertex colour of source vertex k, or NULL. */
@@ -155,7 +166,9 @@ void setup_write_gouraud(setup_ctx *ctx, const xform_mesh *xm, const xform_verts
     attr_gouraud *a = out;
     for (int j = 0; j < 3; j++) {
         a->inv_w[j] = (float)v[j]->inv_w;
-        a->zv[j] = -at(xv->vz, s, v[j]);
+        float p[3];
+        position(xv, s, v[j], p);
+        a->zv[j] = -p[2];
     }
     if (s->vn_ok) {
         for (int j = 0; j < 3; j++) at3(xv->col[back], s, v[j], a->col[j]);
@@ -351,6 +364,7 @@ illum_result setup_triangles(setup_ctx *ctx, const scene_mesh *m, const xform_me
             svert v[CLIP_MAX_VERTS];
             for (int k = 0; k < n; k++) {
                 xform_project(view, poly[k].c, &v[k].x, &v[k].y, &v[k].d, &v[k].inv_w);
+                xform_unclip(view, poly[k].c, v[k].p);
                 v[k].k = -1;
                 memcpy(v[k].b, poly[k].b, sizeof v[k].b);
             }

@@ -56,6 +56,13 @@ static inline void xform_clip(const xform_view *v, float x, float y, float z, do
     c[3] = v->ortho ? 1.0f : -z;
 }
 
+/* The view-space position of a clip-space point: xform_clip undone. */
+static inline void xform_unclip(const xform_view *v, const double c[4], double p[3]) {
+    p[0] = c[0] / v->sx;
+    p[1] = c[1] / v->sy;
+    p[2] = v->ortho ? -(c[2] + v->zb) : -c[3];
+}
+
 /* Signed distances (inside ≥ 0) of a clip-space vertex to the near and the
  * far plane, for ortho_range 0 (perspective: w − z_c and z_c) or f − n
  * (orthographic: z_c and (f − n)·w − z_c). */
