@@ -46,9 +46,9 @@
  * n), no libm, contraction off (-ffp-contract=off, Makefile). So a lane's
  * bits depend on its inputs alone, not on the lane count, the CPU or the
  * compiler; the ISAs with FMA give one image and those without another
- * (issue 19 measured an FMA-free body on AVX2: 12–32 % slower in the half
+ * (make bench-fma: an FMA-free body on AVX2 is 16–25 % slower in the half
  * class, so FMA stays where the ISA has it). make test disassembles every
- * object and fails on an estimate instruction (tests/check_isa.sh).
+ * object and fails on an estimate instruction (check-estimates, Makefile).
  *
  * ---- Accuracy classes (SHADING.md §8) ----
  *
