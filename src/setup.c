@@ -130,6 +130,16 @@ static void face_lit(setup_ctx *ctx, const xform_verts *xv, const source *s, con
         }
 }
 
+/* A record's three 1/w, scaled by the power of two that brings the largest
+ * to [1, 2). Perspective-correct weights are ratios of them, so the scale
+ * changes no weight's bits; but a w beyond 2¹²⁶ (a vertex 1e38 away) no
+ * longer makes 1/w subnormal, flushed to 0 and the weights 0/0 (bug B9). */
+static void record_inv_w(const svert *const v[3], float out[3]) {
+    int e;
+    frexp(fmax(v[0]->inv_w, fmax(v[1]->inv_w, v[2]->inv_w)), &e);
+    for (int j = 0; j < 3; j++) out[j] = (float)ldexp(v[j]->inv_w, 1 - e);
+}
+
 /* The attribute writers of the mode rows (mode.h). */
 void setup_write_flat(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv, source *s,
                       const illum_material *mat, uint32_t material, bool back,
@@ -137,10 +147,10 @@ void setup_write_flat(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *x
     (void)material;
     float flip = back ? -1.0f : 1.0f;
     attr_flat *a = out;
+    record_inv_w(v, a->inv_w);
     float p[3][3], pf[3], nf[3];
     const float *n = face_normal(s, xm);
     for (int j = 0; j < 3; j++) {
-        a->inv_w[j] = (float)v[j]->inv_w;
         position(xv, s, v[j], p[j]);
         a->zv[j] = -p[j][2];
     }
@@ -164,8 +174,8 @@ void setup_write_gouraud(setup_ctx *ctx, const xform_mesh *xm, const xform_verts
     (void)material;
     float flip = back ? -1.0f : 1.0f;
     attr_gouraud *a = out;
+    record_inv_w(v, a->inv_w);
     for (int j = 0; j < 3; j++) {
-        a->inv_w[j] = (float)v[j]->inv_w;
         float p[3];
         position(xv, s, v[j], p);
         a->zv[j] = -p[2];
@@ -193,10 +203,10 @@ void setup_write_phong(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *
     (void)mat;
     float flip = back ? -1.0f : 1.0f;
     attr_phong *a = out;
+    record_inv_w(v, a->inv_w);
     a->material = material;
     const float *n = s->vn_ok ? NULL : face_normal(s, xm);
     for (int j = 0; j < 3; j++) {
-        a->inv_w[j] = (float)v[j]->inv_w;
         position(xv, s, v[j], a->pos[j]);
         if (n) {
             for (int c = 0; c < 3; c++) a->nrm[j][c] = flip * n[c];
@@ -346,7 +356,7 @@ illum_result setup_triangles(setup_ctx *ctx, const scene_mesh *m, const xform_me
             svert v[3];
             for (int k = 0; k < 3; k++) {
                 uint32_t i = idx[k];
-                v[k].x = xv->sx[i], v[k].y = xv->sy[i], v[k].d = xv->d[i], v[k].inv_w = xv->inv_w[i];
+                v[k].x = xv->sx[i], v[k].y = xv->sy[i], v[k].d = xv->d[i], v[k].inv_w = 1.0 / xv->w[i];
                 v[k].k = k; /* b unused: the vertex is the source's own */
             }
             r = emit(ctx, xm, xv, &s, mat, m->material, (const svert *const[3]){&v[0], &v[1], &v[2]}, true);

@@ -144,7 +144,7 @@ static void xform_positions(const xform_view *v, const double mv[16], const floa
             double d, iw;
             xform_project(v, c, &out->sx[i], &out->sy[i], &d, &iw);
             out->d[i] = (float)d;
-            out->inv_w[i] = (float)iw;
+            out->w[i] = (float)c[3]; /* exact: c[3] is a float; 1/w may be subnormal */
         }
     }
 }
@@ -177,7 +177,7 @@ void xform_vertices(const xform_view *v, const xform_mesh *xm, const scene_mesh 
 
 void xform_verts_free(xform_verts *v, const illum_allocator *a) {
     float **planes[] = {&v->vx, &v->vy, &v->vz, &v->nx,    &v->ny,
-                        &v->nz, &v->d,  &v->inv_w, &v->col[0], &v->col[1]};
+                        &v->nz, &v->d,  &v->w, &v->col[0], &v->col[1]};
     for (size_t i = 0; i < sizeof planes / sizeof *planes; i++) illum_free(a, *planes[i]);
     illum_free(a, v->sx);
     illum_free(a, v->sy);
@@ -190,7 +190,7 @@ bool xform_verts_reserve(xform_verts *v, size_t n, bool colours, const illum_all
     if (n <= v->cap) return true;
     xform_verts_free(v, a);
     float **planes[XFORM_FLOAT_PLANES] = {&v->vx, &v->vy, &v->vz, &v->nx, &v->ny, &v->nz,
-                                          &v->d,  &v->inv_w};
+                                          &v->d,  &v->w};
     int32_t **ints[XFORM_INT_PLANES] = {&v->sx, &v->sy};
     uint8_t **bytes[XFORM_BYTE_PLANES] = {&v->code, &v->normal_ok};
     _Static_assert(sizeof v->col / sizeof *v->col == XFORM_COLOUR_PLANES, "xform.h: the colour planes");

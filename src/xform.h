@@ -122,13 +122,13 @@ typedef struct xform_verts {
     float *col[2];               /* Gouraud colour, 3 floats a vertex: [0] with the
                                     normal, [1] with it flipped (double-sided) */
     int32_t *sx, *sy;            /* snapped image position (valid without NEEDS_CLIP) */
-    float *d, *inv_w;            /* depth and 1 / w (likewise) */
+    float *d, *w;                /* depth and w (likewise; setup takes 1/w in double) */
     uint8_t *code;               /* outcode */
     size_t cap;
 } xform_verts;
 
 /* The planes of xform_verts, in the order xform_verts_reserve allocates
- * them: the float planes vx … nz, d, inv_w; the two colour planes (3 floats
+ * them: the float planes vx … nz, d, w; the two colour planes (3 floats
  * a vertex, only with colours); sx, sy; code, normal_ok. The memory plan
  * (render_plan.c) sums the same description. */
 #define XFORM_FLOAT_PLANES 8

@@ -698,7 +698,7 @@ static void depth_plane_orthographic(void **state) {
 
 /* Perspective, finite and infinite far planes: d = n (z + f) / ((f − n)(−z)),
  * or n / (−z) at infinity — reversed-Z: 1 at the near plane, falling to 0 —
- * at each vertex, 1 / w = 1 / (−z) there, and d is affine in the image (its
+ * at each vertex, 1 / w = 1 / (−z) there (up to a power of two a record), and d is affine in the image (its
  * value at the centroid is the mean of the vertices'). */
 static void depth_plane_perspective(void **state) {
     (void)state;
@@ -716,7 +716,7 @@ static void depth_plane_perspective(void **state) {
             assert_int_equal(fr.arena.count, 1);
             assert_int_equal(fr.stats.clipped, 0);
             const tri *t = &fr.arena.tris[0];
-            double dsum = 0.0, cx = 0.0, cy = 0.0;
+            double dsum = 0.0, cx = 0.0, cy = 0.0, scale0 = 1.0;
             for (int j = 0; j < 3; j++) {
                 /* which vertex: the nearest of the projections computed here */
                 int src = -1;
@@ -733,8 +733,14 @@ static void depth_plane_perspective(void **state) {
                 double got = plane_at(t, t->x[j] / 256.0, t->y[j] / 256.0);
                 if (fabs(got - want) > 1e-6 * fmax(1.0, want))
                     fail_msg("far %g vertex %d (z %g): d %.9g, want %.9g", f, j, z, got, want);
+                /* 1/w up to one power of two per record (the weights are
+                 * ratios; setup scales the largest into [1, 2)) */
                 const attr_phong *a = phong(&fr, 0);
-                assert_true(fabs(a->inv_w[j] - 1.0 / -z) < 1e-6);
+                double scale = a->inv_w[j] * -z;
+                if (j == 0) scale0 = scale;
+                assert_true(fabs(scale / scale0 - 1.0) < 1e-6);
+                assert_true(fabs(log2(scale) - round(log2(scale))) < 1e-6);
+                assert_true(a->inv_w[j] < 2.0f);
                 dsum += want, cx += t->x[j] / 768.0, cy += t->y[j] / 768.0;
             }
             assert_true(fabs(plane_at(t, cx, cy) - dsum / 3.0) < 1e-6);
