@@ -6,21 +6,13 @@
 #include <math.h>
 #include <string.h>
 
-size_t fb_bytes_per_pixel(const fb_layout *l) {
-    return sizeof(float) + sizeof(uint32_t) + (size_t)l->g_planes * sizeof(float) +
-           (fb_has_gmat(l) ? sizeof(uint32_t) : 0) + (l->rgba ? 4 * sizeof(float) : 0) +
-           (l->z ? sizeof(float) : 0);
-}
-
 illum_result fb_init(fb *f, int width, int height, const fb_layout *l, const illum_allocator *a) {
     memset(f, 0, sizeof *f);
     size_t n = (size_t)width * (size_t)height;
     f->width = width, f->height = height;
     bool ok = (f->depth = illum_alloc(a, n * sizeof(float))) != NULL;
     ok = (f->id = illum_alloc(a, n * sizeof(uint32_t))) && ok;
-    for (int k = 0; k < l->g_planes; k++) ok = (f->g[k] = illum_alloc(a, n * sizeof(float))) && ok;
-    if (fb_has_gmat(l)) ok = (f->gmat = illum_alloc(a, n * sizeof(uint32_t))) && ok;
-    if (l->rgba) ok = (f->rgba = illum_alloc(a, n * 4 * sizeof(float))) && ok;
+    ok = (f->rgba = illum_alloc(a, n * 4 * sizeof(float))) && ok;
     if (l->z) ok = (f->z = illum_alloc(a, n * sizeof(float))) && ok;
     if (!ok) {
         fb_free(f, a);
@@ -32,8 +24,6 @@ illum_result fb_init(fb *f, int width, int height, const fb_layout *l, const ill
 void fb_free(fb *f, const illum_allocator *a) {
     illum_free(a, f->depth);
     illum_free(a, f->id);
-    for (int k = 0; k < 9; k++) illum_free(a, f->g[k]);
-    illum_free(a, f->gmat);
     illum_free(a, f->rgba);
     illum_free(a, f->z);
     memset(f, 0, sizeof *f);
@@ -48,20 +38,7 @@ void fb_clear_visibility(fb *f, int y0, int y1) {
 void fb_clear_rows(fb *f, int y0, int y1) {
     fb_clear_visibility(f, y0, y1);
     size_t i0 = (size_t)y0 * (size_t)f->width, n = (size_t)(y1 - y0) * (size_t)f->width;
-    if (f->rgba) memset(f->rgba + 4 * i0, 0, 4 * n * sizeof(float));
+    memset(f->rgba + 4 * i0, 0, 4 * n * sizeof(float));
     if (f->z)
         for (size_t i = 0; i < n; i++) f->z[i0 + i] = INFINITY;
-}
-
-bool fb_tints(fb *f, bool on, const illum_allocator *a) {
-    size_t n = (size_t)f->width * (size_t)f->height;
-    for (int k = 6; k < 9; k++) {
-        if (!on) {
-            illum_free(a, f->g[k]);
-            f->g[k] = NULL;
-        } else if (!f->g[k] && !(f->g[k] = illum_alloc(a, n * sizeof(float)))) {
-            return false;
-        }
-    }
-    return true;
 }

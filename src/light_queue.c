@@ -3,9 +3,13 @@
  */
 #include "light_queue.h"
 
+#include <string.h>
+
 void light_queue_init(light_queue *q, const light_env *env, light_batch_fn fn, bool reference) {
     q->n = 0;
     q->any_emissive = false;
+    q->same = NULL;
+    q->same_end = 0;
     q->env = env;
     q->fn = fn;
     q->reference = reference;
@@ -62,11 +66,13 @@ void light_queue_push(light_queue *q, const float n[3], const float p[3],
     }
     light_batch *b = &q->batch;
     int i = q->n;
+    if (i < q->same_end) q->same_end = i;
     b->nx[i] = n[0], b->ny[i] = n[1], b->nz[i] = n[2];
     b->px[i] = p[0], b->py[i] = p[1], b->pz[i] = p[2];
+    const bool tinted = tint != white; /* else k_a, k_d as they are (no × 1) */
     for (int c = 0; c < 3; c++) {
-        b->ka[c][i] = m->ka[c] * tint[c];
-        b->kd[c][i] = m->kd[c] * tint[c];
+        b->ka[c][i] = tinted ? m->ka[c] * tint[c] : m->ka[c];
+        b->kd[c][i] = tinted ? m->kd[c] * tint[c] : m->kd[c];
         b->ks[c][i] = m->ks[c];
         q->emissive[i][c] = m->emissive[c];
     }
@@ -74,4 +80,39 @@ void light_queue_push(light_queue *q, const float n[3], const float p[3],
     b->shininess[i] = m->shininess;
     q->dst[i] = dst;
     if (++q->n == LIGHT_BATCH) light_queue_flush(q);
+}
+
+int light_queue_lanes(light_queue *q, const illum_material *m, bool tinted, int n, float *dst,
+                      size_t stride, int *k) {
+    light_batch *b = &q->batch;
+    const int i0 = q->n, end = n < LIGHT_BATCH - i0 ? i0 + n : LIGHT_BATCH;
+    /* pad_lanes copies lane n − 1 past n: a prefix of one material stays one */
+    if (tinted || m != q->same || end > q->same_end) {
+        for (int c = 0; c < 3; c++) {
+            const float ka = m->ka[c], kd = m->kd[c], ks = m->ks[c];
+            for (int i = i0; i < end; i++) b->ka[c][i] = ka, b->kd[c][i] = kd, b->ks[c][i] = ks;
+        }
+        for (int i = i0; i < end; i++) {
+            b->shininess[i] = m->shininess;
+            memcpy(q->emissive[i], m->emissive, sizeof q->emissive[i]);
+        }
+        if (tinted) {
+            if (q->same_end > i0) q->same_end = i0;
+        } else if (m == q->same && i0 <= q->same_end) {
+            q->same_end = end;
+        } else if (i0 == 0) {
+            q->same = m, q->same_end = end;
+        } else if (q->same_end > i0) {
+            q->same_end = i0;
+        }
+    }
+    for (int i = i0; i < end; i++) q->dst[i] = dst + (size_t)(i - i0) * stride;
+    q->any_emissive |= m->emissive[0] != 0.0f || m->emissive[1] != 0.0f || m->emissive[2] != 0.0f;
+    *k = end - i0;
+    return i0;
+}
+
+void light_queue_commit(light_queue *q, int k) {
+    q->n += k;
+    if (q->n == LIGHT_BATCH) light_queue_flush(q);
 }

@@ -18,6 +18,10 @@ typedef struct light_queue {
     bool any_emissive;
     float *dst[LIGHT_BATCH];
     int n;
+    /* Lanes [0, same_end) hold material same's k_a, k_d, k_s, shininess and
+     * emission, untinted: light_queue_lanes need not write them again. */
+    const illum_material *same;
+    int same_end;
     const light_env *env;
     light_batch_fn fn;
     bool reference;
@@ -39,6 +43,18 @@ void light_queue_init(light_queue *q, const light_env *env, light_batch_fn fn, b
  * latest. */
 void light_queue_push(light_queue *q, const float n[3], const float p[3],
                       const illum_material *m, const float *tint, float *dst);
+
+/* Points of one material straight into the batch (not on the reference
+ * path): light_queue_lanes takes the next k lanes, k = min(n, the room
+ * left), sets their material m and destinations (lane i's colour goes to
+ * dst + i · stride) and returns the first, i0; the caller writes each
+ * lane's normal and position into q->batch (and, when tinted, multiplies
+ * the lane's k_a and k_d by its vertex colour, as light_queue_push does),
+ * then light_queue_commit(q, k) queues them. The same lanes, bit for bit,
+ * as k calls of light_queue_push. */
+int light_queue_lanes(light_queue *q, const illum_material *m, bool tinted, int n, float *dst,
+                      size_t stride, int *k);
+void light_queue_commit(light_queue *q, int k);
 
 void light_queue_flush(light_queue *q);
 

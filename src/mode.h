@@ -7,13 +7,12 @@
  * mode's, its resolver interpolates (and, Phong, lights) in double, and its
  * light queue evaluates in double (light_queue.h).
  *
- *   row        attributes            G-buffer   vertex-colour  lighting runs
- *                                    planes     planes
- *   flat       attr_flat             3          0              FACE: setup, once a record
- *   Gouraud    attr_gouraud          3          2              VERTEX: after transform
- *   Phong      attr_phong (+ tints)  6 (+ 3)    0              PIXEL: finish, once a pixel
- *   reference  the mode's            3          the mode's     the mode's; Phong RESOLVE,
- *                                                              in double
+ *   row        attributes            vertex-colour  lighting runs
+ *                                    planes
+ *   flat       attr_flat             0              FACE: setup, once a record
+ *   Gouraud    attr_gouraud          2              VERTEX: after transform
+ *   Phong      attr_phong (+ tints)  0              PIXEL: resolve, once a visible pixel
+ *   reference  the mode's            the mode's     the mode's; Phong in double
  */
 #ifndef ILLUM_MODE_H
 #define ILLUM_MODE_H
@@ -24,7 +23,7 @@ struct setup_ctx;
 struct setup_source;
 struct setup_vert;
 struct shade_ctx;
-struct fb;
+struct light_queue;
 struct xform_mesh;
 struct xform_verts;
 
@@ -32,7 +31,7 @@ struct xform_verts;
 typedef enum mode_light {
     MODE_LIGHT_FACE,    /* once a record, in setup (flat) */
     MODE_LIGHT_VERTEX,  /* once a vertex after transform; face-lit vertices in setup (Gouraud) */
-    MODE_LIGHT_PIXEL,   /* once a visible pixel, at finish, from the G-buffer (Phong) */
+    MODE_LIGHT_PIXEL,   /* once a visible pixel, at resolve, through the light queue (Phong) */
     MODE_LIGHT_RESOLVE, /* once a pixel resolved, in double (reference Phong) */
 } mode_light;
 
@@ -42,17 +41,20 @@ typedef void (*mode_writer)(struct setup_ctx *ctx, const struct xform_mesh *xm,
                             const illum_material *mat, uint32_t material, bool back,
                             const struct setup_vert *const v[3], void *out);
 
-/* Resolve: pixel i of f from attributes a and its edge functions e into the
- * G-buffer (and Z); returns 1 when lighting ran for it, else 0 (shade.c). */
-typedef unsigned (*mode_resolver)(const struct shade_ctx *ctx, struct fb *f, const void *a,
-                                  const int64_t e[3], size_t i);
+/* Resolve: a run of n pixels of one row won by one record (attributes a),
+ * e the edge functions at its first pixel and de their step in x: the
+ * colour into rgba (4 floats a pixel, A = 1; Phong through the light
+ * queue q, so complete after its next flush), the view depth into z (NULL:
+ * not asked for). Returns the pixels lit in double (reference Phong), else
+ * 0 (shade.c). */
+typedef uint64_t (*mode_resolver)(const struct shade_ctx *ctx, struct light_queue *q, const void *a,
+                                  const int64_t e[3], const int64_t de[3], int n, float *rgba,
+                                  float *z);
 
 typedef struct mode_row {
     const char *name;
     size_t attr_size;          /* bytes of a record's attributes */
     size_t attr_tint_size;     /* and with vertex colours (0: the mode lights them in setup) */
-    int g_planes;              /* G-buffer planes (fb.h: 3, or 6 with the material plane) */
-    int g_tint_planes;         /* G-buffer planes added with vertex colours */
     int vertex_colour_planes;  /* xform_verts' colour planes after transform (xform.h) */
     mode_light light_at;
     bool reference;            /* light queues evaluate in double (light_queue.h) */

@@ -7,8 +7,8 @@
  *   geometry   per mesh: cull the instance, then transform (Gouraud:
  *              vertex lighting) and set up its chunks (render_jobs.c),
  *              flushing raster and resolve whenever an arena fills
- *   flush      the last chunks: raster and resolve
- *   finish     Phong lighting once a visible pixel; colour to the image or
+ *   flush      the last chunks: raster, resolve and lighting band by band,
+ *              then each band finished: background, SSAA, the image or
  *              the band callback
  *   stats      the workers' counters summed
  */
@@ -52,10 +52,9 @@ static illum_result geometry(illum_renderer *r) {
     return render_setup_queued(r);
 }
 
-static void gather_stats(illum_renderer *r, double t_frame0, double t_geom, double t_flush,
-                         double t_finish) {
+static void gather_stats(illum_renderer *r, double t_frame0, double t_work) {
     illum_stats *st = &r->stats;
-    double xf = 0, su = 0, ra = 0, re = 0;
+    double xf = 0, su = 0, ra = 0, re = 0, fi = 0;
     for (int w = 0; w < r->nworkers; w++) {
         const worker *wk = &r->workers[w];
         st->triangles_front += wk->setup.front;
@@ -75,16 +74,18 @@ static void gather_stats(illum_renderer *r, double t_frame0, double t_geom, doub
         st->batches_emissive += wk->queue->batches_emissive;
         st->bands_empty += wk->bands_empty;
         xf += wk->t_xform, su += wk->t_setup, ra += wk->t_raster, re += wk->t_resolve;
+        fi += wk->t_finish;
     }
-    /* Wall time of the interleaved stages, split by the workers' shares
-     * (flushes inside the setup phase count as raster and resolve). */
-    double geom = xf + su > 0 ? t_geom : 0;
-    st->transform_ms = xf + su > 0 ? geom * xf / (xf + su + ra + re) : 0;
-    st->setup_ms = xf + su > 0 ? geom * su / (xf + su + ra + re) : 0;
-    double rr = t_flush + (t_geom - st->transform_ms - st->setup_ms);
-    st->raster_ms = ra + re > 0 ? rr * ra / (ra + re) : 0;
-    st->resolve_ms = ra + re > 0 ? rr - st->raster_ms : 0;
-    st->shade_ms = t_finish;
+    /* Wall time of the stages, which run interleaved on the workers (setup
+     * flushes whenever an arena fills; the last flush rasterises, resolves
+     * and finishes band by band): the frame's wall time after the lights,
+     * split by the workers' shares. */
+    const double busy = xf + su + ra + re + fi, wall = t_work;
+    st->transform_ms = busy > 0 ? wall * xf / busy : 0;
+    st->setup_ms = busy > 0 ? wall * su / busy : 0;
+    st->raster_ms = busy > 0 ? wall * ra / busy : 0;
+    st->resolve_ms = busy > 0 ? wall * re / busy : 0;
+    st->shade_ms = busy > 0 ? wall * fi / busy : 0;
     st->total_ms = now_ms() - t_frame0;
     st->bands = (uint64_t)r->nbands;
     st->threads = r->nworkers;
@@ -106,7 +107,7 @@ static void begin(illum_renderer *r, const illum_scene *scene) {
     render_drop_records(r);
     r->chunk_count = r->job_first = 0;
     r->scene = scene;
-    r->cleared = false;
+    memset(r->band_drawn, 0, sizeof r->band_drawn);
 }
 
 /* The camera and the view, the lights in view space, the kernel variant
@@ -143,28 +144,26 @@ illum_result illum_render(illum_renderer *r, const illum_scene *scene) {
     }
     begin(r, scene);
     view_and_lights(r);                                        /* lights */
-    res = geometry(r);                                         /* geometry: xform, setup, flushes */
     double t1 = now_ms();
+    res = geometry(r);                                         /* geometry: xform, setup, flushes */
     warn_nonfinite(r);
     if (res != ILLUM_OK) {
         illum_log(&r->desc.logger, ILLUM_LOG_ERROR, "render: %s", illum_result_str(res));
         render_clear_image(r);
         return res;
     }
-    render_flush(r); /* flush: the last chunks; also clears the visibility of an empty frame */
-    double t2 = now_ms();
-    render_finish(r);                                          /* finish */
-    double t3 = now_ms();
-    gather_stats(r, t0, t1 - t0, t2 - t1, t3 - t2);            /* stats */
+    render_flush(r, true); /* flush: the last chunks, and every band finished */
+    gather_stats(r, t0, now_ms() - t1);                        /* stats */
     return ILLUM_OK;
 }
 
 void illum_renderer_image(const illum_renderer *r, illum_image *image) {
     assert(r);
     assert(image);
+    const bool bands = r->desc.band_fn != NULL; /* the bands went to the callback */
     *image = (illum_image){.width = r->desc.width, .height = r->desc.height,
-                           .rgba = r->n > 1 ? r->out_rgba : r->fb.rgba,
-                           .depth = r->n > 1 ? r->out_z : r->fb.z};
+                           .rgba = bands ? NULL : r->n > 1 ? r->out_rgba : r->fb.rgba,
+                           .depth = bands ? NULL : r->n > 1 ? r->out_z : r->fb.z};
 }
 
 void illum_renderer_stats(const illum_renderer *r, illum_stats *stats) {

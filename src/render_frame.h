@@ -6,8 +6,9 @@
  *                  scene need), validation and defaults, create, reserve,
  *                  destroy;
  *   render_jobs.c  the work on the workers: vertex passes, setup chunks,
- *                  flushes (raster and resolve band by band), the finish
- *                  pass, SSAA downsampling;
+ *                  flushes (raster, resolve and lighting band by band; the
+ *                  last one finishes each band: background, SSAA
+ *                  downsampling, the band callback);
  *   render.c       the frame itself (illum_render), stage by stage.
  *
  * Work is split so that nothing depends on the number of workers: chunks
@@ -59,14 +60,13 @@ typedef struct worker {
     tri_bins bins;
     uint32_t *offs;      /* per chunk: nbands + 1 offsets into bins */
     size_t offs_count;
-    float *band_rgba;    /* one band's samples' colour (band output or SSAA) */
     float *band_out;     /* one band's pixels (band output with SSAA) */
     setup_stats setup;
     uint64_t fragments, covered, bands_empty;
     uint64_t lit;          /* Phong: pixels (samples) lit, at finish or, reference, at resolve */
     uint64_t vertices_lit; /* Gouraud: vertices lit after transform and, face-lit, in setup */
     uint64_t triangles_lit; /* flat: records lit in setup */
-    double t_xform, t_setup, t_raster, t_resolve;
+    double t_xform, t_setup, t_raster, t_resolve, t_finish;
     illum_result error;
 } worker;
 
@@ -88,9 +88,11 @@ struct illum_renderer {
     pool *pool;
     int nworkers, nbands, band_rows;
     int n, w, h;         /* SSAA factor and the sample grid (n·width × n·height) */
-    bool tints;          /* Phong with vertex colours: records and G-buffer carry them */
+    bool tints;          /* Phong with vertex colours: records carry them */
     sizes sz;
     float *out_rgba, *out_z; /* with SSAA: the pixels (rgba NULL with band output) */
+    float *bg_rgba, *bg_z;   /* band output: a band of background pixels, handed
+                                over for every band nothing is drawn in */
     worker *workers;
     xform_verts shared;  /* the vertices of the big mesh being set up */
     light_src *lights;
@@ -109,7 +111,10 @@ struct illum_renderer {
     uint32_t big_mesh;   /* the mesh whose vertices are in shared */
     xform_mesh big_xm;
     atomic_size_t next;
-    bool cleared;        /* the visibility buffer was cleared this frame */
+    /* Per band: its visibility was cleared this frame (something is drawn
+     * in it); its output rows hold the background already (the last frame
+     * drew nothing there either), so an empty band costs nothing. */
+    bool band_drawn[MAX_BANDS], band_bg[MAX_BANDS];
     bool stale;          /* the arenas hold flushed records, dropped before setup */
 };
 
@@ -124,13 +129,13 @@ struct illum_renderer {
  * is not allocated. */
 typedef enum plan_id {
     /* create, the renderer's */
-    PLAN_RENDERER, PLAN_POOL, PLAN_DEPTH, PLAN_ID, PLAN_GBUFFER, PLAN_GMAT, PLAN_RGBA, PLAN_Z,
-    PLAN_CHUNKS, PLAN_OUT_RGBA, PLAN_OUT_Z, PLAN_WORKERS,
+    PLAN_RENDERER, PLAN_POOL, PLAN_DEPTH, PLAN_ID, PLAN_RGBA, PLAN_Z,
+    PLAN_CHUNKS, PLAN_OUT_RGBA, PLAN_OUT_Z, PLAN_BG_RGBA, PLAN_BG_Z, PLAN_WORKERS,
     /* create, each worker's */
-    PLAN_QUEUE, PLAN_TRIS, PLAN_ATTRS, PLAN_BINS, PLAN_OFFS, PLAN_BAND_RGBA, PLAN_BAND_OUT,
+    PLAN_QUEUE, PLAN_TRIS, PLAN_ATTRS, PLAN_BINS, PLAN_OFFS, PLAN_BAND_OUT,
     PLAN_VERTS_FLOAT, PLAN_VERTS_COLOUR, PLAN_VERTS_INT, PLAN_VERTS_BYTE,
     /* reserve: what a scene adds */
-    PLAN_SHARED_FLOAT, PLAN_SHARED_COLOUR, PLAN_SHARED_INT, PLAN_SHARED_BYTE, PLAN_TINTS,
+    PLAN_SHARED_FLOAT, PLAN_SHARED_COLOUR, PLAN_SHARED_INT, PLAN_SHARED_BYTE,
     PLAN_LIGHTS, PLAN_LIGHTS_D,
     PLAN_COUNT
 } plan_id;
@@ -180,6 +185,10 @@ static inline bool render_small_mesh(const sizes *z, const scene_mesh *m) {
 void render_clear_image(illum_renderer *r);
 
 /* render_jobs.c: the jobs, and the chunk queue that feeds them */
+/* n pixels of background, as the finished image has it where nothing is
+ * drawn (SSAA: the mean of samples of background), into rgba and z (+inf;
+ * unless NULL). */
+void render_background(const illum_renderer *r, float *rgba, float *z, size_t n);
 /* The vertices of big mesh r->big_mesh into r->shared, split over the workers. */
 void render_big_vertices(illum_renderer *r);
 /* Queues triangles [first, end) of mesh as a chunk (own: a small mesh with
@@ -188,10 +197,10 @@ illum_result render_queue_chunk(illum_renderer *r, uint32_t mesh, uint32_t first
                                 bool own);
 /* Sets up every queued chunk, flushing whenever a worker runs out of room. */
 illum_result render_setup_queued(illum_renderer *r);
-/* Rasterises and resolves the chunks set up so far, then drops them. */
-void render_flush(illum_renderer *r);
-/* The last pass, band by band: colours into the image or the band callback. */
-void render_finish(illum_renderer *r);
+/* Rasterises, resolves and lights the chunks set up so far, then drops
+ * them; the last flush of a frame also finishes every band (background,
+ * SSAA, the band callback). */
+void render_flush(illum_renderer *r, bool last);
 /* Drops every record the arenas hold. */
 void render_drop_records(illum_renderer *r);
 size_t render_pending_records(const illum_renderer *r);

@@ -4,14 +4,17 @@
  *   vertices  a big mesh's vertices, split evenly (Gouraud: lit);
  *   setup     chunks of triangles in draw order → records in each worker's
  *             fixed arena, binned to bands of rows (flat: face lighting);
- *   raster    band by band, chunks in draw order → visibility buffer, then
- *             resolve (interpolation into the G-buffer);
- *             … setup, raster and resolve repeat whenever an arena fills,
- *             so memory does not grow with the scene (llvmpipe flushes its
- *             bins alike) …
- *   finish    band by band: Phong lights each visible pixel once; the
- *             colour goes to the image or to the band callback (SSAA:
- *             downsampled first).
+ *   flush     band by band, chunks in draw order → visibility buffer, then
+ *             resolve: interpolation and (Phong) lighting of each visible
+ *             pixel straight into the colour plane, while the band is in
+ *             cache; a band no record touches is not visited;
+ *             … setup and flush repeat whenever an arena fills, so memory
+ *             does not grow with the scene (llvmpipe flushes its bins
+ *             alike) …
+ *   finish    in the last flush, band by band: the background where nothing
+ *             is drawn; the band goes to the image or to the band callback
+ *             (SSAA: downsampled first). An empty band whose output rows
+ *             hold the background from the last frame costs nothing.
  */
 #include "render_frame.h"
 #include "raster.h"
@@ -150,7 +153,7 @@ typedef struct band_pass {
     fb *fb;
     int y0, y1;
     uint64_t fragments;
-    uint64_t lit; /* reference Phong: pixels lit at resolve */
+    uint64_t lit; /* reference Phong: pixels lit in double at resolve */
     const shade_ctx *sc;
 } band_pass;
 
@@ -161,41 +164,53 @@ static void raster_record(void *ctx, const tri *t, const void *attrs, uint32_t i
 }
 
 /* Small records resolve in record order (their boxes are cheap to walk);
- * what is left, shade_resolve takes pixel by pixel. */
+ * what is left, shade_resolve takes row by row. */
 static void resolve_record(void *ctx, const tri *t, const void *attrs, uint32_t id) {
     band_pass *p = ctx;
     if ((t->col1 - t->col0) * (t->row1 - t->row0) <= RESOLVE_BY_RECORD)
         p->lit += shade_resolve_record(p->sc, p->fb, t, attrs, id, p->y0, p->y1);
 }
 
-/* Bands taken in turn: raster every binned record, then resolve the band. */
-static void job_raster(void *arg, int w) {
-    illum_renderer *r = arg;
-    worker *wk = &r->workers[w];
-    shade_ctx sc = {.mode = r->mode, .tints = r->tints,
-                    .materials = r->scene->materials, .env = &r->env};
-    tri_arena arenas[POOL_MAX_WORKERS];
-    for (int k = 0; k < r->nworkers; k++) arenas[k] = r->workers[k].arena;
-    sc.arenas = arenas;
-    for (;;) {
-        size_t b = atomic_fetch_add(&r->next, 1);
-        if (b >= (size_t)r->nbands) break;
-        band_pass p = {.fb = &r->fb, .y0 = (int)b * r->band_rows, .sc = &sc};
-        p.y1 = band_end(r, p.y0);
-        double t0 = now_ms();
-        if (!r->cleared) fb_clear_visibility(&r->fb, p.y0, p.y1);
-        band_records(r, b, raster_record, &p);
-        double t1 = now_ms();
-        if (r->ids)
-            memcpy(r->ids + (size_t)p.y0 * r->w, r->fb.id + (size_t)p.y0 * r->w,
-                   sizeof(uint32_t) * (size_t)(p.y1 - p.y0) * r->w);
-        band_records(r, b, resolve_record, &p);
-        p.lit += shade_resolve(&sc, &r->fb, p.y0, p.y1);
-        wk->fragments += p.fragments;
-        wk->lit += p.lit;
-        wk->t_raster += t1 - t0;
-        wk->t_resolve += now_ms() - t1;
+/* Does any chunk set up since the last flush have a record in band b? */
+static bool band_has_records(const illum_renderer *r, size_t b) {
+    for (size_t c = 0; c < r->job_first; c++) {
+        const chunk *ch = &r->chunks[c];
+        const uint32_t *offs = r->workers[ch->worker].offs + ch->offs;
+        if (offs[b] < offs[b + 1]) return true;
     }
+    return false;
+}
+
+/* For tests (render_keep_ids): band b's record ids before resolve. */
+static void keep_ids(illum_renderer *r, int b, int y0, int y1) {
+    size_t i0 = (size_t)y0 * (size_t)r->w, n = (size_t)(y1 - y0) * (size_t)r->w;
+    if (r->band_drawn[b]) memcpy(r->ids + i0, r->fb.id + i0, sizeof(uint32_t) * n);
+    else memset(r->ids + i0, 0xff, sizeof(uint32_t) * n); /* FB_EMPTY */
+}
+
+/* Band b of this flush: raster its records, then resolve and light them. */
+static void draw_band(illum_renderer *r, worker *wk, const shade_ctx *sc, int b, int y0, int y1) {
+    band_pass p = {.fb = &r->fb, .y0 = y0, .y1 = y1, .sc = sc};
+    double t0 = now_ms();
+    const bool any = band_has_records(r, (size_t)b);
+    if (any && !r->band_drawn[b]) {
+        fb_clear_visibility(&r->fb, y0, y1);
+        r->band_drawn[b] = true;
+        r->band_bg[b] = false;
+    }
+    if (any) band_records(r, (size_t)b, raster_record, &p);
+    double t1 = now_ms();
+    if (r->ids) keep_ids(r, b, y0, y1);
+    if (any) {
+        const uint64_t before = wk->queue->evaluated;
+        band_records(r, (size_t)b, resolve_record, &p);
+        p.lit += shade_resolve(sc, &r->fb, y0, y1);
+        light_queue_flush(wk->queue);
+        wk->lit += p.lit + (wk->queue->evaluated - before);
+    }
+    wk->fragments += p.fragments;
+    wk->t_raster += t1 - t0;
+    wk->t_resolve += now_ms() - t1;
 }
 
 /* SSAA: pixel rows [y0 / n, y1 / n) from the sample rows [y0, y1) — the
@@ -222,41 +237,84 @@ static void downsample(const illum_renderer *r, int y0, int y1, const float *sam
         }
 }
 
-/* The last pass, band by band: colours (Phong: the kernel, once a sample)
- * into the image, or into the worker's band buffer for SSAA and the band
- * callback. */
-static void job_finish(void *arg, int w) {
-    illum_renderer *r = arg;
-    worker *wk = &r->workers[w];
+/* Downsample's mean of n × n samples of background, so that an empty band
+ * of an SSAA image has the bits a drawn band's background has. */
+void render_background(const illum_renderer *r, float *rgba, float *z, size_t n) {
+    const float *bg = r->desc.background, inv = 1.0f / (float)(r->n * r->n);
+    float px[4];
+    for (int c = 0; c < 4; c++) {
+        float sum = 0.0f;
+        for (int k = 0; k < r->n * r->n; k++) sum += c < 3 ? bg[c] : 0.0f;
+        px[c] = r->n > 1 ? sum * inv : sum;
+    }
+    for (size_t i = 0; i < n; i++) memcpy(rgba + 4 * i, px, sizeof px);
+    for (size_t i = 0; z && i < n; i++) z[i] = INFINITY;
+}
+
+/* The end of band b in the last flush: the background where nothing is
+ * drawn, SSAA's downsampling, the band callback. */
+static void finish_band(illum_renderer *r, worker *wk, int b, int y0, int y1) {
     const illum_renderer_desc *d = &r->desc;
-    shade_ctx sc = {.mode = r->mode, .tints = r->tints,
-                    .materials = r->scene->materials,
-                    .background = {d->background[0], d->background[1], d->background[2]}};
+    const size_t W = (size_t)d->width, row0 = (size_t)y0 * (size_t)r->w;
+    const int p0 = y0 / r->n, p1 = y1 / r->n; /* the band's pixels: rows [p0, p1) */
+    const size_t pixels = (size_t)(p1 - p0) * W;
+    const float *pix, *pz;
+    if (r->band_drawn[b]) {
+        uint64_t covered = shade_finish(&r->fb, d->background, y0, y1);
+        wk->covered += covered;
+        wk->bands_empty += covered == 0;
+        pix = r->fb.rgba + 4 * row0, pz = r->fb.z ? r->fb.z + row0 : NULL;
+        if (r->n > 1) {
+            float *dst = d->band_fn ? wk->band_out : r->out_rgba + (size_t)p0 * W * 4;
+            float *zdst = r->out_z ? r->out_z + (size_t)p0 * W : NULL;
+            downsample(r, y0, y1, pix, dst, zdst);
+            pix = dst, pz = zdst;
+        }
+    } else {
+        wk->bands_empty++;
+        if (d->band_fn) {
+            pix = r->bg_rgba, pz = r->bg_z;
+        } else {
+            float *rgba = r->n > 1 ? r->out_rgba + (size_t)p0 * W * 4 : r->fb.rgba + 4 * row0;
+            float *z = r->n > 1 ? r->out_z : r->fb.z;
+            if (z) z += r->n > 1 ? (size_t)p0 * W : row0;
+            if (!r->band_bg[b]) {
+                render_background(r, rgba, z, pixels);
+                r->band_bg[b] = true;
+            }
+            pix = rgba, pz = z;
+        }
+    }
+    if (d->band_fn) {
+        illum_image band = {.width = d->width, .height = p1 - p0, .rgba = pix, .depth = pz};
+        d->band_fn(d->band_user, &band, p0, p1);
+    }
+}
+
+/* Bands taken in turn: draw what this flush binned to each; the last flush
+ * also finishes it. */
+static void job_bands(illum_renderer *r, int w, bool last) {
+    worker *wk = &r->workers[w];
+    shade_ctx sc = {.mode = r->mode, .tints = r->tints, .materials = r->scene->materials,
+                    .env = &r->env, .queue = wk->queue};
+    tri_arena arenas[POOL_MAX_WORKERS];
+    for (int k = 0; k < r->nworkers; k++) arenas[k] = r->workers[k].arena;
+    sc.arenas = arenas;
     for (;;) {
         size_t b = atomic_fetch_add(&r->next, 1);
         if (b >= (size_t)r->nbands) break;
         int y0 = (int)b * r->band_rows, y1 = band_end(r, y0);
-        size_t row0 = (size_t)y0 * (size_t)r->w;
-        float *out = wk->band_rgba ? wk->band_rgba : r->fb.rgba + 4 * row0;
-        uint64_t lit, covered = shade_finish(&sc, wk->queue, &r->fb, y0, y1, out, &lit);
-        wk->covered += covered;
-        wk->lit += lit;
-        wk->bands_empty += covered == 0;
-        /* the band's pixels: rows [p0, p1) of the image */
-        int p0 = y0 / r->n, p1 = y1 / r->n;
-        const float *pix = out, *pz = r->fb.z ? r->fb.z + row0 : NULL;
-        if (r->n > 1) {
-            float *dst = d->band_fn ? wk->band_out : r->out_rgba + (size_t)p0 * d->width * 4;
-            float *zdst = r->out_z ? r->out_z + (size_t)p0 * d->width : NULL;
-            downsample(r, y0, y1, out, dst, zdst);
-            pix = dst, pz = zdst;
-        }
-        if (d->band_fn) {
-            illum_image band = {.width = d->width, .height = p1 - p0, .rgba = pix, .depth = pz};
-            d->band_fn(d->band_user, &band, p0, p1);
+        draw_band(r, wk, &sc, (int)b, y0, y1);
+        if (last) {
+            double t0 = now_ms();
+            finish_band(r, wk, (int)b, y0, y1);
+            wk->t_finish += now_ms() - t0;
         }
     }
 }
+
+static void job_flush(void *arg, int w) { job_bands(arg, w, false); }
+static void job_last_flush(void *arg, int w) { job_bands(arg, w, true); }
 
 static void run(illum_renderer *r, pool_job job) {
     atomic_store(&r->next, 0);
@@ -277,9 +335,8 @@ size_t render_pending_records(const illum_renderer *r) {
 }
 
 /* The chunks queued but not set up move to the front. */
-void render_flush(illum_renderer *r) {
-    run(r, job_raster);
-    r->cleared = true;
+void render_flush(illum_renderer *r, bool last) {
+    run(r, last ? job_last_flush : job_flush);
     r->stale = true; /* kept until more setup needs the room (tests read them) */
     r->stats.flushes++;
     memmove(r->chunks, r->chunks + r->job_first, (r->chunk_count - r->job_first) * sizeof(chunk));
@@ -311,7 +368,7 @@ illum_result render_setup_queued(illum_renderer *r) {
         if (res != ILLUM_OK) return res;
         if (r->job_first < r->chunk_count || any_worker_full(r) ||
             render_pending_records(r) >= r->flush_records)
-            render_flush(r);
+            render_flush(r, false);
     }
     return ILLUM_OK;
 }
@@ -321,15 +378,11 @@ illum_result render_queue_chunk(illum_renderer *r, uint32_t mesh, uint32_t first
     r->chunks[r->chunk_count++] = (chunk){.mesh = mesh, .first = first, .end = end, .own_vertices = own};
     illum_result res = ILLUM_OK;
     if (r->chunk_count - r->job_first >= r->job_chunks) res = render_setup_queued(r);
-    if (res == ILLUM_OK && r->chunk_count >= MAX_CHUNKS - r->job_chunks) render_flush(r);
+    if (res == ILLUM_OK && r->chunk_count >= MAX_CHUNKS - r->job_chunks) render_flush(r, false);
     return res;
 }
 
 
 void render_big_vertices(illum_renderer *r) {
     run(r, job_vertices);
-}
-
-void render_finish(illum_renderer *r) {
-    run(r, job_finish);
 }

@@ -78,11 +78,9 @@ static bool desc_valid(const illum_renderer_desc *d, const illum_logger *log) {
     return ok;
 }
 
-/* The framebuffer's planes: the samples' colour only without SSAA or band
- * output (with either, colour goes band by band). */
+/* The framebuffer's planes: visibility, the samples' colour, and Z when asked for. */
 static fb_layout layout_of(const illum_renderer_desc *d) {
-    return (fb_layout){.g_planes = mode_of(d->shading, d->reference)->g_planes,
-                       .rgba = d->band_fn == NULL && d->ssaa == 1, .z = d->depth};
+    return (fb_layout){.z = d->depth};
 }
 
 /* Rows of a band of the sample grid: at least 16, few enough bands, and a
@@ -112,20 +110,19 @@ static const plan_row rows[PLAN_COUNT] = {
     ROW(PLAN_POOL, "worker pool", RENDERER, CREATE, FIXED),
     ROW(PLAN_DEPTH, "depth (samples)", RENDERER, CREATE, PIXEL),
     ROW(PLAN_ID, "record ids (samples)", RENDERER, CREATE, PIXEL),
-    ROW(PLAN_GBUFFER, "G-buffer planes (samples)", RENDERER, CREATE, PIXEL),
-    ROW(PLAN_GMAT, "G-buffer material (samples)", RENDERER, CREATE, PIXEL),
     ROW(PLAN_RGBA, "colour (samples)", RENDERER, CREATE, PIXEL),
     ROW(PLAN_Z, "Z (samples)", RENDERER, CREATE, PIXEL),
     ROW(PLAN_CHUNKS, "chunk table", RENDERER, CREATE, FIXED),
     ROW(PLAN_OUT_RGBA, "SSAA colour (pixels)", RENDERER, CREATE, PIXEL),
     ROW(PLAN_OUT_Z, "SSAA Z (pixels)", RENDERER, CREATE, PIXEL),
+    ROW(PLAN_BG_RGBA, "background band (pixels)", RENDERER, CREATE, FIXED),
+    ROW(PLAN_BG_Z, "background band Z (pixels)", RENDERER, CREATE, FIXED),
     ROW(PLAN_WORKERS, "workers", RENDERER, CREATE, FIXED),
     ROW(PLAN_QUEUE, "light queue", WORKER, CREATE, FIXED),
     ROW(PLAN_TRIS, "records", WORKER, CREATE, RECORD),
     ROW(PLAN_ATTRS, "record attributes", WORKER, CREATE, RECORD), /* remade by reserve for vertex colours */
     ROW(PLAN_BINS, "bins", WORKER, CREATE, RECORD),
     ROW(PLAN_OFFS, "bin offsets", WORKER, CREATE, FIXED),
-    ROW(PLAN_BAND_RGBA, "band colour (samples)", WORKER, CREATE, FIXED),
     ROW(PLAN_BAND_OUT, "band colour (pixels)", WORKER, CREATE, FIXED),
     ROW(PLAN_VERTS_FLOAT, "small mesh vertices: float planes", WORKER, CREATE, FIXED),
     ROW(PLAN_VERTS_COLOUR, "small mesh vertices: colour planes", WORKER, CREATE, FIXED),
@@ -135,7 +132,6 @@ static const plan_row rows[PLAN_COUNT] = {
     ROW(PLAN_SHARED_COLOUR, "big mesh vertices: colour planes", RENDERER, RESERVE, VERTEX),
     ROW(PLAN_SHARED_INT, "big mesh vertices: int planes", RENDERER, RESERVE, VERTEX),
     ROW(PLAN_SHARED_BYTE, "big mesh vertices: byte planes", RENDERER, RESERVE, VERTEX),
-    ROW(PLAN_TINTS, "G-buffer vertex colours (samples)", RENDERER, RESERVE, PIXEL),
     ROW(PLAN_LIGHTS, "lights", RENDERER, RESERVE, FIXED),
     ROW(PLAN_LIGHTS_D, "lights (double)", RENDERER, RESERVE, FIXED),
 };
@@ -167,31 +163,27 @@ void render_plan(const illum_renderer_desc *d, int nworkers, const illum_scene *
     p->vertices = shared_vertices(&z, s);
     p->tints = mode_tints(mode, s && scene_has_colors(s));
     const size_t lights = s ? light_env_count(s) : 0;
-    /* fb.h: the planes of layout_of (the samples' colour only band by band
-     * with SSAA) */
-    fb_layout l = layout_of(d);
+    fb_layout l = layout_of(d); /* fb.h */
     size(p, PLAN_RENDERER, 1, sizeof(struct illum_renderer), 1);
     size(p, PLAN_POOL, 1, pool_bytes(), 1);
     size(p, PLAN_DEPTH, samples, sizeof(float), 1);
     size(p, PLAN_ID, samples, sizeof(uint32_t), 1);
-    size(p, PLAN_GBUFFER, samples, sizeof(float), (size_t)l.g_planes);
-    size(p, PLAN_GMAT, samples, sizeof(uint32_t), fb_has_gmat(&l));
-    size(p, PLAN_RGBA, samples, 4 * sizeof(float), l.rgba);
+    size(p, PLAN_RGBA, samples, 4 * sizeof(float), 1);
     size(p, PLAN_Z, samples, sizeof(float), l.z);
     size(p, PLAN_CHUNKS, MAX_CHUNKS, sizeof(chunk), 1);
     size(p, PLAN_OUT_RGBA, pixels, 4 * sizeof(float), ssaa && !bands);
     size(p, PLAN_OUT_Z, pixels, sizeof(float), ssaa && d->depth);
+    size(p, PLAN_BG_RGBA, (size_t)z.band_rows / n * W, 4 * sizeof(float), bands);
+    size(p, PLAN_BG_Z, (size_t)z.band_rows / n * W, sizeof(float), bands && d->depth);
     size(p, PLAN_WORKERS, (size_t)nworkers, sizeof(worker), 1);
     size(p, PLAN_QUEUE, 1, sizeof(light_queue), 1);
     size(p, PLAN_TRIS, z.arena, sizeof(tri), 1);
     size(p, PLAN_ATTRS, z.arena, mode_attr_size(mode, p->tints), 1);
     size(p, PLAN_BINS, z.bins, sizeof(uint32_t), 1);
     size(p, PLAN_OFFS, MAX_CHUNKS * (size_t)(z.nbands + 1), sizeof(uint32_t), 1);
-    size(p, PLAN_BAND_RGBA, (size_t)z.band_rows * W * n, 4 * sizeof(float), bands || ssaa);
     size(p, PLAN_BAND_OUT, (size_t)z.band_rows / n * W, 4 * sizeof(float), bands && ssaa);
     vertex_planes(p, PLAN_VERTS_FLOAT, z.small_verts, colours);
     vertex_planes(p, PLAN_SHARED_FLOAT, p->vertices, colours);
-    size(p, PLAN_TINTS, samples, sizeof(float), p->tints ? (size_t)mode->g_tint_planes : 0);
     size(p, PLAN_LIGHTS, lights, sizeof(light_src), 1);
     size(p, PLAN_LIGHTS_D, lights, sizeof(light_src_d), 1);
 }
@@ -273,11 +265,10 @@ static bool worker_init(illum_renderer *r, const plan *p, worker *wk) {
     wk->bins.cap = p->row[PLAN_BINS].units;
     wk->bins.index = take(p, PLAN_BINS, a);
     wk->offs = take(p, PLAN_OFFS, a);
-    wk->band_rgba = take(p, PLAN_BAND_RGBA, a);
     wk->band_out = take(p, PLAN_BAND_OUT, a);
     return got(p, PLAN_QUEUE, wk->queue) && got(p, PLAN_TRIS, wk->arena.tris) &&
            got(p, PLAN_ATTRS, wk->arena.attrs) && got(p, PLAN_BINS, wk->bins.index) &&
-           got(p, PLAN_OFFS, wk->offs) && got(p, PLAN_BAND_RGBA, wk->band_rgba) &&
+           got(p, PLAN_OFFS, wk->offs) &&
            got(p, PLAN_BAND_OUT, wk->band_out) &&
            xform_verts_reserve(&wk->verts, p->row[PLAN_VERTS_FLOAT].units,
                                p->row[PLAN_VERTS_COLOUR].blocks > 0, a);
@@ -285,6 +276,7 @@ static bool worker_init(illum_renderer *r, const plan *p, worker *wk) {
 
 void render_clear_image(illum_renderer *r) {
     fb_clear_rows(&r->fb, 0, r->h);
+    memset(r->band_bg, 0, sizeof r->band_bg);
     size_t pixels = (size_t)r->desc.width * (size_t)r->desc.height;
     if (r->out_rgba) memset(r->out_rgba, 0, pixels * 4 * sizeof(float));
     for (size_t i = 0; r->out_z && i < pixels; i++) r->out_z[i] = INFINITY;
@@ -323,6 +315,8 @@ illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_render
               got(&p, PLAN_CHUNKS, r->chunks = take(&p, PLAN_CHUNKS, a));
     if (ok) ok = got(&p, PLAN_OUT_RGBA, r->out_rgba = take(&p, PLAN_OUT_RGBA, a));
     if (ok) ok = got(&p, PLAN_OUT_Z, r->out_z = take(&p, PLAN_OUT_Z, a));
+    if (ok) ok = got(&p, PLAN_BG_RGBA, r->bg_rgba = take(&p, PLAN_BG_RGBA, a));
+    if (ok) ok = got(&p, PLAN_BG_Z, r->bg_z = take(&p, PLAN_BG_Z, a));
     if (ok) {
         r->nworkers = pool_workers(r->pool);
         ok = got(&p, PLAN_WORKERS, r->workers = take(&p, PLAN_WORKERS, a));
@@ -336,6 +330,7 @@ illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_render
         return ILLUM_OUT_OF_MEMORY;
     }
     render_clear_image(r);
+    if (r->bg_rgba) render_background(r, r->bg_rgba, r->bg_z, p.row[PLAN_BG_RGBA].units);
     *out = r;
     return ILLUM_OK;
 }
@@ -351,11 +346,12 @@ void illum_renderer_destroy(illum_renderer *r) {
         tri_arena_free(&wk->arena, &a);
         illum_free(&a, wk->bins.index);
         illum_free(&a, wk->offs);
-        illum_free(&a, wk->band_rgba);
         illum_free(&a, wk->band_out);
     }
     illum_free(&a, r->out_rgba);
     illum_free(&a, r->out_z);
+    illum_free(&a, r->bg_rgba);
+    illum_free(&a, r->bg_z);
     illum_free(&a, r->workers);
     xform_verts_free(&r->shared, &a);
     fb_free(&r->fb, &a);
@@ -394,7 +390,6 @@ illum_result illum_renderer_reserve(illum_renderer *r, const illum_scene *scene)
             r->workers[w].arena.attrs = ok ? take(&p, PLAN_ATTRS, a) : NULL;
             ok = ok && r->workers[w].arena.attrs;
         }
-        ok = ok && (r->mode->g_tint_planes == 0 || fb_tints(&r->fb, p.tints, a));
         for (int w = 0; w < r->nworkers; w++) r->workers[w].arena.cap = ok ? r->sz.arena : 0;
         if (!ok) return ILLUM_OUT_OF_MEMORY;
         r->tints = p.tints;

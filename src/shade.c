@@ -5,6 +5,7 @@
 #include "interp.h"
 
 #include <math.h>
+#include <string.h>
 
 static bool usable_normal(double len2) {
     return len2 >= 1e-24 && isfinite(len2);
@@ -49,30 +50,89 @@ static void resolve_phong_ref(const shade_ctx *ctx, const attr_phong *a, const i
     if (z) *z = (float)-pt.p[2];
 }
 
-static void resolve_phong(const attr_phong *a, bool tints, const int64_t e[3], fb *f, size_t i) {
+/* Phong's fast path, RUN_LANES pixels a step (GCC/clang vector extensions:
+ * whole vectors on any ISA), each lane the operations of interp_weights
+ * and interp3 in their order, so every pixel has the bits the one-pixel
+ * code gives it. The edge functions are carried in double: they are
+ * integers below 2^50 (fixed.h), exact there, and (float)E rounds them as
+ * the int64 conversion does. */
+#define RUN_LANES 4
+typedef float run_vf __attribute__((vector_size(4 * RUN_LANES)));
+typedef double run_vd __attribute__((vector_size(8 * RUN_LANES)));
+
+static inline run_vf lerp_v(const run_vf l[3], const float a[3][3], int c) {
+    return l[0] * a[0][c] + l[1] * a[1][c] + l[2] * a[2][c];
+}
+
+/* One lane of phong_lanes, the one-pixel way (interp.h): the same bits. */
+static void phong_lane(const attr_phong *a, const float (*tv)[3], const int64_t e[3], light_batch *b,
+                       int i) {
     float l[3], n[3], p[3];
     interp_weights(e, a->inv_w, l);
     interp3(l, a->nrm, n);
     interp3(l, a->pos, p);
-    if (!usable_normal((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2])) {
-        double nd[3];
-        record_normal(a, nd);
-        for (int k = 0; k < 3; k++) n[k] = (float)nd[k];
+    b->nx[i] = n[0], b->ny[i] = n[1], b->nz[i] = n[2];
+    b->px[i] = p[0], b->py[i] = p[1], b->pz[i] = p[2];
+    if (tv) {
+        float t[3];
+        interp3(l, tv, t);
+        for (int c = 0; c < 3; c++) b->ka[c][i] *= t[c], b->kd[c][i] *= t[c];
     }
-    for (int k = 0; k < 3; k++) {
-        f->g[k][i] = n[k];
-        f->g[3 + k][i] = p[k];
-    }
-    f->gmat[i] = a->material;
-    if (tints) {
-        float c[3];
-        interp3(l, (const float (*)[3])attr_tints((void *)a), c);
-        for (int k = 0; k < 3; k++) f->g[6 + k][i] = c[k];
-    }
-    if (f->z) f->z[i] = -p[2];
 }
 
-static void resolve_gouraud(const attr_gouraud *a, const int64_t e[3], float rgb[3], float *z) {
+/* Interpolates the k pixels of a run from edge functions e (stepping de)
+ * into lanes [i0, i0 + k) of the queue's batch (light_queue_lanes):
+ * normal, position, and the tint multiplied into k_a and k_d; the view
+ * depth −p_z into z (unless NULL). Whole vectors, then the tail lane by
+ * lane. */
+static void phong_lanes(const attr_phong *a, bool tints, const int64_t e[3], const int64_t de[3],
+                        light_batch *b, int i0, int k, float *z) {
+    const float(*tv)[3] = tints ? (const float(*)[3])attr_tints((void *)a) : NULL;
+    float *const nv[3] = {b->nx + i0, b->ny + i0, b->nz + i0};
+    float *const pv[3] = {b->px + i0, b->py + i0, b->pz + i0};
+    run_vd ev[3], step[3];
+    for (int c = 0; c < 3; c++)
+        for (int j = 0; j < RUN_LANES; j++) {
+            ev[c][j] = (double)e[c] + (double)j * (double)de[c];
+            step[c][j] = (double)RUN_LANES * (double)de[c];
+        }
+    int i = 0;
+    for (; i + RUN_LANES <= k; i += RUN_LANES) {
+        run_vf w[3], l[3];
+        for (int c = 0; c < 3; c++) w[c] = __builtin_convertvector(ev[c], run_vf) * a->inv_w[c];
+        run_vf inv = 1.0f / (w[0] + w[1] + w[2]);
+        for (int c = 0; c < 3; c++) l[c] = w[c] * inv, ev[c] += step[c];
+        for (int c = 0; c < 3; c++) {
+            run_vf nc = lerp_v(l, a->nrm, c), pc = lerp_v(l, a->pos, c);
+            memcpy(nv[c] + i, &nc, sizeof nc);
+            memcpy(pv[c] + i, &pc, sizeof pc);
+            if (tv) {
+                run_vf tc = lerp_v(l, tv, c), ka, kd;
+                memcpy(&ka, b->ka[c] + i0 + i, sizeof ka);
+                memcpy(&kd, b->kd[c] + i0 + i, sizeof kd);
+                ka *= tc, kd *= tc;
+                memcpy(b->ka[c] + i0 + i, &ka, sizeof ka);
+                memcpy(b->kd[c] + i0 + i, &kd, sizeof kd);
+            }
+        }
+    }
+    for (; i < k; i++) {
+        const int64_t ei[3] = {e[0] + i * de[0], e[1] + i * de[1], e[2] + i * de[2]};
+        phong_lane(a, tv, ei, b, i0 + i);
+    }
+    for (i = 0; i < k; i++) {
+        /* a normal without length: the record's plane normal (rare) */
+        const double x = nv[0][i], y = nv[1][i], zz = nv[2][i];
+        if (!usable_normal(x * x + y * y + zz * zz)) {
+            double nd[3];
+            record_normal(a, nd);
+            for (int c = 0; c < 3; c++) nv[c][i] = (float)nd[c];
+        }
+        if (z) z[i] = -pv[2][i];
+    }
+}
+
+static inline void resolve_gouraud(const attr_gouraud *a, const int64_t e[3], float rgb[3], float *z) {
     float l[3];
     interp_weights(e, a->inv_w, l);
     interp_colour(l, a->col, rgb);
@@ -87,7 +147,7 @@ static void resolve_gouraud_ref(const attr_gouraud *a, const int64_t e[3], float
     if (z) *z = (float)(l[0] * a->zv[0] + l[1] * a->zv[1] + l[2] * a->zv[2]);
 }
 
-static void resolve_flat(const attr_flat *a, const int64_t e[3], float rgb[3], float *z) {
+static inline void resolve_flat(const attr_flat *a, const int64_t e[3], float rgb[3], float *z) {
     for (int k = 0; k < 3; k++) rgb[k] = a->col[k];
     if (z) {
         double l[3];
@@ -96,63 +156,74 @@ static void resolve_flat(const attr_flat *a, const int64_t e[3], float rgb[3], f
     }
 }
 
-/* The resolvers of the mode rows (mode.h): pixel i, e its edge functions,
- * won by a record with attributes a. The colour modes write the colour
- * g[0..2]; Phong the G-buffer; each Z when asked for. */
-static void store_rgb(fb *f, size_t i, const float rgb[3]) {
-    for (int k = 0; k < 3; k++) f->g[k][i] = rgb[k];
-}
+/* The resolvers of the mode rows (mode.h): a run of n pixels, the edge
+ * functions stepped exactly (integers) from one pixel to the next. */
+#define RUN(body)                                                                                  \
+    do {                                                                                           \
+        int64_t e_[3] = {e[0], e[1], e[2]};                                                        \
+        for (int k = 0; k < n; k++, e_[0] += de[0], e_[1] += de[1], e_[2] += de[2]) {             \
+            float *px = rgba + 4 * k, *pz = z ? z + k : NULL;                                      \
+            body;                                                                                  \
+            px[3] = 1.0f;                                                                          \
+        }                                                                                          \
+    } while (0)
 
-unsigned shade_resolve_flat(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3], size_t i) {
-    (void)ctx;
-    float rgb[3];
-    resolve_flat(a, e, rgb, f->z ? &f->z[i] : NULL);
-    store_rgb(f, i, rgb);
+uint64_t shade_resolve_flat(const shade_ctx *ctx, light_queue *q, const void *a, const int64_t e[3],
+                            const int64_t de[3], int n, float *rgba, float *z) {
+    (void)ctx, (void)q;
+    RUN(resolve_flat(a, e_, px, pz));
     return 0;
 }
 
-unsigned shade_resolve_gouraud(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3],
-                               size_t i) {
-    (void)ctx;
-    float rgb[3];
-    resolve_gouraud(a, e, rgb, f->z ? &f->z[i] : NULL);
-    store_rgb(f, i, rgb);
+uint64_t shade_resolve_gouraud(const shade_ctx *ctx, light_queue *q, const void *a,
+                               const int64_t e[3], const int64_t de[3], int n, float *rgba, float *z) {
+    (void)ctx, (void)q;
+    RUN(resolve_gouraud(a, e_, px, pz));
     return 0;
 }
 
-unsigned shade_resolve_gouraud_ref(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3],
-                                   size_t i) {
-    (void)ctx;
-    float rgb[3];
-    resolve_gouraud_ref(a, e, rgb, f->z ? &f->z[i] : NULL);
-    store_rgb(f, i, rgb);
+uint64_t shade_resolve_gouraud_ref(const shade_ctx *ctx, light_queue *q, const void *a,
+                                   const int64_t e[3], const int64_t de[3], int n, float *rgba,
+                                   float *z) {
+    (void)ctx, (void)q;
+    RUN(resolve_gouraud_ref(a, e_, px, pz));
     return 0;
 }
 
-unsigned shade_resolve_phong(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3], size_t i) {
-    resolve_phong(a, ctx->tints, e, f, i);
+uint64_t shade_resolve_phong(const shade_ctx *ctx, light_queue *q, const void *a, const int64_t e[3],
+                             const int64_t de[3], int n, float *rgba, float *z) {
+    const attr_phong *ap = a;
+    const illum_material *m = &ctx->materials[ap->material];
+    int64_t ek[3] = {e[0], e[1], e[2]};
+    for (int done = 0, k; done < n; done += k) {
+        int i0 = light_queue_lanes(q, m, ctx->tints, n - done, rgba + 4 * done, 4, &k);
+        phong_lanes(ap, ctx->tints, ek, de, &q->batch, i0, k, z ? z + done : NULL);
+        light_queue_commit(q, k);
+        for (int i = done; i < done + k; i++) rgba[4 * i + 3] = 1.0f;
+        for (int c = 0; c < 3; c++) ek[c] += (int64_t)k * de[c];
+    }
     return 0;
 }
 
-unsigned shade_resolve_phong_ref(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3],
-                                 size_t i) {
-    float rgb[3];
-    resolve_phong_ref(ctx, a, e, rgb, f->z ? &f->z[i] : NULL);
-    store_rgb(f, i, rgb);
-    return 1;
+uint64_t shade_resolve_phong_ref(const shade_ctx *ctx, light_queue *q, const void *a,
+                                 const int64_t e[3], const int64_t de[3], int n, float *rgba,
+                                 float *z) {
+    (void)q;
+    RUN(resolve_phong_ref(ctx, a, e_, px, pz));
+    return (uint64_t)n;
 }
+#undef RUN
 
-/* One pixel i won by a record: the row's resolver, and the pixel marked
- * resolved. Returns 1 when lighting ran for it (reference Phong), else 0. */
-static inline unsigned resolve_pixel(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3],
-                                     size_t i) {
-    unsigned lit = ctx->mode->resolve(ctx, f, a, e, i);
-    f->id[i] = FB_RESOLVED;
+/* A run [x, x + n) of row `row` won by one record: its resolver, and the
+ * pixels marked resolved. */
+static inline uint64_t resolve_run(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3],
+                                   const int64_t de[3], size_t i, int n) {
+    uint64_t lit = ctx->mode->resolve(ctx, ctx->queue, a, e, de, n, f->rgba + 4 * i,
+                                      f->z ? f->z + i : NULL);
+    for (int k = 0; k < n; k++) f->id[i + (size_t)k] = FB_RESOLVED;
     return lit;
 }
 
-/* The edge functions step exactly along a row (integers), so runs of a
- * record's pixels need one evaluation at their start. */
 uint64_t shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const void *attrs,
                               uint32_t id, int y0, int y1) {
     uint64_t lit = 0;
@@ -160,11 +231,20 @@ uint64_t shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const v
     int64_t de[3];
     interp_edge_steps(t, de);
     for (int y = r0; y < r1; y++) {
-        size_t row = (size_t)y * (size_t)f->width;
-        int64_t e[3];
-        interp_edges(t, t->col0, y, e);
-        for (int x = t->col0; x < t->col1; x++, e[0] += de[0], e[1] += de[1], e[2] += de[2])
-            if (f->id[row + (size_t)x] == id) lit += resolve_pixel(ctx, f, attrs, e, row + (size_t)x);
+        const size_t row = (size_t)y * (size_t)f->width;
+        const uint32_t *ids = f->id + row;
+        for (int x = t->col0; x < t->col1;) {
+            if (ids[x] != id) {
+                x++;
+                continue;
+            }
+            int end = x + 1;
+            while (end < t->col1 && ids[end] == id) end++;
+            int64_t e[3];
+            interp_edges(t, x, y, e);
+            lit += resolve_run(ctx, f, attrs, e, de, row + (size_t)x, end - x);
+            x = end;
+        }
     }
     return lit;
 }
@@ -173,63 +253,49 @@ uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1) {
     const size_t stride = mode_attr_size(ctx->mode, ctx->tints);
     uint64_t lit = 0;
     for (int y = y0; y < y1; y++) {
-        size_t row = (size_t)y * (size_t)f->width;
-        uint32_t run = FB_EMPTY; /* the record of the pixel before, with its edges */
-        const void *a = NULL;
-        int64_t e[3] = {0, 0, 0}, de[3] = {0, 0, 0};
-        for (int x = 0; x < f->width; x++) {
-            size_t i = row + (size_t)x;
-            uint32_t id = f->id[i];
+        const size_t row = (size_t)y * (size_t)f->width;
+        const uint32_t *ids = f->id + row;
+        for (int x = 0; x < f->width;) {
+            uint32_t id = ids[x];
             if (id >= FB_RESOLVED) {
-                run = FB_EMPTY;
+                x++;
                 continue;
             }
-            if (id != run) {
-                const tri_arena *ar = &ctx->arenas[id >> RECORD_INDEX_BITS];
-                size_t k = id & RECORD_MAX;
-                const tri *t = &ar->tris[k];
-                a = ar->attrs + k * stride;
-                interp_edges(t, x, y, e);
-                interp_edge_steps(t, de);
-                run = id;
-            }
-            lit += resolve_pixel(ctx, f, a, e, i);
-            e[0] += de[0], e[1] += de[1], e[2] += de[2];
+            int end = x + 1;
+            while (end < f->width && ids[end] == id) end++;
+            const tri_arena *ar = &ctx->arenas[id >> RECORD_INDEX_BITS];
+            const size_t k = id & RECORD_MAX;
+            const tri *t = &ar->tris[k];
+            int64_t e[3], de[3];
+            interp_edges(t, x, y, e);
+            interp_edge_steps(t, de);
+            lit += resolve_run(ctx, f, ar->attrs + k * stride, e, de, row + (size_t)x, end - x);
+            x = end;
         }
     }
     return lit;
 }
 
-uint64_t shade_finish(const shade_ctx *ctx, light_queue *q, fb *f, int y0, int y1, float *rgba,
-                      uint64_t *lit) {
-    const bool phong = ctx->mode->light_at == MODE_LIGHT_PIXEL;
-    const uint64_t before = q->evaluated;
-    uint64_t covered = 0;
-    for (int y = y0; y < y1; y++) {
-        size_t row = (size_t)y * (size_t)f->width;
-        float *out = rgba + (size_t)(y - y0) * (size_t)f->width * 4;
-        for (int x = 0; x < f->width; x++, out += 4) {
-            size_t i = row + (size_t)x;
-            if (f->id[i] != FB_RESOLVED) {
-                out[0] = ctx->background[0], out[1] = ctx->background[1];
-                out[2] = ctx->background[2], out[3] = 0.0f;
-                if (f->z) f->z[i] = INFINITY;
-                continue;
-            }
-            covered++;
-            out[3] = 1.0f;
-            if (phong) {
-                float n[3] = {f->g[0][i], f->g[1][i], f->g[2][i]};
-                float p[3] = {f->g[3][i], f->g[4][i], f->g[5][i]};
-                float tint[3];
-                if (ctx->tints) tint[0] = f->g[6][i], tint[1] = f->g[7][i], tint[2] = f->g[8][i];
-                light_queue_push(q, n, p, &ctx->materials[f->gmat[i]], ctx->tints ? tint : NULL, out);
-            } else {
-                out[0] = f->g[0][i], out[1] = f->g[1][i], out[2] = f->g[2][i];
-            }
-        }
+void shade_background(const float background[3], float *rgba, float *z, size_t n) {
+    for (size_t i = 0; i < n; i++) {
+        float *out = rgba + 4 * i;
+        out[0] = background[0], out[1] = background[1], out[2] = background[2], out[3] = 0.0f;
     }
-    light_queue_flush(q);
-    *lit = q->evaluated - before; /* the lanes the queue gave the kernel */
+    for (size_t i = 0; z && i < n; i++) z[i] = INFINITY;
+}
+
+uint64_t shade_finish(fb *f, const float background[3], int y0, int y1) {
+    const size_t i0 = (size_t)y0 * (size_t)f->width, i1 = (size_t)y1 * (size_t)f->width;
+    uint64_t covered = 0;
+    for (size_t i = i0; i < i1;) {
+        if (f->id[i] == FB_RESOLVED) {
+            covered++, i++;
+            continue;
+        }
+        size_t end = i + 1;
+        while (end < i1 && f->id[end] != FB_RESOLVED) end++;
+        shade_background(background, f->rgba + 4 * i, f->z ? f->z + i : NULL, end - i);
+        i = end;
+    }
     return covered;
 }

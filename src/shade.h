@@ -1,19 +1,19 @@
 /*
- * shade — after visibility: resolve, then light.
+ * shade — after visibility, band by band: resolve (and light), then finish.
  *
- * In:  fb depth and id (raster.h), the records and their attributes
- *      (setup.h), the materials.
+ * In:  fb depth and id of a band (raster.h), the records and their
+ *      attributes (setup.h), the materials.
  * Out: fb rgba (A = 1 where covered), fb z when asked for.
  *
  * resolve: every pixel whose id names a record has its attributes
- *   interpolated perspective-correctly (interp.h) into the G-buffer (fb.h)
- *   — Phong: the normal (renormalised later by the kernel), the position
- *   and the material; Gouraud: the colour; flat: the record's colour — and
- *   is marked FB_RESOLVED, so the records can be dropped (render.c flushes).
- * finish: the colour of every pixel, once per frame; Phong's resolved
- *   pixels go through the kernel here, once each, whatever the overdraw.
- * The reference path does each interpolation and the lighting in double at
- * resolve.
+ *   interpolated perspective-correctly (interp.h), a run of a record's
+ *   pixels at a time, and its colour written straight into rgba — Phong:
+ *   the normal and position go to the light queue, whose kernel writes the
+ *   colour; Gouraud: the interpolated colour; flat: the record's — and is
+ *   marked FB_RESOLVED, so the records can be dropped (render.c flushes).
+ *   A pixel that a later flush's record wins is resolved (and lit) again.
+ * finish: the background, A = 0 and Z +inf where nothing was drawn.
+ * The reference path does each interpolation and the lighting in double.
  */
 #ifndef ILLUM_SHADE_H
 #define ILLUM_SHADE_H
@@ -24,28 +24,31 @@
 #include "setup.h"
 
 typedef struct shade_ctx {
-    const mode_row *mode;    /* its resolver; finish lights where it says */
+    const mode_row *mode;    /* its resolver */
     bool tints;              /* Phong records carry vertex colours (setup.h) */
-    float background[3];     /* finish: the colour of uncovered pixels */
     const illum_material *materials;
     const tri_arena *arenas; /* per worker, indexed by the record id's worker */
     const light_env *env;    /* reference Phong */
+    light_queue *queue;      /* Phong: the worker's */
 } shade_ctx;
 
 /* The resolvers of the mode rows (mode.h). */
-unsigned shade_resolve_flat(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3], size_t i);
-unsigned shade_resolve_gouraud(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3],
-                               size_t i);
-unsigned shade_resolve_gouraud_ref(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3],
-                                   size_t i);
-unsigned shade_resolve_phong(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3], size_t i);
-unsigned shade_resolve_phong_ref(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3],
-                                 size_t i);
+uint64_t shade_resolve_flat(const shade_ctx *ctx, light_queue *q, const void *a, const int64_t e[3],
+                            const int64_t de[3], int n, float *rgba, float *z);
+uint64_t shade_resolve_gouraud(const shade_ctx *ctx, light_queue *q, const void *a,
+                               const int64_t e[3], const int64_t de[3], int n, float *rgba, float *z);
+uint64_t shade_resolve_gouraud_ref(const shade_ctx *ctx, light_queue *q, const void *a,
+                                   const int64_t e[3], const int64_t de[3], int n, float *rgba,
+                                   float *z);
+uint64_t shade_resolve_phong(const shade_ctx *ctx, light_queue *q, const void *a, const int64_t e[3],
+                             const int64_t de[3], int n, float *rgba, float *z);
+uint64_t shade_resolve_phong_ref(const shade_ctx *ctx, light_queue *q, const void *a,
+                                 const int64_t e[3], const int64_t de[3], int n, float *rgba,
+                                 float *z);
 
 /* Resolves rows [y0, y1): each pixel whose id names a record. Returns the
- * pixels the reference Phong lighting ran for (0 on the other paths): a
- * pixel resolved again after a flush, because a nearer record won it, is
- * lit again. */
+ * pixels the reference Phong lighting ran for (0 on the other paths).
+ * Phong's colours are complete once ctx->queue is flushed. */
 uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1);
 
 /* Resolves the pixels of rows [y0, y1) that record id (t, its attributes)
@@ -54,14 +57,12 @@ uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1);
 uint64_t shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const void *attrs,
                               uint32_t id, int y0, int y1);
 
-/* The frame's last pass over rows [y0, y1): the colour of each resolved
- * pixel (Phong: the kernel, through q, from the G-buffer; otherwise the
- * resolved colour) with A = 1, and the background with A = 0 (Z +inf) where
- * nothing is drawn, into
- * rgba (rows y0 … y1 − 1, 4 floats a pixel). Returns the covered pixels;
- * *lit the points q lit meanwhile (the lanes it gave the kernel: one per
- * resolved pixel in Phong, 0 otherwise). */
-uint64_t shade_finish(const shade_ctx *ctx, light_queue *q, fb *f, int y0, int y1, float *rgba,
-                      uint64_t *lit);
+/* The frame's last pass over rows [y0, y1) of a band that something was
+ * drawn in: the background (A = 0, Z +inf) where nothing is. Returns the
+ * covered pixels. */
+uint64_t shade_finish(fb *f, const float background[3], int y0, int y1);
+
+/* n pixels of background: rgba (A = 0) and, unless NULL, z (+inf). */
+void shade_background(const float background[3], float *rgba, float *z, size_t n);
 
 #endif

@@ -84,7 +84,7 @@ static void budget_is_refused_before_the_frame(void **state) {
     illum_renderer_desc d = {.width = 64, .height = 48, .threads = 1};
     illum_footprint none, with;
     assert_int_equal(illum_renderer_footprint(&d, NULL, &none), ILLUM_OK);
-    assert_true(none.bytes_per_pixel >= 4 + 4 + 16 + 28);
+    assert_int_equal(none.bytes_per_pixel, 4 + 4 + 16); /* visibility and colour: no G-buffer */
     illum_renderer *r;
     d.memory_budget = none.total - 1;
     assert_int_equal(illum_renderer_create(&d, &r), ILLUM_TOO_LARGE);
@@ -161,7 +161,9 @@ static void bands_equal_the_full_image(void **state) {
         plain.band_fn = NULL;
         assert_int_equal(illum_renderer_footprint(&d, s, &f1), ILLUM_OK);
         assert_int_equal(illum_renderer_footprint(&plain, s, &f2), ILLUM_OK);
-        assert_int_equal(f2.bytes_per_pixel - f1.bytes_per_pixel, 16); /* no colour plane */
+        /* the samples' colour plane stays (records may flush before the
+         * frame is done); SSAA's plane of pixels goes */
+        assert_int_equal(f2.bytes_per_pixel - f1.bytes_per_pixel, ssaa > 1 ? 16 : 0);
 
         free(c.rgba), free(c.depth), free(c.seen);
         illum_renderer_destroy(full);

@@ -559,9 +559,9 @@ static illum_scene *stats_scene(const illum_material *mat) {
 
 /* overdraw-8: eight screen-filling layers, drawn farthest first so that
  * every fragment passes the depth test; Phong lights each pixel once
- * (visibility before shading): W × H lanes, or (nW)(nH) with SSAA n. The
- * reference path lights at resolve, so when each layer is flushed on its
- * own it lights every layer's pixels: then 8 W H. */
+ * (visibility before shading): W × H lanes, or (nW)(nH) with SSAA n. Each
+ * flush resolves and lights what its records won, so when each layer is
+ * flushed on its own every layer's pixels are lit: then 8 W H. */
 static void stats_overdraw_shades_each_pixel_once(void **state) {
     (void)state;
     enum { L = 8 };
@@ -598,7 +598,8 @@ static void stats_overdraw_shades_each_pixel_once(void **state) {
         assert_true(st.flushes >= L);
         assert_int_equal(st.fragments, (uint64_t)L * W * H);
         assert_int_equal(st.pixels_covered, (uint64_t)W * H);
-        assert_int_equal(st.pixels_shaded, (ref ? (uint64_t)L : 1u) * W * H);
+        /* each flush resolves and lights what it won: every layer */
+        assert_int_equal(st.pixels_shaded, (uint64_t)L * W * H);
         if (ref) assert_int_equal(st.kernel_batches, 0);
     }
     illum_scene_destroy(s);
@@ -658,7 +659,7 @@ static void stats_lit_where_lit(void **state) {
                 assert_int_equal(st.vertices_lit, 0);
                 assert_int_equal(st.triangles_lit, 0);
                 assert_true(st.pixels_covered > W * H / 2);
-                if (ref && flush) /* D and G, flushed after A, are lit again where they cover it */
+                if (flush) /* D and G, flushed after A, are lit again where they cover it */
                     assert_true(st.pixels_shaded > st.pixels_covered + W * H / 2);
                 else
                     assert_int_equal(st.pixels_shaded, st.pixels_covered); /* lit once */

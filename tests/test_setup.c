@@ -156,7 +156,7 @@ static int coverage(const int64_t X[3], const int64_t Y[3], unsigned char *mask)
 /* Rasterises records [first, end) of f alone, adding to count per pixel. */
 static void raster_count(const frame *f, size_t first, size_t end, int *count) {
     fb b;
-    assert_int_equal(fb_init(&b, W, H, &(fb_layout){.g_planes = 0}, NULL), ILLUM_OK);
+    assert_int_equal(fb_init(&b, W, H, &(fb_layout){.z = false}, NULL), ILLUM_OK);
     for (size_t i = first; i < end; i++) {
         fb_clear_rows(&b, 0, H);
         raster_tri(&f->arena.tris[i], 0, 0, H, &b);

@@ -207,7 +207,7 @@ static void count_writes(const illum_renderer *r, int w, int h, int *count) {
     illum_renderer_stats(r, &st);
     assert_int_equal(st.flushes, 1);
     fb f;
-    assert_int_equal(fb_init(&f, w, h, &(fb_layout){.g_planes = 0}, NULL), ILLUM_OK);
+    assert_int_equal(fb_init(&f, w, h, &(fb_layout){.z = false}, NULL), ILLUM_OK);
     fb_clear_rows(&f, 0, h);
     memset(count, 0, sizeof(int) * (size_t)w * (size_t)h);
     for (size_t i = 0; i < render_record_count(r); i++) {

@@ -331,11 +331,13 @@ typedef struct illum_renderer_desc {
      * 0: 2^18. From 1024 on; small values suit small devices, at the price
      * of more flushes. */
     size_t arena_records;
-    /* Band output: when set, the renderer keeps no full-frame colour (or Z)
-     * plane; each band of rows is handed over when it is final, with an
-     * image of just those rows (rgba and depth start at row y0), on the
-     * thread of a worker — one band at a time per worker, any order. The
-     * image of illum_renderer_image() then has rgba = NULL. */
+    /* Band output: when set, each band of rows is handed over when it is
+     * final, with an image of just those rows (rgba and depth start at row
+     * y0), on the thread of a worker — one band at a time per worker, any
+     * order; a band with nothing drawn in it costs no more than the call.
+     * The image of illum_renderer_image() then has rgba = depth = NULL
+     * (the renderer keeps a colour plane of the samples only so that the
+     * records can be flushed before a frame is done). */
     void (*band_fn)(void *user, const illum_image *band, int y0, int y1);
     void *band_user;
     /* Supersampling N × N (SHADING.md §9): samples at (x + (i + ½)/N,
@@ -361,9 +363,10 @@ void illum_renderer_destroy(illum_renderer *renderer);
  * image is then cleared). */
 illum_result illum_render(illum_renderer *renderer, const illum_scene *scene);
 
-/* Memory. A renderer holds: per pixel, the visibility buffer (depth, record
- * id), the resolved attributes (G-buffer) and the colour and Z planes asked
- * for; per worker thread, a fixed arena of triangle records (flushed to the
+/* Memory. A renderer holds: per pixel (per sample with SSAA), the
+ * visibility buffer (depth, record id), the colour plane — resolve lights
+ * into it, there is no G-buffer — and the Z plane when asked for (with
+ * SSAA, the pixels' colour and Z too); per worker thread, a fixed arena of triangle records (flushed to the
  * visibility buffer whenever it fills, so it does not grow with the scene)
  * and its bins; and, depending on the scene, one transformed copy of its
  * largest mesh's vertices and its lights. illum_renderer_create allocates
@@ -371,7 +374,7 @@ illum_result illum_render(illum_renderer *renderer, const illum_scene *scene);
  * frame of a scene) allocates that. Once a scene is reserved, rendering it
  * allocates nothing. */
 typedef struct illum_footprint {
-    size_t bytes_per_pixel;   /* visibility, G-buffer, colour, Z */
+    size_t bytes_per_pixel;   /* visibility, colour, Z */
     size_t bytes_per_record;  /* a triangle record with its attributes and bins */
     size_t records;           /* record capacity of all workers together */
     size_t bytes_per_vertex;  /* a transformed vertex */
@@ -392,7 +395,7 @@ illum_result illum_renderer_footprint(const illum_renderer_desc *desc, const ill
 illum_result illum_renderer_reserve(illum_renderer *renderer, const illum_scene *scene);
 
 
-/* The last frame (rgba NULL with a band callback). */
+/* The last frame (rgba and depth NULL with a band callback). */
 void illum_renderer_image(const illum_renderer *renderer, illum_image *image);
 
 /* What the last frame did: counts, what each skip removed, and the
