@@ -731,6 +731,94 @@ static void stats_kernel_work_skipped(void **state) {
     illum_scene_destroy(mixed);
 }
 
+/* Band output collected into a whole image (the callback runs on the
+ * workers, each band on one of them). */
+typedef struct collected {
+    float *rgba, *depth;
+    int width;
+} collected;
+
+static void collect_band(void *user, const illum_image *band, int y0, int y1) {
+    collected *c = user;
+    size_t n = (size_t)(y1 - y0) * (size_t)c->width;
+    memcpy(c->rgba + (size_t)y0 * c->width * 4, band->rgba, n * 4 * sizeof(float));
+    memcpy(c->depth + (size_t)y0 * c->width, band->depth, n * sizeof(float));
+}
+
+static void *refusing_alloc(void *user, size_t size) {
+    return *(bool *)user ? NULL : malloc(size);
+}
+
+static void refusing_free(void *user, void *ptr) {
+    (void)user;
+    free(ptr);
+}
+
+/* A band nothing is drawn in is not visited, and one whose output already
+ * holds the background from the last frame is not written: frame after
+ * frame — a small sphere leaving most bands empty, an empty scene, a
+ * full-screen layer, the sphere again, the empty scene again — each image
+ * (and the band callback's) equals a fresh renderer's, with and without
+ * SSAA, and after a failed frame cleared the image. */
+static void empty_bands_across_frames(void **state) {
+    (void)state;
+    enum { FRAMES = 6 };
+    illum_scene *empty, *sphere = support_sphere_scene(12, &MAT, NULL, 12.0, 0), *layer;
+    assert_int_equal(illum_scene_create(NULL, &empty), ILLUM_OK);
+    assert_int_equal(illum_scene_generate("overdraw-1", NULL, &layer), ILLUM_OK);
+    illum_scene *big = support_sphere_scene(160, &MAT, NULL, 12.0, 0); /* > 4096 triangles */
+    const illum_scene *seq[FRAMES] = {sphere, empty, layer, sphere, empty, empty};
+    bool refuse = false;
+    for (int cfg = 0; cfg < 4; cfg++) {
+        const bool bands = cfg & 1;
+        illum_renderer_desc d = {.width = W, .height = H, .depth = true, .threads = 2,
+                                 .ssaa = cfg & 2 ? 2 : 1, .background = {0.25f, 0.5f, 0.125f}};
+        collected c = {.rgba = calloc(W * H * 4, sizeof(float)), .depth = calloc(W * H, sizeof(float)),
+                       .width = W};
+        if (bands) d.band_fn = collect_band, d.band_user = &c;
+        d.allocator = (illum_allocator){refusing_alloc, refusing_free, &refuse};
+        illum_renderer *r;
+        assert_int_equal(illum_renderer_create(&d, &r), ILLUM_OK);
+        for (int f = 0; f < FRAMES; f++) {
+            if (f == FRAMES - 1) { /* a failed frame between the two empty ones */
+                refuse = true; /* the big mesh's vertex planes cannot be had */
+                assert_int_equal(illum_render(r, big), ILLUM_OUT_OF_MEMORY);
+                refuse = false;
+            }
+            assert_int_equal(illum_render(r, seq[f]), ILLUM_OK);
+            illum_renderer_desc fresh_d = d;
+            fresh_d.allocator = (illum_allocator){0};
+            collected fc = {.rgba = calloc(W * H * 4, sizeof(float)),
+                            .depth = calloc(W * H, sizeof(float)), .width = W};
+            if (bands) fresh_d.band_user = &fc;
+            illum_renderer *fresh;
+            assert_int_equal(illum_renderer_create(&fresh_d, &fresh), ILLUM_OK);
+            assert_int_equal(illum_render(fresh, seq[f]), ILLUM_OK);
+            illum_image a, b;
+            illum_renderer_image(r, &a);
+            illum_renderer_image(fresh, &b);
+            if (bands) {
+                assert_null(a.rgba);
+                a.rgba = c.rgba, a.depth = c.depth, b.rgba = fc.rgba, b.depth = fc.depth;
+            }
+            assert_memory_equal(a.rgba, b.rgba, sizeof(float) * 4 * W * H);
+            assert_memory_equal(a.depth, b.depth, sizeof(float) * W * H);
+            illum_stats st;
+            illum_renderer_stats(r, &st);
+            if (seq[f] == empty) assert_int_equal(st.bands_empty, st.bands);
+            if (seq[f] == sphere) assert_true(st.bands_empty > 0 && st.bands_empty < st.bands);
+            illum_renderer_destroy(fresh);
+            free(fc.rgba), free(fc.depth);
+        }
+        illum_renderer_destroy(r);
+        free(c.rgba), free(c.depth);
+    }
+    illum_scene_destroy(empty);
+    illum_scene_destroy(sphere);
+    illum_scene_destroy(layer);
+    illum_scene_destroy(big);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(edge_cases),
@@ -745,6 +833,7 @@ int main(void) {
         cmocka_unit_test(stats_overdraw_shades_each_pixel_once),
         cmocka_unit_test(stats_lit_where_lit),
         cmocka_unit_test(stats_kernel_work_skipped),
+        cmocka_unit_test(empty_bands_across_frames),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
