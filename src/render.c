@@ -15,6 +15,8 @@
 #include "render_frame.h"
 
 #include <assert.h>
+
+_Static_assert(ILLUM_MAX_THREADS == POOL_MAX_WORKERS, "illum.h: the thread limit");
 #include <string.h>
 
 static illum_result geometry(illum_renderer *r) {
@@ -75,6 +77,11 @@ static void gather_stats(illum_renderer *r, double t_frame0, double t_work) {
         st->bands_empty += wk->bands_empty;
         xf += wk->t_xform, su += wk->t_setup, ra += wk->t_raster, re += wk->t_resolve;
         fi += wk->t_finish;
+        const double own = wk->t_xform + wk->t_setup + wk->t_raster + wk->t_resolve + wk->t_finish;
+        st->thread_ms[w] = (illum_thread_ms){.transform = wk->t_xform, .setup = wk->t_setup,
+                                             .raster = wk->t_raster, .resolve = wk->t_resolve,
+                                             .shade = wk->t_finish,
+                                             .idle = t_work > own ? t_work - own : 0.0};
     }
     /* Wall time of the stages, which run interleaved on the workers (setup
      * flushes whenever an arena fills; the last flush rasterises, resolves

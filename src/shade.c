@@ -64,27 +64,10 @@ static inline run_vf lerp_v(const run_vf l[3], const float a[3][3], int c) {
     return l[0] * a[0][c] + l[1] * a[1][c] + l[2] * a[2][c];
 }
 
-/* One lane of phong_lanes, the one-pixel way (interp.h): the same bits. */
-static void phong_lane(const attr_phong *a, const float (*tv)[3], const int64_t e[3], light_batch *b,
-                       int i) {
-    float l[3], n[3], p[3];
-    interp_weights(e, a->inv_w, l);
-    interp3(l, a->nrm, n);
-    interp3(l, a->pos, p);
-    b->nx[i] = n[0], b->ny[i] = n[1], b->nz[i] = n[2];
-    b->px[i] = p[0], b->py[i] = p[1], b->pz[i] = p[2];
-    if (tv) {
-        float t[3];
-        interp3(l, tv, t);
-        for (int c = 0; c < 3; c++) b->ka[c][i] *= t[c], b->kd[c][i] *= t[c];
-    }
-}
-
 /* Interpolates the k pixels of a run from edge functions e (stepping de)
  * into lanes [i0, i0 + k) of the queue's batch (light_queue_lanes):
  * normal, position, and the tint multiplied into k_a and k_d; the view
- * depth −p_z into z (unless NULL). Whole vectors, then the tail lane by
- * lane. */
+ * depth −p_z into z (unless NULL). */
 static void phong_lanes(const attr_phong *a, bool tints, const int64_t e[3], const int64_t de[3],
                         light_batch *b, int i0, int k, float *z) {
     const float(*tv)[3] = tints ? (const float(*)[3])attr_tints((void *)a) : NULL;
@@ -96,31 +79,30 @@ static void phong_lanes(const attr_phong *a, bool tints, const int64_t e[3], con
             ev[c][j] = (double)e[c] + (double)j * (double)de[c];
             step[c][j] = (double)RUN_LANES * (double)de[c];
         }
-    int i = 0;
-    for (; i + RUN_LANES <= k; i += RUN_LANES) {
-        run_vf w[3], l[3];
+    for (int i = 0; i < k; i += RUN_LANES) {
+        run_vf w[3], l[3], v[9];
         for (int c = 0; c < 3; c++) w[c] = __builtin_convertvector(ev[c], run_vf) * a->inv_w[c];
         run_vf inv = 1.0f / (w[0] + w[1] + w[2]);
         for (int c = 0; c < 3; c++) l[c] = w[c] * inv, ev[c] += step[c];
         for (int c = 0; c < 3; c++) {
-            run_vf nc = lerp_v(l, a->nrm, c), pc = lerp_v(l, a->pos, c);
-            memcpy(nv[c] + i, &nc, sizeof nc);
-            memcpy(pv[c] + i, &pc, sizeof pc);
-            if (tv) {
-                run_vf tc = lerp_v(l, tv, c), ka, kd;
-                memcpy(&ka, b->ka[c] + i0 + i, sizeof ka);
-                memcpy(&kd, b->kd[c] + i0 + i, sizeof kd);
-                ka *= tc, kd *= tc;
-                memcpy(b->ka[c] + i0 + i, &ka, sizeof ka);
-                memcpy(b->kd[c] + i0 + i, &kd, sizeof kd);
-            }
+            v[c] = lerp_v(l, a->nrm, c), v[3 + c] = lerp_v(l, a->pos, c);
+            if (tv) v[6 + c] = lerp_v(l, tv, c);
+        }
+        /* the last vector may be partial: its lanes past k are not stored */
+        const size_t bytes = sizeof(float) * (size_t)(k - i < RUN_LANES ? k - i : RUN_LANES);
+        for (int c = 0; c < 3; c++) {
+            memcpy(nv[c] + i, &v[c], bytes);
+            memcpy(pv[c] + i, &v[3 + c], bytes);
+            if (!tv) continue;
+            run_vf ka = {0}, kd = {0};
+            memcpy(&ka, b->ka[c] + i0 + i, bytes);
+            memcpy(&kd, b->kd[c] + i0 + i, bytes);
+            ka *= v[6 + c], kd *= v[6 + c];
+            memcpy(b->ka[c] + i0 + i, &ka, bytes);
+            memcpy(b->kd[c] + i0 + i, &kd, bytes);
         }
     }
-    for (; i < k; i++) {
-        const int64_t ei[3] = {e[0] + i * de[0], e[1] + i * de[1], e[2] + i * de[2]};
-        phong_lane(a, tv, ei, b, i0 + i);
-    }
-    for (i = 0; i < k; i++) {
+    for (int i = 0; i < k; i++) {
         /* a normal without length: the record's plane normal (rare) */
         const double x = nv[0][i], y = nv[1][i], zz = nv[2][i];
         if (!usable_normal(x * x + y * y + zz * zz)) {

@@ -398,6 +398,12 @@ illum_result illum_renderer_reserve(illum_renderer *renderer, const illum_scene 
 /* The last frame (rgba and depth NULL with a band callback). */
 void illum_renderer_image(const illum_renderer *renderer, illum_image *image);
 
+#define ILLUM_MAX_THREADS 32
+
+typedef struct illum_thread_ms {
+    double transform, setup, raster, resolve, shade, idle;
+} illum_thread_ms;
+
 /* What the last frame did: counts, what each skip removed, and the
  * wall-clock milliseconds of each stage (stages that run interleaved on
  * the workers are split by the time the workers spent in each). Every
@@ -441,7 +447,15 @@ typedef struct illum_stats {
     int threads;
     illum_isa isa;                /* the kernel's instruction set */
     const char *kernel;           /* the kernel variant (static string) */
+    /* The stages' wall time: resolve includes the lighting of visible
+     * pixels (Phong) and shade is the finish (background, SSAA, the band
+     * callback). */
     double transform_ms, setup_ms, raster_ms, resolve_ms, shade_ms, total_ms;
+    /* Each worker thread's part (threads of them): milliseconds in each
+     * stage and idle — waiting for work, for the other workers at the end
+     * of a pass, or for the caller between passes — adding up, for every
+     * thread, to the frame's wall time after the lights are set up. */
+    illum_thread_ms thread_ms[ILLUM_MAX_THREADS];
 } illum_stats;
 
 void illum_renderer_stats(const illum_renderer *renderer, illum_stats *stats);

@@ -29,7 +29,8 @@ static const char USAGE[] =
     "triangles, triangles_front, fragments, pixels_covered, pixels_shaded,\n"
     "vertices_lit, triangles_lit, kernel_batches, batches_specular,\n"
     "batches_spot, batches_emissive, mtri_per_s, mfrag_per_s, the median time\n"
-    "of each stage (stage_ms), the skips (skipped; specular, spot and\n"
+    "of each stage (stage_ms) and of each thread in each stage, with its\n"
+    "idle time (thread_ms), the skips (skipped; specular, spot and\n"
     "emission in kernel batches), isa, kernel, threads and peak_rss_mb.\n";
 
 static int cmp_double(const void *a, const void *b) {
@@ -84,8 +85,10 @@ int cli_bench(int argc, char **argv) {
     illum_result res = illum_renderer_create(&desc, &r);
     illum_renderer_desc_defaults(&desc);
     double *ms = malloc(sizeof(double) * (size_t)frames);
-    double *stage[5];
+    double *stage[5], *per_thread[ILLUM_MAX_THREADS][6];
     for (int s = 0; s < 5; s++) stage[s] = malloc(sizeof(double) * (size_t)frames);
+    for (int t = 0; t < desc.threads; t++)
+        for (int s = 0; s < 6; s++) per_thread[t][s] = malloc(sizeof(double) * (size_t)frames);
     double first_ms = 0.0;
     illum_stats st = {0};
     for (long f = 0; res == ILLUM_OK && f < warmup + frames; f++) {
@@ -99,6 +102,11 @@ int cli_bench(int argc, char **argv) {
             ms[k] = t;
             const double s5[5] = {st.transform_ms, st.setup_ms, st.raster_ms, st.resolve_ms, st.shade_ms};
             for (int s = 0; s < 5; s++) stage[s][k] = s5[s];
+            for (int w = 0; w < desc.threads; w++) {
+                const illum_thread_ms *tm = &st.thread_ms[w];
+                const double s6[6] = {tm->transform, tm->setup, tm->raster, tm->resolve, tm->shade, tm->idle};
+                for (int s = 0; s < 6; s++) per_thread[w][s][k] = s6[s];
+            }
         }
         if (frames + warmup >= 20) fprintf(stderr, "\rillum bench: %s frame %ld/%ld", name, f + 1, warmup + frames);
     }
@@ -137,6 +145,14 @@ int cli_bench(int argc, char **argv) {
         printf("\"stage_ms\":{\"transform\":%.3f,\"setup\":%.3f,\"raster\":%.3f,\"resolve\":%.3f,"
                "\"shade\":%.3f},",
                smed[0], smed[1], smed[2], smed[3], smed[4]);
+        printf("\"thread_ms\":[");
+        for (int t = 0; t < desc.threads; t++) {
+            double m6[6];
+            for (int s = 0; s < 6; s++) m6[s] = median(per_thread[t][s], (int)frames);
+            printf("%s{\"transform\":%.3f,\"setup\":%.3f,\"raster\":%.3f,\"resolve\":%.3f,"
+                   "\"shade\":%.3f,\"idle\":%.3f}", t ? "," : "", m6[0], m6[1], m6[2], m6[3], m6[4], m6[5]);
+        }
+        printf("],");
         printf("\"skipped\":{\"instances\":%llu,\"instance_triangles\":%llu,\"outside\":%llu,\"back\":%llu,"
                "\"empty\":%llu,\"nonfinite\":%llu,\"clipped\":%llu,\"bands_empty\":%llu,\"bands\":%llu,"
                "\"specular\":%llu,\"spot\":%llu,\"emission\":%llu},"
@@ -156,6 +172,8 @@ int cli_bench(int argc, char **argv) {
     }
     free(ms);
     for (int s = 0; s < 5; s++) free(stage[s]);
+    for (int t = 0; t < desc.threads; t++)
+        for (int s = 0; s < 6; s++) free(per_thread[t][s]);
     illum_renderer_destroy(r);
     illum_scene_destroy(scene);
     return status;
