@@ -108,7 +108,7 @@ static void begin(illum_renderer *r, const illum_scene *scene) {
         wk->setup = (setup_stats){0};
         wk->fragments = wk->covered = wk->bands_empty = 0;
         wk->lit = wk->vertices_lit = wk->triangles_lit = 0;
-        wk->t_xform = wk->t_setup = wk->t_raster = wk->t_resolve = 0.0;
+        wk->t_xform = wk->t_setup = wk->t_raster = wk->t_resolve = wk->t_finish = 0.0;
         wk->error = ILLUM_OK;
     }
     render_drop_records(r);

@@ -746,7 +746,7 @@ static void collect_band(void *user, const illum_image *band, int y0, int y1) {
 }
 
 static void *refusing_alloc(void *user, size_t size) {
-    return *(bool *)user ? NULL : malloc(size);
+    return *(bool *)user ? NULL : aligned_alloc(64, (size + 63) / 64 * 64); /* illum.h: 64 */
 }
 
 static void refusing_free(void *user, void *ptr) {
@@ -819,6 +819,33 @@ static void empty_bands_across_frames(void **state) {
     illum_scene_destroy(big);
 }
 
+/* Each thread's stage times and idle time add up to the same wall time,
+ * and the work shows where it was done. */
+static void thread_times_add_up(void **state) {
+    (void)state;
+    illum_scene *s;
+    assert_int_equal(illum_scene_generate("spheres-8", NULL, &s), ILLUM_OK);
+    illum_stats st;
+    stats_of(s, &(illum_renderer_desc){.width = W, .height = H, .threads = 2}, 0, &st);
+    double total[2], resolve = 0.0;
+    for (int w = 0; w < 2; w++) {
+        const illum_thread_ms *t = &st.thread_ms[w];
+        const double parts[6] = {t->transform, t->setup, t->raster, t->resolve, t->shade, t->idle};
+        total[w] = 0.0;
+        for (int k = 0; k < 6; k++) {
+            assert_true(parts[k] >= 0.0);
+            total[w] += parts[k];
+        }
+        resolve += t->resolve;
+    }
+    assert_true(total[0] > 0.0);
+    assert_true(fabs(total[0] - total[1]) <= 1e-9 * total[0] + 1e-9);
+    assert_true(total[0] <= st.total_ms);
+    assert_true(resolve > 0.0);
+    for (int w = 2; w < ILLUM_MAX_THREADS; w++) assert_true(st.thread_ms[w].idle == 0.0);
+    illum_scene_destroy(s);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(edge_cases),
@@ -834,6 +861,7 @@ int main(void) {
         cmocka_unit_test(stats_lit_where_lit),
         cmocka_unit_test(stats_kernel_work_skipped),
         cmocka_unit_test(empty_bands_across_frames),
+        cmocka_unit_test(thread_times_add_up),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
