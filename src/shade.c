@@ -64,21 +64,36 @@ static inline run_vf lerp_v(const run_vf l[3], const float a[3][3], int c) {
     return l[0] * a[0][c] + l[1] * a[1][c] + l[2] * a[2][c];
 }
 
-/* Interpolates the k pixels of a run from edge functions e (stepping de)
- * into lanes [i0, i0 + k) of the queue's batch (light_queue_lanes):
- * normal, position, and the tint multiplied into k_a and k_d; the view
- * depth −p_z into z (unless NULL). */
-static void phong_lanes(const attr_phong *a, bool tints, const int64_t e[3], const int64_t de[3],
-                        light_batch *b, int i0, int k, float *z) {
-    const float(*tv)[3] = tints ? (const float(*)[3])attr_tints((void *)a) : NULL;
+/* One lane of phong_lanes the one-pixel way (interp.h), with the same bits:
+ * cheaper for the runs of one or two pixels that small records make. */
+static void phong_lane(const attr_phong *a, const float (*tv)[3], const int64_t e[3], light_batch *b,
+                       int i) {
+    float l[3], n[3], p[3];
+    interp_weights(e, a->inv_w, l);
+    interp3(l, a->nrm, n);
+    interp3(l, a->pos, p);
+    b->nx[i] = n[0], b->ny[i] = n[1], b->nz[i] = n[2];
+    b->px[i] = p[0], b->py[i] = p[1], b->pz[i] = p[2];
+    if (tv) {
+        float t[3];
+        interp3(l, tv, t);
+        for (int c = 0; c < 3; c++) b->ka[c][i] *= t[c], b->kd[c][i] *= t[c];
+    }
+}
+
+/* phong_lanes' k pixels RUN_LANES at a time, the last vector perhaps partial
+ * (its lanes past k are not stored). */
+static void phong_vectors(const attr_phong *a, const float (*tv)[3], const int64_t e[3],
+                          const int64_t de[3], light_batch *b, int i0, int k) {
     float *const nv[3] = {b->nx + i0, b->ny + i0, b->nz + i0};
     float *const pv[3] = {b->px + i0, b->py + i0, b->pz + i0};
+    const run_vd lane = {0, 1, 2, 3};
+    _Static_assert(RUN_LANES == 4, "lane holds RUN_LANES indices");
     run_vd ev[3], step[3];
-    for (int c = 0; c < 3; c++)
-        for (int j = 0; j < RUN_LANES; j++) {
-            ev[c][j] = (double)e[c] + (double)j * (double)de[c];
-            step[c][j] = (double)RUN_LANES * (double)de[c];
-        }
+    for (int c = 0; c < 3; c++) {
+        ev[c] = (double)e[c] + lane * (double)de[c];
+        step[c] = (run_vd){0} + (double)RUN_LANES * (double)de[c];
+    }
     for (int i = 0; i < k; i += RUN_LANES) {
         run_vf w[3], l[3], v[9];
         for (int c = 0; c < 3; c++) w[c] = __builtin_convertvector(ev[c], run_vf) * a->inv_w[c];
@@ -88,29 +103,39 @@ static void phong_lanes(const attr_phong *a, bool tints, const int64_t e[3], con
             v[c] = lerp_v(l, a->nrm, c), v[3 + c] = lerp_v(l, a->pos, c);
             if (tv) v[6 + c] = lerp_v(l, tv, c);
         }
-        /* the last vector may be partial: its lanes past k are not stored */
-        const size_t bytes = sizeof(float) * (size_t)(k - i < RUN_LANES ? k - i : RUN_LANES);
-        for (int c = 0; c < 3; c++) {
-            memcpy(nv[c] + i, &v[c], bytes);
-            memcpy(pv[c] + i, &v[3 + c], bytes);
-            if (!tv) continue;
-            run_vf ka = {0}, kd = {0};
-            memcpy(&ka, b->ka[c] + i0 + i, bytes);
-            memcpy(&kd, b->kd[c] + i0 + i, bytes);
-            ka *= v[6 + c], kd *= v[6 + c];
-            memcpy(b->ka[c] + i0 + i, &ka, bytes);
-            memcpy(b->kd[c] + i0 + i, &kd, bytes);
+        const int m = k - i < RUN_LANES ? k - i : RUN_LANES;
+        for (int c = 0; c < 3; c++)
+            for (int j = 0; j < m; j++) {
+                nv[c][i + j] = v[c][j], pv[c][i + j] = v[3 + c][j];
+                if (tv) b->ka[c][i0 + i + j] *= v[6 + c][j], b->kd[c][i0 + i + j] *= v[6 + c][j];
+            }
+    }
+}
+
+/* Interpolates the k pixels of a run from edge functions e (stepping de)
+ * into lanes [i0, i0 + k) of the queue's batch (light_queue_lanes):
+ * normal, position, and the tint multiplied into k_a and k_d; the view
+ * depth −p_z into z (unless NULL). */
+static void phong_lanes(const attr_phong *a, bool tints, const int64_t e[3], const int64_t de[3],
+                        light_batch *b, int i0, int k, float *z) {
+    const float(*tv)[3] = tints ? (const float(*)[3])attr_tints((void *)a) : NULL;
+    if (k >= RUN_LANES / 2) {
+        phong_vectors(a, tv, e, de, b, i0, k);
+    } else {
+        for (int i = 0; i < k; i++) {
+            const int64_t ei[3] = {e[0] + i * de[0], e[1] + i * de[1], e[2] + i * de[2]};
+            phong_lane(a, tv, ei, b, i0 + i);
         }
     }
-    for (int i = 0; i < k; i++) {
+    for (int i = i0; i < i0 + k; i++) {
         /* a normal without length: the record's plane normal (rare) */
-        const double x = nv[0][i], y = nv[1][i], zz = nv[2][i];
+        const double x = b->nx[i], y = b->ny[i], zz = b->nz[i];
         if (!usable_normal(x * x + y * y + zz * zz)) {
             double nd[3];
             record_normal(a, nd);
-            for (int c = 0; c < 3; c++) nv[c][i] = (float)nd[c];
+            b->nx[i] = (float)nd[0], b->ny[i] = (float)nd[1], b->nz[i] = (float)nd[2];
         }
-        if (z) z[i] = -pv[2][i];
+        if (z) z[i - i0] = -b->pz[i];
     }
 }
 
