@@ -366,13 +366,17 @@ modes-board: all
 
 # ---- Benchmarks -------------------------------------------------------------
 
-.PHONY: bench bench-quick bench-peer print-cflags
+.PHONY: bench bench-quick bench-fit bench-peer print-cflags
 # The throughput report of BENCH.md: build/bench/throughput.{jsonl,md}.
 bench: all
 	python3 bench/throughput.py report
 
 bench-quick: all
 	python3 bench/throughput.py report --quick
+
+# ms = a · triangles + b · covered pixels + c over the last report's rows: build/bench/fit.md.
+bench-fit:
+	python3 bench/throughput.py fit
 
 # illum and the llvmpipe peer in turn (A B, 3 pairs a row): build/bench/peer.{jsonl,md}.
 PEER_PACKAGES = libegl-dev libgl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri libstb-dev util-linux

@@ -6,6 +6,14 @@ llvmpipe peer. Standard library only.
                                          mode x specular model x 1 and 2 threads
   bench/throughput.py peer [--quick]     illum and glpeer in turn, A B A B, the
                                          median of the pairs' ratios per row
+  bench/throughput.py fit                a, b, c of ms = a·triangles + b·covered
+                                         pixels + c, least squares over the
+                                         report's rows (per mode and threads)
+
+Besides the BENCH.md scenes, both take an empty scene (the fixed cost of a
+frame) and the real models of ../shared/scenes/ext (ILLUM_EXT_SCENES to
+look elsewhere) that render a frame in under a second; a missing model
+folder is said on stderr and in the table, never silently.
 
 Both write JSON lines and a Markdown table under build/bench/ and print the
 table. One-thread rows of every renderer run pinned with `taskset -c 0`.
@@ -29,6 +37,8 @@ PEER_SRC = os.path.join(ROOT, "..", "shared", "peers", "gl")
 PEER = os.path.join(BUILD, "peer", "glpeer")
 
 SCENES = ["spheres-16", "spheres-64", "spheres-256", "overdraw-8", "overdraw-1"]
+EXT = os.environ.get("ILLUM_EXT_SCENES", os.path.join(ROOT, "..", "shared", "scenes", "ext"))
+MODEL_LIMIT_MS = 1000.0  # a model is benchmarked when one frame takes less
 MODES = ["flat", "gouraud", "phong"]
 SPECS = ["phong", "blinn"]
 
@@ -76,6 +86,44 @@ def peer_row(gltf, mode, spec, threads, frames, warmup, size):
     return row
 
 
+def empty_scene():
+    """A glTF with no meshes: the fixed cost of a frame."""
+    path = os.path.join(OUT, "scenes", "empty.gltf")
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with open(path, "w") as f:
+        json.dump({"asset": {"version": "2.0"}, "scenes": [{"nodes": []}], "scene": 0}, f)
+    return path
+
+
+def models():
+    """(name, path) of the real models that render in under MODEL_LIMIT_MS,
+    and a note on what was left out."""
+    index = os.path.join(EXT, "index.json")
+    if not os.path.exists(index):
+        note = "real models: none (%s is absent)" % EXT
+        log(note)
+        return [], note
+    found, slow = [], []
+    for m in json.load(open(index)):
+        path = os.path.join(EXT, m["file"])
+        row = illum_row(path, "phong", "phong", 2, 1, 0, "1920x1080")
+        if row["median_ms"] < MODEL_LIMIT_MS:
+            found.append((m["name"], path))
+        else:
+            slow.append(m["name"])
+    note = "real models from %s%s" % (os.path.relpath(EXT, ROOT),
+                                       "; left out (over %.0f ms a frame): %s" % (MODEL_LIMIT_MS, ", ".join(slow))
+                                       if slow else "")
+    log(note)
+    return found, note
+
+
+def all_scenes(generated):
+    """(name, path or generated name) of every scene a report runs, and a note."""
+    found, note = models()
+    return [(s, s) for s in generated] + [("empty", empty_scene())] + found, note
+
+
 def machine():
     cpu = "?"
     try:
@@ -111,14 +159,18 @@ def report(args):
     specs = ["phong"] if args.quick else SPECS
     frames, warmup = (5, 1) if args.quick else (10, 2)
     rows = []
-    combos = [(s, m, p, t) for s in scenes for m in MODES for p in specs for t in (1, 2)]
-    for k, (s, m, p, t) in enumerate(combos):
-        log("[%d/%d] %s %s %s %d thread(s)" % (k + 1, len(combos), s, m, p, t))
-        rows.append(illum_row(s, m, p, t, frames, warmup, args.size))
+    named, note = all_scenes(scenes)
+    combos = [(n, s, m, p, t) for n, s in named for m in MODES for p in specs for t in (1, 2)]
+    for k, (n, s, m, p, t) in enumerate(combos):
+        log("[%d/%d] %s %s %s %d thread(s)" % (k + 1, len(combos), n, m, p, t))
+        row = illum_row(s, m, p, t, frames, warmup, args.size)
+        row["scene"] = n
+        rows.append(row)
     info = machine()
     lines = ["# illum throughput (%s x %d, %d frames after %d warm-up, medians)" %
              (args.size, 1, frames, warmup), "",
-             "Machine: %s, %s CPUs; %s; %s" % (info["cpu"], info["cpus"], info["cflags"], info["date"]),
+             "Machine: %s, %s CPUs; %s; %s. Scenes: BENCH.md, an empty one, %s." %
+             (info["cpu"], info["cpus"], info["cflags"], info["date"], note),
              "", "| scene | mode | spec | threads | median ms | min-max ms | transform | setup | raster"
              " | resolve | shade | Mtri/s | Mfrag/s | triangles | front | fragments | shaded | peak MiB | isa |",
              "|---|---|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|"]
@@ -162,9 +214,10 @@ def peer(args):
         if not os.path.exists(path):
             run([ILLUM, "gen", s, path])
     rows = []
-    combos = [(s, m, t) for s in scenes for m in MODES for t in (1, 2)]
-    for k, (s, m, t) in enumerate(combos):
-        gltf = os.path.join(gdir, s + ".gltf")
+    named, note = all_scenes([])
+    named = [(s, os.path.join(gdir, s + ".gltf")) for s in scenes] + named
+    combos = [(s, g, m, t) for s, g in named for m in MODES for t in (1, 2)]
+    for k, (s, gltf, m, t) in enumerate(combos):
         pairs = []
         for rep in range(args.repeats):
             log("[%d/%d] %s %s %d thread(s), pair %d" % (k + 1, len(combos), s, m, t, rep + 1))
@@ -184,8 +237,8 @@ def peer(args):
     lines = ["# illum against llvmpipe (%s, phong specular, %d pairs A B per row, %d frames after %d warm-up)" %
              (args.size, args.repeats, frames, warmup), "",
              "Machine: %s, %s CPUs; %s; %s. Ratio = llvmpipe ms / illum ms, the median of the pairs' ratios; "
-             "one-thread rows pinned with taskset -c 0; LP_NUM_THREADS = illum's threads." %
-             (info["cpu"], info["cpus"], info["cflags"], info["date"]), "",
+             "one-thread rows pinned with taskset -c 0; LP_NUM_THREADS = illum's threads. Scenes: BENCH.md, "
+             "an empty one, %s." % (info["cpu"], info["cpus"], info["cflags"], info["date"], note), "",
              "| scene | mode | threads | illum ms | llvmpipe ms | ratio | ratios | fragments illum / llvmpipe | peak MiB illum / llvmpipe |",
              "|---|---|---:|---:|---:|---:|---|---|---|"]
     for r in rows:
@@ -197,9 +250,53 @@ def peer(args):
     return 0
 
 
+def solve3(m, v):
+    """x with m x = v for a 3 x 3 m (Gaussian elimination, partial pivoting)."""
+    a = [row[:] + [v[i]] for i, row in enumerate(m)]
+    for c in range(3):
+        p = max(range(c, 3), key=lambda r: abs(a[r][c]))
+        a[c], a[p] = a[p], a[c]
+        for r in range(3):
+            if r != c and a[c][c] != 0:
+                f = a[r][c] / a[c][c]
+                a[r] = [x - f * y for x, y in zip(a[r], a[c])]
+    return [a[i][3] / a[i][i] if a[i][i] else 0.0 for i in range(3)]
+
+
+def fit(args):
+    """ms ≈ a · triangles + b · covered pixels + c, per mode and thread count,
+    over the rows of the last report (Phong specular)."""
+    path = os.path.join(OUT, "throughput.jsonl")
+    if not os.path.exists(path):
+        log("%s is missing: run make bench first" % path)
+        return 1
+    rows = [json.loads(l) for l in open(path) if l.strip()]
+    lines = ["# Frame time against the work (from %s)" % os.path.relpath(path, ROOT), "",
+             "ms = a · triangles + b · covered pixels + c, least squares over every scene of the report "
+             "(Phong specular); a in ns a triangle, b in ns a covered pixel, c in ms.", "",
+             "| mode | threads | a ns/triangle | b ns/pixel | c ms | scenes | worst residual |",
+             "|---|---:|---:|---:|---:|---:|---|"]
+    for m in MODES:
+        for t in (1, 2):
+            pts = [(r["triangles"], r["pixels_covered"], r["median_ms"], r["scene"]) for r in rows
+                   if r["mode"] == m and r["threads"] == t and r["spec"] == "phong"]
+            if len(pts) < 3:
+                continue
+            xs = [(p[0], p[1], 1.0) for p in pts]
+            ata = [[sum(x[i] * x[j] for x in xs) for j in range(3)] for i in range(3)]
+            atb = [sum(x[i] * p[2] for x, p in zip(xs, pts)) for i in range(3)]
+            a, b, c = solve3(ata, atb)
+            res = [(p[2] - (a * p[0] + b * p[1] + c), p[3]) for p in pts]
+            worst = max(res, key=lambda r: abs(r[0]))
+            lines.append("| %s | %d | %.2f | %.2f | %.2f | %d | %+.1f ms (%s) |" %
+                         (m, t, a * 1e6, b * 1e6, c, len(pts), worst[0], worst[1]))
+    write("fit", [], "\n".join(lines) + "\n")
+    return 0
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("what", choices=["report", "peer"])
+    ap.add_argument("what", choices=["report", "peer", "fit"])
     ap.add_argument("--quick", action="store_true", help="fewer scenes and frames")
     ap.add_argument("--size", default="1920x1080")
     ap.add_argument("--repeats", type=int, default=3, help="A B pairs per row (peer)")
@@ -207,7 +304,7 @@ def main():
     if not os.path.exists(ILLUM):
         log("build/illum is missing: run make first")
         return 1
-    return report(args) or 0 if args.what == "report" else peer(args)
+    return {"report": report, "peer": peer, "fit": fit}[args.what](args) or 0
 
 
 if __name__ == "__main__":
