@@ -1,6 +1,10 @@
 /*
- * pool — worker threads (see pool.h): a generation counter under a mutex
- * starts a job, a count of finished workers ends it.
+ * pool — worker threads (see pool.h): a generation counter starts a job, a
+ * count of finished workers ends it. Both sides spin for up to SPIN_NS on
+ * the counter before they sleep on a condition variable: a frame is a few
+ * hundred short passes (a mesh's vertices, its chunks, the bands), and a
+ * thread woken through the kernel for each arrived tens of microseconds
+ * late to every one of them.
  *
  * Every job runs with subnormals flushed (x86: MXCSR FTZ and DAZ; aarch64:
  * FPCR.FZ), on the threads for their whole life and on the caller (worker
@@ -57,7 +61,39 @@ static bool flush_wanted(void) {
 
 #if ILLUM_THREADS
 #include <pthread.h>
+#include <stdatomic.h>
+#include <time.h>
 #include <unistd.h>
+
+#define SPIN_NS 200000 /* 0.2 ms: the gaps between a frame's passes */
+
+static int64_t now_ns(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+static inline void cpu_relax(void) {
+#if defined(__x86_64__) || defined(__i386__)
+    _mm_pause();
+#elif defined(__aarch64__)
+    __asm__ volatile("yield");
+#endif
+}
+
+/* Spins until (*v == x) == equal (true) or SPIN_NS passed (false). */
+static bool spin(const atomic_uint *v, unsigned x, bool equal) {
+    int64_t end = 0;
+    for (unsigned k = 0;; k++) {
+        if ((atomic_load_explicit(v, memory_order_acquire) == x) == equal) return true;
+        cpu_relax();
+        if ((k & 63) == 63) {
+            int64_t t = now_ns();
+            if (!end) end = t + SPIN_NS;
+            else if (t > end) return false;
+        }
+    }
+}
 #endif
 
 struct pool {
@@ -67,8 +103,8 @@ struct pool {
     pthread_t threads[POOL_MAX_WORKERS];
     pthread_mutex_t lock;
     pthread_cond_t start, done;
-    unsigned generation;
-    int finished;
+    atomic_uint generation; /* the job's; bumped under lock */
+    atomic_uint finished;   /* workers 1 … n − 1 done with it */
     bool quit;
     pool_job job;
     void *arg;
@@ -90,19 +126,22 @@ static void *worker_main(void *varg) {
     unsigned seen = 0;
     if (p->ftz) fp_flush_enter(); /* for the thread's life */
     for (;;) {
-        pthread_mutex_lock(&p->lock);
-        while (p->generation == seen && !p->quit) pthread_cond_wait(&p->start, &p->lock);
-        if (p->quit) {
+        if (!spin(&p->generation, seen, false)) {
+            pthread_mutex_lock(&p->lock);
+            while (atomic_load(&p->generation) == seen && !p->quit)
+                pthread_cond_wait(&p->start, &p->lock);
             pthread_mutex_unlock(&p->lock);
-            return NULL;
         }
-        seen = p->generation;
+        pthread_mutex_lock(&p->lock); /* quit, job and arg: written under it */
+        bool quit = p->quit;
+        seen = atomic_load(&p->generation);
         pool_job job = p->job;
         void *arg = p->arg;
         pthread_mutex_unlock(&p->lock);
+        if (quit) return NULL;
         job(arg, wa->id);
         pthread_mutex_lock(&p->lock);
-        if (++p->finished == p->n - 1) pthread_cond_signal(&p->done);
+        if (atomic_fetch_add(&p->finished, 1) + 1 == (unsigned)p->n - 1) pthread_cond_signal(&p->done);
         pthread_mutex_unlock(&p->lock);
     }
 }
@@ -157,8 +196,8 @@ void pool_run(pool *p, pool_job job, void *arg) {
         pthread_mutex_lock(&p->lock);
         p->job = job;
         p->arg = arg;
-        p->finished = 0;
-        p->generation++;
+        atomic_store(&p->finished, 0);
+        atomic_fetch_add_explicit(&p->generation, 1, memory_order_release);
         pthread_cond_broadcast(&p->start);
         pthread_mutex_unlock(&p->lock);
     }
@@ -166,9 +205,12 @@ void pool_run(pool *p, pool_job job, void *arg) {
     job(arg, 0);
     if (p->ftz) fp_flush_leave(mode);
     if (p->n > 1) {
-        pthread_mutex_lock(&p->lock);
-        while (p->finished < p->n - 1) pthread_cond_wait(&p->done, &p->lock);
-        pthread_mutex_unlock(&p->lock);
+        const unsigned all = (unsigned)p->n - 1;
+        if (!spin(&p->finished, all, true)) {
+            pthread_mutex_lock(&p->lock);
+            while (atomic_load(&p->finished) != all) pthread_cond_wait(&p->done, &p->lock);
+            pthread_mutex_unlock(&p->lock);
+        }
     }
 }
 #else
