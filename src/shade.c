@@ -59,6 +59,7 @@ static void resolve_phong_ref(const shade_ctx *ctx, const attr_phong *a, const i
 #define RUN_LANES 4
 typedef float run_vf __attribute__((vector_size(4 * RUN_LANES)));
 typedef double run_vd __attribute__((vector_size(8 * RUN_LANES)));
+typedef int32_t run_vi __attribute__((vector_size(4 * RUN_LANES)));
 
 static inline run_vf lerp_v(const run_vf l[3], const float a[3][3], int c) {
     return l[0] * a[0][c] + l[1] * a[1][c] + l[2] * a[2][c];
@@ -82,9 +83,14 @@ static void phong_lane(const attr_phong *a, const float (*tv)[3], const int64_t 
 }
 
 /* phong_lanes' k pixels RUN_LANES at a time, the last vector perhaps partial
- * (its lanes past k are not stored). */
-static void phong_vectors(const attr_phong *a, const float (*tv)[3], const int64_t e[3],
-                          const int64_t de[3], light_batch *b, int i0, int k) {
+ * (its lanes past k are not stored), the view depth −p_z into z (unless
+ * NULL). Returns false when some normal may have no length: a float
+ * N · N in [1e-20, 1e30] makes usable_normal's double sum ≥ 1e-24 and
+ * finite (float rounds it by far less than the margin, and a component
+ * that underflowed only lowers it), so only lanes outside need the exact
+ * test. */
+static bool phong_vectors(const attr_phong *a, const float (*tv)[3], const int64_t e[3],
+                          const int64_t de[3], light_batch *b, int i0, int k, float *z) {
     float *const nv[3] = {b->nx + i0, b->ny + i0, b->nz + i0};
     float *const pv[3] = {b->px + i0, b->py + i0, b->pz + i0};
     const run_vd lane = {0, 1, 2, 3};
@@ -94,8 +100,9 @@ static void phong_vectors(const attr_phong *a, const float (*tv)[3], const int64
         ev[c] = (double)e[c] + lane * (double)de[c];
         step[c] = (run_vd){0} + (double)RUN_LANES * (double)de[c];
     }
+    run_vi sure = (run_vi){0} - 1;
     for (int i = 0; i < k; i += RUN_LANES) {
-        run_vf w[3], l[3], v[9];
+        run_vf w[3], l[3], v[10];
         for (int c = 0; c < 3; c++) w[c] = __builtin_convertvector(ev[c], run_vf) * a->inv_w[c];
         run_vf inv = 1.0f / (w[0] + w[1] + w[2]);
         for (int c = 0; c < 3; c++) l[c] = w[c] * inv, ev[c] += step[c];
@@ -103,13 +110,37 @@ static void phong_vectors(const attr_phong *a, const float (*tv)[3], const int64
             v[c] = lerp_v(l, a->nrm, c), v[3 + c] = lerp_v(l, a->pos, c);
             if (tv) v[6 + c] = lerp_v(l, tv, c);
         }
+        v[9] = -v[5];
+        const run_vf len2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
         const int m = k - i < RUN_LANES ? k - i : RUN_LANES;
-        for (int c = 0; c < 3; c++)
-            for (int j = 0; j < m; j++) {
+        if (m == RUN_LANES) {
+            sure &= (len2 >= 1e-20f) & (len2 <= 1e30f);
+            for (int c = 0; c < 3; c++) {
+                memcpy(nv[c] + i, &v[c], sizeof v[c]);
+                memcpy(pv[c] + i, &v[3 + c], sizeof v[c]);
+                if (!tv) continue;
+                run_vf ka, kd;
+                memcpy(&ka, b->ka[c] + i0 + i, sizeof ka);
+                memcpy(&kd, b->kd[c] + i0 + i, sizeof kd);
+                ka *= v[6 + c], kd *= v[6 + c];
+                memcpy(b->ka[c] + i0 + i, &ka, sizeof ka);
+                memcpy(b->kd[c] + i0 + i, &kd, sizeof kd);
+            }
+            if (z) memcpy(z + i, &v[9], sizeof v[9]);
+            continue;
+        }
+        for (int j = 0; j < m; j++) {
+            sure[0] &= len2[j] >= 1e-20f && len2[j] <= 1e30f ? -1 : 0;
+            for (int c = 0; c < 3; c++) {
                 nv[c][i + j] = v[c][j], pv[c][i + j] = v[3 + c][j];
                 if (tv) b->ka[c][i0 + i + j] *= v[6 + c][j], b->kd[c][i0 + i + j] *= v[6 + c][j];
             }
+            if (z) z[i + j] = v[9][j];
+        }
     }
+    bool all = true;
+    for (int j = 0; j < RUN_LANES; j++) all = all && sure[j];
+    return all;
 }
 
 /* Interpolates the k pixels of a run from edge functions e (stepping de)
@@ -119,12 +150,12 @@ static void phong_vectors(const attr_phong *a, const float (*tv)[3], const int64
 static void phong_lanes(const attr_phong *a, bool tints, const int64_t e[3], const int64_t de[3],
                         light_batch *b, int i0, int k, float *z) {
     const float(*tv)[3] = tints ? (const float(*)[3])attr_tints((void *)a) : NULL;
-    if (k >= RUN_LANES / 2) {
-        phong_vectors(a, tv, e, de, b, i0, k);
-    } else {
+    if (k >= RUN_LANES / 2 && phong_vectors(a, tv, e, de, b, i0, k, z)) return;
+    if (k < RUN_LANES / 2) {
         for (int i = 0; i < k; i++) {
             const int64_t ei[3] = {e[0] + i * de[0], e[1] + i * de[1], e[2] + i * de[2]};
             phong_lane(a, tv, ei, b, i0 + i);
+            if (z) z[i] = -b->pz[i0 + i];
         }
     }
     for (int i = i0; i < i0 + k; i++) {
@@ -135,7 +166,6 @@ static void phong_lanes(const attr_phong *a, bool tints, const int64_t e[3], con
             record_normal(a, nd);
             b->nx[i] = (float)nd[0], b->ny[i] = (float)nd[1], b->nz[i] = (float)nd[2];
         }
-        if (z) z[i - i0] = -b->pz[i];
     }
 }
 
