@@ -78,6 +78,7 @@ static uint64_t span_depth(const tri *t, uint32_t id, float base, int64_t x0, in
         span_vi lane;
         for (int k = 0; k < SPAN_LANES; k++) lane[k] = k * FIXED_ONE;
         const span_vi idv = (span_vi){0} + (int32_t)id;
+        span_vi count = {0}; /* − the passes, lane by lane */
         for (; x + SPAN_LANES <= x1; x += SPAN_LANES) {
             /* |x·256 + 128 − x0| < 2^24 (setup.h): exact in int32 and float */
             span_vi xi = (int32_t)(x * FIXED_ONE + FIXED_HALF - t->x[0]) + lane;
@@ -91,8 +92,9 @@ static uint64_t span_depth(const tri *t, uint32_t id, float base, int64_t x0, in
             span_vi ni = (idv & pass) | (oid & ~pass);
             memcpy(depth + x, &nd, sizeof nd);
             memcpy(ids + x, &ni, sizeof ni);
-            for (int k = 0; k < SPAN_LANES; k++) passed += (uint64_t)(pass[k] & 1);
+            count += pass;
         }
+        for (int k = 0; k < SPAN_LANES; k++) passed += (uint64_t)-(int64_t)count[k];
     }
     for (; x < x1; x++) passed += depth_test(depth_at(t, base, x), x, id, depth, ids);
     return passed;
