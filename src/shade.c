@@ -82,6 +82,25 @@ static void phong_lane(const attr_phong *a, const float (*tv)[3], const int64_t 
     }
 }
 
+/* The edge functions of a run's first RUN_LANES pixels, and their step to
+ * the next RUN_LANES, in double (exact: integers below 2^50). */
+static inline void edges_v(const int64_t e[3], const int64_t de[3], run_vd ev[3], run_vd step[3]) {
+    const run_vd lane = {0, 1, 2, 3};
+    _Static_assert(RUN_LANES == 4, "lane holds RUN_LANES indices");
+    for (int c = 0; c < 3; c++) {
+        ev[c] = (double)e[c] + lane * (double)de[c];
+        step[c] = (run_vd){0} + (double)RUN_LANES * (double)de[c];
+    }
+}
+
+/* interp_weights lane by lane; ev steps on. */
+static inline void weights_v(run_vd ev[3], const run_vd step[3], const float inv_w[3], run_vf l[3]) {
+    run_vf w[3];
+    for (int c = 0; c < 3; c++) w[c] = __builtin_convertvector(ev[c], run_vf) * inv_w[c];
+    run_vf inv = 1.0f / (w[0] + w[1] + w[2]);
+    for (int c = 0; c < 3; c++) l[c] = w[c] * inv, ev[c] += step[c];
+}
+
 /* phong_lanes' k pixels RUN_LANES at a time, the last vector perhaps partial
  * (its lanes past k are not stored), the view depth −p_z into z (unless
  * NULL). Returns false when some normal may have no length: a float
@@ -93,19 +112,12 @@ static bool phong_vectors(const attr_phong *a, const float (*tv)[3], const int64
                           const int64_t de[3], light_batch *b, int i0, int k, float *z) {
     float *const nv[3] = {b->nx + i0, b->ny + i0, b->nz + i0};
     float *const pv[3] = {b->px + i0, b->py + i0, b->pz + i0};
-    const run_vd lane = {0, 1, 2, 3};
-    _Static_assert(RUN_LANES == 4, "lane holds RUN_LANES indices");
     run_vd ev[3], step[3];
-    for (int c = 0; c < 3; c++) {
-        ev[c] = (double)e[c] + lane * (double)de[c];
-        step[c] = (run_vd){0} + (double)RUN_LANES * (double)de[c];
-    }
+    edges_v(e, de, ev, step);
     run_vi sure = (run_vi){0} - 1;
     for (int i = 0; i < k; i += RUN_LANES) {
-        run_vf w[3], l[3], v[10];
-        for (int c = 0; c < 3; c++) w[c] = __builtin_convertvector(ev[c], run_vf) * a->inv_w[c];
-        run_vf inv = 1.0f / (w[0] + w[1] + w[2]);
-        for (int c = 0; c < 3; c++) l[c] = w[c] * inv, ev[c] += step[c];
+        run_vf l[3], v[10];
+        weights_v(ev, step, a->inv_w, l);
         for (int c = 0; c < 3; c++) {
             v[c] = lerp_v(l, a->nrm, c), v[3 + c] = lerp_v(l, a->pos, c);
             if (tv) v[6 + c] = lerp_v(l, tv, c);
@@ -212,10 +224,35 @@ uint64_t shade_resolve_flat(const shade_ctx *ctx, light_queue *q, const void *a,
     return 0;
 }
 
+/* Gouraud: interp_colour and the Z of resolve_gouraud, RUN_LANES pixels a
+ * vector (runs of one pixel the one-pixel way). */
 uint64_t shade_resolve_gouraud(const shade_ctx *ctx, light_queue *q, const void *a,
                                const int64_t e[3], const int64_t de[3], int n, float *rgba, float *z) {
     (void)ctx, (void)q;
-    RUN(resolve_gouraud(a, e_, px, pz));
+    if (n < RUN_LANES / 2) {
+        RUN(resolve_gouraud(a, e_, px, pz));
+        return 0;
+    }
+    const attr_gouraud *g = a;
+    run_vd ev[3], step[3];
+    edges_v(e, de, ev, step);
+    for (int i = 0; i < n; i += RUN_LANES) {
+        run_vf l[3], rgb[3];
+        weights_v(ev, step, g->inv_w, l);
+        const run_vi pos[3] = {l[0] > 0.0f, l[1] > 0.0f, l[2] > 0.0f};
+        for (int c = 0; c < 3; c++) {
+            run_vf t[3];
+            for (int v = 0; v < 3; v++) t[v] = (run_vf)((run_vi)(l[v] * g->col[v][c]) & pos[v]);
+            rgb[c] = t[0] + t[1] + t[2];
+        }
+        const run_vf zv = l[0] * g->zv[0] + l[1] * g->zv[1] + l[2] * g->zv[2];
+        const int m = n - i < RUN_LANES ? n - i : RUN_LANES;
+        for (int j = 0; j < m; j++) {
+            float *px = rgba + 4 * (i + j);
+            px[0] = rgb[0][j], px[1] = rgb[1][j], px[2] = rgb[2][j], px[3] = 1.0f;
+            if (z) z[i + j] = zv[j];
+        }
+    }
     return 0;
 }
 
