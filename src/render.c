@@ -32,23 +32,9 @@ static illum_result geometry(illum_renderer *r) {
             r->stats.triangles_culled += m->triangle_count;
             continue;
         }
-        illum_result res;
-        if (render_small_mesh(&r->sz, m)) {
-            res = render_queue_chunk(r, (uint32_t)i, 0, m->triangle_count, true);
-        } else {
-            /* A big mesh: its chunks share one vertex pass, so set up what is
-             * queued first, then transform it on every worker. */
-            if ((res = render_setup_queued(r)) != ILLUM_OK) return res;
-            r->big_mesh = (uint32_t)i;
-            r->big_xm = xm;
-            render_big_vertices(r);
-            const uint32_t ct = r->sz.chunk_tris;
-            for (uint32_t t = 0; t < m->triangle_count && res == ILLUM_OK; t += ct) {
-                uint32_t end = m->triangle_count - t > ct ? t + ct : m->triangle_count;
-                res = render_queue_chunk(r, (uint32_t)i, t, end, false);
-            }
-            if (res == ILLUM_OK) res = render_setup_queued(r);
-        }
+        illum_result res = render_small_mesh(&r->sz, m)
+                               ? render_queue_chunk(r, (uint32_t)i, 0, m->triangle_count, true)
+                               : render_queue_big(r, (uint32_t)i, &xm);
         if (res != ILLUM_OK) return res;
     }
     return render_setup_queued(r);
@@ -113,6 +99,8 @@ static void begin(illum_renderer *r, const illum_scene *scene) {
     }
     render_drop_records(r);
     r->chunk_count = r->job_first = 0;
+    r->big_count = r->big_done = 0;
+    r->big_vertices = 0;
     r->scene = scene;
     memset(r->band_drawn, 0, sizeof r->band_drawn);
 }

@@ -38,6 +38,9 @@
 #define MAX_BANDS 128            /* bands are at least 16 rows, more on tall images */
 #define RESOLVE_BY_RECORD 256    /* box size (pixels) up to which a record resolves itself */
 #define MAX_SIZE 16384
+#define BIG_BATCH 64             /* big meshes whose vertices one pass transforms, at most */
+#define BIG_BATCH_SIZE 4         /* the shared planes hold this many of the largest big
+                                    mesh's vertices (or all big meshes', if fewer) */
 
 /* The fixed sizes that follow from a descriptor. */
 typedef struct sizes {
@@ -71,10 +74,12 @@ typedef struct worker {
 } worker;
 
 /* A chunk: triangles [first, end) of a mesh; a small mesh is one chunk
- * that transforms its own vertices. */
+ * that transforms its own vertices, a big mesh's chunks read them from the
+ * shared planes (big: its entry in the batch). */
 typedef struct chunk {
     uint32_t mesh, first, end;
     bool own_vertices;
+    int big;
     /* filled by the worker that set it up */
     int worker;
     size_t offs;         /* index of its offsets in the worker's offs */
@@ -94,7 +99,7 @@ struct illum_renderer {
     float *bg_rgba, *bg_z;   /* band output: a band of background pixels, handed
                                 over for every band nothing is drawn in */
     worker *workers;
-    xform_verts shared;  /* the vertices of the big mesh being set up */
+    xform_verts shared;  /* the vertices of the batch of big meshes being set up */
     light_src *lights;
     light_src_d *lights_d;
     size_t light_cap;
@@ -108,8 +113,17 @@ struct illum_renderer {
     light_env env;
     chunk *chunks;       /* since the last flush, in draw order */
     size_t chunk_count, job_first;
-    uint32_t big_mesh;   /* the mesh whose vertices are in shared */
-    xform_mesh big_xm;
+    /* The batch of big meshes whose vertices are in shared, one after the
+     * other from base on; the first big_done of them are transformed. Big
+     * meshes are batched so that one pass transforms many (a frame of many
+     * big meshes made two short passes of each). */
+    struct big_mesh {
+        uint32_t mesh;
+        size_t base;
+        xform_mesh xm;
+    } big[BIG_BATCH];
+    int big_count, big_done;
+    size_t big_vertices;
     atomic_size_t next;
     /* Per band: its visibility was cleared this frame (something is drawn
      * in it); its output rows hold the background already (the last frame
@@ -189,8 +203,9 @@ void render_clear_image(illum_renderer *r);
  * drawn (SSAA: the mean of samples of background), into rgba and z (+inf;
  * unless NULL). */
 void render_background(const illum_renderer *r, float *rgba, float *z, size_t n);
-/* The vertices of big mesh r->big_mesh into r->shared, split over the workers. */
-void render_big_vertices(illum_renderer *r);
+/* Adds big mesh i (matrices xm) to the batch, setting up what is queued
+ * first when the batch is full; then queues its chunks. */
+illum_result render_queue_big(illum_renderer *r, uint32_t i, const xform_mesh *xm);
 /* Queues triangles [first, end) of mesh as a chunk (own: a small mesh with
  * its own vertices); sets up and flushes as the queue fills. */
 illum_result render_queue_chunk(illum_renderer *r, uint32_t mesh, uint32_t first, uint32_t end,

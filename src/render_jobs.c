@@ -52,16 +52,37 @@ static void vertex_work(illum_renderer *r, worker *wk, const scene_mesh *m, cons
     }
 }
 
-/* The vertices of one big mesh, split evenly over the workers. */
+/* The shared planes from vertex base on: a big mesh's own view of them. */
+static xform_verts planes_from(const xform_verts *v, size_t base) {
+    xform_verts s = *v;
+    float **f[XFORM_FLOAT_PLANES] = {&s.vx, &s.vy, &s.vz, &s.nx, &s.ny, &s.nz, &s.d, &s.w};
+    for (int k = 0; k < XFORM_FLOAT_PLANES; k++) *f[k] += base;
+    for (int k = 0; k < XFORM_COLOUR_PLANES; k++)
+        if (s.col[k]) s.col[k] += 3 * base;
+    s.sx += base, s.sy += base, s.code += base, s.normal_ok += base;
+    s.cap -= base;
+    return s;
+}
+
+/* The vertices of the batch's big meshes not yet transformed, as one range
+ * split evenly over the workers. */
 static void job_vertices(void *arg, int w) {
     illum_renderer *r = arg;
     worker *wk = &r->workers[w];
-    const scene_mesh *m = &r->scene->meshes[r->big_mesh];
-    uint64_t n = m->vertex_count;
-    uint32_t first = (uint32_t)(n * (uint64_t)w / (uint64_t)r->nworkers);
-    uint32_t end = (uint32_t)(n * (uint64_t)(w + 1) / (uint64_t)r->nworkers);
+    const size_t from = r->big[r->big_done].base, n = r->big_vertices - from;
+    const size_t lo = from + n * (size_t)w / (size_t)r->nworkers;
+    const size_t hi = from + n * (size_t)(w + 1) / (size_t)r->nworkers;
     double t0 = now_ms();
-    vertex_work(r, wk, m, &r->big_xm, &r->shared, first, end);
+    for (int k = r->big_done; k < r->big_count; k++) {
+        const struct big_mesh *b = &r->big[k];
+        const scene_mesh *m = &r->scene->meshes[b->mesh];
+        size_t first = lo > b->base ? lo - b->base : 0, end = hi - b->base;
+        if (hi <= b->base) break;
+        if (end > m->vertex_count) end = m->vertex_count;
+        if (first >= end) continue;
+        xform_verts v = planes_from(&r->shared, b->base);
+        vertex_work(r, wk, m, &b->xm, &v, (uint32_t)first, (uint32_t)end);
+    }
     wk->t_xform += now_ms() - t0;
 }
 
@@ -69,13 +90,17 @@ static illum_result setup_chunk(illum_renderer *r, int w, chunk *c) {
     worker *wk = &r->workers[w];
     const scene_mesh *m = &r->scene->meshes[c->mesh];
     xform_mesh own;
-    const xform_mesh *xm = &r->big_xm;
-    const xform_verts *v = &r->shared;
+    const xform_mesh *xm;
+    xform_verts big;
+    const xform_verts *v;
     double t0 = now_ms();
     if (c->own_vertices) {
         xform_mesh_init(&r->view, m, &own);
         vertex_work(r, wk, m, &own, &wk->verts, 0, m->vertex_count);
         xm = &own, v = &wk->verts;
+    } else {
+        big = planes_from(&r->shared, r->big[c->big].base);
+        xm = &r->big[c->big].xm, v = &big;
     }
     double t1 = now_ms();
     setup_ctx sc = {.view = &r->view, .mode = r->mode, .tints = r->tints,
@@ -359,6 +384,10 @@ void render_drop_records(illum_renderer *r) {
 }
 
 illum_result render_setup_queued(illum_renderer *r) {
+    if (r->big_done < r->big_count) { /* the queued big chunks' vertices first */
+        run(r, job_vertices);
+        r->big_done = r->big_count;
+    }
     while (r->job_first < r->chunk_count) {
         if (r->stale) render_drop_records(r);
         run(r, job_setup);
@@ -375,7 +404,8 @@ illum_result render_setup_queued(illum_renderer *r) {
 
 illum_result render_queue_chunk(illum_renderer *r, uint32_t mesh, uint32_t first, uint32_t end,
                                 bool own) {
-    r->chunks[r->chunk_count++] = (chunk){.mesh = mesh, .first = first, .end = end, .own_vertices = own};
+    r->chunks[r->chunk_count++] = (chunk){.mesh = mesh, .first = first, .end = end, .own_vertices = own,
+                                          .big = own ? -1 : r->big_count - 1};
     illum_result res = ILLUM_OK;
     if (r->chunk_count - r->job_first >= r->job_chunks) res = render_setup_queued(r);
     if (res == ILLUM_OK && r->chunk_count >= MAX_CHUNKS - r->job_chunks) render_flush(r, false);
@@ -383,6 +413,20 @@ illum_result render_queue_chunk(illum_renderer *r, uint32_t mesh, uint32_t first
 }
 
 
-void render_big_vertices(illum_renderer *r) {
-    run(r, job_vertices);
+illum_result render_queue_big(illum_renderer *r, uint32_t i, const xform_mesh *xm) {
+    const scene_mesh *m = &r->scene->meshes[i];
+    if (r->big_count == BIG_BATCH || r->big_vertices + m->vertex_count > r->shared.cap) {
+        /* the batch is full: set up what uses it, then start another */
+        illum_result res = render_setup_queued(r);
+        if (res != ILLUM_OK) return res;
+        r->big_count = r->big_done = 0;
+        r->big_vertices = 0;
+    }
+    r->big[r->big_count++] = (struct big_mesh){.mesh = i, .base = r->big_vertices, .xm = *xm};
+    r->big_vertices += m->vertex_count;
+    const uint32_t ct = r->sz.chunk_tris;
+    illum_result res = ILLUM_OK;
+    for (uint32_t t = 0; t < m->triangle_count && res == ILLUM_OK; t += ct)
+        res = render_queue_chunk(r, i, t, m->triangle_count - t > ct ? t + ct : m->triangle_count, false);
+    return res;
 }

@@ -91,13 +91,18 @@ static int band_rows_of(int height, int n) {
     return (rows + n - 1) / n * n;
 }
 
-/* The largest vertex count of the meshes that are set up from the shared
- * vertex planes (the others fit a worker's own). */
+/* The shared vertex planes: BIG_BATCH_SIZE times the largest vertex count
+ * of the meshes set up from them (the big ones; the others fit a worker's
+ * own), or all of those meshes' vertices if that is less. */
 static size_t shared_vertices(const sizes *z, const illum_scene *s) {
-    size_t n = 0;
-    for (size_t i = 0; s && i < s->mesh_count; i++)
-        if (!render_small_mesh(z, &s->meshes[i]) && s->meshes[i].vertex_count > n) n = s->meshes[i].vertex_count;
-    return n;
+    size_t largest = 0, all = 0;
+    for (size_t i = 0; s && i < s->mesh_count; i++) {
+        const scene_mesh *m = &s->meshes[i];
+        if (render_small_mesh(z, m)) continue;
+        largest = m->vertex_count > largest ? m->vertex_count : largest;
+        all += m->vertex_count;
+    }
+    return all < BIG_BATCH_SIZE * largest ? all : BIG_BATCH_SIZE * largest;
 }
 
 /* ---- The memory plan ---------------------------------------------------- */

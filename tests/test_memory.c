@@ -92,7 +92,7 @@ static void budget_is_refused_before_the_frame(void **state) {
     illum_scene *s;
     assert_int_equal(illum_scene_generate("spheres-64", NULL, &s), ILLUM_OK);
     assert_int_equal(illum_renderer_footprint(&d, s, &with), ILLUM_OK);
-    assert_int_equal(with.vertices, 65 * 129);
+    assert_int_equal(with.vertices, 4 * 65 * 129); /* BIG_BATCH_SIZE of its meshes */
     assert_true(with.total > none.total);
     d.memory_budget = with.total - 1;
     assert_int_equal(illum_renderer_create(&d, &r), ILLUM_OK);

@@ -846,6 +846,91 @@ static void thread_times_add_up(void **state) {
     illum_scene_destroy(s);
 }
 
+/* Big meshes (more triangles than a chunk) are transformed in batches that
+ * share the vertex planes — by vertex count and by number of meshes. A
+ * scene of 6 spheres (the planes hold 4 of them: the batch fills by
+ * vertices) and 70 fans of 4100 triangles over 9 vertices each (it fills
+ * by count, BIG_BATCH), drawn as 76 meshes, gives the image of the same triangles as one mesh, in every mode
+ * and for 1 and 2 threads, with and without forced flushes. */
+static void big_mesh_batches_are_one_mesh(void **state) {
+    (void)state;
+    enum { SPHERES = 6, FANS = 70, FAN_TRIS = 4100, S = 40 };
+    const size_t sv = (size_t)(S + 1) * (2 * S + 1), si = (size_t)12 * S * S;
+    const size_t nv = SPHERES * sv + FANS * 9, ni = SPHERES * si + (size_t)FANS * FAN_TRIS * 3;
+    float *pos = malloc(nv * 3 * sizeof(float)), *nrm = malloc(nv * 3 * sizeof(float));
+    uint32_t *idx = malloc(ni * sizeof(uint32_t));
+    uint32_t mesh_v[SPHERES + FANS], mesh_i[SPHERES + FANS];
+    size_t v = 0, k = 0;
+    for (int m = 0; m < SPHERES + FANS; m++) {
+        mesh_v[m] = (uint32_t)v, mesh_i[m] = (uint32_t)k;
+        if (m < SPHERES) {
+            const double c[3] = {-1.5 + 0.6 * m, 0.6, -0.5 * (m % 2)};
+            k += support_uv_sphere(S, c, 0.55, pos + 3 * v, nrm + 3 * v, idx + k);
+            v += sv;
+            continue;
+        }
+        const int f = m - SPHERES;
+        const float cx = -1.8f + 0.36f * (float)(f % 10), cy = -1.0f + 0.3f * (float)(f / 10) * 0.5f;
+        for (int j = 0; j < 9; j++) { /* a centre and 8 rim vertices */
+            const double a = 6.283185307179586 * (j - 1) / 8.0;
+            float *p = pos + 3 * (v + j), *n = nrm + 3 * (v + j);
+            p[0] = cx + (j ? 0.15f * (float)cos(a) : 0.0f), p[1] = cy + (j ? 0.15f * (float)sin(a) : 0.0f);
+            p[2] = 0.3f - 0.01f * (float)f;
+            n[0] = j ? 0.3f * (float)cos(a) : 0.0f, n[1] = j ? 0.3f * (float)sin(a) : 0.0f, n[2] = 1.0f;
+        }
+        for (int t = 0; t < FAN_TRIS; t++, k += 3) { /* the 8 wedges, over and over */
+            idx[k] = 0, idx[k + 1] = (uint32_t)(1 + t % 8), idx[k + 2] = (uint32_t)(1 + (t + 1) % 8);
+        }
+        v += 9;
+    }
+    illum_scene *many = support_sphere_scene(2, &MAT, NULL, 6.0, 0), *one = support_sphere_scene(2, &MAT, NULL, 6.0, 0);
+    /* the helper's own small sphere is drawn first in both */
+    for (int m = 0; m < SPHERES + FANS; m++) {
+        const uint32_t vend = m + 1 < SPHERES + FANS ? mesh_v[m + 1] : (uint32_t)nv;
+        const uint32_t iend = m + 1 < SPHERES + FANS ? mesh_i[m + 1] : (uint32_t)ni;
+        uint32_t *local = malloc((iend - mesh_i[m]) * sizeof(uint32_t));
+        memcpy(local, idx + mesh_i[m], (iend - mesh_i[m]) * sizeof(uint32_t));
+        illum_mesh mesh = {.positions = pos + 3 * mesh_v[m], .normals = nrm + 3 * mesh_v[m],
+                           .indices = local, .vertex_count = vend - mesh_v[m],
+                           .index_count = iend - mesh_i[m]};
+        assert_int_equal(illum_scene_add_mesh(many, &mesh), ILLUM_OK);
+        free(local);
+    }
+    /* one mesh: the indices offset to the concatenated vertices */
+    for (int m = 0; m < SPHERES + FANS; m++) {
+        const uint32_t iend = m + 1 < SPHERES + FANS ? mesh_i[m + 1] : (uint32_t)ni;
+        for (uint32_t i = mesh_i[m]; i < iend; i++) idx[i] += mesh_v[m];
+    }
+    illum_mesh all = {.positions = pos, .normals = nrm, .indices = idx, .vertex_count = (uint32_t)nv,
+                      .index_count = (uint32_t)ni};
+    assert_int_equal(illum_scene_add_mesh(one, &all), ILLUM_OK);
+    for (int mode = ILLUM_SHADING_FLAT; mode <= ILLUM_SHADING_PHONG; mode++)
+        for (int threads = 1; threads <= 2; threads++)
+            for (int flush = 0; flush < 2; flush++) {
+                illum_renderer_desc d = {.width = W, .height = H, .depth = true, .threads = threads,
+                                         .shading = (illum_shading)mode};
+                illum_renderer *a, *b;
+                assert_int_equal(illum_renderer_create(&d, &a), ILLUM_OK);
+                assert_int_equal(illum_renderer_create(&d, &b), ILLUM_OK);
+                if (flush) render_set_flush(a, 3000, 3), render_set_flush(b, 3000, 3);
+                assert_int_equal(illum_render(a, many), ILLUM_OK);
+                assert_int_equal(illum_render(b, one), ILLUM_OK);
+                illum_image ia, ib;
+                illum_renderer_image(a, &ia);
+                illum_renderer_image(b, &ib);
+                illum_stats st;
+                illum_renderer_stats(a, &st);
+                assert_true(st.pixels_covered > W * H / 20);
+                assert_memory_equal(ia.rgba, ib.rgba, sizeof(float) * 4 * W * H);
+                assert_memory_equal(ia.depth, ib.depth, sizeof(float) * W * H);
+                illum_renderer_destroy(a);
+                illum_renderer_destroy(b);
+            }
+    illum_scene_destroy(many);
+    illum_scene_destroy(one);
+    free(pos), free(nrm), free(idx);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(edge_cases),
@@ -862,6 +947,7 @@ int main(void) {
         cmocka_unit_test(stats_kernel_work_skipped),
         cmocka_unit_test(empty_bands_across_frames),
         cmocka_unit_test(thread_times_add_up),
+        cmocka_unit_test(big_mesh_batches_are_one_mesh),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
