@@ -369,7 +369,8 @@ illum_result illum_render(illum_renderer *renderer, const illum_scene *scene);
  * SSAA, the pixels' colour and Z too); per worker thread, a fixed arena of triangle records (flushed to the
  * visibility buffer whenever it fills, so it does not grow with the scene)
  * and its bins; and, depending on the scene, one transformed copy of its
- * largest mesh's vertices and its lights. illum_renderer_create allocates
+ * big meshes' vertices (up to 4 times its largest, so that several are
+ * transformed in one pass) and its lights. illum_renderer_create allocates
  * all but the scene-dependent part; illum_renderer_reserve (or the first
  * frame of a scene) allocates that. Once a scene is reserved, rendering it
  * allocates nothing. */
@@ -378,7 +379,7 @@ typedef struct illum_footprint {
     size_t bytes_per_record;  /* a triangle record with its attributes and bins */
     size_t records;           /* record capacity of all workers together */
     size_t bytes_per_vertex;  /* a transformed vertex */
-    size_t vertices;          /* of the scene's largest mesh (0 without a scene) */
+    size_t vertices;          /* the shared vertex planes (0 without a scene) */
     size_t fixed;             /* queues, pools, chunk tables, lights */
     size_t total;             /* everything */
 } illum_footprint;
