@@ -366,11 +366,12 @@ illum_result illum_render(illum_renderer *renderer, const illum_scene *scene);
 /* Memory. A renderer holds: per pixel (per sample with SSAA), the
  * visibility buffer (depth, record id), the colour plane — resolve lights
  * into it, there is no G-buffer — and the Z plane when asked for (with
- * SSAA, the pixels' colour and Z too); per worker thread, a fixed arena of triangle records (flushed to the
- * visibility buffer whenever it fills, so it does not grow with the scene)
- * and its bins; and, depending on the scene, one transformed copy of its
- * big meshes' vertices (up to 4 times its largest, so that several are
- * transformed in one pass) and its lights. illum_renderer_create allocates
+ * SSAA, the pixels' colour and Z too); per worker thread, a fixed arena
+ * of triangle records (flushed to the visibility buffer whenever it fills,
+ * so it does not grow with the scene) and its bins; and, depending on the
+ * scene, one transformed copy of its big meshes' vertices (up to 4 times
+ * its largest, so that several are transformed in one pass) and its
+ * lights. illum_renderer_create allocates
  * all but the scene-dependent part; illum_renderer_reserve (or the first
  * frame of a scene) allocates that. Once a scene is reserved, rendering it
  * allocates nothing. */
