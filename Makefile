@@ -24,7 +24,7 @@ SANITIZE ?=
 
 # Debian packages the full build and its tests need.
 DEB_PACKAGES = build-essential pkg-config libopenexr-dev libcglm-dev libcmocka-dev \
-               libpng-dev clang libtinygltf-dev nlohmann-json3-dev
+               libpng-dev clang libtinygltf-dev nlohmann-json3-dev libsdl2-dev
 
 WARN     = -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes -Wmissing-prototypes
 CPPFLAGS = -Iinclude -Isrc $(shell pkg-config --cflags cglm)
@@ -46,6 +46,11 @@ EXR_LIBS   = -L$(shell pkg-config --variable=libdir OpenEXR) \
 PNG_CFLAGS = $(shell pkg-config --cflags libpng)
 PNG_LIBS   = $(shell pkg-config --libs libpng)
 LIBS       = $(EXR_LIBS) $(PNG_LIBS) -lm -lpthread
+# SDL2, for the window of `illum view` (src/cli/cli_view.c) alone: the
+# program links it, the libraries and the core never do. -isystem: its
+# headers are not held to our warnings.
+SDL_CFLAGS = $(patsubst -I%,-isystem %,$(shell pkg-config --cflags sdl2))
+SDL_LIBS   = $(shell pkg-config --libs sdl2)
 
 ARCH := $(shell $(CC) -dumpmachine | cut -d- -f1)
 
@@ -87,6 +92,7 @@ $(BUILD)/light_avx512.o: ISAFLAGS = -mavx512f -mavx2 -mfma
 $(BUILD)/exr.o:          EXTRA_CFLAGS = $(EXR_CFLAGS)
 $(BUILD)/exr_read.o:     EXTRA_CFLAGS = $(EXR_CFLAGS)
 $(BUILD)/png.o:          EXTRA_CFLAGS = $(PNG_CFLAGS)
+$(BUILD)/cli/cli_view.o: EXTRA_CFLAGS = $(SDL_CFLAGS)
 
 .PHONY: all lib run test check test-asan test-clang deps install clean
 all: $(BUILD)/illum $(BUILD)/libillum.a
@@ -102,7 +108,7 @@ $(TOOLS_LIB): $(TOOLS_OBJS)
 	ar rcs $@ $^
 
 $(BUILD)/illum: $(CLI_OBJS) $(TOOLS_LIB) $(BUILD)/libillum.a
-	$(CXX) $(SANFLAGS) -o $@ $^ $(LIBS)
+	$(CXX) $(SANFLAGS) -o $@ $^ $(LIBS) $(SDL_LIBS)
 
 $(BUILD)/%.o: src/%.c $(SRC_H) | $(BUILD)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(ISAFLAGS) $(EXTRA_CFLAGS) $(SANFLAGS) -c -o $@ $<
@@ -113,7 +119,7 @@ $(BUILD)/tools/%.o: src/tools/%.c $(SRC_H) $(wildcard src/tools/*.h)
 
 $(BUILD)/cli/%.o: src/cli/%.c $(SRC_H) $(wildcard src/cli/*.h src/tools/*.h)
 	@mkdir -p $(@D)
-	$(CC) $(CPPFLAGS) $(CFLAGS) $(SANFLAGS) -c -o $@ $<
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(EXTRA_CFLAGS) $(SANFLAGS) -c -o $@ $<
 
 $(BUILD)/%.o: src/%.cpp $(SRC_H) | $(BUILD)
 	$(CXX) $(CPPFLAGS) $(CXXFLAGS) $(SANFLAGS) -c -o $@ $<

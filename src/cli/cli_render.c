@@ -60,23 +60,6 @@ static bool writable_dir(const char *path) {
     dir[n] = '\0';
     return access(n ? dir : "/", W_OK | X_OK) == 0;
 }
-/* Camera options: each only where given. */
-typedef struct camera_opts {
-    bool fit, has_from, has_at, has_up;
-    float from[3], at[3], up[3];
-    float fov_deg;      /* 0: keep */
-    float ortho_height; /* 0: keep the projection */
-} camera_opts;
-
-typedef struct render_opts {
-    const char *scene, *out, *png;
-    illum_renderer_desc desc;
-    illum_output_options output;
-    bool auto_exposure, verbose, analytic;
-    long scene_index, camera_index, orbit;
-    camera_opts cam;
-} render_opts;
-
 /* "X,Y,Z" → three finite floats. */
 static bool parse_vec3(const char *s, float out[3]) {
     char buf[128];
@@ -98,7 +81,7 @@ static float len3(const float v[3]) {
 }
 
 /* The eye of a rigid view matrix: −Rᵀ t. */
-static void eye_of(const float view[16], float eye[3]) {
+void cli_camera_eye(const float view[16], float eye[3]) {
     for (int c = 0; c < 3; c++)
         eye[c] = -(view[4 * c] * view[12] + view[4 * c + 1] * view[13] + view[4 * c + 2] * view[14]);
 }
@@ -119,8 +102,7 @@ static illum_result aim(const illum_camera *base, const illum_scene_info *si, co
     return ILLUM_OK;
 }
 
-/* Applies the camera options to scene (for an image of the given aspect). */
-static int apply_camera(illum_scene *scene, const camera_opts *c, float aspect) {
+int cli_render_camera(illum_scene *scene, const cli_camera_opts *c, float aspect) {
     if (c->fit) illum_scene_clear_camera(scene);
     illum_scene_info si;
     illum_scene_get_info(scene, &si);
@@ -128,7 +110,7 @@ static int apply_camera(illum_scene *scene, const camera_opts *c, float aspect) 
     illum_scene_get_camera(scene, aspect, &cam);
     if (c->has_from || c->has_at || c->has_up) {
         float eye[3], at[3], up[3] = {0.0f, 1.0f, 0.0f};
-        eye_of(cam.view, eye);
+        cli_camera_eye(cam.view, eye);
         memcpy(at, si.centre, sizeof at);
         if (c->has_from) memcpy(eye, c->from, sizeof eye);
         if (c->has_at) memcpy(at, c->at, sizeof at);
@@ -163,79 +145,88 @@ static int bad(const char *what, const char *value) {
     return 2;
 }
 
-/* Parses argv into o; returns 0, or the exit status for an error (or 1 for --help). */
-static int parse_render(int argc, char **argv, render_opts *o) {
+int cli_render_option(int argc, char **argv, int *i, cli_render_opts *o) {
+    const char *a = argv[*i];
+    const char *v = *i + 1 < argc ? argv[*i + 1] : NULL;
+    if (!strcmp(a, "-v") || !strcmp(a, "--verbose")) {
+        o->verbose = true;
+    } else if (!strcmp(a, "--depth")) {
+        o->desc.depth = o->output.depth = true;
+    } else if (!strcmp(a, "--float")) {
+        o->output.float32 = true;
+    } else if (!strcmp(a, "--clamp")) {
+        o->output.clamp = true;
+    } else if (!strcmp(a, "--reference")) {
+        o->desc.reference = true;
+    } else if (!strcmp(a, "--fit")) {
+        o->cam.fit = true;
+    } else if (!strcmp(a, "--analytic")) { /* issue 6: cli_analytic.c */
+        o->analytic = true;
+    } else if (a[0] == '-' && a[1] == '-') {
+        /* every other option takes a value */
+        if (!v) return bad("missing value for", a);
+        int known = cli_renderer_option("render", a, v, &o->desc);
+        if (known < 0) return 2;
+        if (known) {
+            /* a renderer option, parsed */
+        } else if (!strcmp(a, "--out")) {
+            o->out = v;
+        } else if (!strcmp(a, "--png")) {
+            o->png = v;
+        } else if (!strcmp(a, "--exposure")) {
+            if (!strcmp(v, "auto")) o->auto_exposure = true;
+            else if (!cli_parse_float(v, &o->output.exposure) || fabsf(o->output.exposure) > 1000.0f)
+                return bad("--exposure takes a number of stops (|EV| <= 1000) or auto", v);
+        } else if (!strcmp(a, "--background")) {
+            if (!parse_vec3(v, o->desc.background)) return bad("--background takes R,G,B", v);
+        } else if (!strcmp(a, "--look-from")) {
+            if (!parse_vec3(v, o->cam.from)) return bad("--look-from takes X,Y,Z", v);
+            o->cam.has_from = true;
+        } else if (!strcmp(a, "--look-at")) {
+            if (!parse_vec3(v, o->cam.at)) return bad("--look-at takes X,Y,Z", v);
+            o->cam.has_at = true;
+        } else if (!strcmp(a, "--up")) {
+            if (!parse_vec3(v, o->cam.up) || len3(o->cam.up) == 0.0f) return bad("--up takes X,Y,Z, not zero", v);
+            o->cam.has_up = true;
+        } else if (!strcmp(a, "--fov")) {
+            if (!cli_parse_float(v, &o->cam.fov_deg) || !(o->cam.fov_deg > 0.0f && o->cam.fov_deg < 180.0f))
+                return bad("--fov takes degrees between 0 and 180", v);
+        } else if (!strcmp(a, "--ortho")) {
+            if (!cli_parse_float(v, &o->cam.ortho_height) || !(o->cam.ortho_height > 0.0f))
+                return bad("--ortho takes the view height, > 0", v);
+        } else if (!strcmp(a, "--orbit")) {
+            if (!cli_parse_int(v, 1, 100000, &o->orbit)) return bad("--orbit takes a frame count, 1 to 100000", v);
+        } else if (!strcmp(a, "--scene")) {
+            if (!cli_parse_int(v, 0, 1000000, &o->scene_index)) return bad("--scene takes an index", v);
+            o->scene_index++;
+        } else if (!strcmp(a, "--camera")) {
+            if (!cli_parse_int(v, 0, 1000000, &o->camera_index)) return bad("--camera takes an index", v);
+            o->camera_index++;
+        } else {
+            return 0;
+        }
+        ++*i;
+    } else if (a[0] == '-') {
+        return 0;
+    } else if (!o->scene) {
+        o->scene = a;
+    } else {
+        return bad("more than one scene given", a);
+    }
+    return 1;
+}
+
+/* Parses argv into o; returns 0, or the exit status for an error (or −1 for --help). */
+static int parse_render(int argc, char **argv, cli_render_opts *o) {
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
-        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
             fputs(RENDER_USAGE, stdout);
             return -1;
-        } else if (!strcmp(a, "-v") || !strcmp(a, "--verbose")) {
-            o->verbose = true;
-        } else if (!strcmp(a, "--depth")) {
-            o->desc.depth = o->output.depth = true;
-        } else if (!strcmp(a, "--float")) {
-            o->output.float32 = true;
-        } else if (!strcmp(a, "--clamp")) {
-            o->output.clamp = true;
-        } else if (!strcmp(a, "--reference")) {
-            o->desc.reference = true;
-        } else if (!strcmp(a, "--fit")) {
-            o->cam.fit = true;
-        } else if (!strcmp(a, "--analytic")) { /* issue 6: cli_analytic.c */
-            o->analytic = true;
-        } else if (a[0] == '-' && a[1] == '-') {
-            /* every other option takes a value */
-            if (!v) return bad("missing value for", a);
-            i++;
-            int known = cli_renderer_option("render", a, v, &o->desc);
-            if (known < 0) return 2;
-            if (known) {
-                /* a renderer option, parsed */
-            } else if (!strcmp(a, "--out")) {
-                o->out = v;
-            } else if (!strcmp(a, "--png")) {
-                o->png = v;
-            } else if (!strcmp(a, "--exposure")) {
-                if (!strcmp(v, "auto")) o->auto_exposure = true;
-                else if (!cli_parse_float(v, &o->output.exposure) || fabsf(o->output.exposure) > 1000.0f)
-                    return bad("--exposure takes a number of stops (|EV| <= 1000) or auto", v);
-            } else if (!strcmp(a, "--background")) {
-                if (!parse_vec3(v, o->desc.background)) return bad("--background takes R,G,B", v);
-            } else if (!strcmp(a, "--look-from")) {
-                if (!parse_vec3(v, o->cam.from)) return bad("--look-from takes X,Y,Z", v);
-                o->cam.has_from = true;
-            } else if (!strcmp(a, "--look-at")) {
-                if (!parse_vec3(v, o->cam.at)) return bad("--look-at takes X,Y,Z", v);
-                o->cam.has_at = true;
-            } else if (!strcmp(a, "--up")) {
-                if (!parse_vec3(v, o->cam.up) || len3(o->cam.up) == 0.0f) return bad("--up takes X,Y,Z, not zero", v);
-                o->cam.has_up = true;
-            } else if (!strcmp(a, "--fov")) {
-                if (!cli_parse_float(v, &o->cam.fov_deg) || !(o->cam.fov_deg > 0.0f && o->cam.fov_deg < 180.0f))
-                    return bad("--fov takes degrees between 0 and 180", v);
-            } else if (!strcmp(a, "--ortho")) {
-                if (!cli_parse_float(v, &o->cam.ortho_height) || !(o->cam.ortho_height > 0.0f))
-                    return bad("--ortho takes the view height, > 0", v);
-            } else if (!strcmp(a, "--orbit")) {
-                if (!cli_parse_int(v, 1, 100000, &o->orbit)) return bad("--orbit takes a frame count, 1 to 100000", v);
-            } else if (!strcmp(a, "--scene")) {
-                if (!cli_parse_int(v, 0, 1000000, &o->scene_index)) return bad("--scene takes an index", v);
-                o->scene_index++;
-            } else if (!strcmp(a, "--camera")) {
-                if (!cli_parse_int(v, 0, 1000000, &o->camera_index)) return bad("--camera takes an index", v);
-                o->camera_index++;
-            } else {
-                return bad("unknown option", a);
-            }
-        } else if (a[0] == '-') {
-            return bad("unknown option", a);
-        } else if (!o->scene) {
-            o->scene = a;
-        } else {
-            return bad("more than one scene given", a);
         }
+        int known = cli_render_option(argc, argv, &i, o);
+        if (known == 0) return bad("unknown option", a);
+        if (known != 1) return known;
     }
     if (o->orbit) {
         if (o->png) return bad("--orbit writes EXR frames only; --png does not apply", o->png);
@@ -252,7 +243,7 @@ static int cmp_ms(const void *a, const void *b);
 /* --orbit N: N frames with the camera circling the vertical axis through
  * the scene's centre, at its distance and height, looking at the centre;
  * DIR/frame-0000.exr …, a progress bar on stderr, the time per frame. */
-static int render_orbit(const render_opts *o, illum_scene *scene, illum_renderer *r) {
+static int render_orbit(const cli_render_opts *o, illum_scene *scene, illum_renderer *r) {
     char dir[4096];
     snprintf(dir, sizeof dir, "%s", o->out);
     if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
@@ -266,7 +257,7 @@ static int render_orbit(const render_opts *o, illum_scene *scene, illum_renderer
     illum_camera base;
     illum_scene_get_camera(scene, (float)d.width / (float)d.height, &base);
     float eye[3];
-    eye_of(base.view, eye);
+    cli_camera_eye(base.view, eye);
     float rel[3] = {eye[0] - si.centre[0], eye[1] - si.centre[1], eye[2] - si.centre[2]};
     float radius = sqrtf(rel[0] * rel[0] + rel[2] * rel[2]), phase = atan2f(rel[0], rel[2]);
     if (radius == 0.0f) radius = len3(rel) > 0.0f ? len3(rel) : 1.0f;
@@ -318,7 +309,7 @@ static int cmp_ms(const void *a, const void *b) {
 }
 
 int cli_render(int argc, char **argv) {
-    render_opts o = {.scene = NULL, .out = "illum.exr"};
+    cli_render_opts o = {.scene = NULL, .out = "illum.exr"};
     int status = parse_render(argc, argv, &o);
     if (status) return status < 0 ? 0 : status;
     if (!o.scene) o.scene = "spheres-64";
@@ -332,19 +323,19 @@ int cli_render(int argc, char **argv) {
     illum_scene *scene = cli_load_scene(o.scene, (unsigned)o.scene_index, (unsigned)o.camera_index,
                                         o.verbose);
     if (!scene) return 1;
-    if (o.analytic) { /* issue 6: the analytic spheres instead of the rasteriser */
+    {
+        illum_renderer_desc d = o.desc;
+        illum_renderer_desc_defaults(&d);
+        if ((status = cli_render_camera(scene, &o.cam, (float)d.width / (float)d.height)) != 0) {
+            illum_scene_destroy(scene);
+            return status;
+        }
+    }
+    if (o.analytic) { /* issue 6: the analytic spheres instead of the rasteriser, same camera */
         status = cli_render_analytic(scene, o.scene, &o.desc, &o.output, o.auto_exposure, o.out,
                                      o.png, o.verbose);
         illum_scene_destroy(scene);
         return status;
-    }
-    {
-        illum_renderer_desc d = o.desc;
-        illum_renderer_desc_defaults(&d);
-        if ((status = apply_camera(scene, &o.cam, (float)d.width / (float)d.height)) != 0) {
-            illum_scene_destroy(scene);
-            return status;
-        }
     }
     cli_log_state state = {.verbose = o.verbose};
     o.desc.logger = cli_logger(&state);

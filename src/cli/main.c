@@ -1,6 +1,6 @@
 /*
  * main — the illum program: `illum render`, `info`, `gen`, `bench`,
- * `compare`, `modes`, each in its cli_*.c (cli_commands.h). Each problem is
+ * `compare`, `modes`, `view`, each in its cli_*.c (cli_commands.h). Each problem is
  * one line on stderr and a non-zero exit status.
  */
 #include "cli_commands.h"
@@ -19,6 +19,7 @@ static const char USAGE[] =
     "  bench [SCENE]        time frames of one configuration (one JSON line)\n"
     "  compare A.exr B.exr  image error of B against A (max, RMS, PSNR, heatmap)\n"
     "  modes [SCENE]        contact sheet: flat, Gouraud, Phong, reference, errors\n"
+    "  view [SCENE]         a window: modes side by side, error overlay, frame time\n"
     "\n"
     "SCENE is a .gltf or .glb file, or a built-in scene: spheres-S (S stacks,\n"
     "2 <= S <= 1024) or overdraw-L (1 <= L <= 4096); the default is spheres-64.\n"
@@ -44,6 +45,7 @@ int main(int argc, char **argv) {
     if (!strcmp(cmd, "bench")) return cli_bench(argc - 1, argv + 1);
     if (!strcmp(cmd, "compare")) return cli_compare(argc - 1, argv + 1);
     if (!strcmp(cmd, "modes")) return cli_modes(argc - 1, argv + 1);
+    if (!strcmp(cmd, "view")) return cli_view(argc - 1, argv + 1);
     fprintf(stderr, "illum: error: unknown command: %s (illum --help)\n", cmd);
     return 2;
 }
