@@ -195,8 +195,13 @@ endef
 check-estimates: $(BUILD)/libillum.a
 	$(call no_estimates,objdump,$<)
 
+# SDL2 is the program's (illum view): neither library references it.
+.PHONY: check-no-sdl
+check-no-sdl: $(BUILD)/libillum.a $(TOOLS_LIB)
+	@if nm -u $^ | grep -q 'SDL_'; then echo "$^: reference SDL"; exit 1; fi; echo "$^: no SDL"
+
 # Every test binary in BUILD, run in turn; stops at the first failure.
-check: $(TESTS) $(BUILD)/illum check-estimates
+check: $(TESTS) $(BUILD)/illum check-estimates check-no-sdl
 	@for t in $(TESTS); do \
 	    echo "== $$t"; ILLUM=$(BUILD)/illum $$t || exit 1; \
 	done
@@ -540,7 +545,7 @@ $(CORE_LIB): $(CORE_OBJS)
 # program with libc and libm alone (--whole-archive: unused objects too).
 core-lib: $(CORE_LIB)
 	@bad=$$($(CORE_TOOLS)nm -u $(CORE_LIB) | awk 'NF { print $$NF }' | sort -u | \
-	    grep -E '^(exr_|png_|_Z|__cxa_|__gxx_|_Unwind_|tinygltf)$(if $(filter 0,$(CORE_THREADS)),|^pthread_)'); \
+	    grep -E '^(exr_|png_|SDL_|_Z|__cxa_|__gxx_|_Unwind_|tinygltf)$(if $(filter 0,$(CORE_THREADS)),|^pthread_)'); \
 	if [ -n "$$bad" ]; then echo "$(CORE_LIB) references what the core must not:" $$bad; exit 1; fi
 	@printf 'int main(void) { return 0; }\n' > $(CORE_BUILD)/linkcheck.c
 	$(CORE_CC) -o $(CORE_BUILD)/linkcheck $(CORE_BUILD)/linkcheck.c \
@@ -695,7 +700,7 @@ test-cortexm: cortexm-deps $(CM_INC)/cglm
 	@$(MAKE) --no-print-directory $(CM_CORE) CORE_BUILD=$(CM_BUILD)/core \
 	    $(CM_BUILD)/core/libillum-core.a
 	@bad=$$(arm-none-eabi-nm -u $(CM_BUILD)/core/libillum-core.a | awk 'NF { print $$NF }' | \
-	    sort -u | grep -E '^(exr_|png_|_Z|__cxa_|__gxx_|_Unwind_|tinygltf|pthread_)'); \
+	    sort -u | grep -E '^(exr_|png_|SDL_|_Z|__cxa_|__gxx_|_Unwind_|tinygltf|pthread_)'); \
 	if [ -n "$$bad" ]; then echo "the Cortex-M core references what it must not:" $$bad; exit 1; fi
 	$(CM_CC) -std=c11 -O2 -g $(WARN) -Werror $(FPFLAGS) -Iinclude -Isrc --specs=rdimon.specs \
 	    -T tests/cortexm/link.ld -Wl,--gc-sections -o $(CM_BUILD)/illum-cortexm.elf \

@@ -549,10 +549,6 @@ static view_side *active(view *v) {
     return &v->side[v->split ? v->active : LEFT];
 }
 
-static void changed(view_side *s) {
-    drop_renderer(s);
-}
-
 static void key(view *v, SDL_Keycode k) {
     view_side *s = active(v);
     illum_renderer_desc *d = &s->desc;
@@ -560,35 +556,35 @@ static void key(view *v, SDL_Keycode k) {
     case SDLK_1: case SDLK_2: case SDLK_3:
         d->shading = (illum_shading)(ILLUM_SHADING_FLAT + (k - SDLK_1));
         d->reference = false;
-        changed(s);
+        drop_renderer(s);
         break;
     case SDLK_0: /* the reference path, in Phong (what the overlay compares with) */
         d->shading = ILLUM_SHADING_PHONG, d->reference = true;
-        changed(s);
+        drop_renderer(s);
         break;
     case SDLK_b:
         d->specular = specular_of(d) == ILLUM_SPECULAR_PHONG ? ILLUM_SPECULAR_BLINN : ILLUM_SPECULAR_PHONG;
-        changed(s);
+        drop_renderer(s);
         break;
     case SDLK_p:
         d->precision = (illum_precision)(precision_of(d) % (ILLUM_PRECISION_COUNT - 1) + 1);
-        changed(s);
+        drop_renderer(s);
         break;
     case SDLK_i: { /* the next ISA the CPU has, after the one running */
         illum_isa now = d->isa ? d->isa : s->st.isa;
         int k2 = 0;
         while (k2 < v->isas && v->isa[k2] != now) k2++;
         d->isa = v->isa[k2 < v->isas ? (k2 + 1) % v->isas : 0];
-        changed(s);
+        drop_renderer(s);
         break;
     }
     case SDLK_x:
         d->ssaa = ssaa_of(d) % MAX_SSAA + 1;
-        changed(s);
+        drop_renderer(s);
         break;
     case SDLK_t:
         d->threads = (s->st.threads > 0 ? s->st.threads : 1) % v->max_threads + 1;
-        changed(s);
+        drop_renderer(s);
         break;
     case SDLK_PLUS: case SDLK_EQUALS: case SDLK_KP_PLUS:
         v->ev += EV_STEP;
@@ -612,7 +608,7 @@ static void key(view *v, SDL_Keycode k) {
             view_side *l = &v->side[LEFT], *r = &v->side[RIGHT];
             r->desc = r->good = l->desc;
             r->overlay = false;
-            changed(r);
+            drop_renderer(r);
             v->divider = v->width / 2;
             v->active = RIGHT;
         } else {
@@ -724,12 +720,13 @@ static const char *mode_name(const illum_renderer_desc *d) {
     return d->reference ? "reference" : illum_shading_name(d->shading ? d->shading : ILLUM_SHADING_PHONG);
 }
 
-/* The figures of an overlay, as the title line of illum compare's heatmap. */
-static void overlay_title(const view *v, const view_side *s, char *buf, size_t n) {
-    snprintf(buf, n,
-             "vs %s: max %.3g  rms %.3g  psnr %.2f dB  (both covered: max %.3g)  coverage mismatch %llu px",
-             v->analytic ? "analytic" : "reference path", s->cmp.rgb.max, s->cmp.rgb.rms, s->cmp.rgb.psnr,
-             s->cmp.rgb_both.max, (unsigned long long)s->cmp.mismatch);
+/* The figures of an overlay: the title line of illum compare's heatmap, in two. */
+static void overlay_title(const view *v, const view_side *s, char l[2][160]) {
+    snprintf(l[0], 160, "error vs %s: max %.3g  rms %.3g  psnr %.2f dB",
+             v->analytic ? "the analytic spheres" : "the reference path", s->cmp.rgb.max, s->cmp.rgb.rms,
+             s->cmp.rgb.psnr);
+    snprintf(l[1], 160, "both covered: max %.3g  coverage mismatch %llu px", s->cmp.rgb_both.max,
+             (unsigned long long)s->cmp.mismatch);
 }
 
 static void draw_side_text(view *v, int si) {
@@ -750,11 +747,11 @@ static void draw_side_text(view *v, int si) {
                            lc.rgb + 3 * (size_t)y * (size_t)lc.width, 3 * (size_t)lc.width);
             sheet_canvas_free(&lc);
         }
-        char title[256];
-        overlay_title(v, s, title, sizeof title);
-        const char *lines[1] = {title};
-        const uint8_t *colours[1] = {INK};
-        panel(v, clip, x0, top - SHEET_LINE * ts - 4 * ts, 1, lines, colours);
+        char title[2][160];
+        overlay_title(v, s, title);
+        const char *lines[2] = {title[0], title[1]};
+        const uint8_t *colours[2] = {INK, INK};
+        panel(v, clip, x0, top - 2 * SHEET_LINE * ts - 4 * ts, 2, lines, colours);
     }
     if (!v->hud) return;
     char l[4][320], isa[48];
@@ -1023,7 +1020,10 @@ static bool frame(view *v) {
     if (v->quit) return false;
     int w, h;
     SDL_GetWindowSize(v->win, &w, &h);
-    if (w < 1 || h < 1) return true; /* minimised */
+    if (w < 1 || h < 1 || (SDL_GetWindowFlags(v->win) & (SDL_WINDOW_MINIMIZED | SDL_WINDOW_HIDDEN))) {
+        SDL_WaitEventTimeout(NULL, 100); /* nothing to show: no frame until an event */
+        return true;
+    }
     if (w != v->width || h != v->height) {
         v->width = w, v->height = h;
         if (v->divider > w) v->divider = w;
