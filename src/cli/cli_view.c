@@ -106,6 +106,16 @@ typedef struct script_op {
     int w, h;
 } script_op;
 
+/* What the sides' pictures depend on: a frame with the same key shows the
+ * same pixels (the images are deterministic), so it converts nothing. */
+typedef struct display_key {
+    bool valid, split;
+    int width, height, divider;
+    float ev;
+    unsigned cam, gen[SIDES];
+    bool heat[SIDES];
+} display_key;
+
 typedef struct view {
     cli_render_opts opts;
     const char *out_dir;
@@ -132,11 +142,14 @@ typedef struct view {
     char status[256];
     int status_frames;
     long frames, frame_limit;
+    double display_ms, display_total_ms; /* the window's own work: compose, text, present */
     script_op *ops;
     size_t nops, next_op;
     /* display */
     SDL_Window *win;
-    sheet_canvas canvas;
+    sheet_canvas canvas; /* what the window shows */
+    sheet_canvas images; /* the sides' pictures under the text, kept while shown_key holds */
+    display_key shown_key;
     uint8_t *band;
     cli_log_state log_state;
     illum_logger log;
@@ -763,8 +776,8 @@ static void draw_side_text(view *v, int si) {
     snprintf(l[0], sizeof l[0], "%s%s  spec %s  %s  %s  ssaa %d  %d threads",
              v->split && v->active == si ? "> " : "", mode_name(d), illum_specular_name(specular_of(d)),
              illum_precision_name(precision_of(d)), isa, ssaa_of(d), s->st.threads);
-    snprintf(l[1], sizeof l[1], "frame %.1f ms  median %.1f ms (%d)", s->last_ms, median_ms(s),
-             s->n_ms < MEDIAN_FRAMES ? s->n_ms : MEDIAN_FRAMES);
+    snprintf(l[1], sizeof l[1], "frame %.1f ms  median %.1f ms (%d)  display %.1f ms", s->last_ms,
+             median_ms(s), s->n_ms < MEDIAN_FRAMES ? s->n_ms : MEDIAN_FRAMES, v->display_ms);
     const illum_stats *st = &s->st;
     unsigned long long culled = st->triangles_culled + st->triangles_outside + st->triangles_back +
                                 st->triangles_empty + st->triangles_nonfinite;
@@ -802,47 +815,60 @@ static void draw_text(view *v) {
 
 /* ---- Display ------------------------------------------------------------ */
 
-/* The canvas at the window's size. */
+/* The canvases at the window's size. */
 static illum_result display_size(view *v) {
     sheet_canvas_free(&v->canvas);
+    sheet_canvas_free(&v->images);
+    v->shown_key.valid = false;
     free(v->band);
     v->band = malloc((size_t)v->width * BAND_ROWS * 4);
-    if (!v->band) return ILLUM_OUT_OF_MEMORY;
-    return sheet_canvas_init(&v->canvas, v->width, v->height, BG);
+    illum_result r = v->band ? sheet_canvas_init(&v->canvas, v->width, v->height, BG) : ILLUM_OUT_OF_MEMORY;
+    return r == ILLUM_OK ? sheet_canvas_init(&v->images, v->width, v->height, BG) : r;
 }
 
-/* Each side's columns into the canvas: its heatmap, or its image exposed
- * and sRGB-encoded by illum_image_convert (the PNG preview's codes), a band
- * of rows at a time; then the divider. */
+/* Each side's columns: its heatmap, or its image exposed and sRGB-encoded
+ * by illum_image_convert (the PNG preview's codes), a band of rows at a
+ * time; then the divider. Only when the key changed; then into the canvas,
+ * for the text to go on top. */
 static void compose(view *v) {
-    illum_output_options out = {.exposure = v->ev, .clamp = v->opts.output.clamp, .logger = v->log};
-    for (int si = 0; si < sides(v); si++) {
-        view_side *s = &v->side[si];
-        int x0, x1;
-        side_columns(v, si, &x0, &x1);
-        if (x1 <= x0) continue;
-        if (s->overlay && s->heat_valid) {
-            for (int y = 0; y < v->height; y++)
-                memcpy(v->canvas.rgb + 3 * ((size_t)y * (size_t)v->width + (size_t)x0),
-                       s->heat.rgb + 3 * ((size_t)y * (size_t)v->width + (size_t)x0), 3 * (size_t)(x1 - x0));
-            continue;
-        }
-        illum_image img;
-        illum_renderer_image(s->r, &img);
-        for (int y0 = 0; y0 < v->height; y0 += BAND_ROWS) {
-            int y1 = y0 + BAND_ROWS < v->height ? y0 + BAND_ROWS : v->height;
-            if (illum_image_convert(&img, y0, y1, ILLUM_PIXEL_FORMAT_RGBA8_SRGB, &out, false, v->band,
-                                    (size_t)v->width * 4) != ILLUM_OK)
-                return;
-            for (int y = y0; y < y1; y++) {
-                const uint8_t *src = v->band + (size_t)(y - y0) * (size_t)v->width * 4;
-                uint8_t *dst = v->canvas.rgb + 3 * (size_t)y * (size_t)v->width;
-                for (int x = x0; x < x1; x++) memcpy(dst + 3 * x, src + 4 * x, 3);
+    display_key key;
+    memset(&key, 0, sizeof key); /* the padding too: keys are compared with memcmp */
+    key.valid = true, key.split = v->split, key.width = v->width, key.height = v->height;
+    key.divider = v->divider, key.ev = v->ev, key.cam = v->cam_gen;
+    for (int si = 0; si < sides(v); si++)
+        key.gen[si] = v->side[si].gen, key.heat[si] = v->side[si].overlay && v->side[si].heat_valid;
+    if (memcmp(&key, &v->shown_key, sizeof key) != 0) {
+        v->shown_key = key;
+        illum_output_options out = {.exposure = v->ev, .clamp = v->opts.output.clamp, .logger = v->log};
+        sheet_canvas *c = &v->images;
+        for (int si = 0; si < sides(v); si++) {
+            view_side *s = &v->side[si];
+            int x0, x1;
+            side_columns(v, si, &x0, &x1);
+            if (x1 <= x0) continue;
+            if (key.heat[si]) {
+                for (int y = 0; y < v->height; y++)
+                    memcpy(c->rgb + 3 * ((size_t)y * (size_t)v->width + (size_t)x0),
+                           s->heat.rgb + 3 * ((size_t)y * (size_t)v->width + (size_t)x0), 3 * (size_t)(x1 - x0));
+                continue;
+            }
+            illum_image img;
+            illum_renderer_image(s->r, &img);
+            for (int y0 = 0; y0 < v->height; y0 += BAND_ROWS) {
+                int y1 = y0 + BAND_ROWS < v->height ? y0 + BAND_ROWS : v->height;
+                if (illum_image_convert(&img, y0, y1, ILLUM_PIXEL_FORMAT_RGBA8_SRGB, &out, false, v->band,
+                                        (size_t)v->width * 4) != ILLUM_OK)
+                    break;
+                for (int y = y0; y < y1; y++) {
+                    const uint8_t *src = v->band + (size_t)(y - y0) * (size_t)v->width * 4;
+                    uint8_t *dst = c->rgb + 3 * (size_t)y * (size_t)v->width;
+                    for (int x = x0; x < x1; x++) memcpy(dst + 3 * x, src + 4 * x, 3);
+                }
             }
         }
+        if (v->split) sheet_fill(c, (sheet_rect){v->divider - 1, 0, 2, v->height}, LINE);
     }
-    if (v->split)
-        sheet_fill(&v->canvas, (sheet_rect){v->divider - 1, 0, 2, v->height}, LINE);
+    memcpy(v->canvas.rgb, v->images.rgb, (size_t)v->width * (size_t)v->height * 3);
 }
 
 /* The canvas into the window's own surface (SDL converts to its format). */
@@ -1053,9 +1079,11 @@ static bool frame(view *v) {
             status(v, "cannot make the overlay's reference: overlay off");
             v->side[k].overlay = false;
         }
+    double t0 = cli_now_ms();
     compose(v);
     draw_text(v);
     present(v);
+    v->display_ms = cli_now_ms() - t0, v->display_total_ms += v->display_ms;
     if (v->status_frames > 0) v->status_frames--;
     if (v->save_pending) save(v), v->save_pending = false;
     v->frames++;
@@ -1152,13 +1180,16 @@ int cli_view(int argc, char **argv) {
             view_side *s = &v.side[k];
             strbuf b = {.n = 0};
             settings_name(s, &b);
-            printf("view: %s %s: %ld frames, last %.3f ms, median %.3f ms of the last %d\n",
+            printf("view: %s %s: %ld frames, last %.3f ms, median %.3f ms of the last %d; "
+                   "display %.3f ms a frame (mean)\n",
                    k == LEFT ? "left" : "right", b.s, v.frames, s->last_ms, median_ms(s),
-                   s->n_ms < MEDIAN_FRAMES ? s->n_ms : MEDIAN_FRAMES);
+                   s->n_ms < MEDIAN_FRAMES ? s->n_ms : MEDIAN_FRAMES,
+                   v.frames ? v.display_total_ms / (double)v.frames : 0.0);
         }
     }
     for (int k = 0; k < SIDES; k++) side_free(&v.side[k]);
     sheet_canvas_free(&v.canvas);
+    sheet_canvas_free(&v.images);
     free(v.band);
     if (v.win) SDL_DestroyWindow(v.win);
     SDL_Quit();
