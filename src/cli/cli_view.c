@@ -25,8 +25,9 @@
  * cli_render_camera makes from the options printed for it, exactly as
  * `illum render` does; the frame time shown is illum_render's alone —
  * the display conversion (illum_image_convert: exposure, sRGB, 8 bits),
- * the overlay and the text run after it, on the renderer's output. Only
- * this file includes SDL: the libraries never link it.
+ * the overlay and the text run after it, on the renderer's output, and
+ * the conversion only when what a side shows changed. Only this file
+ * includes SDL: the libraries never link it.
  */
 #include "SDL.h"
 #include "cli.h"
