@@ -24,7 +24,7 @@ SANITIZE ?=
 
 # Debian packages the full build and its tests need.
 DEB_PACKAGES = build-essential pkg-config libopenexr-dev libcglm-dev libcmocka-dev \
-               libpng-dev clang libtinygltf-dev nlohmann-json3-dev
+               libpng-dev clang libtinygltf-dev nlohmann-json3-dev libsdl2-dev
 
 WARN     = -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes -Wmissing-prototypes
 CPPFLAGS = -Iinclude -Isrc $(shell pkg-config --cflags cglm)
@@ -46,6 +46,11 @@ EXR_LIBS   = -L$(shell pkg-config --variable=libdir OpenEXR) \
 PNG_CFLAGS = $(shell pkg-config --cflags libpng)
 PNG_LIBS   = $(shell pkg-config --libs libpng)
 LIBS       = $(EXR_LIBS) $(PNG_LIBS) -lm -lpthread
+# SDL2, for the window of `illum view` (src/cli/cli_view.c) alone: the
+# program links it, the libraries and the core never do. -isystem: its
+# headers are not held to our warnings.
+SDL_CFLAGS = $(patsubst -I%,-isystem %,$(shell pkg-config --cflags sdl2))
+SDL_LIBS   = $(shell pkg-config --libs sdl2)
 
 ARCH := $(shell $(CC) -dumpmachine | cut -d- -f1)
 
@@ -87,6 +92,7 @@ $(BUILD)/light_avx512.o: ISAFLAGS = -mavx512f -mavx2 -mfma
 $(BUILD)/exr.o:          EXTRA_CFLAGS = $(EXR_CFLAGS)
 $(BUILD)/exr_read.o:     EXTRA_CFLAGS = $(EXR_CFLAGS)
 $(BUILD)/png.o:          EXTRA_CFLAGS = $(PNG_CFLAGS)
+$(BUILD)/cli/cli_view.o: EXTRA_CFLAGS = $(SDL_CFLAGS)
 
 .PHONY: all lib run test check test-asan test-clang deps install clean
 all: $(BUILD)/illum $(BUILD)/libillum.a
@@ -102,7 +108,7 @@ $(TOOLS_LIB): $(TOOLS_OBJS)
 	ar rcs $@ $^
 
 $(BUILD)/illum: $(CLI_OBJS) $(TOOLS_LIB) $(BUILD)/libillum.a
-	$(CXX) $(SANFLAGS) -o $@ $^ $(LIBS)
+	$(CXX) $(SANFLAGS) -o $@ $^ $(LIBS) $(SDL_LIBS)
 
 $(BUILD)/%.o: src/%.c $(SRC_H) | $(BUILD)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(ISAFLAGS) $(EXTRA_CFLAGS) $(SANFLAGS) -c -o $@ $<
@@ -113,7 +119,7 @@ $(BUILD)/tools/%.o: src/tools/%.c $(SRC_H) $(wildcard src/tools/*.h)
 
 $(BUILD)/cli/%.o: src/cli/%.c $(SRC_H) $(wildcard src/cli/*.h src/tools/*.h)
 	@mkdir -p $(@D)
-	$(CC) $(CPPFLAGS) $(CFLAGS) $(SANFLAGS) -c -o $@ $<
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(EXTRA_CFLAGS) $(SANFLAGS) -c -o $@ $<
 
 $(BUILD)/%.o: src/%.cpp $(SRC_H) | $(BUILD)
 	$(CXX) $(CPPFLAGS) $(CXXFLAGS) $(SANFLAGS) -c -o $@ $<
@@ -189,8 +195,13 @@ endef
 check-estimates: $(BUILD)/libillum.a
 	$(call no_estimates,objdump,$<)
 
+# SDL2 is the program's (illum view): neither library references it.
+.PHONY: check-no-sdl
+check-no-sdl: $(BUILD)/libillum.a $(TOOLS_LIB)
+	@if nm -u $^ | grep -q 'SDL_'; then echo "$^: reference SDL"; exit 1; fi; echo "$^: no SDL"
+
 # Every test binary in BUILD, run in turn; stops at the first failure.
-check: $(TESTS) $(BUILD)/illum check-estimates
+check: $(TESTS) $(BUILD)/illum check-estimates check-no-sdl
 	@for t in $(TESTS); do \
 	    echo "== $$t"; ILLUM=$(BUILD)/illum $$t || exit 1; \
 	done
@@ -538,7 +549,7 @@ $(CORE_LIB): $(CORE_OBJS)
 # program with libc and libm alone (--whole-archive: unused objects too).
 core-lib: $(CORE_LIB)
 	@bad=$$($(CORE_TOOLS)nm -u $(CORE_LIB) | awk 'NF { print $$NF }' | sort -u | \
-	    grep -E '^(exr_|png_|_Z|__cxa_|__gxx_|_Unwind_|tinygltf)$(if $(filter 0,$(CORE_THREADS)),|^pthread_)'); \
+	    grep -E '^(exr_|png_|SDL_|_Z|__cxa_|__gxx_|_Unwind_|tinygltf)$(if $(filter 0,$(CORE_THREADS)),|^pthread_)'); \
 	if [ -n "$$bad" ]; then echo "$(CORE_LIB) references what the core must not:" $$bad; exit 1; fi
 	@printf 'int main(void) { return 0; }\n' > $(CORE_BUILD)/linkcheck.c
 	$(CORE_CC) -o $(CORE_BUILD)/linkcheck $(CORE_BUILD)/linkcheck.c \
@@ -693,7 +704,7 @@ test-cortexm: cortexm-deps $(CM_INC)/cglm
 	@$(MAKE) --no-print-directory $(CM_CORE) CORE_BUILD=$(CM_BUILD)/core \
 	    $(CM_BUILD)/core/libillum-core.a
 	@bad=$$(arm-none-eabi-nm -u $(CM_BUILD)/core/libillum-core.a | awk 'NF { print $$NF }' | \
-	    sort -u | grep -E '^(exr_|png_|_Z|__cxa_|__gxx_|_Unwind_|tinygltf|pthread_)'); \
+	    sort -u | grep -E '^(exr_|png_|SDL_|_Z|__cxa_|__gxx_|_Unwind_|tinygltf|pthread_)'); \
 	if [ -n "$$bad" ]; then echo "the Cortex-M core references what it must not:" $$bad; exit 1; fi
 	$(CM_CC) -std=c11 -O2 -g $(WARN) -Werror $(FPFLAGS) -Iinclude -Isrc --specs=rdimon.specs \
 	    -T tests/cortexm/link.ld -Wl,--gc-sections -o $(CM_BUILD)/illum-cortexm.elf \
