@@ -219,6 +219,9 @@ test-tsan:
 FAULTS_WRAP = malloc calloc realloc free _Znwm _Znam _ZdlPv _ZdaPv _ZdlPvm _ZdaPvm
 $(BUILD)/tests/test_faults: private LIBS += $(FAULTS_WRAP:%=-Wl,--wrap=%)
 
+# test_exr reads the files back with OpenEXR's C++ library too (libopenexr-dev).
+$(BUILD)/tests/test_exr: private LIBS += $(shell pkg-config --libs OpenEXR)
+
 # Warnings as errors with clang (gcc's are checked by the plain build), and
 # the tests whose results must not depend on the compiler: the golden
 # images (the hashes gcc's build wrote) and the kernels against the
@@ -382,6 +385,16 @@ bench-peer: all
 
 print-cflags:
 	@echo "$(CC) $(CFLAGS) $(OPT)"
+
+# The output stage on the board (issue 15 part 4, issue 18 part 2): size and
+# time of each EXR compression, of the PNG settings, and the streamed output
+# against the frame; Markdown tables on stdout.
+.PHONY: bench-output
+$(BUILD)/bench/output: bench/output.c $(BUILD)/libillum.a
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(PNG_CFLAGS) -o $@ $< $(BUILD)/libillum.a $(LIBS) -lstdc++
+bench-output: $(BUILD)/bench/output
+	$(BUILD)/bench/output --out $(BUILD)/bench
 
 # ---- Robustness (issue 7): stress, fuzzing, memcheck ------------------------
 #

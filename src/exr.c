@@ -1,39 +1,92 @@
 /*
  * exr — output stage: the OpenEXR writer, through OpenEXRCore's C API
- * (SHADING.md §7).
+ * (SHADING.md §7), whole images and streams of bands.
  *
- * in:  illum_image (linear RGBA float, row 0 at the top; optional Z) and
+ * in:  bands of an illum_image (linear RGBA float, row 0 at the top;
+ *      optional Z), in any order, from any threads, and
  *      illum_output_options
  * out: a single-part scanline file, data window (0,0)–(w−1,h−1), line
- *      order increasing Y (row 0 first), ZIP compression (16 lines a
- *      chunk), channels R G B A in half (float on request) and optionally
- *      Z, always 32-bit float.
+ *      order increasing Y (row 0 first), the options' compression
+ *      (default ZIP, 16 lines a chunk), channels R G B A in half (float on
+ *      request) and optionally Z, always 32-bit float.
+ *
+ * How: a chunk is converted and compressed by the thread that delivers
+ * its last row (each thread on an encoder of its own, taken from a free
+ * list), then written in chunk order: the thread whose chunk is the next
+ * one writes it and every later chunk already waiting; a chunk done
+ * before its predecessors waits, compressed, in memory. Rows of a chunk
+ * that arrive in several bands wait, converted, in a buffer of that chunk
+ * alone. illum_image_write_exr is the same stream fed chunk by chunk by a
+ * pool of threads. So the bytes of a file depend only on the pixels and
+ * the options, never on the threads or the order of the bands.
  *
  * Invariants: the pixel values are converted here, not by OpenEXR: the
  * exposed value, in double, is rounded once, to half by round-to-nearest-
- * even (overflow to inf, NaN kept) or to float32; the library only packs
- * and compresses. EXR keeps its channel list sorted
- * (A B G R Z), so each of the pipeline's channels is bound by name, never
- * by position. Bytes reach the disk through image_file (a temporary file
- * beside the target, renamed when complete), so a failure at any step
- * leaves no file.
+ * even (overflow to inf, NaN kept) or to float32, in the IEEE mode
+ * whatever the calling thread's (the renderer's workers flush
+ * subnormals); the library only packs and compresses. EXR keeps its
+ * channel list sorted (A B G R Z), so each of the pipeline's channels is
+ * bound by name, never by position. Bytes reach the disk through
+ * image_file (a temporary file beside the target, renamed when complete),
+ * so a failure at any step leaves no file. The logger is called only from
+ * open and close, on the caller's thread.
  */
 #include "image.h"
+#include "pool.h"
 
+#include <assert.h>
 #include <errno.h>
 #include <math.h>
 #include <openexr.h>
+#include <pthread.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 
 enum { CH_R, CH_G, CH_B, CH_A, CH_Z, CH_COUNT };
 
-/* What one chunk of converted pixels looks like: CH_COUNT planes of
- * rows × width values, each plane contiguous (line stride = width). */
-typedef struct chunk_planes {
-    unsigned char *plane[CH_COUNT];
-    int bytes[CH_COUNT]; /* per value: 2 (half) or 4 (float) */
-} chunk_planes;
+/* zlib's level for ZIP and ZIPS unless the options say: the fastest, from
+ * the measurement of `make bench-output` (README). */
+enum { ZIP_LEVEL = 1 };
+
+/* An encoder: OpenEXRCore's pipeline (its packed, compressed and scratch
+ * buffers) and the planes of one chunk, used by one thread at a time. */
+typedef struct encoder {
+    exr_encode_pipeline_t enc;
+    exr_result_t (*library_compress)(exr_encode_pipeline_t *enc);
+    bool started;
+    unsigned char *planes; /* a chunk's planes, when it converts whole chunks */
+    struct encoder *next;  /* in the free list */
+    struct encoder *all;   /* every encoder of the stream */
+} encoder;
+
+typedef struct chunk_state {
+    int rows;               /* rows delivered */
+    unsigned char *stage;   /* the planes, while the rows come in several bands */
+    unsigned char *bytes;   /* compressed, waiting for the chunks before it */
+    size_t size;
+} chunk_state;
+
+typedef struct exr_stream {
+    illum_image_stream base;
+    image_file file;
+    char *path;
+    illum_logger logger;
+    exr_context_t ctx;
+    int width, height, lines, nchunks;
+    bool depth;
+    image_exposure exposure;
+    int bytes[CH_COUNT];    /* per value: 2 (half) or 4 (float); 0: no channel */
+    size_t plane_offset[CH_COUNT], chunk_bytes;
+    exr_chunk_info_t *info; /* per chunk, from exr_write_scanline_chunk_info */
+    chunk_state *chunks;
+    unsigned char *row_done; /* per row: delivered */
+
+    pthread_mutex_t lock;   /* everything below, and the rows/stage fields */
+    encoder *free_encoders, *encoders; /* free, and all (through ->all) */
+    int next;               /* first chunk not written */
+    image_failure failure;
+} exr_stream;
 
 static int64_t write_to_file(exr_const_context_t ctxt, void *user, const void *buffer,
                              uint64_t size, uint64_t offset, exr_stream_error_func_ptr_t error_cb) {
@@ -57,39 +110,59 @@ static void quiet_errors(exr_const_context_t ctxt, exr_result_t code, const char
     (void)msg;
 }
 
-/* One rounding, from the exposed double to the file's type. A NaN is
- * written from the float itself, so that its bits survive (a float →
- * double → float trip would quiet a signalling NaN). */
-static void store_value(unsigned char *dst, int bytes, float v, double exposed) {
-    if (bytes == 2) {
-        uint16_t h = isnan(v) ? image_float_to_half(v) : image_double_to_half(exposed);
-        memcpy(dst, &h, sizeof h);
-    } else {
-        float f = isnan(v) ? v : (float)exposed;
-        memcpy(dst, &f, sizeof f);
+/* ---- Conversion ----------------------------------------------------------- */
+
+/* One exposed value in half: rounded once from the exposed double (EV 0:
+ * the float itself, clamped in float, which is the same value), a NaN
+ * from the float itself so that its payload survives. */
+static inline uint16_t half_of(float v, const image_exposure *ex, bool ev0) {
+    if (ev0 || isnan(v)) {
+        if (ex->clamp) v = v < 0.0f ? 0.0f : v > 1.0f ? 1.0f : v;
+        return image_float_to_half(v);
+    }
+    return image_double_to_half(image_expose(v, ex));
+}
+
+/* The same in float (a float → double → float trip would quiet a
+ * signalling NaN). */
+static inline float float_of(float v, const image_exposure *ex) {
+    return isnan(v) ? v : (float)image_expose(v, ex);
+}
+
+/* Rows [a, b) of the image, from band (its first row is y0), into the
+ * planes of the chunk starting at row cy0. A is never exposed. */
+static void convert_rows(const exr_stream *s, const illum_image *band, int y0, int a, int b,
+                         int cy0, unsigned char *planes) {
+    size_t w = (size_t)s->width;
+    const image_exposure *ex = &s->exposure;
+    const bool ev0 = ex->scale == 1.0;
+    for (int y = a; y < b; y++) {
+        const float *src = band->rgba + (size_t)(y - y0) * w * 4;
+        size_t base = (size_t)(y - cy0) * w;
+        if (s->bytes[CH_R] == 2) {
+            uint16_t *p[4];
+            for (int c = 0; c < 4; c++) p[c] = (uint16_t *)(void *)(planes + s->plane_offset[c]) + base;
+            for (size_t x = 0; x < w; x++) {
+                const float *px = src + 4 * x;
+                for (int c = 0; c < 3; c++) p[c][x] = half_of(px[c], ex, ev0);
+                p[CH_A][x] = image_float_to_half(px[3]);
+            }
+        } else {
+            float *p[4];
+            for (int c = 0; c < 4; c++) p[c] = (float *)(void *)(planes + s->plane_offset[c]) + base;
+            for (size_t x = 0; x < w; x++) {
+                const float *px = src + 4 * x;
+                for (int c = 0; c < 3; c++) p[c][x] = float_of(px[c], ex);
+                p[CH_A][x] = px[3];
+            }
+        }
+        if (s->depth)
+            memcpy(planes + s->plane_offset[CH_Z] + base * sizeof(float),
+                   band->depth + (size_t)(y - y0) * w, w * sizeof(float));
     }
 }
 
-/* Rows y0 … y0+rows−1 of the image, exposed, clamped and converted. */
-static void fill_chunk(const illum_image *image, const image_exposure *ex, bool depth, int y0,
-                       int rows, const chunk_planes *cp) {
-    size_t w = (size_t)image->width;
-    for (int r = 0; r < rows; r++) {
-        const float *src = image->rgba + ((size_t)(y0 + r) * w) * 4;
-        const float *z = depth ? image->depth + (size_t)(y0 + r) * w : NULL;
-        size_t base = (size_t)r * w;
-        for (size_t x = 0; x < w; x++) {
-            const float *px = src + 4 * x;
-            size_t i = base + x;
-            for (int c = 0; c < 3; c++)
-                store_value(cp->plane[c] + i * (size_t)cp->bytes[c], cp->bytes[c], px[c],
-                            image_expose(px[c], ex));
-            store_value(cp->plane[CH_A] + i * (size_t)cp->bytes[CH_A], cp->bytes[CH_A], px[3],
-                        (double)px[3]);
-            if (z) memcpy(cp->plane[CH_Z] + i * sizeof(float), &z[x], sizeof(float));
-        }
-    }
-}
+/* ---- Encoding --------------------------------------------------------------- */
 
 static int channel_of(const char *name) {
     if (!name || !name[0] || name[1]) return -1;
@@ -105,29 +178,21 @@ static int channel_of(const char *name) {
 
 /* Points each of the pipeline's channels (in the file's sorted order) at
  * its plane. */
-static exr_result_t bind_channels(exr_encode_pipeline_t *enc, const chunk_planes *cp,
-                                  int width) {
+static exr_result_t bind_channels(const exr_stream *s, exr_encode_pipeline_t *enc,
+                                  unsigned char *planes) {
     for (int i = 0; i < enc->channel_count; i++) {
         exr_coding_channel_info_t *ch = &enc->channels[i];
         int c = channel_of(ch->channel_name);
-        if (c < 0 || !cp->plane[c]) return EXR_ERR_INVALID_ARGUMENT;
-        ch->encode_from_ptr = cp->plane[c];
-        ch->user_bytes_per_element = (int16_t)cp->bytes[c];
-        ch->user_data_type = (uint16_t)(cp->bytes[c] == 2 ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT);
-        ch->user_pixel_stride = cp->bytes[c];
-        ch->user_line_stride = cp->bytes[c] * width;
+        if (c < 0 || !s->bytes[c]) return EXR_ERR_INVALID_ARGUMENT;
+        int b = s->bytes[c];
+        ch->encode_from_ptr = planes + s->plane_offset[c];
+        ch->user_bytes_per_element = (int16_t)b;
+        ch->user_data_type = (uint16_t)(b == 2 ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT);
+        ch->user_pixel_stride = b;
+        ch->user_line_stride = b * s->width;
     }
     return EXR_ERR_SUCCESS;
 }
-
-typedef struct exr_job {
-    const illum_image *image;
-    image_exposure exposure;
-    bool float32, depth;
-    const char *step; /* the OpenEXRCore call that failed, for the message */
-    bool out_of_memory;
-    exr_result_t (*library_compress)(exr_encode_pipeline_t *enc);
-} exr_job;
 
 /* OpenEXRCore keeps the deflated bytes when they come out exactly as long
  * as the packed chunk (it falls back to the raw bytes only when they are
@@ -138,8 +203,8 @@ typedef struct exr_job {
  * chunk whenever compression did not make it smaller, as the file format
  * wants; with a fixed library it changes nothing. */
 static exr_result_t compress_no_equal_size(exr_encode_pipeline_t *enc) {
-    const exr_job *job = enc->encoding_user_data;
-    exr_result_t rv = job->library_compress(enc);
+    const encoder *e = enc->encoding_user_data;
+    exr_result_t rv = e->library_compress(enc);
     if (rv == EXR_ERR_SUCCESS && enc->compressed_bytes >= enc->packed_bytes &&
         enc->compressed_buffer && enc->packed_buffer &&
         enc->compressed_buffer != enc->packed_buffer &&
@@ -150,103 +215,423 @@ static exr_result_t compress_no_equal_size(exr_encode_pipeline_t *enc) {
     return rv;
 }
 
-/* Header, then every chunk, into the open context. */
-static exr_result_t write_part(exr_context_t ctx, exr_job *job) {
-    const illum_image *image = job->image;
-    exr_pixel_type_t colour = job->float32 ? EXR_PIXEL_FLOAT : EXR_PIXEL_HALF;
+/* An encoder from the free list, or a new one; NULL when out of memory
+ * (the failure is then recorded). Under the lock. */
+static encoder *take_encoder(exr_stream *s) {
+    encoder *e = s->free_encoders;
+    if (e) {
+        s->free_encoders = e->next;
+        return e;
+    }
+    /* as many as threads deliver bands at once */
+    if (!(e = calloc(1, sizeof *e))) {
+        image_fail(&s->failure, ILLUM_OUT_OF_MEMORY, "out of memory (an encoder)");
+        return NULL;
+    }
+    e->all = s->encoders;
+    s->encoders = e;
+    return e;
+}
+
+static void give_encoder(exr_stream *s, encoder *e) {
+    pthread_mutex_lock(&s->lock);
+    e->next = s->free_encoders;
+    s->free_encoders = e;
+    pthread_mutex_unlock(&s->lock);
+}
+
+/* Writes chunk k. Under the lock, k = s->next. */
+static void write_chunk(exr_stream *s, int k, const void *data, size_t size) {
+    exr_result_t rv = exr_write_scanline_chunk(s->ctx, 0, s->info[k].start_y, data, size);
+    if (rv != EXR_ERR_SUCCESS)
+        image_fail(&s->failure, ILLUM_IO_ERROR, "OpenEXR: %s (in exr_write_scanline_chunk)",
+                   exr_get_default_error_message(rv));
+    s->next++;
+}
+
+/* Chunk k compressed: written now with every later one waiting when it is
+ * the next, else kept until it is. */
+static void submit_chunk(exr_stream *s, int k, const void *data, size_t size) {
+    pthread_mutex_lock(&s->lock);
+    if (s->failure.result == ILLUM_OK) {
+        if (k == s->next) {
+            write_chunk(s, k, data, size);
+            while (s->failure.result == ILLUM_OK && s->next < s->nchunks &&
+                   s->chunks[s->next].bytes) {
+                chunk_state *c = &s->chunks[s->next];
+                write_chunk(s, s->next, c->bytes, c->size);
+                free(c->bytes);
+                c->bytes = NULL;
+            }
+        } else {
+            unsigned char *copy = malloc(size);
+            if (copy) {
+                memcpy(copy, data, size);
+                s->chunks[k].bytes = copy;
+                s->chunks[k].size = size;
+            } else {
+                image_fail(&s->failure, ILLUM_OUT_OF_MEMORY, "out of memory (a chunk)");
+            }
+        }
+    }
+    pthread_mutex_unlock(&s->lock);
+}
+
+/* Compresses chunk k from planes on encoder e and submits it. */
+static void encode_chunk(exr_stream *s, encoder *e, int k, unsigned char *planes) {
+    exr_encode_pipeline_t *enc = &e->enc;
+    const exr_chunk_info_t *ci = &s->info[k];
+    const char *step = "exr_encoding_initialize";
+    exr_result_t rv;
+    if (!e->started) {
+        rv = exr_encoding_initialize(s->ctx, 0, ci, enc);
+        e->started = rv == EXR_ERR_SUCCESS;
+        if (rv == EXR_ERR_SUCCESS) {
+            step = "binding the channels";
+            rv = bind_channels(s, enc, planes);
+        }
+        if (rv == EXR_ERR_SUCCESS) {
+            step = "exr_encoding_choose_default_routines";
+            rv = exr_encoding_choose_default_routines(s->ctx, 0, enc);
+        }
+        if (rv == EXR_ERR_SUCCESS) {
+            if (enc->compress_fn) {
+                e->library_compress = enc->compress_fn;
+                enc->encoding_user_data = e;
+                enc->compress_fn = compress_no_equal_size;
+            }
+            /* this file writes the chunks itself, in order */
+            enc->yield_until_ready_fn = NULL;
+            enc->write_fn = NULL;
+        }
+    } else {
+        step = "exr_encoding_update";
+        rv = exr_encoding_update(s->ctx, 0, ci, enc);
+        if (rv == EXR_ERR_SUCCESS) {
+            step = "binding the channels";
+            rv = bind_channels(s, enc, planes);
+        }
+    }
+    if (rv == EXR_ERR_SUCCESS) {
+        step = "exr_encoding_run";
+        rv = exr_encoding_run(s->ctx, 0, enc);
+    }
+    if (rv == EXR_ERR_SUCCESS && (!enc->compressed_buffer || enc->compressed_bytes == 0))
+        rv = EXR_ERR_INCORRECT_CHUNK;
+    if (rv != EXR_ERR_SUCCESS) {
+        pthread_mutex_lock(&s->lock);
+        image_fail(&s->failure, rv == EXR_ERR_OUT_OF_MEMORY ? ILLUM_OUT_OF_MEMORY : ILLUM_IO_ERROR,
+                   "OpenEXR: %s (in %s)", exr_get_default_error_message(rv), step);
+        pthread_mutex_unlock(&s->lock);
+        return;
+    }
+    submit_chunk(s, k, enc->compressed_buffer, enc->compressed_bytes);
+}
+
+/* ---- Bands ------------------------------------------------------------------ */
+
+/* Rows [a, b) of chunk k (rows [cy0, cy1)) from band: converted straight
+ * into an encoder's planes when the band holds the whole chunk, else into
+ * the chunk's own buffer until its last rows arrive. false once the
+ * stream has failed. */
+static bool band_chunk(exr_stream *s, const illum_image *band, int y0, int k, int a, int b) {
+    int cy0 = k * s->lines, cy1 = cy0 + s->lines < s->height ? cy0 + s->lines : s->height;
+    bool whole = a == cy0 && b == cy1;
+    chunk_state *c = &s->chunks[k];
+    encoder *e = NULL;
+    unsigned char *planes = NULL;
+
+    pthread_mutex_lock(&s->lock);
+    bool ok = s->failure.result == ILLUM_OK;
+    for (int y = a; ok && y < b; y++) {
+        if (s->row_done[y]) {
+            image_fail(&s->failure, ILLUM_INVALID_ARGUMENT, "row %d delivered twice", y);
+            ok = false;
+        }
+        s->row_done[y] = 1;
+    }
+    if (ok && whole) {
+        e = take_encoder(s);
+        ok = e != NULL;
+    } else if (ok && !c->stage) {
+        if (!(c->stage = malloc(s->chunk_bytes))) {
+            image_fail(&s->failure, ILLUM_OUT_OF_MEMORY, "out of memory (a chunk buffer)");
+            ok = false;
+        }
+    }
+    if (ok && !whole) planes = c->stage;
+    pthread_mutex_unlock(&s->lock);
+    if (!ok) return false;
+
+    if (whole) {
+        if (!e->planes && !(e->planes = malloc(s->chunk_bytes))) {
+            pthread_mutex_lock(&s->lock);
+            image_fail(&s->failure, ILLUM_OUT_OF_MEMORY, "out of memory (a chunk buffer)");
+            pthread_mutex_unlock(&s->lock);
+            give_encoder(s, e);
+            return false;
+        }
+        convert_rows(s, band, y0, a, b, cy0, e->planes);
+        encode_chunk(s, e, k, e->planes);
+        give_encoder(s, e);
+        return true;
+    }
+
+    /* Rows of different bands are different bytes of the buffer; the
+     * count under the lock orders them before the thread that finds the
+     * chunk complete. */
+    convert_rows(s, band, y0, a, b, cy0, planes);
+    pthread_mutex_lock(&s->lock);
+    c->rows += b - a;
+    bool complete = c->rows == cy1 - cy0 && s->failure.result == ILLUM_OK;
+    if (complete) {
+        e = take_encoder(s);
+        c->stage = NULL; /* this thread's now */
+        complete = e != NULL;
+        if (!e) c->stage = planes;
+    }
+    pthread_mutex_unlock(&s->lock);
+    if (complete) {
+        encode_chunk(s, e, k, planes);
+        free(planes);
+        give_encoder(s, e);
+    }
+    return true;
+}
+
+static void exr_band(illum_image_stream *base, const illum_image *band, int y0, int y1) {
+    exr_stream *s = (exr_stream *)base;
+    const char *problem = image_band_problem(band, y0, y1, s->width, s->height, s->depth);
+    if (problem) {
+        pthread_mutex_lock(&s->lock);
+        image_fail(&s->failure, ILLUM_INVALID_ARGUMENT, "%s (rows %d … %d)", problem, y0, y1);
+        pthread_mutex_unlock(&s->lock);
+        return;
+    }
+    unsigned long mode = pool_fp_exact_enter();
+    for (int k = y0 / s->lines; k < s->nchunks && k * s->lines < y1; k++) {
+        int a = k * s->lines > y0 ? k * s->lines : y0;
+        int b = (k + 1) * s->lines < y1 ? (k + 1) * s->lines : y1;
+        if (!band_chunk(s, band, y0, k, a, b)) break;
+    }
+    pool_fp_leave(mode);
+}
+
+/* ---- Open and close ----------------------------------------------------------- */
+
+/* The encoders' buffers (exr_encoding_destroy needs the context). */
+static void destroy_encoders(exr_stream *s) {
+    for (encoder *e = s->encoders; e; e = e->all) {
+        if (e->started && s->ctx) exr_encoding_destroy(s->ctx, &e->enc);
+        e->started = false;
+    }
+}
+
+static void release(exr_stream *s) {
+    destroy_encoders(s);
+    if (s->ctx) exr_finish(&s->ctx);
+    for (encoder *e = s->encoders, *next; e; e = next) {
+        next = e->all;
+        free(e->planes);
+        free(e);
+    }
+    for (int k = 0; s->chunks && k < s->nchunks; k++) {
+        free(s->chunks[k].stage);
+        free(s->chunks[k].bytes);
+    }
+    free(s->chunks);
+    free(s->info);
+    free(s->row_done);
+    free(s->path);
+    pthread_mutex_destroy(&s->lock);
+    free(s);
+}
+
+static illum_result exr_finish_stream(illum_image_stream *base, bool commit) {
+    exr_stream *s = (exr_stream *)base;
+    const illum_logger *logger = &s->logger;
+    destroy_encoders(s);
+    illum_result result = ILLUM_OK;
+    if (commit && s->failure.result == ILLUM_OK && s->next < s->nchunks) {
+        int y = 0;
+        while (y < s->height && s->row_done[y]) y++;
+        image_fail(&s->failure, ILLUM_INVALID_ARGUMENT, "row %d was never delivered", y);
+    }
+    if (commit && s->failure.result != ILLUM_OK) {
+        result = s->failure.result;
+        if (s->file.error) image_log_write_error(logger, s->path, s->file.error, NULL);
+        else image_log_write_error(logger, s->path, 0, s->failure.message);
+    }
+    if (commit && result == ILLUM_OK) {
+        /* exr_finish writes what is still pending. */
+        exr_result_t fin = exr_finish(&s->ctx);
+        if (fin != EXR_ERR_SUCCESS || s->file.error) {
+            if (s->file.error) image_log_write_error(logger, s->path, s->file.error, NULL);
+            else
+                illum_log(logger, ILLUM_LOG_ERROR, "cannot write %s: OpenEXR: %s (in exr_finish)",
+                          s->path, exr_get_default_error_message(fin));
+            result = ILLUM_IO_ERROR;
+        }
+    }
+    if (commit && result == ILLUM_OK) {
+        result = image_file_commit(&s->file, logger);
+    } else {
+        if (s->ctx) exr_finish(&s->ctx);
+        image_file_discard(&s->file);
+    }
+    release(s);
+    return result;
+}
+
+static const exr_compression_t compressions[ILLUM_COMPRESSION_COUNT] = {
+    [ILLUM_COMPRESSION_DEFAULT] = EXR_COMPRESSION_ZIP, [ILLUM_COMPRESSION_NONE] = EXR_COMPRESSION_NONE,
+    [ILLUM_COMPRESSION_RLE] = EXR_COMPRESSION_RLE,     [ILLUM_COMPRESSION_ZIPS] = EXR_COMPRESSION_ZIPS,
+    [ILLUM_COMPRESSION_ZIP] = EXR_COMPRESSION_ZIP,     [ILLUM_COMPRESSION_PIZ] = EXR_COMPRESSION_PIZ,
+};
+
+/* Header and chunk table: everything before the first band. */
+static exr_result_t start_file(exr_stream *s, const illum_output_options *o, const char **step) {
+    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+    init.error_handler_fn = quiet_errors;
+    init.user_data = &s->file;
+    init.write_fn = write_to_file;
     int part = 0;
     exr_result_t rv;
 
-    job->step = "exr_add_part";
-    rv = exr_add_part(ctx, NULL, EXR_STORAGE_SCANLINE, &part);
-    if (rv != EXR_ERR_SUCCESS) return rv;
-
-    job->step = "exr_initialize_required_attr_simple";
-    rv = exr_initialize_required_attr_simple(ctx, part, image->width, image->height,
-                                             EXR_COMPRESSION_ZIP);
-    if (rv != EXR_ERR_SUCCESS) return rv;
-
-    job->step = "exr_add_channel";
+    *step = "exr_start_write";
+    if ((rv = exr_start_write(&s->ctx, s->path, EXR_WRITE_FILE_DIRECTLY, &init))) return rv;
+    *step = "exr_add_part";
+    if ((rv = exr_add_part(s->ctx, NULL, EXR_STORAGE_SCANLINE, &part))) return rv;
+    *step = "exr_initialize_required_attr_simple";
+    if ((rv = exr_initialize_required_attr_simple(s->ctx, part, s->width, s->height,
+                                                  compressions[o->compression])))
+        return rv;
+    *step = "exr_set_zip_compression_level";
+    if ((rv = exr_set_zip_compression_level(s->ctx, part, o->zip_level ? o->zip_level : ZIP_LEVEL)))
+        return rv;
+    *step = "exr_add_channel";
     static const char *const names[CH_COUNT] = {"R", "G", "B", "A", "Z"};
     for (int c = 0; c < CH_COUNT; c++) {
-        if (c == CH_Z && !job->depth) break;
-        rv = exr_add_channel(ctx, part, names[c], c == CH_Z ? EXR_PIXEL_FLOAT : colour,
+        if (!s->bytes[c]) continue;
+        rv = exr_add_channel(s->ctx, part, names[c], s->bytes[c] == 2 ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT,
                              EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1);
-        if (rv != EXR_ERR_SUCCESS) return rv;
+        if (rv) return rv;
     }
+    *step = "exr_write_header";
+    if ((rv = exr_write_header(s->ctx))) return rv;
+    *step = "exr_get_scanlines_per_chunk";
+    if ((rv = exr_get_scanlines_per_chunk(s->ctx, part, &s->lines))) return rv;
+    if (s->lines <= 0) return EXR_ERR_INVALID_ARGUMENT;
+    s->nchunks = (s->height + s->lines - 1) / s->lines;
 
-    job->step = "exr_write_header";
-    rv = exr_write_header(ctx);
-    if (rv != EXR_ERR_SUCCESS) return rv;
-
-    int32_t lines = 0;
-    job->step = "exr_get_scanlines_per_chunk";
-    rv = exr_get_scanlines_per_chunk(ctx, part, &lines);
-    if (rv != EXR_ERR_SUCCESS) return rv;
-    if (lines <= 0) return EXR_ERR_INVALID_ARGUMENT;
-
-    /* One buffer for the planes of a chunk. */
-    size_t w = (size_t)image->width;
-    size_t rows_max = (size_t)(lines < image->height ? lines : image->height);
-    chunk_planes cp = {{NULL}, {0}};
-    size_t total = 0, offset[CH_COUNT];
+    size_t rows = (size_t)(s->lines < s->height ? s->lines : s->height);
     for (int c = 0; c < CH_COUNT; c++) {
-        cp.bytes[c] = c == CH_Z || job->float32 ? 4 : 2;
-        offset[c] = total;
-        if (c != CH_Z || job->depth) total += rows_max * w * (size_t)cp.bytes[c];
+        s->plane_offset[c] = s->chunk_bytes;
+        s->chunk_bytes += rows * (size_t)s->width * (size_t)s->bytes[c];
     }
-    unsigned char *buffer = malloc(total);
-    if (!buffer) {
-        job->step = "the chunk buffer";
-        job->out_of_memory = true;
-        return EXR_ERR_OUT_OF_MEMORY;
+    s->info = calloc((size_t)s->nchunks, sizeof *s->info);
+    s->chunks = calloc((size_t)s->nchunks, sizeof *s->chunks);
+    s->row_done = calloc((size_t)s->height, 1);
+    *step = "the chunk tables";
+    if (!s->info || !s->chunks || !s->row_done) return EXR_ERR_OUT_OF_MEMORY;
+    *step = "exr_write_scanline_chunk_info";
+    for (int k = 0; k < s->nchunks; k++) {
+        exr_chunk_info_t *ci = &s->info[k];
+        if ((rv = exr_write_scanline_chunk_info(s->ctx, part, k * s->lines, ci))) return rv;
+        if (ci->start_y != k * s->lines || ci->height <= 0 || (size_t)ci->height > rows ||
+            ci->width != s->width)
+            return EXR_ERR_INCORRECT_CHUNK;
     }
-    for (int c = 0; c < CH_COUNT; c++)
-        if (c != CH_Z || job->depth) cp.plane[c] = buffer + offset[c];
+    return EXR_ERR_SUCCESS;
+}
 
-    exr_encode_pipeline_t enc = EXR_ENCODE_PIPELINE_INITIALIZER;
-    bool started = false;
-    for (int y = 0; y < image->height && rv == EXR_ERR_SUCCESS; y += lines) {
-        exr_chunk_info_t ci;
-        job->step = "exr_write_scanline_chunk_info";
-        rv = exr_write_scanline_chunk_info(ctx, part, y, &ci);
-        if (rv != EXR_ERR_SUCCESS) break;
-        if (ci.start_y != y || ci.height <= 0 || (size_t)ci.height > rows_max ||
-            ci.width != image->width) {
-            rv = EXR_ERR_INCORRECT_CHUNK;
-            break;
-        }
-        fill_chunk(image, &job->exposure, job->depth, y, ci.height, &cp);
+illum_result illum_image_stream_open_exr(const char *path, int width, int height,
+                                         const illum_output_options *options,
+                                         illum_image_stream **out) {
+    static const illum_output_options defaults = {0};
+    assert(out);
+    *out = NULL;
+    if (!options) options = &defaults;
+    illum_result result = image_check_stream_args(path, width, height, options, "EXR");
+    if (result != ILLUM_OK) return result;
+    const illum_logger *logger = &options->logger;
 
-        if (!started) {
-            job->step = "exr_encoding_initialize";
-            rv = exr_encoding_initialize(ctx, part, &ci, &enc);
-            if (rv != EXR_ERR_SUCCESS) break;
-            started = true;
-        } else {
-            job->step = "exr_encoding_update";
-            rv = exr_encoding_update(ctx, part, &ci, &enc);
-            if (rv != EXR_ERR_SUCCESS) break;
-        }
-        job->step = "binding the channels";
-        rv = bind_channels(&enc, &cp, image->width);
-        if (rv != EXR_ERR_SUCCESS) break;
-        if (y == 0) {
-            job->step = "exr_encoding_choose_default_routines";
-            rv = exr_encoding_choose_default_routines(ctx, part, &enc);
-            if (rv != EXR_ERR_SUCCESS) break;
-            if (enc.compress_fn) {
-                job->library_compress = enc.compress_fn;
-                enc.encoding_user_data = job;
-                enc.compress_fn = compress_no_equal_size;
-            }
-        }
-        job->step = "exr_encoding_run";
-        rv = exr_encoding_run(ctx, part, &enc);
+    exr_stream *s = calloc(1, sizeof *s);
+    char *name = strdup(path);
+    if (!s || !name) {
+        free(s), free(name);
+        illum_log(logger, ILLUM_LOG_ERROR, "cannot write %s: out of memory", path);
+        return ILLUM_OUT_OF_MEMORY;
     }
-    if (started) exr_encoding_destroy(ctx, &enc);
-    free(buffer);
-    return rv;
+    s->base = (illum_image_stream){.band = exr_band, .finish = exr_finish_stream};
+    s->path = name;
+    s->logger = *logger;
+    s->width = width, s->height = height;
+    s->depth = options->depth;
+    image_exposure_init(options->exposure, options->clamp, &s->exposure);
+    for (int c = 0; c < CH_COUNT; c++) s->bytes[c] = c == CH_Z || options->float32 ? 4 : 2;
+    if (!s->depth) s->bytes[CH_Z] = 0;
+    pthread_mutex_init(&s->lock, NULL);
+
+    result = image_file_create(s->path, logger, &s->file);
+    if (result != ILLUM_OK) {
+        s->file = (image_file){.fd = -1};
+        release(s);
+        return result;
+    }
+    const char *step = "";
+    exr_result_t rv = start_file(s, options, &step);
+    if (rv != EXR_ERR_SUCCESS || s->file.error) {
+        if (s->file.error) image_log_write_error(logger, path, s->file.error, NULL);
+        else
+            illum_log(logger, ILLUM_LOG_ERROR, "cannot write %s: OpenEXR: %s (in %s)", path,
+                      exr_get_default_error_message(rv), step);
+        if (s->ctx) exr_finish(&s->ctx);
+        image_file_discard(&s->file);
+        release(s);
+        return rv == EXR_ERR_OUT_OF_MEMORY ? ILLUM_OUT_OF_MEMORY : ILLUM_IO_ERROR;
+    }
+    *out = &s->base;
+    return ILLUM_OK;
+}
+
+/* ---- Every format's stream ----------------------------------------------------- */
+
+void illum_image_stream_band(void *stream, const illum_image *band, int y0, int y1) {
+    illum_image_stream *s = stream;
+    assert(s && band);
+    s->band(s, band, y0, y1);
+}
+
+illum_result illum_image_stream_close(illum_image_stream *stream) {
+    return stream ? stream->finish(stream, true) : ILLUM_INVALID_ARGUMENT;
+}
+
+void illum_image_stream_discard(illum_image_stream *stream) {
+    if (stream) stream->finish(stream, false);
+}
+
+/* ---- The whole image ------------------------------------------------------------- */
+
+typedef struct whole_job {
+    const illum_image *image;
+    illum_image_stream *stream;
+    int lines, chunks;
+    atomic_int next;
+} whole_job;
+
+/* Chunk after chunk, each one band. */
+static void whole_chunks(void *arg, int worker) {
+    (void)worker;
+    whole_job *j = arg;
+    size_t w = (size_t)j->image->width;
+    for (int k; (k = atomic_fetch_add(&j->next, 1)) < j->chunks;) {
+        int y0 = k * j->lines, y1 = y0 + j->lines < j->image->height ? y0 + j->lines : j->image->height;
+        illum_image band = {.width = j->image->width, .height = y1 - y0,
+                            .rgba = j->image->rgba + (size_t)y0 * w * 4,
+                            .depth = j->image->depth ? j->image->depth + (size_t)y0 * w : NULL};
+        illum_image_stream_band(j->stream, &band, y0, y1);
+    }
 }
 
 illum_result illum_image_write_exr(const illum_image *image, const char *path,
@@ -255,48 +640,22 @@ illum_result illum_image_write_exr(const illum_image *image, const char *path,
     if (!options) options = &defaults;
     illum_result result = image_check_write_args(image, path, options, "EXR");
     if (result != ILLUM_OK) return result;
-    const illum_logger *logger = &options->logger;
-
-    exr_job job = {
-        .image = image,
-        .float32 = options->float32,
-        .depth = options->depth,
-        .step = "exr_start_write",
-    };
-    image_exposure_init(options->exposure, options->clamp, &job.exposure);
-
-    image_file file;
-    result = image_file_create(path, logger, &file);
+    illum_image_stream *stream = NULL;
+    result = illum_image_stream_open_exr(path, image->width, image->height, options, &stream);
     if (result != ILLUM_OK) return result;
 
-    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-    init.error_handler_fn = quiet_errors;
-    init.user_data = &file;
-    init.write_fn = write_to_file;
-
-    exr_context_t ctx = NULL;
-    exr_result_t rv = exr_start_write(&ctx, path, EXR_WRITE_FILE_DIRECTLY, &init);
-    if (rv == EXR_ERR_SUCCESS) rv = write_part(ctx, &job);
-    if (ctx) {
-        /* exr_finish writes what is still pending; its result counts only
-         * when everything before succeeded. */
-        exr_result_t fin = exr_finish(&ctx);
-        if (rv == EXR_ERR_SUCCESS && fin != EXR_ERR_SUCCESS) {
-            job.step = "exr_finish";
-            rv = fin;
-        }
+    exr_stream *s = (exr_stream *)stream;
+    whole_job job = {.image = image, .stream = stream, .lines = s->lines, .chunks = s->nchunks};
+    atomic_init(&job.next, 0);
+    int threads = options->threads ? options->threads : pool_cpus();
+    if (threads > s->nchunks) threads = s->nchunks;
+    pool *p = NULL;
+    /* Without the threads (out of memory), the caller does it all. */
+    if (threads > 1 && pool_create(threads, NULL, &p) == ILLUM_OK) {
+        pool_run(p, whole_chunks, &job);
+        pool_destroy(p, NULL);
+    } else {
+        whole_chunks(&job, 0);
     }
-
-    if (rv != EXR_ERR_SUCCESS || file.error) {
-        if (file.error) {
-            image_log_write_error(logger, path, file.error, NULL);
-        } else {
-            illum_log(logger, ILLUM_LOG_ERROR, "cannot write %s: OpenEXR: %s (in %s)", path,
-                      exr_get_default_error_message(rv), job.step);
-        }
-        image_file_discard(&file);
-        return rv == EXR_ERR_OUT_OF_MEMORY || job.out_of_memory ? ILLUM_OUT_OF_MEMORY
-                                                                : ILLUM_IO_ERROR;
-    }
-    return image_file_commit(&file, logger);
+    return illum_image_stream_close(stream);
 }

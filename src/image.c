@@ -17,6 +17,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -26,10 +27,10 @@
 
 /* ---- Argument checks --------------------------------------------------- */
 
-illum_result image_check_write_args(const illum_image *image, const char *path,
-                                    const illum_output_options *options, const char *format) {
+illum_result image_check_stream_args(const char *path, int width, int height,
+                                     const illum_output_options *options, const char *format) {
     const illum_logger *logger = options ? &options->logger : NULL;
-    assert(image && path);
+    assert(path);
     const char *name = path;
     if (!path[0]) {
         illum_log(logger, ILLUM_LOG_ERROR, "%s writer: no file name given", format);
@@ -38,20 +39,44 @@ illum_result image_check_write_args(const illum_image *image, const char *path,
     /* 16384 × 16384 is the renderer's limit; the byte counts of the
      * writers (width · height · 5 channels · 4 bytes) must fit size_t and
      * EXR's int32 coordinates. */
-    if (image->width <= 0 || image->height <= 0 || image->width > (1 << 24) ||
-        image->height > (1 << 24) ||
-        (size_t)image->width > SIZE_MAX / 20 / (size_t)image->height) {
+    if (width <= 0 || height <= 0 || width > (1 << 24) || height > (1 << 24) ||
+        (size_t)width > SIZE_MAX / 20 / (size_t)height) {
         illum_log(logger, ILLUM_LOG_ERROR, "cannot write %s: image size %d x %d out of range",
-                  name, image->width, image->height);
-        return ILLUM_INVALID_ARGUMENT;
-    }
-    if (!image->rgba) {
-        illum_log(logger, ILLUM_LOG_ERROR, "cannot write %s: the image has no pixels", name);
+                  name, width, height);
         return ILLUM_INVALID_ARGUMENT;
     }
     if (options && !isfinite(options->exposure)) {
         illum_log(logger, ILLUM_LOG_ERROR, "cannot write %s: exposure %g is not finite", name,
                   (double)options->exposure);
+        return ILLUM_INVALID_ARGUMENT;
+    }
+    if (options && (unsigned)options->compression >= ILLUM_COMPRESSION_COUNT) {
+        illum_log(logger, ILLUM_LOG_ERROR, "cannot write %s: compression %d out of range", name,
+                  (int)options->compression);
+        return ILLUM_INVALID_ARGUMENT;
+    }
+    if (options && (options->zip_level < 0 || options->zip_level > 9)) {
+        illum_log(logger, ILLUM_LOG_ERROR, "cannot write %s: zip_level %d out of range 0 … 9",
+                  name, options->zip_level);
+        return ILLUM_INVALID_ARGUMENT;
+    }
+    if (options && (options->threads < 0 || options->threads > 32)) {
+        illum_log(logger, ILLUM_LOG_ERROR, "cannot write %s: threads %d out of range 0 … 32",
+                  name, options->threads);
+        return ILLUM_INVALID_ARGUMENT;
+    }
+    return ILLUM_OK;
+}
+
+illum_result image_check_write_args(const illum_image *image, const char *path,
+                                    const illum_output_options *options, const char *format) {
+    const illum_logger *logger = options ? &options->logger : NULL;
+    assert(image && path);
+    const char *name = path;
+    illum_result r = image_check_stream_args(path, image->width, image->height, options, format);
+    if (r != ILLUM_OK) return r;
+    if (!image->rgba) {
+        illum_log(logger, ILLUM_LOG_ERROR, "cannot write %s: the image has no pixels", name);
         return ILLUM_INVALID_ARGUMENT;
     }
     if (options && options->depth && !image->depth) {
@@ -61,6 +86,24 @@ illum_result image_check_write_args(const illum_image *image, const char *path,
         return ILLUM_INVALID_ARGUMENT;
     }
     return ILLUM_OK;
+}
+
+void image_fail(image_failure *f, illum_result result, const char *fmt, ...) {
+    if (f->result != ILLUM_OK) return;
+    f->result = result;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(f->message, sizeof f->message, fmt, ap);
+    va_end(ap);
+}
+
+const char *image_band_problem(const illum_image *band, int y0, int y1, int width, int height,
+                               bool depth) {
+    if (y0 < 0 || y1 > height || y0 >= y1) return "band rows out of range";
+    if (band->width != width || band->height != y1 - y0) return "band size does not match";
+    if (!band->rgba) return "band without pixels";
+    if (depth && !band->depth) return "band without depth (Z was asked for)";
+    return NULL;
 }
 
 /* ---- The per-pixel transform -------------------------------------------- */
@@ -122,17 +165,6 @@ uint16_t image_double_to_half(double d) {
     uint64_t halfway = (uint64_t)1 << (shift - 1u);
     if (rest > halfway || (rest == halfway && (m & 1u))) m++; /* 0x400 is the smallest normal: right */
     return (uint16_t)(sign | m);
-}
-
-uint16_t image_float_to_half(float f) {
-    if (isnan(f)) {
-        /* From the float's own bits: converting a signalling NaN to double
-         * is allowed to change it. */
-        uint32_t x;
-        memcpy(&x, &f, sizeof x);
-        return (uint16_t)(((x >> 16) & 0x8000u) | 0x7e00u | ((x >> 13) & 0x3ffu));
-    }
-    return image_double_to_half((double)f);
 }
 
 float image_half_to_float(uint16_t h) {

@@ -22,6 +22,7 @@
 #include "common.h"
 
 #include <stdint.h>
+#include <string.h>
 
 /* ---- Argument checks --------------------------------------------------- */
 
@@ -31,6 +32,44 @@
  * ILLUM_OK or ILLUM_INVALID_ARGUMENT. */
 illum_result image_check_write_args(const illum_image *image, const char *path,
                                     const illum_output_options *options, const char *format);
+
+/* The same checks for a stream of an image of width × height (no pixels
+ * yet), and the options' compression, zip level and threads in range. */
+illum_result image_check_stream_args(const char *path, int width, int height,
+                                     const illum_output_options *options, const char *format);
+
+/* ---- Streams (exr.c, png.c) ---------------------------------------------- */
+
+/* What illum_image_stream_band / _close / _discard call: the stream of
+ * each format starts with this. finish commits (commit) or discards the
+ * file and releases the stream. */
+struct illum_image_stream {
+    void (*band)(illum_image_stream *s, const illum_image *band, int y0, int y1);
+    illum_result (*finish)(illum_image_stream *s, bool commit);
+};
+
+/* The PNG stream with another zlib level and libpng filter mask
+ * (PNG_FILTER_*): the benchmark compares them. */
+illum_result png_stream_open(const char *path, int width, int height,
+                             const illum_output_options *options, int level, int filters,
+                             illum_image_stream **out);
+
+/* The first failure of a stream's bands, kept for close to log (a band
+ * runs on a worker, where the logger must not be called). */
+typedef struct image_failure {
+    illum_result result; /* ILLUM_OK: none */
+    char message[240];
+} image_failure;
+
+/* Records result and the formatted message unless a failure is already
+ * kept. Not thread-safe: call under the stream's lock. */
+void image_fail(image_failure *f, illum_result result, const char *fmt, ...) ILLUM_PRINTF(3, 4);
+
+/* A band's own checks against a stream of width × height: rows within the
+ * image, y0 < y1, the band's size, its pixels (and depth when asked). NULL
+ * when good, else what is wrong. */
+const char *image_band_problem(const illum_image *band, int y0, int y1, int width, int height,
+                               bool depth);
 
 /* ---- The per-pixel transform -------------------------------------------- */
 
@@ -65,8 +104,31 @@ static inline double image_expose(float v, const image_exposure *e) {
  * bits kept). */
 uint16_t image_double_to_half(double d);
 
-/* The same for a float (exact in double, so the same rounding). */
-uint16_t image_float_to_half(float f);
+/* The same for a float (exact in double, so the same rounding), in
+ * integers alone: the writers' fast path (EV 0), whatever the FP mode. */
+static inline uint16_t image_float_to_half(float f) {
+    uint32_t x;
+    memcpy(&x, &f, sizeof x);
+    uint32_t sign = (x >> 16) & 0x8000u, ax = x & 0x7fffffffu;
+    if (ax >= 0x47800000u) { /* ≥ 2^16, inf, NaN */
+        if (ax > 0x7f800000u) return (uint16_t)(sign | 0x7e00u | ((ax >> 13) & 0x3ffu));
+        return (uint16_t)(sign | 0x7c00u);
+    }
+    if (ax >= 0x38800000u) {
+        /* Normal half (≥ 2^-14): rebias the exponent (127 → 15) and round
+         * the 13 dropped bits to nearest even; a carry into the exponent
+         * is right, up to 65520 → inf. */
+        uint32_t r = ax - 0x38000000u + 0xfffu + ((ax >> 13) & 1u);
+        return (uint16_t)(sign | (r >> 13));
+    }
+    if (ax <= 0x33000000u) return (uint16_t)sign; /* ≤ 2^-25: 0 (2^-25 is the tie) */
+    /* Subnormal half m · 2^-24: the float M · 2^(E−150) (M with its
+     * implicit bit) shifted right by 126 − E ∈ [14, 24], rounded. */
+    uint32_t shift = 126u - (ax >> 23), m = (ax & 0x7fffffu) | 0x800000u;
+    uint32_t h = m >> shift, rest = m & ((1u << shift) - 1u), half = 1u << (shift - 1u);
+    if (rest > half || (rest == half && (h & 1u))) h++;
+    return (uint16_t)(sign | h);
+}
 
 /* Exact: every half is a float. */
 float image_half_to_float(uint16_t h);

@@ -45,6 +45,18 @@ static void fp_flush_leave(unsigned long old) {
 }
 #endif
 
+unsigned long pool_fp_exact_enter(void) {
+    unsigned long old = fp_flush_enter();
+#if defined(FP_FLUSH_BITS)
+    fp_flush_leave(old & ~(unsigned long)FP_FLUSH_BITS);
+#endif
+    return old;
+}
+
+void pool_fp_leave(unsigned long mode) {
+    fp_flush_leave(mode);
+}
+
 /* The flush unless ILLUM_FTZ=0. */
 static bool flush_wanted(void) {
     const char *e = getenv("ILLUM_FTZ");

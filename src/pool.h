@@ -27,4 +27,11 @@ void pool_run(pool *p, pool_job job, void *arg);
 /* The number of online CPUs (1 without threads). */
 int pool_cpus(void);
 
+/* The IEEE mode (subnormals neither flushed nor read as zero) on the
+ * calling thread, for code whose results must not depend on the thread
+ * it runs on — the file writers, which band callbacks call on the
+ * workers; returns the mode for pool_fp_leave to restore. */
+unsigned long pool_fp_exact_enter(void);
+void pool_fp_leave(unsigned long mode);
+
 #endif

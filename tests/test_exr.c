@@ -4,7 +4,10 @@
  * 16 lines a chunk, chunks actually compressed), windows, line order,
  * pixels bit for bit (float) or as our half conversion of them (half), the
  * Z channel, exposure and clamp; failed writes leave no file. Error paths
- * first.
+ * first. Then every compression, read back by OpenEXRCore (this test's
+ * reader and illum_image_read_exr) and by OpenEXR's C++ library (its C
+ * API, ImfCRgbaFile.h: a reader of its own, which in OpenEXR 3.1 does not
+ * go through OpenEXRCore), and the same bytes whatever the thread count.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -17,6 +20,7 @@
 #include "illum/illum.h"
 #include "image.h"
 
+#include <ImfCRgbaFile.h>
 #include <dirent.h>
 #include <errno.h>
 #include <math.h>
@@ -191,14 +195,28 @@ static uint32_t bits(float f) {
     return u;
 }
 
-static void check_layout(const readback *rb, int w, int h, bool depth, exr_pixel_type_t colour) {
+/* Each compression: OpenEXRCore's value (the C++ library's is the same
+ * number) and the lines of a chunk the format gives it. */
+static const struct {
+    illum_compression compression;
+    exr_compression_t exr;
+    int lines;
+} compressions[] = {
+    {ILLUM_COMPRESSION_NONE, EXR_COMPRESSION_NONE, 1}, {ILLUM_COMPRESSION_RLE, EXR_COMPRESSION_RLE, 1},
+    {ILLUM_COMPRESSION_ZIPS, EXR_COMPRESSION_ZIPS, 1}, {ILLUM_COMPRESSION_ZIP, EXR_COMPRESSION_ZIP, 16},
+    {ILLUM_COMPRESSION_PIZ, EXR_COMPRESSION_PIZ, 32},
+};
+enum { NCOMP = sizeof compressions / sizeof compressions[0] };
+
+static void check_layout_of(const readback *rb, int w, int h, bool depth, exr_pixel_type_t colour,
+                            exr_compression_t compression, int lines) {
     assert_int_equal(rb->parts, 1);
     assert_int_equal(rb->storage, EXR_STORAGE_SCANLINE);
-    assert_int_equal(rb->compression, EXR_COMPRESSION_ZIP);
+    assert_int_equal(rb->compression, compression);
     assert_int_equal(rb->lineorder, EXR_LINEORDER_INCREASING_Y);
-    assert_int_equal(rb->lines_per_chunk, 16);
-    assert_int_equal(rb->chunk_count, (h + 15) / 16);
-    assert_int_equal(rb->chunks_total, (h + 15) / 16);
+    assert_int_equal(rb->lines_per_chunk, lines);
+    assert_int_equal(rb->chunk_count, (h + lines - 1) / lines);
+    assert_int_equal(rb->chunks_total, (h + lines - 1) / lines);
     assert_int_equal(rb->data_window.min.x, 0);
     assert_int_equal(rb->data_window.min.y, 0);
     assert_int_equal(rb->data_window.max.x, w - 1);
@@ -214,6 +232,11 @@ static void check_layout(const readback *rb, int w, int h, bool depth, exr_pixel
         assert_int_equal(rb->x_sampling[i], 1);
         assert_int_equal(rb->y_sampling[i], 1);
     }
+}
+
+/* The default: ZIP, 16 lines. */
+static void check_layout(const readback *rb, int w, int h, bool depth, exr_pixel_type_t colour) {
+    check_layout_of(rb, w, h, depth, colour, EXR_COMPRESSION_ZIP, 16);
 }
 
 /* ---- Error paths --------------------------------------------------------- */
@@ -629,6 +652,164 @@ static void test_exr_zip_and_replace(void **state) {
     support_remove_dir(dir);
 }
 
+/* ---- Every compression, two readers, any thread count ---------------------- */
+
+/* OpenEXR's C++ library reading the file: the compression its header
+ * names, the data window, and RGBA as half (w · h · 4 values). */
+static void read_imf(const char *path, int w, int h, int compression, uint16_t *rgba) {
+    ImfInputFile *f = ImfOpenInputFile(path);
+    if (!f) fail_msg("libOpenEXR cannot open %s: %s", path, ImfErrorMessage());
+    const ImfHeader *hd = ImfInputHeader(f);
+    int x0, y0, x1, y1;
+    ImfHeaderDataWindow(hd, &x0, &y0, &x1, &y1);
+    assert_int_equal(x0, 0), assert_int_equal(y0, 0);
+    assert_int_equal(x1, w - 1), assert_int_equal(y1, h - 1);
+    assert_int_equal(ImfHeaderCompression(hd), compression);
+    assert_int_equal(ImfHeaderLineOrder(hd), IMF_INCREASING_Y);
+    ImfRgba *px = calloc((size_t)w * (size_t)h, sizeof *px);
+    assert_non_null(px);
+    if (!ImfInputSetFrameBuffer(f, px, 1, (size_t)w) || !ImfInputReadPixels(f, 0, h - 1))
+        fail_msg("libOpenEXR cannot read %s: %s", path, ImfErrorMessage());
+    for (size_t i = 0; i < (size_t)w * (size_t)h; i++) {
+        rgba[4 * i] = px[i].r, rgba[4 * i + 1] = px[i].g;
+        rgba[4 * i + 2] = px[i].b, rgba[4 * i + 3] = px[i].a;
+    }
+    free(px);
+    assert_int_equal(ImfCloseInputFile(f), 1);
+}
+
+/* An image for the compressions: smooth areas (what the compressors are
+ * for), runs of one value (RLE's case) and some random values with the
+ * specials. Half of the pixels hold values a half represents exactly. */
+static pixels compression_pixels(int w, int h) {
+    pixels p = make_pixels(w, h, true);
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            size_t i = (size_t)y * (size_t)w + (size_t)x;
+            float *px = p.rgba + 4 * i;
+            int kind = (x / 8 + y / 5) % 6; /* 2 … 5: smooth */
+            for (int c = 0; c < 4; c++) {
+                if (kind == 0) px[c] = any_float();
+                else if (kind == 1) px[c] = c == 3 ? 1.0f : 0.25f * (float)c;
+                else px[c] = (float)(x + c) / (float)w + (float)y * 0.01f;
+                if ((x + y) % 2) px[c] = image_half_to_float(image_float_to_half(px[c]));
+            }
+            p.depth[i] = kind == 0 ? any_float() : kind == 1 ? INFINITY : 2.0f + (float)x * 0.125f;
+        }
+    return p;
+}
+
+/* Every compression, half and float, with and without Z: OpenEXRCore
+ * (this test's reader, bit for bit, and illum_image_read_exr) and the C++
+ * library read the same pixels. */
+static void test_exr_every_compression(void **state) {
+    (void)state;
+    char dir[64], path[256];
+    support_temp_dir("exr", dir, sizeof dir);
+    snprintf(path, sizeof path, "%s/c.exr", dir);
+    const int w = 67, h = 45; /* PIZ's 32-line chunks: one whole, one short */
+    pixels p = compression_pixels(w, h);
+    size_t n = (size_t)w * (size_t)h;
+    uint16_t *imf = malloc(n * 4 * sizeof *imf);
+    assert_non_null(imf);
+    for (int k = 0; k < NCOMP; k++)
+        for (int variant = 0; variant < 3; variant++) {
+            bool float32 = variant == 2, depth = variant != 0;
+            illum_output_options opt = {.compression = compressions[k].compression,
+                                        .float32 = float32, .depth = depth, .threads = 2};
+            assert_int_equal(illum_image_write_exr(&p.image, path, &opt), ILLUM_OK);
+            readback rb;
+            read_exr(path, &rb);
+            check_layout_of(&rb, w, h, depth, float32 ? EXR_PIXEL_FLOAT : EXR_PIXEL_HALF,
+                            compressions[k].exr, compressions[k].lines);
+            illum_image back;
+            assert_int_equal(illum_image_read_exr(path, NULL, &back), ILLUM_OK);
+            read_imf(path, w, h, (int)compressions[k].exr, imf);
+            for (size_t i = 0; i < n; i++) {
+                for (int c = 0; c < 4; c++) {
+                    float v = p.rgba[4 * i + (size_t)c];
+                    uint16_t half = image_float_to_half(v);
+                    float expect = float32 ? v : image_half_to_float(half);
+                    if (float32) assert_int_equal(f32_at(&rb, c, i), bits(v));
+                    else assert_int_equal(f16_at(&rb, c, i), half);
+                    if (bits(back.rgba[4 * i + (size_t)c]) != bits(expect))
+                        fail_msg("%s, variant %d: illum_image_read_exr pixel %zu channel %d",
+                                 illum_compression_name(compressions[k].compression), variant, i, c);
+                    /* the C++ reader converts float to half itself: only
+                     * where that is exact */
+                    if ((!float32 || image_half_to_float(half) == v) && imf[4 * i + (size_t)c] != half)
+                        fail_msg("%s, variant %d: libOpenEXR pixel %zu channel %d: 0x%04x, wrote 0x%04x",
+                                 illum_compression_name(compressions[k].compression), variant, i, c,
+                                 imf[4 * i + (size_t)c], half);
+                }
+                if (depth) {
+                    assert_int_equal(f32_at(&rb, Z_, i), bits(p.depth[i]));
+                    assert_int_equal(bits(back.depth[i]), bits(p.depth[i]));
+                }
+            }
+            if (!depth) assert_null(back.depth);
+            /* the compressors did compress (the raw chunks of none aside) */
+            if (compressions[k].compression != ILLUM_COMPRESSION_NONE && rb.chunks_compressed == 0)
+                fail_msg("%s, variant %d: no chunk compressed",
+                         illum_compression_name(compressions[k].compression), variant);
+            illum_image_release(&back);
+            free_readback(&rb);
+        }
+    free(imf);
+    free_pixels(&p);
+    support_remove_dir(dir);
+}
+
+/* The bytes of a file do not depend on the threads that compressed it;
+ * threads and zip_level out of range are refused. */
+static void test_exr_threads_same_bytes(void **state) {
+    (void)state;
+    char dir[64], path[256];
+    support_temp_dir("exr", dir, sizeof dir);
+    snprintf(path, sizeof path, "%s/t.exr", dir);
+    pixels p = compression_pixels(131, 150);
+    for (int k = 0; k < NCOMP; k++)
+        for (int variant = 0; variant < 2; variant++) {
+            illum_output_options opt = {.compression = compressions[k].compression,
+                                        .float32 = variant, .depth = variant, .zip_level = 3 * variant,
+                                        .threads = 1};
+            assert_int_equal(illum_image_write_exr(&p.image, path, &opt), ILLUM_OK);
+            size_t n1 = 0, nk = 0;
+            unsigned char *one = support_read_file(path, &n1);
+            static const int threads[] = {2, 3, 5, 8, 0};
+            for (size_t t = 0; t < sizeof threads / sizeof threads[0]; t++) {
+                opt.threads = threads[t];
+                assert_int_equal(illum_image_write_exr(&p.image, path, &opt), ILLUM_OK);
+                unsigned char *many = support_read_file(path, &nk);
+                if (nk != n1 || memcmp(one, many, n1) != 0)
+                    fail_msg("%s: %d threads give other bytes than 1",
+                             illum_compression_name(compressions[k].compression), threads[t]);
+                free(many);
+            }
+            free(one);
+        }
+    /* a zlib level changes ZIP's bytes (so the option is applied) */
+    illum_output_options a = {.zip_level = 1}, b = {.zip_level = 9};
+    size_t na, nb;
+    assert_int_equal(illum_image_write_exr(&p.image, path, &a), ILLUM_OK);
+    unsigned char *fa = support_read_file(path, &na);
+    assert_int_equal(illum_image_write_exr(&p.image, path, &b), ILLUM_OK);
+    unsigned char *fb = support_read_file(path, &nb);
+    assert_true(na != nb || memcmp(fa, fb, na) != 0);
+    free(fa), free(fb);
+
+    support_log log = {0};
+    illum_output_options bad[] = {{.threads = -1}, {.threads = 33}, {.zip_level = 10},
+                                  {.compression = ILLUM_COMPRESSION_COUNT}};
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        bad[i].logger = support_logger(&log);
+        assert_int_equal(illum_image_write_exr(&p.image, path, &bad[i]), ILLUM_INVALID_ARGUMENT);
+    }
+    assert_int_equal(log.count, 4);
+    free_pixels(&p);
+    support_remove_dir(dir);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_exr_invalid_arguments),
@@ -640,6 +821,8 @@ int main(void) {
         cmocka_unit_test(test_exr_half_with_depth),
         cmocka_unit_test(test_exr_exposure_and_clamp),
         cmocka_unit_test(test_exr_zip_and_replace),
+        cmocka_unit_test(test_exr_every_compression),
+        cmocka_unit_test(test_exr_threads_same_bytes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -488,6 +488,20 @@ static void test_half_rounding_against_reference(void **state) {
     }
 }
 
+/* The float path (integers alone, the writers' fast path) and the double
+ * path are the same rounding: every 257th float (both signs, every
+ * exponent), NaN aside. */
+static void test_half_float_path_is_double_path(void **state) {
+    (void)state;
+    for (uint64_t u = 0; u <= 0xffffffffu; u += 257) {
+        float f = bits_to_float((uint32_t)u);
+        if (isnan(f)) continue;
+        if (image_float_to_half(f) != image_double_to_half((double)f))
+            fail_msg("0x%08x: float path 0x%04x, double path 0x%04x", (unsigned)u,
+                     image_float_to_half(f), image_double_to_half((double)f));
+    }
+}
+
 /* Straight from double, one rounding: values that a float would first
  * round onto a tie. */
 static void test_half_from_double(void **state) {
@@ -802,6 +816,7 @@ int main(void) {
         cmocka_unit_test(test_half_table),
         cmocka_unit_test(test_half_exhaustive_roundtrip),
         cmocka_unit_test(test_half_rounding_against_reference),
+        cmocka_unit_test(test_half_float_path_is_double_path),
         cmocka_unit_test(test_half_from_double),
         cmocka_unit_test(test_exposure_transform),
         cmocka_unit_test(test_srgb_encoding),

@@ -510,31 +510,89 @@ illum_result illum_image_convert(const illum_image *image, int y0, int y1,
 
 /* ---- Output (libillum.a; not part of an embedded core) ------------------ */
 
+/* EXR compression, every one lossless; the names are "none", "rle",
+ * "zips" (zlib, one line a chunk), "zip" (zlib, 16 lines), "piz"
+ * (wavelet + Huffman, 32 lines) (see illum_light_type_name). */
+typedef enum illum_compression {
+    ILLUM_COMPRESSION_DEFAULT = 0, /* = ILLUM_COMPRESSION_ZIP */
+    ILLUM_COMPRESSION_NONE,
+    ILLUM_COMPRESSION_RLE,
+    ILLUM_COMPRESSION_ZIPS,
+    ILLUM_COMPRESSION_ZIP,
+    ILLUM_COMPRESSION_PIZ,
+    ILLUM_COMPRESSION_COUNT
+} illum_compression;
+
+const char *illum_compression_name(illum_compression compression);
+illum_compression illum_compression_parse(const char *name);
+
 typedef struct illum_output_options {
     float exposure; /* EV: RGB × 2^EV (A and Z untouched) */
     bool clamp;     /* each RGB channel to [0, 1] after exposure */
     bool float32;   /* EXR: 32-bit float channels instead of half */
     bool depth;     /* EXR: add the Z channel (needs image->depth) */
     illum_logger logger;
+    illum_compression compression; /* EXR */
+    int zip_level;  /* EXR ZIP and ZIPS: zlib level 1 … 9; 0: 1 (the fastest) */
+    /* Threads converting and compressing in illum_image_write_exr and
+     * _png, 0 … 32 (0: the online CPUs); the file's bytes do not depend on
+     * it. A stream works on the threads that deliver its bands. */
+    int threads;
 } illum_output_options;
 
 /* EV = −log2(Y₉₉), Y₉₉ the nearest-rank 99th percentile of the luminance
  * over covered pixels; 0 when nothing is covered or Y₉₉ ≤ 0 (SHADING.md §7). */
 float illum_image_auto_exposure(const illum_image *image);
 
-/* OpenEXR, channels R G B A (and Z), ZIP compression, scan lines top to
- * bottom. Written to a temporary file beside path and renamed, so a failure
- * leaves no file. ILLUM_IO_ERROR when the file cannot be written;
- * ILLUM_INVALID_ARGUMENT (logged) for an empty path, an image without
- * pixels or of a size out of range, options the image cannot meet.
- * options may be NULL. */
+/* OpenEXR, channels R G B A (and Z), options->compression, scan lines top
+ * to bottom, the chunks compressed on options->threads threads. Written to
+ * a temporary file beside path and renamed, so a failure leaves no file.
+ * ILLUM_IO_ERROR when the file cannot be written; ILLUM_INVALID_ARGUMENT
+ * (logged) for an empty path, an image without pixels or of a size out of
+ * range, options the image cannot meet or out of range. options may be
+ * NULL. */
 illum_result illum_image_write_exr(const illum_image *image, const char *path,
                                    const illum_output_options *options);
 
-/* The exposed image clamped to [0, 1], sRGB-encoded, 8-bit RGB PNG. Same
- * temporary-file rule, results and NULL options as the EXR writer. */
+/* The exposed image clamped to [0, 1], sRGB-encoded, 8-bit RGB PNG (zlib
+ * level 1, filter Up: a preview's speed). Same temporary-file rule,
+ * results and NULL options as the EXR writer. */
 illum_result illum_image_write_png(const illum_image *image, const char *path,
                                    const illum_output_options *options);
+
+/* Streamed output: a file written band by band as a renderer delivers
+ * them, without a frame-sized float plane. Open a stream for the image
+ * size and put illum_image_stream_band with the stream as band_user into
+ * the renderer's descriptor (or call it yourself): it takes the bands in
+ * any order, from several threads at once, each row once; a band is an
+ * image of just its rows (width of the stream, height y1 − y0; depth when
+ * options->depth). EXR: each chunk is converted and compressed on the
+ * thread that completes it, and written in order (the file's bytes are
+ * those of illum_image_write_exr for the same pixels, whatever the order
+ * and the threads); rows of a chunk split between bands wait in a chunk
+ * buffer, compressed chunks that arrive before their predecessors in
+ * memory. PNG: rows are converted to 8-bit sRGB on the delivering
+ * thread, kept as such (3 bytes a pixel) and encoded in order as soon as
+ * they are contiguous. A failure inside a band (bad band, I/O, memory) is
+ * kept and reported by close. Close writes what is left and commits the
+ * file (temporary file + rename); it fails — leaving no file — when a row
+ * is missing or a band failed; discard drops the stream and its file.
+ * Both release the stream (NULL accepted). options is copied; its
+ * exposure, clamp, float32, depth, compression and logger are read
+ * (threads is not: the bands' threads compress). The logger is called
+ * only from open and close. Open's results are the writers'. */
+typedef struct illum_image_stream illum_image_stream;
+
+illum_result illum_image_stream_open_exr(const char *path, int width, int height,
+                                         const illum_output_options *options,
+                                         illum_image_stream **out);
+illum_result illum_image_stream_open_png(const char *path, int width, int height,
+                                         const illum_output_options *options,
+                                         illum_image_stream **out);
+/* The band_fn of illum_renderer_desc; stream is an illum_image_stream. */
+void illum_image_stream_band(void *stream, const illum_image *band, int y0, int y1);
+illum_result illum_image_stream_close(illum_image_stream *stream);
+void illum_image_stream_discard(illum_image_stream *stream);
 
 /* Reads a single-part scan-line OpenEXR file (issue 6: `illum compare`):
  * channels R, G, B (half or float, required), A and Z (optional; A = 1

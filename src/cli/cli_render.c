@@ -3,6 +3,15 @@
  * OpenEXR and a PNG preview; --analytic goes to cli_analytic.c. Each
  * problem is one line on stderr and a non-zero exit status; a failed run
  * leaves no output file.
+ *
+ * The files are streamed: the renderer's band callback hands each band to
+ * the EXR (and PNG) stream, which convert and compress on the workers, so
+ * no frame-sized colour plane is kept. --exposure auto needs the whole
+ * frame first (the exposure comes from all of it), and so does
+ * --no-stream: the frame is rendered, then written. --orbit finishes the
+ * files of frame k (streamed: the last chunks, fsync and rename; whole:
+ * the write itself, from a copy of the frame) on a thread of its own
+ * while frame k + 1 renders.
  */
 #include "cli.h"
 #include "cli_commands.h"
@@ -10,6 +19,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -26,6 +36,10 @@ static const char RENDER_USAGE[] =
     "  --png FILE.png              also write an sRGB preview\n"
     "  --depth                     add a float Z channel (view-space depth)\n"
     "  --float                     32-bit float RGBA instead of half\n"
+    "  --compression none|rle|zips|zip|piz\n"
+    "                              EXR compression (default zip, zlib level 1)\n"
+    "  --no-stream                 render the whole frame, then write it (as\n"
+    "                              --exposure auto does) instead of streaming bands\n"
     "  --clamp                     clamp each channel to [0, 1] after exposure\n"
     "  --exposure EV|auto          multiply RGB by 2^EV (auto: 99th percentile to 1)\n"
     "  --precision exact|half|fast lighting kernel accuracy class (default half)\n"
@@ -72,7 +86,7 @@ typedef struct render_opts {
     const char *scene, *out, *png;
     illum_renderer_desc desc;
     illum_output_options output;
-    bool auto_exposure, verbose, analytic;
+    bool auto_exposure, verbose, analytic, no_stream;
     long scene_index, camera_index, orbit;
     camera_opts cam;
 } render_opts;
@@ -185,6 +199,8 @@ static int parse_render(int argc, char **argv, render_opts *o) {
             o->cam.fit = true;
         } else if (!strcmp(a, "--analytic")) { /* issue 6: cli_analytic.c */
             o->analytic = true;
+        } else if (!strcmp(a, "--no-stream")) {
+            o->no_stream = true;
         } else if (a[0] == '-' && a[1] == '-') {
             /* every other option takes a value */
             if (!v) return bad("missing value for", a);
@@ -197,6 +213,10 @@ static int parse_render(int argc, char **argv, render_opts *o) {
                 o->out = v;
             } else if (!strcmp(a, "--png")) {
                 o->png = v;
+            } else if (!strcmp(a, "--compression")) {
+                o->output.compression = illum_compression_parse(v);
+                if (o->output.compression == ILLUM_COMPRESSION_COUNT)
+                    return bad("--compression takes none, rle, zips, zip or piz", v);
             } else if (!strcmp(a, "--exposure")) {
                 if (!strcmp(v, "auto")) o->auto_exposure = true;
                 else if (!cli_parse_float(v, &o->output.exposure) || fabsf(o->output.exposure) > 1000.0f)
@@ -247,12 +267,125 @@ static int parse_render(int argc, char **argv, render_opts *o) {
     return 0;
 }
 
+/* ---- Output: streams or the whole frame ----------------------------------- */
+
+/* The renderer's band callback: the current frame's streams (set between
+ * frames, while no band is delivered). */
+typedef struct sinks {
+    illum_image_stream *exr, *png;
+} sinks;
+
+static void to_sinks(void *user, const illum_image *band, int y0, int y1) {
+    sinks *s = user;
+    if (s->exr) illum_image_stream_band(s->exr, band, y0, y1);
+    if (s->png) illum_image_stream_band(s->png, band, y0, y1);
+}
+
+/* The files are streamed unless the whole frame is needed first. */
+static bool streaming(const render_opts *o) {
+    return !o->auto_exposure && !o->no_stream;
+}
+
+/* The streams of one frame: both (or the EXR alone) or none. */
+static illum_result open_sinks(const char *exr, const char *png, int w, int h,
+                               const illum_output_options *out, sinks *s) {
+    *s = (sinks){0};
+    illum_result r = illum_image_stream_open_exr(exr, w, h, out, &s->exr);
+    if (r == ILLUM_OK && png && (r = illum_image_stream_open_png(png, w, h, out, &s->png)) != ILLUM_OK) {
+        illum_image_stream_discard(s->exr);
+        s->exr = NULL;
+    }
+    return r;
+}
+
+/* Commits both, or neither: a PNG that fails removes the EXR. */
+static illum_result close_sinks(sinks *s, const char *exr) {
+    illum_result r = illum_image_stream_close(s->exr);
+    if (r != ILLUM_OK) illum_image_stream_discard(s->png);
+    else if (s->png && (r = illum_image_stream_close(s->png)) != ILLUM_OK) remove(exr);
+    *s = (sinks){0};
+    return r;
+}
+
+static void discard_sinks(sinks *s) {
+    illum_image_stream_discard(s->exr);
+    illum_image_stream_discard(s->png);
+    *s = (sinks){0};
+}
+
+/* The whole frame to its files (auto exposure first when asked). */
+static illum_result write_whole(const illum_image *img, const char *exr, const char *png,
+                                illum_output_options out, bool auto_exposure) {
+    if (auto_exposure) out.exposure = illum_image_auto_exposure(img);
+    illum_result r = illum_image_write_exr(img, exr, &out);
+    if (r == ILLUM_OK && png && (r = illum_image_write_png(img, png, &out)) != ILLUM_OK) remove(exr);
+    return r;
+}
+
+/* What the thread of --orbit does for frame k while k + 1 renders: close
+ * its streams, or write its copy of the frame. */
+typedef struct finisher {
+    pthread_t thread;
+    bool running;
+    char path[4200];
+    sinks streams;        /* streamed */
+    illum_image copy;     /* whole: the frame (rgba, depth owned) */
+    size_t capacity;      /* floats of copy's planes */
+    illum_output_options out;
+    bool auto_exposure;
+    cli_log_state log;    /* its own: the main thread logs meanwhile */
+    illum_result result;
+} finisher;
+
+static void *finish_frame(void *arg) {
+    finisher *f = arg;
+    f->result = f->streams.exr ? close_sinks(&f->streams, f->path)
+                               : write_whole(&f->copy, f->path, NULL, f->out, f->auto_exposure);
+    return NULL;
+}
+
+/* Waits for the previous frame's files; false when they failed. */
+static bool finisher_join(finisher *f) {
+    if (!f->running) return true;
+    pthread_join(f->thread, NULL);
+    f->running = false;
+    if (f->result != ILLUM_OK && !f->log.errors)
+        fprintf(stderr, "\nillum: error: %s: %s\n", f->path, illum_result_str(f->result));
+    return f->result == ILLUM_OK;
+}
+
+/* Copies the frame into f (whole mode), reusing its planes. */
+static bool finisher_copy(finisher *f, const illum_image *img) {
+    size_t n = (size_t)img->width * (size_t)img->height;
+    if (f->capacity < n) {
+        free((void *)f->copy.rgba), free((void *)f->copy.depth);
+        f->copy.rgba = malloc(n * 4 * sizeof(float));
+        f->copy.depth = img->depth ? malloc(n * sizeof(float)) : NULL;
+        f->capacity = f->copy.rgba && (f->copy.depth || !img->depth) ? n : 0;
+        if (!f->capacity) return false;
+    }
+    memcpy((void *)f->copy.rgba, img->rgba, n * 4 * sizeof(float));
+    if (img->depth) memcpy((void *)f->copy.depth, img->depth, n * sizeof(float));
+    else f->copy.depth = NULL;
+    f->copy.width = img->width, f->copy.height = img->height;
+    return true;
+}
+
+static bool finisher_start(finisher *f) {
+    f->log.errors = 0;
+    f->out.logger = cli_logger(&f->log);
+    f->running = pthread_create(&f->thread, NULL, finish_frame, f) == 0;
+    if (!f->running) finish_frame(f); /* no thread: here and now */
+    return f->running || f->result == ILLUM_OK;
+}
+
 static int cmp_ms(const void *a, const void *b);
 
 /* --orbit N: N frames with the camera circling the vertical axis through
  * the scene's centre, at its distance and height, looking at the centre;
- * DIR/frame-0000.exr …, a progress bar on stderr, the time per frame. */
-static int render_orbit(const render_opts *o, illum_scene *scene, illum_renderer *r) {
+ * DIR/frame-0000.exr …, a progress bar on stderr, the time per frame.
+ * Frame k's files are finished by a thread while frame k + 1 renders. */
+static int render_orbit(const render_opts *o, illum_scene *scene, illum_renderer *r, sinks *cur) {
     char dir[4096];
     snprintf(dir, sizeof dir, "%s", o->out);
     if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
@@ -270,10 +403,16 @@ static int render_orbit(const render_opts *o, illum_scene *scene, illum_renderer
     float rel[3] = {eye[0] - si.centre[0], eye[1] - si.centre[1], eye[2] - si.centre[2]};
     float radius = sqrtf(rel[0] * rel[0] + rel[2] * rel[2]), phase = atan2f(rel[0], rel[2]);
     if (radius == 0.0f) radius = len3(rel) > 0.0f ? len3(rel) : 1.0f;
-    double *ms = malloc(sizeof(double) * (size_t)o->orbit), total = 0.0;
-    if (!ms) return 1;
+    double *ms = malloc(sizeof(double) * (size_t)o->orbit), total = 0.0, t_start = cli_now_ms();
+    /* two, in turn: frame k's finishes while frame k + 1's is filled */
+    finisher *fin = calloc(2, sizeof *fin);
+    if (!ms || !fin) {
+        free(ms), free(fin);
+        return 1;
+    }
     int status = 0;
     for (long k = 0; k < o->orbit && status == 0; k++) {
+        finisher *f = &fin[k % 2], *prev = &fin[(k + 1) % 2];
         float a = phase + 2.0f * (float)3.14159265358979323846 * (float)k / (float)o->orbit;
         float at_eye[3] = {si.centre[0] + radius * sinf(a), eye[1], si.centre[2] + radius * cosf(a)};
         illum_camera cam;
@@ -283,32 +422,51 @@ static int render_orbit(const render_opts *o, illum_scene *scene, illum_renderer
             status = 1;
             break;
         }
+        snprintf(f->path, sizeof f->path, "%sframe-%04ld.exr", dir, k);
+        f->out = o->output;
+        f->auto_exposure = o->auto_exposure;
+        f->log = (cli_log_state){.verbose = o->verbose};
+        f->out.logger = cli_logger(&f->log);
+        illum_result res = ILLUM_OK;
+        if (streaming(o)) res = open_sinks(f->path, NULL, d.width, d.height, &f->out, cur);
         double t0 = cli_now_ms();
-        illum_result res = illum_render(r, scene);
+        if (res == ILLUM_OK) res = illum_render(r, scene);
         ms[k] = cli_now_ms() - t0;
         total += ms[k];
-        char path[4200];
-        snprintf(path, sizeof path, "%sframe-%04ld.exr", dir, k);
-        illum_image img;
-        illum_renderer_image(r, &img);
-        illum_output_options out = o->output;
-        if (o->auto_exposure && res == ILLUM_OK) out.exposure = illum_image_auto_exposure(&img);
-        if (res == ILLUM_OK) res = illum_image_write_exr(&img, path, &out);
+        if (!finisher_join(prev)) status = 1;
+        if (res == ILLUM_OK && status == 0) {
+            if (streaming(o)) {
+                f->streams = *cur;
+                *cur = (sinks){0};
+            } else {
+                illum_image img;
+                illum_renderer_image(r, &img);
+                if (!finisher_copy(f, &img)) res = ILLUM_OUT_OF_MEMORY;
+            }
+        }
+        if (res == ILLUM_OK && status == 0 && !finisher_start(f)) status = 1;
         if (res != ILLUM_OK) {
-            fprintf(stderr, "\nillum: error: %s: %s\n", path, illum_result_str(res));
+            fprintf(stderr, "\nillum: error: %s: %s\n", f->path, illum_result_str(res));
             status = 1;
         }
+        discard_sinks(cur); /* what a failed frame left open */
         int done = (int)(40 * (k + 1) / o->orbit);
         fprintf(stderr, "\rillum: orbit [%.*s%*s] %ld/%ld", done, "########################################",
                 40 - done, "", k + 1, o->orbit);
     }
+    for (int i = 0; i < 2; i++) {
+        if (!finisher_join(&fin[i])) status = 1;
+        free((void *)fin[i].copy.rgba), free((void *)fin[i].copy.depth);
+    }
     fputc('\n', stderr);
     if (status == 0) {
         qsort(ms, (size_t)o->orbit, sizeof *ms, cmp_ms);
-        printf("%s: %ld frames, %.1f ms a frame (median), %.1f ms (mean), %.2f s in all\n", dir,
-               o->orbit, ms[o->orbit / 2], total / (double)o->orbit, total / 1e3);
+        printf("%s: %ld frames, %.1f ms a frame (median), %.1f ms (mean), %.2f s in all with the "
+               "files\n", dir, o->orbit, ms[o->orbit / 2], total / (double)o->orbit,
+               (cli_now_ms() - t_start) / 1e3);
     }
     free(ms);
+    free(fin);
     return status;
 }
 
@@ -349,18 +507,29 @@ int cli_render(int argc, char **argv) {
     cli_log_state state = {.verbose = o.verbose};
     o.desc.logger = cli_logger(&state);
     o.output.logger = o.desc.logger;
+    sinks cur = {0};
+    if (streaming(&o)) {
+        o.desc.band_fn = to_sinks;
+        o.desc.band_user = &cur;
+    }
     illum_renderer *r = NULL;
     illum_result res = illum_renderer_create(&o.desc, &r);
     if (res == ILLUM_OK && o.orbit) {
-        status = render_orbit(&o, scene, r);
+        status = render_orbit(&o, scene, r, &cur);
         illum_renderer_destroy(r);
         illum_scene_destroy(scene);
         return status;
     }
+    illum_renderer_desc d = o.desc;
+    illum_renderer_desc_defaults(&d);
+    if (res == ILLUM_OK && streaming(&o)) res = open_sinks(o.out, o.png, d.width, d.height, &o.output, &cur);
+    double t_frame = cli_now_ms();
     if (res == ILLUM_OK) res = illum_render(r, scene);
+    t_frame = cli_now_ms() - t_frame;
     if (res != ILLUM_OK) {
         if (!state.errors)
             fprintf(stderr, "illum: error: %s: render failed (%s)\n", o.scene, illum_result_str(res));
+        discard_sinks(&cur);
         illum_renderer_destroy(r);
         illum_scene_destroy(scene);
         return 1;
@@ -369,11 +538,7 @@ int cli_render(int argc, char **argv) {
     illum_renderer_image(r, &img);
     if (o.auto_exposure) o.output.exposure = illum_image_auto_exposure(&img);
     double t = cli_now_ms();
-    res = illum_image_write_exr(&img, o.out, &o.output);
-    if (res == ILLUM_OK && o.png) {
-        res = illum_image_write_png(&img, o.png, &o.output);
-        if (res != ILLUM_OK) remove(o.out); /* all or nothing */
-    }
+    res = streaming(&o) ? close_sinks(&cur, o.out) : write_whole(&img, o.out, o.png, o.output, false);
     double t_write = cli_now_ms() - t;
     status = res == ILLUM_OK ? 0 : 1;
     if (res != ILLUM_OK) {
@@ -382,8 +547,6 @@ int cli_render(int argc, char **argv) {
     } else {
         illum_stats st;
         illum_renderer_stats(r, &st);
-        illum_renderer_desc d = o.desc;
-        illum_renderer_desc_defaults(&d);
         printf("%s: %s %dx%d %s, %.1f ms%s%s\n", o.out, o.scene, d.width, d.height,
                illum_shading_name(d.shading), st.total_ms, o.png ? ", preview " : "", o.png ? o.png : "");
         if (o.verbose) {
@@ -426,6 +589,12 @@ int cli_render(int argc, char **argv) {
                    "shade %.2f, write %.2f; exposure %+.3f EV\n",
                    st.threads, st.transform_ms, st.setup_ms, st.raster_ms, st.resolve_ms,
                    st.shade_ms, t_write, o.output.exposure);
+            printf("  output: %s, %s EXR; frame %.2f ms (wall, illum_render%s), then %.2f ms %s\n",
+                   streaming(&o) ? "streamed" : "whole frame",
+                   illum_compression_name(o.output.compression ? o.output.compression
+                                                               : ILLUM_COMPRESSION_ZIP),
+                   t_frame, streaming(&o) ? ", the bands converted and compressed inside" : "",
+                   t_write, streaming(&o) ? "to finish the files" : "to write them");
         }
     }
     illum_renderer_destroy(r);
