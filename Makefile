@@ -24,7 +24,7 @@ SANITIZE ?=
 
 # Debian packages the full build and its tests need.
 DEB_PACKAGES = build-essential pkg-config libopenexr-dev libcglm-dev libcmocka-dev \
-               libpng-dev clang libtinygltf-dev nlohmann-json3-dev
+               libpng-dev clang libtinygltf-dev nlohmann-json3-dev libdeflate-dev
 
 WARN     = -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes -Wmissing-prototypes
 CPPFLAGS = -Iinclude -Isrc $(shell pkg-config --cflags cglm)
@@ -39,13 +39,14 @@ ifneq ($(SANITIZE),)
 SANFLAGS = -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 endif
 
-# The file formats of the full library (not of the embedded core).
+# The file formats of the full library (not of the embedded core); libdeflate
+# deflates the chunks of EXR's ZIP and ZIPS (exr.c).
 EXR_CFLAGS = $(shell pkg-config --cflags OpenEXR)
 EXR_LIBS   = -L$(shell pkg-config --variable=libdir OpenEXR) \
              -lOpenEXRCore$(shell pkg-config --variable=libsuffix OpenEXR)
 PNG_CFLAGS = $(shell pkg-config --cflags libpng)
 PNG_LIBS   = $(shell pkg-config --libs libpng)
-LIBS       = $(EXR_LIBS) $(PNG_LIBS) -lm -lpthread
+LIBS       = $(EXR_LIBS) $(PNG_LIBS) -ldeflate -lm -lpthread
 
 ARCH := $(shell $(CC) -dumpmachine | cut -d- -f1)
 
@@ -199,10 +200,11 @@ test-asan:
 	@$(MAKE) --no-print-directory BUILD=build/asan SANITIZE=1 OPT=-O1 check
 
 # ThreadSanitizer over the tests that run the workers (TSan and ASan cannot
-# share a build): render, determinism (through the CLI), memory, and stress
-# at small counts, in build/tsan. halt_on_error: the first race fails.
+# share a build): render, determinism (through the CLI), memory, stress
+# at small counts, and the streamed writers, in build/tsan. halt_on_error:
+# the first race fails.
 .PHONY: test-tsan
-TSAN_TESTS = test_render test_determinism test_memory test_stress
+TSAN_TESTS = test_render test_determinism test_memory test_stress test_stream
 test-tsan:
 	@$(MAKE) --no-print-directory BUILD=build/tsan OPT=-O1 \
 	    SANFLAGS="-fsanitize=thread -fno-omit-frame-pointer" \

@@ -26,9 +26,9 @@
 
 #define MAX_ROUNDS 51
 
-static double now_ms(void) {
+static double clock_ms(clockid_t id) {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(id, &ts);
     return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
 }
 
@@ -42,15 +42,34 @@ typedef struct series {
     int n;
 } series;
 
+/* Wall-clock ms and the CPU ms of the whole process (every thread). */
+typedef struct timing {
+    series wall, cpu;
+} timing;
+
+typedef struct stopwatch {
+    double wall, cpu;
+} stopwatch;
+
+static stopwatch start(void) {
+    return (stopwatch){clock_ms(CLOCK_MONOTONIC), clock_ms(CLOCK_PROCESS_CPUTIME_ID)};
+}
+
+static void stop(const stopwatch *w, timing *t) {
+    t->wall.v[t->wall.n++] = clock_ms(CLOCK_MONOTONIC) - w->wall;
+    t->cpu.v[t->cpu.n++] = clock_ms(CLOCK_PROCESS_CPUTIME_ID) - w->cpu;
+}
+
 static double median(series *s) {
     qsort(s->v, (size_t)s->n, sizeof s->v[0], cmp_d);
     return s->v[s->n / 2];
 }
 
-/* "median (min–max)" */
-static const char *fmt(series *s, char *buf, size_t size) {
-    double m = median(s);
-    snprintf(buf, size, "%.1f (%.0f–%.0f)", m, s->v[0], s->v[s->n - 1]);
+/* "wall median (min–max), CPU median" */
+static const char *fmt(timing *t, char *buf, size_t size) {
+    double m = median(&t->wall);
+    snprintf(buf, size, "%.0f (%.0f–%.0f), CPU %.0f", m, t->wall.v[0], t->wall.v[t->wall.n - 1],
+             median(&t->cpu));
     return buf;
 }
 
@@ -79,32 +98,33 @@ typedef struct exr_case {
     const char *name;
     illum_compression compression;
     int zip_level; /* 0: illum's */
-    series t1, t2;
+    timing t1, t2;
     long size;
 } exr_case;
 
 /* One whole-image EXR write. */
-static double write_exr(const illum_image *img, const char *path, exr_case *c, int threads) {
+static void write_exr(const illum_image *img, const char *path, exr_case *c, int threads) {
     illum_output_options o = {.compression = c->compression, .zip_level = c->zip_level,
                               .threads = threads};
-    double t0 = now_ms();
+    stopwatch w = start();
     illum_result r = illum_image_write_exr(img, path, &o);
-    double t = now_ms() - t0;
+    stop(&w, threads == 1 ? &c->t1 : &c->t2);
     if (r != ILLUM_OK) die(path, r);
     c->size = file_size(path);
-    return t;
 }
 
 typedef struct png_case {
     int level, filters;
     const char *filter_name;
-    series t;
+    timing t;
     long size;
 } png_case;
 
-static double write_png(const illum_image *img, const char *path, png_case *c) {
+/* One PNG, fed 16 rows at a time on the caller (the stream with the
+ * case's settings). */
+static void write_png(const illum_image *img, const char *path, png_case *c) {
     illum_image_stream *s = NULL;
-    double t0 = now_ms();
+    stopwatch w = start();
     illum_result r = png_stream_open(path, img->width, img->height, NULL, c->level, c->filters, &s);
     for (int y = 0; r == ILLUM_OK && y < img->height; y += 16) {
         int y1 = y + 16 < img->height ? y + 16 : img->height;
@@ -113,10 +133,24 @@ static double write_png(const illum_image *img, const char *path, png_case *c) {
         illum_image_stream_band(s, &band, y, y1);
     }
     if (r == ILLUM_OK) r = illum_image_stream_close(s);
-    double t = now_ms() - t0;
+    stop(&w, &c->t);
     if (r != ILLUM_OK) die(path, r);
     c->size = file_size(path);
-    return t;
+}
+
+/* A frame of r, the files of cur (when open) finished after it: the
+ * frame's time and the close's. */
+static void frame(illum_renderer *r, const illum_scene *scene, sinks *cur, timing *t_frame,
+                  timing *t_close) {
+    stopwatch w = start();
+    illum_result res = illum_render(r, scene);
+    if (res != ILLUM_OK) die("render", res);
+    stop(&w, t_frame);
+    w = start();
+    if (cur->exr && (res = illum_image_stream_close(cur->exr)) != ILLUM_OK) die("close", res);
+    if (cur->png && (res = illum_image_stream_close(cur->png)) != ILLUM_OK) die("close", res);
+    if (t_close) stop(&w, t_close);
+    *cur = (sinks){0};
 }
 
 int main(int argc, char **argv) {
@@ -179,65 +213,44 @@ int main(int argc, char **argv) {
         {.level = 6, .filters = PNG_FILTER_UP, .filter_name = "up"},
     };
     const int npng = (int)(sizeof png / sizeof png[0]);
-    series render_whole = {.n = 0}, render_alone = {.n = 0}, render_exr = {.n = 0},
-           close_exr = {.n = 0}, render_both = {.n = 0}, close_both = {.n = 0},
-           whole_then_write = {.n = 0};
+    timing t_whole = {0}, t_whole_write = {0}, t_band = {0}, t_exr = {0}, t_exr_close = {0},
+           t_both = {0}, t_both_close = {0};
 
     for (int round = 0; round < rounds; round++) {
         fprintf(stderr, "\rbench/output: round %d/%d", round + 1, rounds);
         for (int i = 0; i < nexr; i++) {
-            exr[i].t2.v[exr[i].t2.n++] = write_exr(&img, exr_path, &exr[i], 2);
-            exr[i].t1.v[exr[i].t1.n++] = write_exr(&img, exr_path, &exr[i], 1);
+            write_exr(&img, exr_path, &exr[i], 2);
+            write_exr(&img, exr_path, &exr[i], 1);
         }
-        for (int i = 0; i < nlevels; i++)
-            levels[i].t2.v[levels[i].t2.n++] = write_exr(&img, exr_path, &levels[i], 2);
-        for (int i = 0; i < npng; i++) png[i].t.v[png[i].t.n++] = write_png(&img, png_path, &png[i]);
+        for (int i = 0; i < nlevels; i++) write_exr(&img, exr_path, &levels[i], 2);
+        for (int i = 0; i < npng; i++) write_png(&img, png_path, &png[i]);
 
-        /* the frame alone (whole, then streamed with no sink), then the
-         * whole frame followed by its write, and the streamed files */
-        double t0 = now_ms();
-        if ((r = illum_render(rw, scene)) != ILLUM_OK) die("render", r);
-        render_whole.v[render_whole.n++] = now_ms() - t0;
+        /* the whole frame, then its write; the band callback with no
+         * file, with the EXR, with EXR and PNG */
+        frame(rw, scene, &cur, &t_whole, NULL);
         illum_renderer_image(rw, &img);
+        stopwatch w = start();
         if ((r = illum_image_write_exr(&img, exr_path, &(illum_output_options){.threads = 2})))
             die("write", r);
-        whole_then_write.v[whole_then_write.n++] = now_ms() - t0;
-
-        cur = (sinks){0};
-        t0 = now_ms();
-        if ((r = illum_render(rs, scene)) != ILLUM_OK) die("render", r);
-        render_alone.v[render_alone.n++] = now_ms() - t0;
-
+        stop(&w, &t_whole_write);
+        frame(rs, scene, &cur, &t_band, NULL);
         if ((r = illum_image_stream_open_exr(exr_path, 1920, 1080, NULL, &cur.exr))) die("open", r);
-        t0 = now_ms();
-        if ((r = illum_render(rs, scene)) != ILLUM_OK) die("render", r);
-        double t_frame = now_ms() - t0;
-        if ((r = illum_image_stream_close(cur.exr))) die("close", r);
-        render_exr.v[render_exr.n++] = t_frame;
-        close_exr.v[close_exr.n++] = now_ms() - t0 - t_frame;
-
+        frame(rs, scene, &cur, &t_exr, &t_exr_close);
         if ((r = illum_image_stream_open_exr(exr_path, 1920, 1080, NULL, &cur.exr))) die("open", r);
         if ((r = illum_image_stream_open_png(png_path, 1920, 1080, NULL, &cur.png))) die("open", r);
-        t0 = now_ms();
-        if ((r = illum_render(rs, scene)) != ILLUM_OK) die("render", r);
-        t_frame = now_ms() - t0;
-        if ((r = illum_image_stream_close(cur.exr))) die("close", r);
-        if ((r = illum_image_stream_close(cur.png))) die("close", r);
-        render_both.v[render_both.n++] = t_frame;
-        close_both.v[close_both.n++] = now_ms() - t0 - t_frame;
-        cur = (sinks){0};
+        frame(rs, scene, &cur, &t_both, &t_both_close);
     }
     fprintf(stderr, "\n");
 
-    char a[64], b[64];
-    double frame = median(&render_whole);
-    printf("spheres-64, 1920 x 1080, Phong, half float; median of %d rounds (min-max) in ms\n\n",
-           rounds);
+    char a[96], b[96];
+    double fw = median(&t_whole.wall);
+    printf("spheres-64, 1920 x 1080, Phong, half float. Times in ms: the median wall-clock time of "
+           "%d rounds (min–max), and the median CPU time of all threads.\n\n", rounds);
     printf("| EXR compression | size (bytes) | write, 2 threads | write, 1 thread | 2 threads / frame |\n");
     printf("|---|---:|---:|---:|---:|\n");
     for (int i = 0; i < nexr; i++)
-        printf("| %s | %ld | %s | %s | %.2f |\n", exr[i].name, exr[i].size, fmt(&exr[i].t2, a, sizeof a),
-               fmt(&exr[i].t1, b, sizeof b), median(&exr[i].t2) / frame);
+        printf("| %s | %ld | %s | %s | %.2f |\n", exr[i].name, exr[i].size,
+               fmt(&exr[i].t2, a, sizeof a), fmt(&exr[i].t1, b, sizeof b), median(&exr[i].t2.wall) / fw);
     printf("\n| ZIP, zlib level | size (bytes) | write, 2 threads |\n|---|---:|---:|\n");
     for (int i = 0; i < nlevels; i++)
         printf("| %s | %ld | %s |\n", levels[i].name, levels[i].size, fmt(&levels[i].t2, a, sizeof a));
@@ -246,20 +259,19 @@ int main(int argc, char **argv) {
         printf("| %d | %s | %ld | %s |\n", png[i].level, png[i].filter_name, png[i].size,
                fmt(&png[i].t, a, sizeof a));
 
-    illum_footprint fw, fs;
-    illum_renderer_footprint(&whole, scene, &fw);
-    illum_renderer_footprint(&streamed, scene, &fs);
-    printf("\n| 2 render threads | frame | after the frame (write or close) |\n|---|---:|---:|\n");
-    printf("| whole frame, no file | %s | |\n", fmt(&render_whole, a, sizeof a));
-    printf("| whole frame, then illum_image_write_exr (2 threads): frame + write | %s | |\n",
-           fmt(&whole_then_write, a, sizeof a));
-    printf("| band callback, no file | %s | |\n", fmt(&render_alone, a, sizeof a));
-    printf("| band callback, streamed EXR | %s | %s |\n", fmt(&render_exr, a, sizeof a),
-           fmt(&close_exr, b, sizeof b));
-    printf("| band callback, streamed EXR + PNG | %s | %s |\n", fmt(&render_both, a, sizeof a),
-           fmt(&close_both, b, sizeof b));
+    illum_footprint fpw, fps;
+    illum_renderer_footprint(&whole, scene, &fpw);
+    illum_renderer_footprint(&streamed, scene, &fps);
+    printf("\n| 2 render threads, default EXR (zip) | frame | after the frame |\n|---|---:|---:|\n");
+    printf("| whole frame, then illum_image_write_exr (2 threads) | %s | %s |\n",
+           fmt(&t_whole, a, sizeof a), fmt(&t_whole_write, b, sizeof b));
+    printf("| band callback, no file | %s | |\n", fmt(&t_band, a, sizeof a));
+    printf("| band callback, streamed EXR | %s | %s |\n", fmt(&t_exr, a, sizeof a),
+           fmt(&t_exr_close, b, sizeof b));
+    printf("| band callback, streamed EXR + PNG | %s | %s |\n", fmt(&t_both, a, sizeof a),
+           fmt(&t_both_close, b, sizeof b));
     printf("\nillum_renderer_footprint: whole frame %zu bytes (%zu a pixel), band callback %zu bytes "
-           "(%zu a pixel)\n", fw.total, fw.bytes_per_pixel, fs.total, fs.bytes_per_pixel);
+           "(%zu a pixel)\n", fpw.total, fpw.bytes_per_pixel, fps.total, fps.bytes_per_pixel);
 
     illum_renderer_destroy(rw);
     illum_renderer_destroy(rs);

@@ -36,6 +36,7 @@
 
 #include <assert.h>
 #include <errno.h>
+#include <libdeflate.h>
 #include <math.h>
 #include <openexr.h>
 #include <pthread.h>
@@ -45,8 +46,8 @@
 
 enum { CH_R, CH_G, CH_B, CH_A, CH_Z, CH_COUNT };
 
-/* zlib's level for ZIP and ZIPS unless the options say: the fastest, from
- * the measurement of `make bench-output` (README). */
+/* The deflate level of ZIP and ZIPS unless the options say: from the
+ * measurement of `make bench-output` (README). */
 enum { ZIP_LEVEL = 1 };
 
 /* An encoder: OpenEXRCore's pipeline (its packed, compressed and scratch
@@ -56,6 +57,11 @@ typedef struct encoder {
     exr_result_t (*library_compress)(exr_encode_pipeline_t *enc);
     bool started;
     unsigned char *planes; /* a chunk's planes, when it converts whole chunks */
+    /* ZIP and ZIPS: libdeflate's compressor, the predicted bytes, the
+     * zlib stream */
+    struct libdeflate_compressor *deflate;
+    unsigned char *predicted, *zipped;
+    size_t zipped_size;
     struct encoder *next;  /* in the free list */
     struct encoder *all;   /* every encoder of the stream */
 } encoder;
@@ -75,6 +81,7 @@ typedef struct exr_stream {
     exr_context_t ctx;
     int width, height, lines, nchunks;
     bool depth;
+    int zip_level;          /* > 0: ZIP or ZIPS, deflated here */
     image_exposure exposure;
     int bytes[CH_COUNT];    /* per value: 2 (half) or 4 (float); 0: no channel */
     size_t plane_offset[CH_COUNT], chunk_bytes;
@@ -112,53 +119,109 @@ static void quiet_errors(exr_const_context_t ctxt, exr_result_t code, const char
 
 /* ---- Conversion ----------------------------------------------------------- */
 
-/* One exposed value in half: rounded once from the exposed double (EV 0:
- * the float itself, clamped in float, which is the same value), a NaN
- * from the float itself so that its payload survives. */
-static inline uint16_t half_of(float v, const image_exposure *ex, bool ev0) {
-    if (ev0 || isnan(v)) {
-        if (ex->clamp) v = v < 0.0f ? 0.0f : v > 1.0f ? 1.0f : v;
-        return image_float_to_half(v);
+/* The exposed value of an RGB channel in half, rounded once from the
+ * exposed double, a NaN from the float itself so that its payload
+ * survives. */
+static inline uint16_t half_exposed(float v, const image_exposure *ex) {
+    return isnan(v) ? image_float_to_half(v) : image_double_to_half(image_expose(v, ex));
+}
+
+/* The clamp of image_expose in float: at EV 0 the exposed value is the
+ * float itself, so this is the same value (NaN kept). */
+static inline float clamp01(float v) {
+    return v < 0.0f ? 0.0f : v > 1.0f ? 1.0f : v;
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define HAVE_F16C_ROW 1
+/* The EV 0 row on F16C, four pixels at a time: VCVTPS2PH rounds to
+ * nearest even (the immediate 0, whatever MXCSR says) and quiets a NaN
+ * keeping the top of its payload — the bits of image_float_to_half for
+ * every float (test_exr compares them). maxps/minps return their second
+ * operand for a NaN, so the clamp keeps NaN and −0 as clamp01 does. */
+__attribute__((target("sse2,f16c"))) static size_t half_row_f16c(const float *src, size_t w, bool clamp,
+                                                                  uint16_t *r, uint16_t *g, uint16_t *b,
+                                                                  uint16_t *a) {
+    const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
+    size_t x = 0;
+    for (; x + 4 <= w; x += 4, src += 16) {
+        __m128 p0 = _mm_loadu_ps(src), p1 = _mm_loadu_ps(src + 4), p2 = _mm_loadu_ps(src + 8),
+               p3 = _mm_loadu_ps(src + 12);
+        _MM_TRANSPOSE4_PS(p0, p1, p2, p3); /* R, G, B, A of the four */
+        if (clamp) {
+            p0 = _mm_min_ps(one, _mm_max_ps(zero, p0));
+            p1 = _mm_min_ps(one, _mm_max_ps(zero, p1));
+            p2 = _mm_min_ps(one, _mm_max_ps(zero, p2));
+        }
+        _mm_storel_epi64((__m128i *)(void *)(r + x), _mm_cvtps_ph(p0, 0));
+        _mm_storel_epi64((__m128i *)(void *)(g + x), _mm_cvtps_ph(p1, 0));
+        _mm_storel_epi64((__m128i *)(void *)(b + x), _mm_cvtps_ph(p2, 0));
+        _mm_storel_epi64((__m128i *)(void *)(a + x), _mm_cvtps_ph(p3, 0));
     }
-    return image_double_to_half(image_expose(v, ex));
+    return x;
+}
+#endif
+
+/* One row of pixels into the four half planes; A is never exposed. */
+static void half_row(const float *restrict src, size_t w, const image_exposure *ex,
+                     uint16_t *restrict r, uint16_t *restrict g, uint16_t *restrict b,
+                     uint16_t *restrict a) {
+    size_t x0 = 0;
+#ifdef HAVE_F16C_ROW
+    if (ex->scale == 1.0 && __builtin_cpu_supports("f16c")) {
+        x0 = half_row_f16c(src, w, ex->clamp, r, g, b, a);
+        src += 4 * x0;
+    }
+#endif
+    if (ex->scale == 1.0 && !ex->clamp) {
+        for (size_t x = x0; x < w; x++, src += 4) {
+            r[x] = image_float_to_half(src[0]), g[x] = image_float_to_half(src[1]);
+            b[x] = image_float_to_half(src[2]), a[x] = image_float_to_half(src[3]);
+        }
+    } else if (ex->scale == 1.0) {
+        for (size_t x = x0; x < w; x++, src += 4) {
+            r[x] = image_float_to_half(clamp01(src[0])), g[x] = image_float_to_half(clamp01(src[1]));
+            b[x] = image_float_to_half(clamp01(src[2])), a[x] = image_float_to_half(src[3]);
+        }
+    } else {
+        for (size_t x = 0; x < w; x++, src += 4) {
+            r[x] = half_exposed(src[0], ex), g[x] = half_exposed(src[1], ex);
+            b[x] = half_exposed(src[2], ex), a[x] = image_float_to_half(src[3]);
+        }
+    }
 }
 
 /* The same in float (a float → double → float trip would quiet a
- * signalling NaN). */
-static inline float float_of(float v, const image_exposure *ex) {
-    return isnan(v) ? v : (float)image_expose(v, ex);
+ * signalling NaN, so a NaN is copied). */
+static void float_row(const float *restrict src, size_t w, const image_exposure *ex,
+                      float *restrict r, float *restrict g, float *restrict b, float *restrict a) {
+    for (size_t x = 0; x < w; x++, src += 4) {
+        r[x] = isnan(src[0]) ? src[0] : (float)image_expose(src[0], ex);
+        g[x] = isnan(src[1]) ? src[1] : (float)image_expose(src[1], ex);
+        b[x] = isnan(src[2]) ? src[2] : (float)image_expose(src[2], ex);
+        a[x] = src[3];
+    }
 }
 
 /* Rows [a, b) of the image, from band (its first row is y0), into the
- * planes of the chunk starting at row cy0. A is never exposed. */
+ * planes of the chunk starting at row cy0. */
 static void convert_rows(const exr_stream *s, const illum_image *band, int y0, int a, int b,
                          int cy0, unsigned char *planes) {
     size_t w = (size_t)s->width;
-    const image_exposure *ex = &s->exposure;
-    const bool ev0 = ex->scale == 1.0;
     for (int y = a; y < b; y++) {
         const float *src = band->rgba + (size_t)(y - y0) * w * 4;
         size_t base = (size_t)(y - cy0) * w;
-        if (s->bytes[CH_R] == 2) {
-            uint16_t *p[4];
-            for (int c = 0; c < 4; c++) p[c] = (uint16_t *)(void *)(planes + s->plane_offset[c]) + base;
-            for (size_t x = 0; x < w; x++) {
-                const float *px = src + 4 * x;
-                for (int c = 0; c < 3; c++) p[c][x] = half_of(px[c], ex, ev0);
-                p[CH_A][x] = image_float_to_half(px[3]);
-            }
-        } else {
-            float *p[4];
-            for (int c = 0; c < 4; c++) p[c] = (float *)(void *)(planes + s->plane_offset[c]) + base;
-            for (size_t x = 0; x < w; x++) {
-                const float *px = src + 4 * x;
-                for (int c = 0; c < 3; c++) p[c][x] = float_of(px[c], ex);
-                p[CH_A][x] = px[3];
-            }
-        }
-        if (s->depth)
-            memcpy(planes + s->plane_offset[CH_Z] + base * sizeof(float),
-                   band->depth + (size_t)(y - y0) * w, w * sizeof(float));
+        unsigned char *p[CH_COUNT];
+        for (int c = 0; c < CH_COUNT; c++)
+            p[c] = planes + s->plane_offset[c] + base * (size_t)s->bytes[c];
+        if (s->bytes[CH_R] == 2)
+            half_row(src, w, &s->exposure, (uint16_t *)(void *)p[CH_R], (uint16_t *)(void *)p[CH_G],
+                     (uint16_t *)(void *)p[CH_B], (uint16_t *)(void *)p[CH_A]);
+        else
+            float_row(src, w, &s->exposure, (float *)(void *)p[CH_R], (float *)(void *)p[CH_G],
+                      (float *)(void *)p[CH_B], (float *)(void *)p[CH_A]);
+        if (s->depth) memcpy(p[CH_Z], band->depth + (size_t)(y - y0) * w, w * sizeof(float));
     }
 }
 
@@ -213,6 +276,41 @@ static exr_result_t compress_no_equal_size(exr_encode_pipeline_t *enc) {
         enc->compressed_bytes = enc->packed_bytes;
     }
     return rv;
+}
+
+/* EXR's ZIP, done here with libdeflate (OpenEXRCore 3.1 uses zlib, two
+ * to three times slower at the same ratio): the packed bytes split into
+ * the even and the odd ones (each half in order), each byte replaced by
+ * its difference from the one before + 128 (mod 256), and that deflated
+ * into a zlib stream. A chunk that does not get smaller is stored raw, as
+ * the format wants. The bytes to write: *out, *size. */
+static exr_result_t zip_chunk(const exr_stream *s, encoder *e, const unsigned char *packed,
+                              size_t n, const void **out, size_t *size) {
+    if (!e->deflate) {
+        e->deflate = libdeflate_alloc_compressor(s->zip_level);
+        size_t bound = e->deflate ? libdeflate_zlib_compress_bound(e->deflate, s->chunk_bytes) : 0;
+        e->predicted = malloc(s->chunk_bytes);
+        e->zipped = malloc(bound);
+        e->zipped_size = bound;
+        if (!e->deflate || !e->predicted || !e->zipped) return EXR_ERR_OUT_OF_MEMORY;
+    }
+    /* In one pass: byte i of the split sequence is packed[2i] (first
+     * half) or packed[2(i − half) + 1], its predecessor the one before in
+     * that sequence. */
+    unsigned char *t = e->predicted;
+    size_t half = (n + 1) / 2, odd = n / 2;
+    t[0] = packed[0];
+    for (size_t i = 1; i < half; i++) t[i] = (unsigned char)(packed[2 * i] - packed[2 * i - 2] + 128u);
+    if (odd) t[half] = (unsigned char)(packed[1] - packed[2 * half - 2] + 128u);
+    for (size_t i = 1; i < odd; i++)
+        t[half + i] = (unsigned char)(packed[2 * i + 1] - packed[2 * i - 1] + 128u);
+    size_t z = libdeflate_zlib_compress(e->deflate, t, n, e->zipped, e->zipped_size);
+    if (z > 0 && z < n) {
+        *out = e->zipped, *size = z;
+    } else {
+        *out = packed, *size = n;
+    }
+    return EXR_ERR_SUCCESS;
 }
 
 /* An encoder from the free list, or a new one; NULL when out of memory
@@ -295,7 +393,9 @@ static void encode_chunk(exr_stream *s, encoder *e, int k, unsigned char *planes
             rv = exr_encoding_choose_default_routines(s->ctx, 0, enc);
         }
         if (rv == EXR_ERR_SUCCESS) {
-            if (enc->compress_fn) {
+            if (s->zip_level) {
+                enc->compress_fn = NULL; /* packing only: zip_chunk deflates */
+            } else if (enc->compress_fn) {
                 e->library_compress = enc->compress_fn;
                 enc->encoding_user_data = e;
                 enc->compress_fn = compress_no_equal_size;
@@ -316,8 +416,13 @@ static void encode_chunk(exr_stream *s, encoder *e, int k, unsigned char *planes
         step = "exr_encoding_run";
         rv = exr_encoding_run(s->ctx, 0, enc);
     }
-    if (rv == EXR_ERR_SUCCESS && (!enc->compressed_buffer || enc->compressed_bytes == 0))
-        rv = EXR_ERR_INCORRECT_CHUNK;
+    const void *bytes = enc->compressed_buffer;
+    size_t size = enc->compressed_bytes;
+    if (rv == EXR_ERR_SUCCESS && s->zip_level) {
+        step = "deflating the chunk";
+        rv = zip_chunk(s, e, enc->packed_buffer, enc->packed_bytes, &bytes, &size);
+    }
+    if (rv == EXR_ERR_SUCCESS && (!bytes || size == 0)) rv = EXR_ERR_INCORRECT_CHUNK;
     if (rv != EXR_ERR_SUCCESS) {
         pthread_mutex_lock(&s->lock);
         image_fail(&s->failure, rv == EXR_ERR_OUT_OF_MEMORY ? ILLUM_OUT_OF_MEMORY : ILLUM_IO_ERROR,
@@ -325,7 +430,7 @@ static void encode_chunk(exr_stream *s, encoder *e, int k, unsigned char *planes
         pthread_mutex_unlock(&s->lock);
         return;
     }
-    submit_chunk(s, k, enc->compressed_buffer, enc->compressed_bytes);
+    submit_chunk(s, k, bytes, size);
 }
 
 /* ---- Bands ------------------------------------------------------------------ */
@@ -432,6 +537,9 @@ static void release(exr_stream *s) {
     if (s->ctx) exr_finish(&s->ctx);
     for (encoder *e = s->encoders, *next; e; e = next) {
         next = e->all;
+        libdeflate_free_compressor(e->deflate);
+        free(e->predicted);
+        free(e->zipped);
         free(e->planes);
         free(e);
     }
@@ -506,9 +614,6 @@ static exr_result_t start_file(exr_stream *s, const illum_output_options *o, con
     if ((rv = exr_initialize_required_attr_simple(s->ctx, part, s->width, s->height,
                                                   compressions[o->compression])))
         return rv;
-    *step = "exr_set_zip_compression_level";
-    if ((rv = exr_set_zip_compression_level(s->ctx, part, o->zip_level ? o->zip_level : ZIP_LEVEL)))
-        return rv;
     *step = "exr_add_channel";
     static const char *const names[CH_COUNT] = {"R", "G", "B", "A", "Z"};
     for (int c = 0; c < CH_COUNT; c++) {
@@ -568,6 +673,9 @@ illum_result illum_image_stream_open_exr(const char *path, int width, int height
     s->logger = *logger;
     s->width = width, s->height = height;
     s->depth = options->depth;
+    if (options->compression == ILLUM_COMPRESSION_ZIPS || options->compression == ILLUM_COMPRESSION_ZIP ||
+        options->compression == ILLUM_COMPRESSION_DEFAULT)
+        s->zip_level = options->zip_level ? options->zip_level : ZIP_LEVEL;
     image_exposure_init(options->exposure, options->clamp, &s->exposure);
     for (int c = 0; c < CH_COUNT; c++) s->bytes[c] = c == CH_Z || options->float32 ? 4 : 2;
     if (!s->depth) s->bytes[CH_Z] = 0;
