@@ -80,7 +80,7 @@ typedef struct exr_stream {
     illum_logger logger;
     exr_context_t ctx;
     int width, height, lines, nchunks;
-    bool depth;
+    bool depth, f16c;       /* f16c: the CPU converts to half (x86) */
     int zip_level;          /* > 0: ZIP or ZIPS, deflated here */
     image_exposure exposure;
     int bytes[CH_COUNT];    /* per value: 2 (half) or 4 (float); 0: no channel */
@@ -133,8 +133,16 @@ static inline float clamp01(float v) {
 }
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <cpuid.h>
 #include <immintrin.h>
 #define HAVE_F16C_ROW 1
+/* F16C (cpuid 1, ECX bit 29) with the OS saving the AVX state that its
+ * VEX encoding needs (__builtin_cpu_supports checks that for "avx"). */
+static bool has_f16c(void) {
+    unsigned a, b, c = 0, d;
+    return __builtin_cpu_supports("avx") && __get_cpuid(1, &a, &b, &c, &d) && (c & bit_F16C);
+}
+
 /* The EV 0 row on F16C, four pixels at a time: VCVTPS2PH rounds to
  * nearest even (the immediate 0, whatever MXCSR says) and quiets a NaN
  * keeping the top of its payload — the bits of image_float_to_half for
@@ -163,16 +171,19 @@ __attribute__((target("sse2,f16c"))) static size_t half_row_f16c(const float *sr
 }
 #endif
 
-/* One row of pixels into the four half planes; A is never exposed. */
-static void half_row(const float *restrict src, size_t w, const image_exposure *ex,
+/* One row of pixels into the four half planes; A is never exposed. f16c:
+ * the CPU has it. */
+static void half_row(const float *restrict src, size_t w, const image_exposure *ex, bool f16c,
                      uint16_t *restrict r, uint16_t *restrict g, uint16_t *restrict b,
                      uint16_t *restrict a) {
     size_t x0 = 0;
 #ifdef HAVE_F16C_ROW
-    if (ex->scale == 1.0 && __builtin_cpu_supports("f16c")) {
+    if (ex->scale == 1.0 && f16c) {
         x0 = half_row_f16c(src, w, ex->clamp, r, g, b, a);
         src += 4 * x0;
     }
+#else
+    (void)f16c;
 #endif
     if (ex->scale == 1.0 && !ex->clamp) {
         for (size_t x = x0; x < w; x++, src += 4) {
@@ -216,7 +227,7 @@ static void convert_rows(const exr_stream *s, const illum_image *band, int y0, i
         for (int c = 0; c < CH_COUNT; c++)
             p[c] = planes + s->plane_offset[c] + base * (size_t)s->bytes[c];
         if (s->bytes[CH_R] == 2)
-            half_row(src, w, &s->exposure, (uint16_t *)(void *)p[CH_R], (uint16_t *)(void *)p[CH_G],
+            half_row(src, w, &s->exposure, s->f16c, (uint16_t *)(void *)p[CH_R], (uint16_t *)(void *)p[CH_G],
                      (uint16_t *)(void *)p[CH_B], (uint16_t *)(void *)p[CH_A]);
         else
             float_row(src, w, &s->exposure, (float *)(void *)p[CH_R], (float *)(void *)p[CH_G],
@@ -677,6 +688,9 @@ illum_result illum_image_stream_open_exr(const char *path, int width, int height
         options->compression == ILLUM_COMPRESSION_DEFAULT)
         s->zip_level = options->zip_level ? options->zip_level : ZIP_LEVEL;
     image_exposure_init(options->exposure, options->clamp, &s->exposure);
+#ifdef HAVE_F16C_ROW
+    s->f16c = has_f16c();
+#endif
     for (int c = 0; c < CH_COUNT; c++) s->bytes[c] = c == CH_Z || options->float32 ? 4 : 2;
     if (!s->depth) s->bytes[CH_Z] = 0;
     pthread_mutex_init(&s->lock, NULL);

@@ -511,8 +511,11 @@ illum_result illum_image_convert(const illum_image *image, int y0, int y1,
 /* ---- Output (libillum.a; not part of an embedded core) ------------------ */
 
 /* EXR compression, every one lossless; the names are "none", "rle",
- * "zips" (zlib, one line a chunk), "zip" (zlib, 16 lines), "piz"
- * (wavelet + Huffman, 32 lines) (see illum_light_type_name). */
+ * "zips" (deflate, one line a chunk), "zip" (deflate, 16 lines), "piz"
+ * (wavelet + Huffman, 32 lines) (see illum_light_type_name). The default
+ * is ZIP at deflate level 1: measured on the board (README, "Output"),
+ * the smallest file but for slower levels, written faster than the frame
+ * renders. */
 typedef enum illum_compression {
     ILLUM_COMPRESSION_DEFAULT = 0, /* = ILLUM_COMPRESSION_ZIP */
     ILLUM_COMPRESSION_NONE,
@@ -533,7 +536,7 @@ typedef struct illum_output_options {
     bool depth;     /* EXR: add the Z channel (needs image->depth) */
     illum_logger logger;
     illum_compression compression; /* EXR */
-    int zip_level;  /* EXR ZIP and ZIPS: zlib level 1 … 9; 0: 1 (the fastest) */
+    int zip_level;  /* EXR ZIP and ZIPS: deflate level 1 … 9; 0: 1 (the fastest) */
     /* Threads converting and compressing in illum_image_write_exr and
      * _png, 0 … 32 (0: the online CPUs); the file's bytes do not depend on
      * it. A stream works on the threads that deliver its bands. */
