@@ -289,21 +289,20 @@ static exr_result_t compress_no_equal_size(exr_encode_pipeline_t *enc) {
     return rv;
 }
 
-/* EXR's ZIP, done here with libdeflate (OpenEXRCore 3.1 uses zlib, two
- * to three times slower at the same ratio): the packed bytes split into
+/* EXR's ZIP, done here with libdeflate (OpenEXRCore 3.1 deflates with
+ * zlib: slower, for a larger file; README): the packed bytes split into
  * the even and the odd ones (each half in order), each byte replaced by
  * its difference from the one before + 128 (mod 256), and that deflated
  * into a zlib stream. A chunk that does not get smaller is stored raw, as
  * the format wants. The bytes to write: *out, *size. */
 static exr_result_t zip_chunk(const exr_stream *s, encoder *e, const unsigned char *packed,
                               size_t n, const void **out, size_t *size) {
-    if (!e->deflate) {
-        e->deflate = libdeflate_alloc_compressor(s->zip_level);
-        size_t bound = e->deflate ? libdeflate_zlib_compress_bound(e->deflate, s->chunk_bytes) : 0;
-        e->predicted = malloc(s->chunk_bytes);
-        e->zipped = malloc(bound);
-        e->zipped_size = bound;
-        if (!e->deflate || !e->predicted || !e->zipped) return EXR_ERR_OUT_OF_MEMORY;
+    if (!e->deflate && !(e->deflate = libdeflate_alloc_compressor(s->zip_level)))
+        return EXR_ERR_OUT_OF_MEMORY;
+    if (!e->predicted && !(e->predicted = malloc(s->chunk_bytes))) return EXR_ERR_OUT_OF_MEMORY;
+    if (!e->zipped) {
+        e->zipped_size = libdeflate_zlib_compress_bound(e->deflate, s->chunk_bytes);
+        if (!(e->zipped = malloc(e->zipped_size))) return EXR_ERR_OUT_OF_MEMORY;
     }
     /* In one pass: byte i of the split sequence is packed[2i] (first
      * half) or packed[2(i − half) + 1], its predecessor the one before in
@@ -733,28 +732,43 @@ void illum_image_stream_discard(illum_image_stream *stream) {
     if (stream) stream->finish(stream, false);
 }
 
-/* ---- The whole image ------------------------------------------------------------- */
-
-typedef struct whole_job {
+typedef struct feed_job {
     const illum_image *image;
     illum_image_stream *stream;
-    int lines, chunks;
+    int rows, bands;
     atomic_int next;
-} whole_job;
+} feed_job;
 
-/* Chunk after chunk, each one band. */
-static void whole_chunks(void *arg, int worker) {
+static void feed_bands(void *arg, int worker) {
     (void)worker;
-    whole_job *j = arg;
-    size_t w = (size_t)j->image->width;
-    for (int k; (k = atomic_fetch_add(&j->next, 1)) < j->chunks;) {
-        int y0 = k * j->lines, y1 = y0 + j->lines < j->image->height ? y0 + j->lines : j->image->height;
-        illum_image band = {.width = j->image->width, .height = y1 - y0,
-                            .rgba = j->image->rgba + (size_t)y0 * w * 4,
-                            .depth = j->image->depth ? j->image->depth + (size_t)y0 * w : NULL};
-        illum_image_stream_band(j->stream, &band, y0, y1);
+    feed_job *j = arg;
+    const illum_image *im = j->image;
+    size_t w = (size_t)im->width;
+    for (int k; (k = atomic_fetch_add(&j->next, 1)) < j->bands;) {
+        int y0 = k * j->rows, y1 = y0 + j->rows < im->height ? y0 + j->rows : im->height;
+        illum_image band = {.width = im->width, .height = y1 - y0,
+                            .rgba = im->rgba + (size_t)y0 * w * 4,
+                            .depth = im->depth ? im->depth + (size_t)y0 * w : NULL};
+        j->stream->band(j->stream, &band, y0, y1);
     }
 }
+
+void image_feed_stream(const illum_image *image, illum_image_stream *s, int rows, int threads) {
+    feed_job job = {.image = image, .stream = s, .rows = rows,
+                    .bands = (image->height + rows - 1) / rows};
+    atomic_init(&job.next, 0);
+    if (threads == 0) threads = pool_cpus();
+    if (threads > job.bands) threads = job.bands;
+    pool *p = NULL;
+    if (threads > 1 && pool_create(threads, NULL, &p) == ILLUM_OK) {
+        pool_run(p, feed_bands, &job);
+        pool_destroy(p, NULL);
+    } else {
+        feed_bands(&job, 0);
+    }
+}
+
+/* ---- The whole image ------------------------------------------------------------- */
 
 illum_result illum_image_write_exr(const illum_image *image, const char *path,
                                    const illum_output_options *options) {
@@ -765,19 +779,7 @@ illum_result illum_image_write_exr(const illum_image *image, const char *path,
     illum_image_stream *stream = NULL;
     result = illum_image_stream_open_exr(path, image->width, image->height, options, &stream);
     if (result != ILLUM_OK) return result;
-
-    exr_stream *s = (exr_stream *)stream;
-    whole_job job = {.image = image, .stream = stream, .lines = s->lines, .chunks = s->nchunks};
-    atomic_init(&job.next, 0);
-    int threads = options->threads ? options->threads : pool_cpus();
-    if (threads > s->nchunks) threads = s->nchunks;
-    pool *p = NULL;
-    /* Without the threads (out of memory), the caller does it all. */
-    if (threads > 1 && pool_create(threads, NULL, &p) == ILLUM_OK) {
-        pool_run(p, whole_chunks, &job);
-        pool_destroy(p, NULL);
-    } else {
-        whole_chunks(&job, 0);
-    }
+    /* one chunk a band */
+    image_feed_stream(image, stream, ((exr_stream *)stream)->lines, options->threads);
     return illum_image_stream_close(stream);
 }

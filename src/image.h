@@ -54,6 +54,12 @@ illum_result png_stream_open(const char *path, int width, int height,
                              const illum_output_options *options, int level, int filters,
                              illum_image_stream **out);
 
+/* Hands the whole image to stream s in bands of rows rows (the last one
+ * shorter), on threads threads (0: the online CPUs; fewer when there are
+ * fewer bands; the caller alone when the threads cannot be had): the
+ * whole-image writers (in exr.c, outside the embedded core). */
+void image_feed_stream(const illum_image *image, illum_image_stream *s, int rows, int threads);
+
 /* The first failure of a stream's bands, kept for close to log (a band
  * runs on a worker, where the logger must not be called). */
 typedef struct image_failure {

@@ -34,7 +34,6 @@
 #include <png.h>
 #include <pthread.h>
 #include <setjmp.h>
-#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -277,27 +276,6 @@ illum_result illum_image_stream_open_png(const char *path, int width, int height
 
 /* ---- The whole image ------------------------------------------------------------- */
 
-enum { WHOLE_ROWS = 16 };
-
-typedef struct whole_job {
-    const illum_image *image;
-    illum_image_stream *stream;
-    int bands;
-    atomic_int next;
-} whole_job;
-
-static void whole_bands(void *arg, int worker) {
-    (void)worker;
-    whole_job *j = arg;
-    const illum_image *im = j->image;
-    for (int k; (k = atomic_fetch_add(&j->next, 1)) < j->bands;) {
-        int y0 = k * WHOLE_ROWS, y1 = y0 + WHOLE_ROWS < im->height ? y0 + WHOLE_ROWS : im->height;
-        illum_image band = {.width = im->width, .height = y1 - y0,
-                            .rgba = im->rgba + (size_t)y0 * (size_t)im->width * 4};
-        illum_image_stream_band(j->stream, &band, y0, y1);
-    }
-}
-
 illum_result illum_image_write_png(const illum_image *image, const char *path,
                                    const illum_output_options *options) {
     static const illum_output_options defaults = {0};
@@ -307,17 +285,7 @@ illum_result illum_image_write_png(const illum_image *image, const char *path,
     illum_image_stream *stream = NULL;
     result = illum_image_stream_open_png(path, image->width, image->height, options, &stream);
     if (result != ILLUM_OK) return result;
-    whole_job job = {.image = image, .stream = stream,
-                     .bands = (image->height + WHOLE_ROWS - 1) / WHOLE_ROWS};
-    atomic_init(&job.next, 0);
-    int threads = options->threads ? options->threads : pool_cpus();
-    if (threads > job.bands) threads = job.bands;
-    pool *p = NULL;
-    if (threads > 1 && pool_create(threads, NULL, &p) == ILLUM_OK) {
-        pool_run(p, whole_bands, &job);
-        pool_destroy(p, NULL);
-    } else {
-        whole_bands(&job, 0);
-    }
+    /* PNG has no chunks: bands of 16 rows */
+    image_feed_stream(image, stream, 16, options->threads);
     return illum_image_stream_close(stream);
 }

@@ -42,6 +42,8 @@ static const char USAGE[] =
     "  --precision exact|half|fast lighting kernel accuracy class (default half)\n"
     "  --threads N                 worker threads, 1..32\n"
     "  --exposure EV               exposure of the pictures in the sheet (default 0)\n"
+    "  --compression none|rle|zips|zip|piz\n"
+    "                              compression of the EXR files (default zip)\n"
     "  -h, --help                  this text\n";
 
 enum { COL_FLAT, COL_GOURAUD, COL_PHONG, COL_REF, COLS };
@@ -118,6 +120,7 @@ int cli_modes(int argc, char **argv) {
     const char *name = NULL, *dir = NULL;
     illum_renderer_desc desc = {.width = 640, .height = 360};
     float ev = 0.0f;
+    illum_compression compression = ILLUM_COMPRESSION_DEFAULT;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         int k;
@@ -139,7 +142,11 @@ int cli_modes(int argc, char **argv) {
         else if (!strcmp(a, "--precision") && (k = illum_precision_parse(v)) != ILLUM_PRECISION_DEFAULT &&
                  k != ILLUM_PRECISION_COUNT)
             desc.precision = (illum_precision)k;
-        else if (!strcmp(a, "--threads")) {
+        else if (!strcmp(a, "--compression")) {
+            compression = illum_compression_parse(v);
+            if (compression == ILLUM_COMPRESSION_COUNT)
+                return bad("--compression takes none, rle, zips, zip or piz", v);
+        } else if (!strcmp(a, "--threads")) {
             char *end;
             long n = strtol(v, &end, 10);
             if (*end || n < 1 || n > 32) return bad("--threads takes 1 to 32", v);
@@ -271,7 +278,8 @@ int cli_modes(int argc, char **argv) {
     }
     for (int k = 0; k < COLS && res == ILLUM_OK; k++) {
         snprintf(path, sizeof path, "%s/%s.exr", dir, col_names[k]);
-        res = illum_image_write_exr(&img[k], path, &(illum_output_options){.logger = log});
+        res = illum_image_write_exr(&img[k], path,
+                                    &(illum_output_options){.logger = log, .compression = compression});
     }
     if (res != ILLUM_OK) {
         if (!state.errors) fprintf(stderr, "illum: error: %s: cannot write the contact sheet (%s)\n", dir, illum_result_str(res));
