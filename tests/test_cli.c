@@ -21,6 +21,8 @@
 
 #include "support.h"
 
+#include <openexr.h>
+
 static char dir[256];
 static char prog[1024];
 
@@ -73,6 +75,7 @@ static void error_paths(void **state) {
         "render spheres-4 --size 0x10 --out a.exr",
         "render spheres-4 --size 20000x10 --out a.exr",
         "render spheres-4 --size 64 --out a.exr",
+        "render spheres-4 --compression lzw --out a.exr",
         "render spheres-4 --size 64x48x --out a.exr",
         "render spheres-4 --exposure bright --out a.exr",
         "render spheres-4 --exposure nan --out a.exr",
@@ -183,11 +186,61 @@ static void camera_options_and_orbit(void **state) {
     assert_int_equal(other_files(), 0);
 }
 
+/* The same bytes in dir's files a and b. */
+static void same_files(const char *a, const char *b) {
+    char pa[512], pb[512];
+    snprintf(pa, sizeof pa, "%s/%s", dir, a);
+    snprintf(pb, sizeof pb, "%s/%s", dir, b);
+    size_t na = 0, nb = 0;
+    unsigned char *fa = support_read_file(pa, &na), *fb = support_read_file(pb, &nb);
+    if (na != nb || memcmp(fa, fb, na) != 0) fail_msg("%s and %s differ", a, b);
+    free(fa);
+    free(fb);
+}
+
+/* Streamed files (the default) are those of the whole frame
+ * (--no-stream), for one frame with its preview and Z, with SSAA, and for
+ * the frames of --orbit (finished while the next renders); --compression
+ * reaches the file. */
+static void streamed_output(void **state) {
+    (void)state;
+    int lines;
+    assert_int_equal(run("render spheres-12 --size 96x64 --threads 2 --depth --ssaa 2 --out s.exr "
+                         "--png s.png", &lines), 0);
+    assert_int_equal(run("render spheres-12 --size 96x64 --threads 2 --depth --ssaa 2 --no-stream "
+                         "--out w.exr --png w.png", &lines), 0);
+    same_files("s.exr", "w.exr");
+    same_files("s.png", "w.png");
+    assert_int_equal(run("render spheres-12 --size 80x48 --threads 2 --orbit 3 --out a/", &lines), 0);
+    assert_int_equal(run("render spheres-12 --size 80x48 --threads 2 --orbit 3 --no-stream --out b/",
+                         &lines), 0);
+    for (int k = 0; k < 3; k++) {
+        char fa[64], fb[64];
+        snprintf(fa, sizeof fa, "a/frame-%04d.exr", k);
+        snprintf(fb, sizeof fb, "b/frame-%04d.exr", k);
+        same_files(fa, fb);
+    }
+    static const char *const names[] = {"none", "rle", "zips", "zip", "piz"};
+    for (int c = 0; c < 5; c++) {
+        char args[256], path[512];
+        snprintf(args, sizeof args, "render spheres-6 --size 40x40 --compression %s --out c.exr", names[c]);
+        assert_int_equal(run(args, &lines), 0);
+        snprintf(path, sizeof path, "%s/c.exr", dir);
+        exr_context_t ctx = NULL;
+        exr_compression_t got;
+        assert_int_equal(exr_start_read(&ctx, path, NULL), EXR_ERR_SUCCESS);
+        assert_int_equal(exr_get_compression(ctx, 0, &got), EXR_ERR_SUCCESS);
+        exr_finish(&ctx);
+        assert_int_equal(got, (exr_compression_t)c);
+    }
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(error_paths),
         cmocka_unit_test(good_paths),
         cmocka_unit_test(camera_options_and_orbit),
+        cmocka_unit_test(streamed_output),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

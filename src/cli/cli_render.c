@@ -37,7 +37,7 @@ static const char RENDER_USAGE[] =
     "  --depth                     add a float Z channel (view-space depth)\n"
     "  --float                     32-bit float RGBA instead of half\n"
     "  --compression none|rle|zips|zip|piz\n"
-    "                              EXR compression (default zip, zlib level 1)\n"
+    "                              EXR compression (default zip, deflate level 1)\n"
     "  --no-stream                 render the whole frame, then write it (as\n"
     "                              --exposure auto does) instead of streaming bands\n"
     "  --clamp                     clamp each channel to [0, 1] after exposure\n"
@@ -354,7 +354,8 @@ static bool finisher_join(finisher *f) {
     return f->result == ILLUM_OK;
 }
 
-/* Copies the frame into f (whole mode), reusing its planes. */
+/* Copies the frame into f (whole mode), reusing its planes: the frames
+ * of one orbit have one size, and Z or not. */
 static bool finisher_copy(finisher *f, const illum_image *img) {
     size_t n = (size_t)img->width * (size_t)img->height;
     if (f->capacity < n) {
@@ -366,7 +367,6 @@ static bool finisher_copy(finisher *f, const illum_image *img) {
     }
     memcpy((void *)f->copy.rgba, img->rgba, n * 4 * sizeof(float));
     if (img->depth) memcpy((void *)f->copy.depth, img->depth, n * sizeof(float));
-    else f->copy.depth = NULL;
     f->copy.width = img->width, f->copy.height = img->height;
     return true;
 }
