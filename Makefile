@@ -24,7 +24,7 @@ SANITIZE ?=
 
 # Debian packages the full build and its tests need.
 DEB_PACKAGES = build-essential pkg-config libopenexr-dev libcglm-dev libcmocka-dev \
-               libpng-dev clang libtinygltf-dev nlohmann-json3-dev libsdl2-dev
+               libpng-dev clang libtinygltf-dev nlohmann-json3-dev libsdl2-dev libdeflate-dev
 
 WARN     = -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes -Wmissing-prototypes
 CPPFLAGS = -Iinclude -Isrc $(shell pkg-config --cflags cglm)
@@ -39,13 +39,14 @@ ifneq ($(SANITIZE),)
 SANFLAGS = -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 endif
 
-# The file formats of the full library (not of the embedded core).
+# The file formats of the full library (not of the embedded core); libdeflate
+# deflates the chunks of EXR's ZIP and ZIPS (exr.c).
 EXR_CFLAGS = $(shell pkg-config --cflags OpenEXR)
 EXR_LIBS   = -L$(shell pkg-config --variable=libdir OpenEXR) \
              -lOpenEXRCore$(shell pkg-config --variable=libsuffix OpenEXR)
 PNG_CFLAGS = $(shell pkg-config --cflags libpng)
 PNG_LIBS   = $(shell pkg-config --libs libpng)
-LIBS       = $(EXR_LIBS) $(PNG_LIBS) -lm -lpthread
+LIBS       = $(EXR_LIBS) $(PNG_LIBS) -ldeflate -lm -lpthread
 # SDL2, for the window of `illum view` (src/cli/cli_view.c) alone: the
 # program links it, the libraries and the core never do. -isystem: its
 # headers are not held to our warnings.
@@ -210,10 +211,11 @@ test-asan:
 	@$(MAKE) --no-print-directory BUILD=build/asan SANITIZE=1 OPT=-O1 check
 
 # ThreadSanitizer over the tests that run the workers (TSan and ASan cannot
-# share a build): render, determinism (through the CLI), memory, and stress
-# at small counts, in build/tsan. halt_on_error: the first race fails.
+# share a build): render, determinism (through the CLI), memory, stress
+# at small counts, and the streamed writers, in build/tsan. halt_on_error:
+# the first race fails.
 .PHONY: test-tsan
-TSAN_TESTS = test_render test_determinism test_memory test_stress
+TSAN_TESTS = test_render test_determinism test_memory test_stress test_stream
 test-tsan:
 	@$(MAKE) --no-print-directory BUILD=build/tsan OPT=-O1 \
 	    SANFLAGS="-fsanitize=thread -fno-omit-frame-pointer" \
@@ -229,6 +231,9 @@ test-tsan:
 # wrapped at link time (the wrappers are in the test).
 FAULTS_WRAP = malloc calloc realloc free _Znwm _Znam _ZdlPv _ZdaPv _ZdlPvm _ZdaPvm
 $(BUILD)/tests/test_faults: private LIBS += $(FAULTS_WRAP:%=-Wl,--wrap=%)
+
+# test_exr reads the files back with OpenEXR's C++ library too (libopenexr-dev).
+$(BUILD)/tests/test_exr: private LIBS += $(shell pkg-config --libs OpenEXR)
 
 # Warnings as errors with clang (gcc's are checked by the plain build), and
 # the tests whose results must not depend on the compiler: the golden
@@ -397,6 +402,16 @@ bench-peer: all
 
 print-cflags:
 	@echo "$(CC) $(CFLAGS) $(OPT)"
+
+# The output stage on the board (issue 15 part 4, issue 18 part 2): size and
+# time of each EXR compression, of the PNG settings, and the streamed output
+# against the frame; Markdown tables on stdout.
+.PHONY: bench-output
+$(BUILD)/bench/output: bench/output.c $(BUILD)/libillum.a
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(PNG_CFLAGS) -o $@ $< $(BUILD)/libillum.a $(LIBS) -lstdc++
+bench-output: $(BUILD)/bench/output
+	$(BUILD)/bench/output --out $(BUILD)/bench
 
 # ---- Robustness (issue 7): stress, fuzzing, memcheck ------------------------
 #
