@@ -65,10 +65,15 @@ TOOLS_C  = $(wildcard src/tools/*.c)
 TOOLS_OBJS = $(TOOLS_C:src/%.c=$(BUILD)/%.o)
 TOOLS_LIB  = $(BUILD)/libillum-tools.a
 ALL_C    = $(wildcard src/*.c)
+# The SIMD files, one per kernel (light_, xform_) and ISA.
+SSE2_C   = $(wildcard src/*_sse2.c)
+AVX2_C   = $(wildcard src/*_avx2.c)
+AVX512_C = $(wildcard src/*_avx512.c)
+NEON_C   = $(wildcard src/*_neon.c)
 ifeq ($(ARCH),aarch64)
-LIB_C    = $(filter-out src/light_sse2.c src/light_avx2.c src/light_avx512.c,$(ALL_C))
+LIB_C    = $(filter-out $(SSE2_C) $(AVX2_C) $(AVX512_C),$(ALL_C))
 else
-LIB_C    = $(filter-out src/light_neon.c,$(ALL_C))
+LIB_C    = $(filter-out $(NEON_C),$(ALL_C))
 endif
 LIB_CXX  = $(wildcard src/*.cpp)
 LIB_OBJS = $(LIB_C:src/%.c=$(BUILD)/%.o) $(LIB_CXX:src/%.cpp=$(BUILD)/%.o)
@@ -81,9 +86,9 @@ SRC_H    = $(wildcard src/*.h include/illum/*.h)
 
 # Per-file ISA flags: each SIMD kernel is built for its own ISA and guarded
 # in the file; everything else stays at the baseline.
-$(BUILD)/light_sse2.o:   ISAFLAGS = -msse2
-$(BUILD)/light_avx2.o:   ISAFLAGS = -mavx2 -mfma
-$(BUILD)/light_avx512.o: ISAFLAGS = -mavx512f -mavx2 -mfma
+$(SSE2_C:src/%.c=$(BUILD)/%.o):   ISAFLAGS = -msse2
+$(AVX2_C:src/%.c=$(BUILD)/%.o):   ISAFLAGS = -mavx2 -mfma
+$(AVX512_C:src/%.c=$(BUILD)/%.o): ISAFLAGS = -mavx512f -mavx2 -mfma
 $(BUILD)/exr.o:          EXTRA_CFLAGS = $(EXR_CFLAGS)
 $(BUILD)/exr_read.o:     EXTRA_CFLAGS = $(EXR_CFLAGS)
 $(BUILD)/png.o:          EXTRA_CFLAGS = $(PNG_CFLAGS)
@@ -490,18 +495,18 @@ CORE_THREADS ?= 1
 CORE_OPT     ?= -O2
 CORE_ARCH    := $(shell $(CORE_CC) -dumpmachine 2>/dev/null | cut -d- -f1)
 ifeq ($(CORE_ARCH),aarch64)
-CORE_C = $(filter-out $(CORE_FORMATS) src/light_sse2.c src/light_avx2.c src/light_avx512.c, \
+CORE_C = $(filter-out $(CORE_FORMATS) $(SSE2_C) $(AVX2_C) $(AVX512_C), \
                       $(wildcard src/*.c))
 else ifneq ($(filter arm,$(CORE_ARCH))$(CORE_SCALAR),)
 # The scalar kernel alone (issue 16): a Cortex-M (arm-none-eabi), or
 # CORE_SCALAR=1 on x86-64 (the scalar-only figure of core-size).
-CORE_C = $(filter-out $(CORE_FORMATS) src/light_neon.c src/light_sse2.c src/light_avx2.c \
-                      src/light_avx512.c, $(wildcard src/*.c))
+CORE_C = $(filter-out $(CORE_FORMATS) $(NEON_C) $(SSE2_C) $(AVX2_C) $(AVX512_C), \
+                      $(wildcard src/*.c))
 CORE_KERNELS = -DLIGHT_NO_SSE2 -DLIGHT_NO_AVX2 -DLIGHT_NO_AVX512
 else
 # x86-64: the scalar kernel and the AVX2 one (light_dispatch.c builds
 # without the others), within the size budget of issue 8.
-CORE_C = $(filter-out $(CORE_FORMATS) src/light_neon.c src/light_sse2.c src/light_avx512.c, \
+CORE_C = $(filter-out $(CORE_FORMATS) $(NEON_C) $(SSE2_C) $(AVX512_C), \
                       $(wildcard src/*.c))
 CORE_KERNELS = -DLIGHT_NO_SSE2 -DLIGHT_NO_AVX512
 endif
@@ -513,13 +518,13 @@ CORE_CFLAGS  = -std=c11 $(CORE_OPT) -g $(WARN) -D_POSIX_C_SOURCE=200809L $(FPFLA
 # older ones need the flag).
 CORE_LIBS    = -lm $(if $(filter 0,$(CORE_THREADS)),,-lpthread)
 CORE_TESTS   = $(CORE_BUILD)/tests/test_fb_format $(CORE_BUILD)/tests/test_core \
-               $(CORE_BUILD)/tests/test_golden
+               $(CORE_BUILD)/tests/test_golden $(CORE_BUILD)/tests/test_xform
 # Run a core binary: directly, or under qemu-user for a cross build.
 CORE_RUN     ?=
 
-$(CORE_BUILD)/light_sse2.o:   CORE_ISAFLAGS = -msse2
-$(CORE_BUILD)/light_avx2.o:   CORE_ISAFLAGS = -mavx2 -mfma
-$(CORE_BUILD)/light_avx512.o: CORE_ISAFLAGS = -mavx512f -mavx2 -mfma
+$(SSE2_C:src/%.c=$(CORE_BUILD)/%.o):   CORE_ISAFLAGS = -msse2
+$(AVX2_C:src/%.c=$(CORE_BUILD)/%.o):   CORE_ISAFLAGS = -mavx2 -mfma
+$(AVX512_C:src/%.c=$(CORE_BUILD)/%.o): CORE_ISAFLAGS = -mavx512f -mavx2 -mfma
 
 $(CORE_BUILD)/%.o: src/%.c $(wildcard src/*.h include/illum/*.h)
 	@mkdir -p $(@D)

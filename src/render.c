@@ -119,6 +119,7 @@ static void view_and_lights(illum_renderer *r) {
     light_env_build(r->scene, r->view.view, d->specular == ILLUM_SPECULAR_BLINN, r->view.ortho,
                     r->lights, r->lights_d, &r->env);
     light_kernel_select(d->isa, d->precision, &r->env, &r->kernel);
+    xform_view_set_isa(&r->view, r->kernel.isa);
     for (int w = 0; w < r->nworkers; w++)
         light_queue_init(r->workers[w].queue, &r->env, r->kernel.fn, r->mode->reference);
 }

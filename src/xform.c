@@ -1,9 +1,11 @@
 /*
  * xform — vertex transform (see xform.h). Matrices are composed in double;
- * vertices are transformed in double and rounded once to float.
+ * vertices are transformed in double and rounded once to float, by the
+ * kernel of xform_kernel.h the view holds.
  */
 #include "xform.h"
 #include "detmath.h"
+#include "light.h"
 
 #include <math.h>
 #include <string.h>
@@ -15,6 +17,7 @@ void xform_view_init(const illum_camera *cam, int width, int height, xform_view 
     double n = cam->znear, f = cam->zfar;
     out->ortho = cam->projection == ILLUM_PROJECTION_ORTHOGRAPHIC;
     out->width = width, out->height = height;
+    xform_view_set_isa(out, ILLUM_ISA_SCALAR);
     fixed_guard_band(width, height, &out->gx, &out->gy);
     if (out->ortho) {
         out->sy = 1.0 / cam->ymag;
@@ -120,59 +123,35 @@ static void nm_apply(const double nm[9], const double in[3], double out[3]) {
     for (int r = 0; r < 3; r++) out[r] = nm[r] * in[0] + nm[3 + r] * in[1] + nm[6 + r] * in[2];
 }
 
-/* Positions: view space, clip space, outcode, and the projection of each
- * vertex that needs no clipping. The matrix lives in locals so that the
- * stores cannot be taken to alias it. */
-static void xform_positions(const xform_view *v, const double mv[16], const float *restrict pos,
-                            uint32_t first, uint32_t end, xform_verts *restrict out) {
-    const double m0 = mv[0], m1 = mv[1], m2 = mv[2], m4 = mv[4], m5 = mv[5], m6 = mv[6];
-    const double m8 = mv[8], m9 = mv[9], m10 = mv[10], m12 = mv[12], m13 = mv[13], m14 = mv[14];
-    float *restrict vx = out->vx, *restrict vy = out->vy, *restrict vz = out->vz;
-    for (uint32_t i = first; i < end; i++) {
-        double px = pos[3 * i], py = pos[3 * i + 1], pz = pos[3 * i + 2];
-        double qx = m0 * px + m4 * py + m8 * pz + m12;
-        double qy = m1 * px + m5 * py + m9 * pz + m13;
-        double qz = m2 * px + m6 * py + m10 * pz + m14;
-        vx[i] = (float)qx, vy[i] = (float)qy, vz[i] = (float)qz;
-        double c[4];
-        xform_clip(v, vx[i], vy[i], vz[i], c);
-        unsigned code = xform_outcode(v, c);
-        if (!isfinite(vx[i]) || !isfinite(vy[i]) || !isfinite(vz[i]))
-            code |= XFORM_NONFINITE | XFORM_NEEDS_CLIP;
-        out->code[i] = (uint8_t)code;
-        if (!(code & XFORM_NEEDS_CLIP)) {
-            double d, iw;
-            xform_project(v, c, &out->sx[i], &out->sy[i], &d, &iw);
-            out->d[i] = (float)d;
-            out->w[i] = (float)c[3]; /* exact: c[3] is a float; 1/w may be subnormal */
-        }
-    }
-}
-
-/* Normals in float (they are stored in float): M_n scaled (xform_mesh),
- * then normalised; a normal shorter than 1e-6 or not finite is marked bad. */
-static void xform_normals(const xform_mesh *xm, const float *restrict nrm, uint32_t first,
-                          uint32_t end, xform_verts *restrict out) {
-    const float a0 = xm->nmf[0], a1 = xm->nmf[1], a2 = xm->nmf[2], a3 = xm->nmf[3], a4 = xm->nmf[4];
-    const float a5 = xm->nmf[5], a6 = xm->nmf[6], a7 = xm->nmf[7], a8 = xm->nmf[8];
-    float *restrict nx = out->nx, *restrict ny = out->ny, *restrict nz = out->nz;
-    uint8_t *restrict ok = out->normal_ok;
-    for (uint32_t i = first; i < end; i++) {
-        float x = nrm ? nrm[3 * i] : 0.0f, y = nrm ? nrm[3 * i + 1] : 0.0f, z = nrm ? nrm[3 * i + 2] : 0.0f;
-        float len2 = x * x + y * y + z * z;
-        float tx = a0 * x + a3 * y + a6 * z, ty = a1 * x + a4 * y + a7 * z, tz = a2 * x + a5 * y + a8 * z;
-        float t2 = tx * tx + ty * ty + tz * tz;
-        bool good = len2 >= 1e-12f && len2 <= 1e30f && t2 > 0.0f && t2 <= 3e38f;
-        float inv = good ? 1.0f / sqrtf(t2) : 0.0f;
-        nx[i] = tx * inv, ny[i] = ty * inv, nz[i] = tz * inv;
-        ok[i] = good;
-    }
-}
-
 void xform_vertices(const xform_view *v, const xform_mesh *xm, const scene_mesh *m,
                     uint32_t first, uint32_t end, xform_verts *out) {
-    xform_positions(v, xm->mv, m->positions, first, end, out);
-    xform_normals(xm, m->normals, first, end, out);
+    v->kernel(v, xm, m->positions, m->normals, first, end, out);
+}
+
+/* Which kernels this build has: those of the light kernel (light_dispatch.c
+ * leaves out the same ones under the same -DLIGHT_NO_…). */
+void xform_view_set_isa(xform_view *v, illum_isa isa) {
+    xform_kernel_fn fn = NULL;
+    if (light_isa_supported(isa)) {
+        switch (isa) {
+#if defined(__x86_64__) || defined(__i386__)
+#ifndef LIGHT_NO_SSE2
+        case ILLUM_ISA_SSE2: fn = xform_vertices_sse2; break;
+#endif
+#ifndef LIGHT_NO_AVX2
+        case ILLUM_ISA_AVX2: fn = xform_vertices_avx2; break;
+#endif
+#ifndef LIGHT_NO_AVX512
+        case ILLUM_ISA_AVX512: fn = xform_vertices_avx512; break;
+#endif
+#elif defined(__aarch64__)
+        case ILLUM_ISA_NEON: fn = xform_vertices_neon; break;
+#endif
+        default: break;
+        }
+    }
+    v->kernel = fn ? fn : xform_vertices_scalar;
+    v->isa = fn ? isa : ILLUM_ISA_SCALAR;
 }
 
 void xform_verts_free(xform_verts *v, const illum_allocator *a) {

@@ -25,6 +25,16 @@
 
 #include <math.h>
 
+struct xform_mesh;
+struct xform_verts;
+struct xform_view;
+
+/* The vertex transform of one ISA (xform_kernel.h): xform_vertices of the
+ * positions pos and normals nrm (NULL: none). */
+typedef void (*xform_kernel_fn)(const struct xform_view *v, const struct xform_mesh *xm,
+                                const float *pos, const float *nrm, uint32_t first, uint32_t end,
+                                struct xform_verts *out);
+
 typedef struct xform_view {
     double view[16];  /* world → view */
     double sx, sy;    /* projection scale of x and y */
@@ -33,10 +43,17 @@ typedef struct xform_view {
     int width, height;
     double gx, gy;    /* guard band in NDC (fixed.h) */
     double planes[6][4]; /* view-space frustum planes (inside ≥ 0), for culling spheres */
+    xform_kernel_fn kernel; /* xform_vertices' ISA: scalar, or xform_view_set_isa's */
+    illum_isa isa;
 } xform_view;
 
-/* From the camera of the frame and the image size. */
+/* From the camera of the frame and the image size; the scalar kernel. */
 void xform_view_init(const illum_camera *cam, int width, int height, xform_view *out);
+
+/* The kernel of isa when the CPU runs it and the build has it
+ * (light_isa_supported), else the scalar one; v->isa says which. Every
+ * kernel gives the same bits (xform_kernel.h). */
+void xform_view_set_isa(xform_view *v, illum_isa isa);
 
 /* Outcodes of a clip-space vertex: outside a frustum plane, beyond the
  * guard band, or not finite. */
@@ -121,7 +138,7 @@ typedef struct xform_verts {
     uint8_t *normal_ok;
     float *col[2];               /* Gouraud colour, 3 floats a vertex: [0] with the
                                     normal, [1] with it flipped (double-sided) */
-    int32_t *sx, *sy;            /* snapped image position (valid without NEEDS_CLIP) */
+    int32_t *sx, *sy;            /* snapped image position (without NEEDS_CLIP; else 0) */
     float *d, *w;                /* depth and w (likewise; setup takes 1/w in double) */
     uint8_t *code;               /* outcode */
     size_t cap;
@@ -138,9 +155,23 @@ typedef struct xform_verts {
 #define XFORM_BYTE_PLANES 2
 
 /* Transforms vertices [first, end) of m into out (capacity reserved by
- * the caller). */
+ * the caller) with v's kernel: per vertex, xform_clip, xform_outcode and,
+ * without XFORM_NEEDS_CLIP, xform_project (sx, sy, d = (float)d, w = (float)
+ * c[3]; with it those four are 0). */
 void xform_vertices(const xform_view *v, const xform_mesh *xm, const scene_mesh *m,
                     uint32_t first, uint32_t end, xform_verts *out);
+
+/* The kernels, one xform_<isa>.c each; xform_view_set_isa picks one. */
+void xform_vertices_scalar(const xform_view *v, const xform_mesh *xm, const float *pos,
+                           const float *nrm, uint32_t first, uint32_t end, xform_verts *out);
+void xform_vertices_sse2(const xform_view *v, const xform_mesh *xm, const float *pos,
+                         const float *nrm, uint32_t first, uint32_t end, xform_verts *out);
+void xform_vertices_avx2(const xform_view *v, const xform_mesh *xm, const float *pos,
+                         const float *nrm, uint32_t first, uint32_t end, xform_verts *out);
+void xform_vertices_avx512(const xform_view *v, const xform_mesh *xm, const float *pos,
+                           const float *nrm, uint32_t first, uint32_t end, xform_verts *out);
+void xform_vertices_neon(const xform_view *v, const xform_mesh *xm, const float *pos,
+                         const float *nrm, uint32_t first, uint32_t end, xform_verts *out);
 
 /* Room for n vertices in every plane (contents not kept); the colour planes
  * only with colours (the Gouraud row of mode.h). */
