@@ -43,45 +43,57 @@
  *
  *   vi_round_vd(x)       the nearest integer, ties to even (the default
  *                        rounding mode, which illum never changes), for
- *                        |x| < 2³¹; 0 for NaN — what (int32_t)llrint(x)
- *                        gives there (x86's cvtsd2si and AArch64's
- *                        frintx + fcvtzs under the default mode; x86's
- *                        cvtpd2dq gives 0x80000000 for NaN, so the x86
- *                        files map that to 0: no in-range x rounds to it
- *                        here, see Projection).
+ *                        |x| < 2³¹; 0 for NaN, which is what (int32_t)
+ *                        llrint(x) gives there: x86's cvtsd2si answers
+ *                        INT64_MIN (low half 0), AArch64's conversions 0;
+ *                        x86's cvtpd2dq answers 0x80000000, which the x86
+ *                        files map to 0 (no x in range rounds to it here).
  *
- * ---- Determinism: the same bits as the per-vertex code --------------------
+ * ---- Determinism: the bits of the per-vertex code ------------------------
  *
- * Each lane is the sequence of IEEE-754 operations of xform_clip,
- * xform_outcode and xform_project (xform.h) in their order — the matrix in
- * double and rounded once to float, clip coordinates from the float view
- * position, divisions by IEEE division, normals in float by 1/sqrt —
- * with no FMA (contraction is off, Makefile), no estimate instruction, no
- * libm but sqrtf and llrint: a lane's bits depend on its inputs alone, not
- * on the ISA or its neighbours. tests/test_xform.c compares every ISA with
- * that per-vertex code, bit for bit (a NaN as any NaN: IEEE leaves the
- * payload of an operation on two NaNs to the implementation, and the
- * compiler may swap a commutative operation's operands).
- * Two rewrites need an argument:
- *   - isfinite of a clip coordinate is tested on its float: each of
- *     c0..c3 is a float converted exactly to double (or, under DAZ, a
- *     subnormal turned into a zero), finite exactly when its float is.
- *   - the subnormal flush (pool.c: FTZ and DAZ on x86, FZ on AArch64)
- *     acts alike on the scalar and the vector instructions of an ISA.
+ * A lane's result is that of xform_clip, xform_outcode and xform_project
+ * (xform.h) on the float view position — the matrix in double rounded
+ * once to float, clip coordinates rounded to float, 1/w and d by IEEE
+ * division, normals in float by IEEE sqrt and division — with no FMA
+ * (contraction is off, Makefile), no estimate instruction and no libm but
+ * sqrtf and llrint; so it depends on the lane's inputs alone, not on the
+ * ISA or the neighbours. Where the body computes a value otherwise than
+ * those functions it is the same value, for these reasons:
+ *   - c0 … c3 are floats converted exactly to double (under DAZ, with a
+ *     subnormal made ±0 — which DAZ, or FZ on AArch64, does to a float
+ *     compare's operands too): a compare of two of them, or of one with 0,
+ *     is the compare of their floats, and isfinite is that of the float;
+ *     the sign of fl(c3 − c2) is that of c3 − c2 (a non-zero difference
+ *     of floats is ≥ 2⁻¹⁴⁹, far from double's underflow), so the near
+ *     plane of w − z_c is c3f < c2f. The guard band (gx·c3 rounded in
+ *     double) and the orthographic far plane (f − n, a double) are
+ *     compared in double.
+ *   - c3 = (double)(−vz) is −(double)vz, bit for bit (NaN included).
+ *   - ((t·0.5)·W)·FIXED_ONE is fl(t·(0.5·FIXED_ONE·W)): multiplying by a
+ *     power of two is exact and commutes with rounding while nothing
+ *     under- or overflows, and t = fl(c0·(1/c3) + 1) is 0 or of size in
+ *     [2⁻⁵³, 2¹⁷] (a sum with 1; below, the range), so every intermediate
+ *     is a normal double.
+ *   - x is finite when x − x = 0 (+0; NaN for ±∞ and NaN), and a sum of
+ *     such differences is 0 when all are.
+ * tests/test_xform.c compares every ISA with the per-vertex code bit for
+ * bit, with and without the flush (pool.c), a NaN matching any NaN (IEEE
+ * leaves the payload of an operation on two NaNs to the implementation,
+ * and the compiler may swap a commutative operation's operands).
  *
  * ---- Projection: the range of the rounding --------------------------------
  *
  * A lane is projected only without NEAR, FAR and GUARD, with finite c.
  * Not GUARD: |c0| ≤ fl(gx·c3), |c1| ≤ fl(gy·c3). Perspective: not NEAR and
- * not FAR give c3 ≥ c2 ≥ 0 (the sign of fl(c3 − c2) is that of c3 − c2);
- * orthographic: c3 = 1. So c3 ≥ 0, and for c3 > 0 (a float, ≥ 2⁻¹⁴⁹, so
- * 1/c3 ≤ 2¹⁴⁹ is finite) |c0·(1/c3)| ≤ gx·(1 + 2⁻⁵²)³, gx < 2·GUARD_PIXELS
- * / W, and |((c0/c3 + 1)·0.5·W)·FIXED_ONE| < (GUARD_PIXELS + W)·2⁸ ≤ 2²⁵:
- * far inside int32, where x86's cvtpd2dq, NEON's fcvtns and llrint all
- * round to nearest even. c3 = 0 passes only if c2 = 0, c0 = c1 = 0, which
- * needs zb flushed to 0 (a subnormal znear under FTZ/DAZ): then c0·(1/c3)
- * is 0·∞ = NaN, and llrint's (int32_t) of it, 0 on x86 and on AArch64, is
- * what vi_round_vd returns.
+ * not FAR give c3 ≥ c2 ≥ 0; orthographic: c3 = 1. So c3 ≥ 0. For c3 > 0
+ * (a float, ≥ 2⁻¹⁴⁹, so 1/c3 ≤ 2¹⁴⁹ is finite), |c0·(1/c3)| ≤ gx·(1 +
+ * 2⁻⁵²)³ with gx = 2·(GUARD_PIXELS − 1)/W − 1 (fixed.h), and then
+ * |(c0/c3 + 1)·0.5·W·FIXED_ONE| ≤ (GUARD_PIXELS − 1)·FIXED_ONE·(1 + 2⁻⁵⁰)
+ * < 2²³ for every W ≤ 16384: far inside int32, where x86's cvtpd2dq,
+ * NEON's fcvtns and llrint all round to nearest, ties to even. c3 = 0
+ * passes only with c2 = c0 = c1 = 0, and c2 = 0 at w = 0 needs zb flushed
+ * to 0 (a subnormal znear under FTZ): then c0·(1/c3) is 0·∞ = NaN, and
+ * vi_round_vd gives llrint's 0 (tests/test_xform.c, kernels_at_the_eye).
  */
 #ifndef XK_ISA
 #error "define the vector vocabulary and XK_ISA before including xform_kernel.h"
@@ -136,6 +148,7 @@ typedef struct xk_uniform {
     vd orange;                 /* xform_ortho_range */
     vd scale_x, scale_y;       /* 0.5·width·FIXED_ONE, 0.5·height·FIXED_ONE (exact) */
     vf a[9];                   /* nmf */
+    bool ortho, orange_pos;    /* the view's; orange_pos: orange > 0 */
 } xk_uniform;
 
 /* A pass works on a block of XK_BLOCK vertices (a multiple of every
@@ -168,20 +181,10 @@ XK_INLINE vm vf_finite4(vf a, vf b, vf c, vf d) {
 
 /* From the view position at index i of o: xform_clip, xform_outcode and,
  * where no clipping is needed, xform_project. ortho and orange_pos are
- * the view's (constants of each instance).
+ * u's (constants in the SIMD instances).
  *
- * The outcode compares c0 … c3, each a float converted exactly to double
- * (or, under DAZ, a subnormal made ±0 — which the float compare does to
- * its operands too): so c0 < −c3 is c0f < −c3f, and so on; the sign of
- * fl(c3 − c2) is that of c3 − c2 (a non-zero difference of two floats is
- * ≥ 2⁻¹⁴⁹ in size, far from double's underflow), so the near plane of a
- * perspective view is c3f < c2f. The guard band (gx·c3 rounded in
- * double) and the orthographic far plane (f − n, a double) stay in double.
- *
- * The viewport: ((t·0.5)·W)·256 = fl(t·(128·W)), for the multiplications
- * by powers of two are exact and commute with rounding while nothing
- * under- or overflows — here t = fl(c0/w + 1) is 0 or of size ≥ 2⁻⁵³ (a
- * sum with 1) and below 2¹⁷, so every intermediate is normal. */
+ * (The float compares, c3 and the viewport's single multiplication: see
+ * Determinism above.) */
 XK_INLINE void xk_clip(const xk_uniform *u, xform_verts *o, size_t i, const int ortho,
                        const int orange_pos) {
     const vd one = vd_set1(1.0);
@@ -267,8 +270,12 @@ XK_INLINE void xk_run(const xk_uniform *u, const float *pos, const float *nrm, x
     }
 }
 
-/* One instance per projection (xform_ortho_range > 0 is only ever true
- * of an orthographic view). */
+typedef void (*xk_run_fn)(const xk_uniform *u, const float *pos, const float *nrm, xform_verts *o,
+                          size_t i, size_t end);
+
+#if VF_LANES > 1
+/* One instance per projection, whose flags are then constants
+ * (orange_pos is only ever true of an orthographic view). */
 static void XK_NAME(xk_persp_)(const xk_uniform *u, const float *pos, const float *nrm,
                                xform_verts *o, size_t i, size_t end) {
     xk_run(u, pos, nrm, o, i, end, 0, 0);
@@ -281,6 +288,21 @@ static void XK_NAME(xk_ortho_any_)(const xk_uniform *u, const float *pos, const 
                                    xform_verts *o, size_t i, size_t end) {
     xk_run(u, pos, nrm, o, i, end, 1, 0);
 }
+static xk_run_fn xk_pick(const xk_uniform *u) {
+    return !u->ortho ? XK_NAME(xk_persp_) : u->orange_pos ? XK_NAME(xk_ortho_) : XK_NAME(xk_ortho_any_);
+}
+#else
+/* One lane: a single instance, the flags tested as it goes (the scalar
+ * kernel is also the small one, for microcontrollers). */
+static void xk_any(const xk_uniform *u, const float *pos, const float *nrm, xform_verts *o,
+                   size_t i, size_t end) {
+    xk_run(u, pos, nrm, o, i, end, u->ortho, u->orange_pos);
+}
+static xk_run_fn xk_pick(const xk_uniform *u) {
+    (void)u;
+    return xk_any;
+}
+#endif
 
 /* ---- The kernel ----------------------------------------------------------- */
 
@@ -296,8 +318,8 @@ void XK_NAME(xform_vertices_)(const xform_view *v, const xform_mesh *xm, const f
     u.gx = vd_set1(v->gx), u.gy = vd_set1(v->gy);
     u.orange = vd_set1(xform_ortho_range(v));
     u.scale_x = vd_set1(0.5 * FIXED_ONE * v->width), u.scale_y = vd_set1(0.5 * FIXED_ONE * v->height);
-    void (*run)(const xk_uniform *, const float *, const float *, xform_verts *, size_t, size_t) =
-        !v->ortho ? XK_NAME(xk_persp_) : xform_ortho_range(v) > 0.0 ? XK_NAME(xk_ortho_) : XK_NAME(xk_ortho_any_);
+    u.ortho = v->ortho, u.orange_pos = xform_ortho_range(v) > 0.0;
+    xk_run_fn run = xk_pick(&u);
 
     size_t whole = first + (end - first) / VF_LANES * VF_LANES;
     run(&u, pos + 3 * (size_t)first, nrm ? nrm + 3 * (size_t)first : NULL, out, first, whole);
