@@ -19,9 +19,9 @@
  *   VF_LANES             vertices a step: floats per vf
  *   vf, vi, vm           VF_LANES floats, int32s, and a mask over them
  *   vf_set1 vf_add vf_sub vf_mul vf_div vf_sqrt   IEEE, correctly rounded; no FMA
- *   vf_neg               the sign bit flipped
+ *   vf_neg vf_abs        the sign bit flipped, cleared
  *   vf_lt vf_gt vf_ge vf_le vf_eq → vm     ordered (false on NaN)
- *   vm_and
+ *   vm_and, vm_all(m) → bool   every lane set
  *   vf_select(m, a, b)   a where m, else b;   vf_mask(a, m): a where m, else +0
  *   vf_loadu(p) vf_storeu(p, a)  unaligned load, store
  *   vf_load3(p, x, y, z) VF_LANES AoS (x, y, z) triples from p, unaligned → SoA
@@ -148,14 +148,23 @@ typedef struct xk_uniform {
     vd orange;                 /* xform_ortho_range */
     vd scale_x, scale_y;       /* 0.5·width·FIXED_ONE, 0.5·height·FIXED_ONE (exact) */
     vf a[9];                   /* nmf */
+    /* gx·(1 − 2⁻²⁰) and gy·(1 − 2⁻²⁰) rounded to float (−1, never
+     * inside, for a band below 1 — not an image up to 16384 wide, where
+     * gx ≥ 3): for c3f ≥ 2⁻¹⁰⁰ the float product is normal and fl(gxf·c3f)
+     * ≤ gx·c3·(1 − 2⁻²⁰)(1 + 2⁻²⁴)² < gx·c3·(1 − 2⁻⁵³) ≤ fl(gx·c3) — or,
+     * overflowed to ∞, still below gx·c3 ≥ FLT_MAX ≥ |c0| — so |c0f| ≤
+     * fl(gxf·c3f) means no GUARD (DAZ makes a subnormal c0f and c0 both 0). */
+    vf gxf, gyf;
     bool ortho, orange_pos;    /* the view's; orange_pos: orange > 0 */
 } xk_uniform;
 
 /* A pass works on a block of XK_BLOCK vertices (a multiple of every
- * VF_LANES) at a time, so that what one pass writes and the next reads
- * stays in L1, and each pass's loop is short enough for the out-of-order
- * window to overlap its steps. */
-#define XK_BLOCK 256
+ * VF_LANES) at a time, so that what one pass writes the next reads from
+ * L1, and each pass's loop is short enough for the out-of-order window to
+ * overlap its steps. 32 rather than 256 interleaves the two input streams
+ * (positions, normals) finely: 5–10 % faster on a mesh streamed from DRAM
+ * (8.4 M vertices, AVX2), no different in cache. */
+#define XK_BLOCK 32
 
 /* View space: the matrix in double, m0·x + m4·y + m8·z + m12 left to
  * right, rounded once to float. */
@@ -216,8 +225,14 @@ XK_INLINE void xk_clip(const xk_uniform *u, xform_verts *o, size_t i, const int 
     code = vi_or(code, vi_mask(vi_set1(XFORM_RIGHT), vf_gt(c0f, c3f)));
     code = vi_or(code, vi_mask(vi_set1(XFORM_BOTTOM), vf_lt(c1f, neg_w)));
     code = vi_or(code, vi_mask(vi_set1(XFORM_TOP), vf_gt(c1f, c3f)));
-    vdm guard = vdm_or(vd_gt(vd_abs(c0), vd_mul(u->gx, c3)), vd_gt(vd_abs(c1), vd_mul(u->gy, c3)));
-    code = vi_or(code, vi_mask(vi_set1(XFORM_GUARD), vm_from_vdm(guard)));
+    /* The guard band in double, unless every lane is well inside it by a
+     * float test that implies the double one (xk_uniform's gxf, gyf). */
+    vm inside = vm_and(vm_and(vf_le(vf_abs(c0f), vf_mul(u->gxf, c3f)), vf_le(vf_abs(c1f), vf_mul(u->gyf, c3f))),
+                       vf_ge(c3f, vf_set1(0x1p-100f)));
+    if (!vm_all(inside)) {
+        vdm guard = vdm_or(vd_gt(vd_abs(c0), vd_mul(u->gx, c3)), vd_gt(vd_abs(c1), vd_mul(u->gy, c3)));
+        code = vi_or(code, vi_mask(vi_set1(XFORM_GUARD), vm_from_vdm(guard)));
+    }
     /* isfinite of each c is that of its float; then of the view position
      * (xform.c tested it after the outcode) */
     const vi bad = vi_set1(XFORM_NONFINITE | XFORM_NEEDS_CLIP);
@@ -318,6 +333,8 @@ void XK_NAME(xform_vertices_)(const xform_view *v, const xform_mesh *xm, const f
     u.gx = vd_set1(v->gx), u.gy = vd_set1(v->gy);
     u.orange = vd_set1(xform_ortho_range(v));
     u.scale_x = vd_set1(0.5 * FIXED_ONE * v->width), u.scale_y = vd_set1(0.5 * FIXED_ONE * v->height);
+    u.gxf = vf_set1(v->gx >= 1.0 ? (float)(v->gx * (1.0 - 0x1p-20)) : -1.0f);
+    u.gyf = vf_set1(v->gy >= 1.0 ? (float)(v->gy * (1.0 - 0x1p-20)) : -1.0f);
     u.ortho = v->ortho, u.orange_pos = xform_ortho_range(v) > 0.0;
     xk_run_fn run = xk_pick(&u);
 

@@ -32,12 +32,14 @@ static inline vf vf_mul(vf a, vf b) { return a * b; }
 static inline vf vf_div(vf a, vf b) { return a / b; }
 static inline vf vf_sqrt(vf a) { return sqrtf(a); }
 static inline vf vf_neg(vf a) { return -a; }
+static inline vf vf_abs(vf a) { return fabsf(a); }
 static inline vm vf_lt(vf a, vf b) { return a < b; }
 static inline vm vf_gt(vf a, vf b) { return a > b; }
 static inline vm vf_ge(vf a, vf b) { return a >= b; }
 static inline vm vf_le(vf a, vf b) { return a <= b; }
 static inline vm vf_eq(vf a, vf b) { return a == b; }
 static inline vm vm_and(vm a, vm b) { return a && b; }
+static inline bool vm_all(vm m) { return m; }
 static inline vf vf_select(vm m, vf a, vf b) { return m ? a : b; }
 static inline vf vf_mask(vf a, vm m) { return m ? a : 0.0f; }
 static inline vf vf_loadu(const float *p) { return *p; }

@@ -31,12 +31,14 @@ static inline vf vf_mul(vf a, vf b) { return _mm_mul_ps(a, b); }
 static inline vf vf_div(vf a, vf b) { return _mm_div_ps(a, b); }
 static inline vf vf_sqrt(vf a) { return _mm_sqrt_ps(a); }
 static inline vf vf_neg(vf a) { return _mm_xor_ps(a, _mm_set1_ps(-0.0f)); }
+static inline vf vf_abs(vf a) { return _mm_andnot_ps(_mm_set1_ps(-0.0f), a); }
 static inline vm vf_lt(vf a, vf b) { return _mm_cmplt_ps(a, b); }
 static inline vm vf_gt(vf a, vf b) { return _mm_cmpgt_ps(a, b); }
 static inline vm vf_ge(vf a, vf b) { return _mm_cmpge_ps(a, b); }
 static inline vm vf_le(vf a, vf b) { return _mm_cmple_ps(a, b); }
 static inline vm vf_eq(vf a, vf b) { return _mm_cmpeq_ps(a, b); }
 static inline vm vm_and(vm a, vm b) { return _mm_and_ps(a, b); }
+static inline bool vm_all(vm m) { return _mm_movemask_ps(m) == 0xf; }
 static inline vf vf_select(vm m, vf a, vf b) { return _mm_or_ps(_mm_and_ps(m, a), _mm_andnot_ps(m, b)); }
 static inline vf vf_mask(vf a, vm m) { return _mm_and_ps(a, m); }
 static inline vf vf_loadu(const float *p) { return _mm_loadu_ps(p); }
