@@ -282,6 +282,17 @@ $(BUILD)/bench/kernel-fma: bench/kernel.c $(KERNEL_BENCH_OBJS) $(KERNEL_UNFUSED_
 bench-fma: $(BUILD)/bench/kernel-fma
 	$(BUILD)/bench/kernel-fma --json $(BUILD)/bench/kernel-fma.json --md $(BUILD)/bench/kernel-fma.md
 
+# ns a vertex of the vertex transform (xform_kernel.h) for every ISA this CPU
+# runs, one thread, on the meshes of spheres-256 as a frame transforms them
+# (issue 14): the table on stdout, the rows in build/bench/xform.json.
+$(BUILD)/bench/xform: bench/xform.c $(BUILD)/libillum.a
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(SANFLAGS) -o $@ $< $(BUILD)/libillum.a $(LIBS) -lstdc++
+
+.PHONY: bench-xform
+bench-xform: $(BUILD)/bench/xform
+	$(BUILD)/bench/xform --json $(BUILD)/bench/xform.json
+
 # The NEON kernel and test_light cross-built for aarch64 (only the light_*
 # sources and common.c) and run under qemu-aarch64; installs the cross
 # compiler, qemu-user and arm64 cmocka when missing. On an aarch64 host the
