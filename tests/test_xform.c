@@ -17,6 +17,7 @@
  */
 #include "light.h"
 #include "setup.h"
+#include "support.h"
 #include "xform.h"
 
 #include <float.h>
@@ -194,14 +195,6 @@ static __attribute__((noinline)) void ref_vertices(const xform_view *v, const xf
     }
 }
 
-/* splitmix64 */
-static uint64_t rnd(uint64_t *s) {
-    uint64_t z = (*s += 0x9e3779b97f4a7c15u);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9u;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebu;
-    return z ^ (z >> 31);
-}
-static double uni(uint64_t *s) { return (double)(rnd(s) >> 11) * 0x1p-53; }
 static float from_bits(uint32_t b) {
     float f;
     memcpy(&f, &b, sizeof f);
@@ -231,61 +224,61 @@ static void gen_position(const xform_view *v, const illum_camera *cam, int k, ui
     double n = cam->znear, f = cam->zfar > 0.0f ? cam->zfar : 1e6;
     switch (k) {
     case 0: { /* in and around the frustum */
-        double z = -(uni(s) * 1.2 * f) + 0.1 * n * (uni(s) - 0.5);
+        double z = -(support_rand(s) * 1.2 * f) + 0.1 * n * (support_rand(s) - 0.5);
         double wz = v->ortho ? 1.0 : -z;
-        p[0] = (float)((uni(s) * 4.0 - 2.0) * wz / v->sx);
-        p[1] = (float)((uni(s) * 4.0 - 2.0) * wz / v->sy);
+        p[0] = (float)((support_rand(s) * 4.0 - 2.0) * wz / v->sx);
+        p[1] = (float)((support_rand(s) * 4.0 - 2.0) * wz / v->sy);
         p[2] = (float)z;
         break;
     }
     case 1: /* any magnitude, either sign */
         for (int c = 0; c < 3; c++)
-            p[c] = (float)ldexp(rnd(s) & 1 ? -1.0 : 1.0, (int)(rnd(s) % 280) - 150);
+            p[c] = (float)ldexp(support_rand_u64(s) & 1 ? -1.0 : 1.0, (int)(support_rand_u64(s) % 280) - 150);
         break;
     case 2: /* any bits: NaN payloads, infinities, subnormals */
-        for (int c = 0; c < 3; c++) p[c] = from_bits((uint32_t)rnd(s));
+        for (int c = 0; c < 3; c++) p[c] = from_bits((uint32_t)support_rand_u64(s));
         break;
     case 3: /* hostile coordinates */
-        for (int c = 0; c < 3; c++) p[c] = hostile[rnd(s) % NHOSTILE];
+        for (int c = 0; c < 3; c++) p[c] = hostile[support_rand_u64(s) % NHOSTILE];
         break;
     case 4: { /* a few ulps from a frustum side or the guard band, at any depth */
         static const float zs[] = {-0.5f, -1.0f, -3.0f, -20.0f, -99.0f};
-        double z = rnd(s) & 1 ? -(uni(s) * f) : zs[rnd(s) % 5];
+        double z = support_rand_u64(s) & 1 ? -(support_rand(s) * f) : zs[support_rand_u64(s) % 5];
         double wz = v->ortho ? 1.0 : -z;
-        double edge = rnd(s) % 3 == 0 ? v->gx : 1.0, sgn = rnd(s) & 1 ? -1.0 : 1.0;
-        int axis = (int)(rnd(s) & 1);
-        p[axis] = ulps((float)(sgn * edge * wz / (axis ? v->sy : v->sx)), (int)(rnd(s) % 9) - 4);
-        p[1 - axis] = (float)((uni(s) - 0.5) * wz / (axis ? v->sx : v->sy));
+        double edge = support_rand_u64(s) % 3 == 0 ? v->gx : 1.0, sgn = support_rand_u64(s) & 1 ? -1.0 : 1.0;
+        int axis = (int)(support_rand_u64(s) & 1);
+        p[axis] = ulps((float)(sgn * edge * wz / (axis ? v->sy : v->sx)), (int)(support_rand_u64(s) % 9) - 4);
+        p[1 - axis] = (float)((support_rand(s) - 0.5) * wz / (axis ? v->sx : v->sy));
         p[2] = (float)z;
         break;
     }
     case 5: /* a few ulps from the near or the far plane */
-        p[0] = (float)(uni(s) - 0.5) * 0.1f, p[1] = (float)(uni(s) - 0.5) * 0.1f;
-        p[2] = ulps((float)-(rnd(s) & 1 ? n : f), (int)(rnd(s) % 9) - 4);
+        p[0] = (float)(support_rand(s) - 0.5) * 0.1f, p[1] = (float)(support_rand(s) - 0.5) * 0.1f;
+        p[2] = ulps((float)-(support_rand_u64(s) & 1 ? n : f), (int)(support_rand_u64(s) % 9) - 4);
         break;
     case 6: { /* exactly half-way between two points of the fixed-point grid
                * in x or y (w a power of two, so every step is exact): the
                * rounding's tie, to even */
-        int axis = (int)(rnd(s) & 1), size = axis ? v->height : v->width;
+        int axis = (int)(support_rand_u64(s) & 1), size = axis ? v->height : v->width;
         int a = 0;
         while (!((size >> a) & 1)) a++;
         /* sx = t·128·size, size = 2^a·odd: t = (2j + 1)/2^(8 + a) puts sx
          * at odd·(2j + 1)/2 */
-        double t = (double)(2 * (rnd(s) % (1u << (8 + a))) + 1) / (double)(1u << (8 + a));
-        double w = v->ortho ? 1.0 : ldexp(1.0, (int)(rnd(s) % 5) - 2);
+        double t = (double)(2 * (support_rand_u64(s) % (1u << (8 + a))) + 1) / (double)(1u << (8 + a));
+        double w = v->ortho ? 1.0 : ldexp(1.0, (int)(support_rand_u64(s) % 5) - 2);
         double c = axis ? (1.0 - t) * w : (t - 1.0) * w, scale = axis ? v->sy : v->sx;
         float q = (float)(c / scale); /* then the nearest float x with (float)(x·scale) = c */
         for (int d = 1; d < 16 && (double)(float)(q * scale) != c; d++)
             q = ulps((float)(c / scale), d / 2 * (d & 1 ? 1 : -1));
         p[axis] = q;
-        p[1 - axis] = (float)((uni(s) - 0.5) * w / (axis ? v->sx : v->sy));
-        p[2] = v->ortho ? (float)-(n + uni(s) * (f - n)) : (float)-w;
+        p[1 - axis] = (float)((support_rand(s) - 0.5) * w / (axis ? v->sx : v->sy));
+        p[2] = v->ortho ? (float)-(n + support_rand(s) * (f - n)) : (float)-w;
         break;
     }
     default: { /* w tiny or zero, next to the eye */
         static const float zs[] = {-1e-30f, -1e-38f, -1e-40f, -FLT_TRUE_MIN, -0.0f, 0.0f, -FLT_MIN};
         static const float xs[] = {0.0f, -0.0f, FLT_TRUE_MIN, -1e-40f, 1e-30f, -1e-20f};
-        p[0] = xs[rnd(s) % 6], p[1] = xs[rnd(s) % 6], p[2] = zs[rnd(s) % 7];
+        p[0] = xs[support_rand_u64(s) % 6], p[1] = xs[support_rand_u64(s) % 6], p[2] = zs[support_rand_u64(s) % 7];
         break;
     }
     }
@@ -294,22 +287,22 @@ static void gen_position(const xform_view *v, const illum_camera *cam, int k, ui
 static void gen_normal(int k, uint64_t *s, float q[3]) {
     switch (k % 5) {
     case 0:
-        for (int c = 0; c < 3; c++) q[c] = (float)(uni(s) * 2.0 - 1.0);
+        for (int c = 0; c < 3; c++) q[c] = (float)(support_rand(s) * 2.0 - 1.0);
         break;
     case 1: /* lengths near the 1e-12 and 1e30 bounds of len², and beyond */
         for (int c = 0; c < 3; c++)
-            q[c] = (float)((uni(s) - 0.5) * ldexp(1.0, (int)(rnd(s) % 120) - 60)) * 5.8e-7f;
-        if (rnd(s) & 1) q[rnd(s) % 3] = ulps(5.7735026e14f, (int)(rnd(s) % 9) - 4);
+            q[c] = (float)((support_rand(s) - 0.5) * ldexp(1.0, (int)(support_rand_u64(s) % 120) - 60)) * 5.8e-7f;
+        if (support_rand_u64(s) & 1) q[support_rand_u64(s) % 3] = ulps(5.7735026e14f, (int)(support_rand_u64(s) % 9) - 4);
         break;
     case 2:
-        for (int c = 0; c < 3; c++) q[c] = hostile[rnd(s) % NHOSTILE];
+        for (int c = 0; c < 3; c++) q[c] = hostile[support_rand_u64(s) % NHOSTILE];
         break;
     case 3:
-        for (int c = 0; c < 3; c++) q[c] = from_bits((uint32_t)rnd(s));
+        for (int c = 0; c < 3; c++) q[c] = from_bits((uint32_t)support_rand_u64(s));
         break;
     default:
         q[0] = q[1] = q[2] = 0.0f;
-        q[rnd(s) % 3] = (float)ldexp(1.0, (int)(rnd(s) % 280) - 150);
+        q[support_rand_u64(s) % 3] = (float)ldexp(1.0, (int)(support_rand_u64(s) % 280) - 150);
         break;
     }
 }
@@ -419,8 +412,8 @@ static const view_case *view_cases(size_t *count) {
 static void random_matrix(uint64_t *s, float m[16], double scale) {
     for (int i = 0; i < 16; i++) m[i] = 0.0f;
     for (int c = 0; c < 3; c++)
-        for (int r = 0; r < 3; r++) m[4 * c + r] = (float)((uni(s) - 0.5) * (r == c ? 2.0 * scale : 0.5 * scale));
-    for (int r = 0; r < 3; r++) m[12 + r] = (float)((uni(s) - 0.5) * 4.0);
+        for (int r = 0; r < 3; r++) m[4 * c + r] = (float)((support_rand(s) - 0.5) * (r == c ? 2.0 * scale : 0.5 * scale));
+    for (int r = 0; r < 3; r++) m[12 + r] = (float)((support_rand(s) - 0.5) * 4.0);
     m[15] = 1.0f;
 }
 
