@@ -65,10 +65,12 @@ TOOLS_C  = $(wildcard src/tools/*.c)
 TOOLS_OBJS = $(TOOLS_C:src/%.c=$(BUILD)/%.o)
 TOOLS_LIB  = $(BUILD)/libillum-tools.a
 ALL_C    = $(wildcard src/*.c)
+# The SIMD kernels, src/*_<isa>.c (light_*, setup_*), of the host's family.
+X86_KERNELS = src/%_sse2.c src/%_avx2.c src/%_avx512.c
 ifeq ($(ARCH),aarch64)
-LIB_C    = $(filter-out src/light_sse2.c src/light_avx2.c src/light_avx512.c,$(ALL_C))
+LIB_C    = $(filter-out $(X86_KERNELS),$(ALL_C))
 else
-LIB_C    = $(filter-out src/light_neon.c,$(ALL_C))
+LIB_C    = $(filter-out src/%_neon.c,$(ALL_C))
 endif
 LIB_CXX  = $(wildcard src/*.cpp)
 LIB_OBJS = $(LIB_C:src/%.c=$(BUILD)/%.o) $(LIB_CXX:src/%.cpp=$(BUILD)/%.o)
@@ -79,11 +81,11 @@ TOOLS_TESTS = $(BUILD)/tests/test_analytic $(BUILD)/tests/test_compare $(BUILD)/
               $(BUILD)/tests/test_api
 SRC_H    = $(wildcard src/*.h include/illum/*.h)
 
-# Per-file ISA flags: each SIMD kernel is built for its own ISA and guarded
-# in the file; everything else stays at the baseline.
-$(BUILD)/light_sse2.o:   ISAFLAGS = -msse2
-$(BUILD)/light_avx2.o:   ISAFLAGS = -mavx2 -mfma
-$(BUILD)/light_avx512.o: ISAFLAGS = -mavx512f -mavx2 -mfma
+# Per-file ISA flags: each SIMD kernel (*_<isa>.c) is built for its own ISA
+# and guarded in the file; everything else stays at the baseline.
+$(BUILD)/%_sse2.o:   ISAFLAGS = -msse2
+$(BUILD)/%_avx2.o:   ISAFLAGS = -mavx2 -mfma
+$(BUILD)/%_avx512.o: ISAFLAGS = -mavx512f -mavx2 -mfma
 $(BUILD)/exr.o:          EXTRA_CFLAGS = $(EXR_CFLAGS)
 $(BUILD)/exr_read.o:     EXTRA_CFLAGS = $(EXR_CFLAGS)
 $(BUILD)/png.o:          EXTRA_CFLAGS = $(PNG_CFLAGS)
@@ -490,19 +492,16 @@ CORE_THREADS ?= 1
 CORE_OPT     ?= -O2
 CORE_ARCH    := $(shell $(CORE_CC) -dumpmachine 2>/dev/null | cut -d- -f1)
 ifeq ($(CORE_ARCH),aarch64)
-CORE_C = $(filter-out $(CORE_FORMATS) src/light_sse2.c src/light_avx2.c src/light_avx512.c, \
-                      $(wildcard src/*.c))
+CORE_C = $(filter-out $(CORE_FORMATS) $(X86_KERNELS), $(wildcard src/*.c))
 else ifneq ($(filter arm,$(CORE_ARCH))$(CORE_SCALAR),)
 # The scalar kernel alone (issue 16): a Cortex-M (arm-none-eabi), or
 # CORE_SCALAR=1 on x86-64 (the scalar-only figure of core-size).
-CORE_C = $(filter-out $(CORE_FORMATS) src/light_neon.c src/light_sse2.c src/light_avx2.c \
-                      src/light_avx512.c, $(wildcard src/*.c))
+CORE_C = $(filter-out $(CORE_FORMATS) src/%_neon.c $(X86_KERNELS), $(wildcard src/*.c))
 CORE_KERNELS = -DLIGHT_NO_SSE2 -DLIGHT_NO_AVX2 -DLIGHT_NO_AVX512
 else
 # x86-64: the scalar kernel and the AVX2 one (light_dispatch.c builds
 # without the others), within the size budget of issue 8.
-CORE_C = $(filter-out $(CORE_FORMATS) src/light_neon.c src/light_sse2.c src/light_avx512.c, \
-                      $(wildcard src/*.c))
+CORE_C = $(filter-out $(CORE_FORMATS) src/%_neon.c src/%_sse2.c src/%_avx512.c, $(wildcard src/*.c))
 CORE_KERNELS = -DLIGHT_NO_SSE2 -DLIGHT_NO_AVX512
 endif
 CORE_OBJS    = $(CORE_C:src/%.c=$(CORE_BUILD)/%.o)
@@ -513,13 +512,13 @@ CORE_CFLAGS  = -std=c11 $(CORE_OPT) -g $(WARN) -D_POSIX_C_SOURCE=200809L $(FPFLA
 # older ones need the flag).
 CORE_LIBS    = -lm $(if $(filter 0,$(CORE_THREADS)),,-lpthread)
 CORE_TESTS   = $(CORE_BUILD)/tests/test_fb_format $(CORE_BUILD)/tests/test_core \
-               $(CORE_BUILD)/tests/test_golden
+               $(CORE_BUILD)/tests/test_golden $(CORE_BUILD)/tests/test_setup
 # Run a core binary: directly, or under qemu-user for a cross build.
 CORE_RUN     ?=
 
-$(CORE_BUILD)/light_sse2.o:   CORE_ISAFLAGS = -msse2
-$(CORE_BUILD)/light_avx2.o:   CORE_ISAFLAGS = -mavx2 -mfma
-$(CORE_BUILD)/light_avx512.o: CORE_ISAFLAGS = -mavx512f -mavx2 -mfma
+$(CORE_BUILD)/%_sse2.o:   CORE_ISAFLAGS = -msse2
+$(CORE_BUILD)/%_avx2.o:   CORE_ISAFLAGS = -mavx2 -mfma
+$(CORE_BUILD)/%_avx512.o: CORE_ISAFLAGS = -mavx512f -mavx2 -mfma
 
 $(CORE_BUILD)/%.o: src/%.c $(wildcard src/*.h include/illum/*.h)
 	@mkdir -p $(@D)

@@ -77,7 +77,8 @@ static illum_result setup_chunk(illum_renderer *r, int w, chunk *c) {
     double t1 = now_ms();
     setup_ctx sc = {.view = &r->view, .mode = r->mode, .tints = r->tints,
                     .materials = r->scene->materials,
-                    .queue = wk->queue, .alloc = &r->desc.allocator, .out = &wk->arena};
+                    .queue = wk->queue, .alloc = &r->desc.allocator, .out = &wk->arena,
+                    .isa = r->kernel.isa};
     c->worker = w;
     c->rec_first = wk->arena.count;
     const uint64_t before = wk->queue->evaluated;

@@ -4,6 +4,7 @@
 #include "setup.h"
 #include "clip.h"
 #include "mode.h"
+#include "light.h"
 #include "raster.h"
 
 #include <math.h>
@@ -135,6 +136,27 @@ static void face_lit(setup_ctx *ctx, const xform_verts *xv, const source *s, con
  * changes no weight's bits; but a w beyond 2¹²⁶ (a vertex 1e38 away) no
  * longer makes 1/w subnormal, flushed to 0 and the weights 0/0 (bug B9). */
 static void record_inv_w(const svert *const v[3], float out[3]) {
+    /* The usual case without libm: three positive normal doubles within
+     * 2¹⁰⁰⁰ of each other (1/w of finite float w are within 2³⁰⁰), whose
+     * largest m = f · 2^e (f ∈ [½, 1)) has the exponent field e + 1022;
+     * 2^(1 − e) is then the normal double of field 2046 − field(m), and
+     * each product is exact, the bits of ldexp. */
+    uint64_t bits[3];
+    for (int j = 0; j < 3; j++) memcpy(&bits[j], &v[j]->inv_w, sizeof bits[j]);
+    uint64_t top = bits[0] > bits[1] ? bits[0] : bits[1]; /* positive: as integers, as doubles */
+    top = top > bits[2] ? top : bits[2];
+    int field = (int)(top >> 52), lo = field;
+    for (int j = 0; j < 3; j++) {
+        int f = (int)(bits[j] >> 52);
+        lo = f < lo ? f : lo;
+    }
+    if (lo >= 1 && field <= 2045 && field - lo < 1000) {
+        double scale;
+        uint64_t sb = (uint64_t)(2046 - field) << 52;
+        memcpy(&scale, &sb, sizeof scale);
+        for (int j = 0; j < 3; j++) out[j] = (float)(v[j]->inv_w * scale);
+        return;
+    }
     int e;
     frexp(fmax(v[0]->inv_w, fmax(v[1]->inv_w, v[2]->inv_w)), &e);
     for (int j = 0; j < 3; j++) out[j] = (float)ldexp(v[j]->inv_w, 1 - e);
@@ -223,9 +245,66 @@ void setup_write_phong(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *
     }
 }
 
-static illum_result emit(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv, source *s,
-                         const illum_material *mat, uint32_t material, const svert *const in[3],
-                         bool fast) {
+/* The first pixel centre at or after a fixed-point coordinate, clamped to
+ * [0, n]: ⌈(v − ½) / 1⌉ in pixels. */
+static int32_t centre_at(int32_t v, int n) {
+    return clamp32(ceil_div((int64_t)v - FIXED_HALF, FIXED_ONE), 0, n);
+}
+
+/* The record of a triangle that is not culled by its area or orientation:
+ * oriented (back: edge(v0, v1, v2) > 0 as given), rotated, its box
+ * (row0, row1, col0, col1) tested for a pixel centre (empty, or small and
+ * every centre missed — unless the batched front end tested it already:
+ * centre_tested), its depth plane set up, then written with its
+ * attributes. Inlined in both callers: the compiler then keeps the vertex
+ * pointers in registers (an array of them, stored and reloaded as one
+ * vector, stalls store-to-load forwarding). */
+#if defined(__GNUC__) || defined(__clang__)
+__attribute__((always_inline))
+#endif
+static inline illum_result record(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv, source *s,
+                           const illum_material *mat, uint32_t material, const svert *const in[3],
+                           bool back, const int32_t box[4], bool centre_tested) {
+    /* Orient (edge(v0, v1, v2) < 0), then rotate: least (y, x) first. */
+    const svert *o3[3] = {in[0], back ? in[2] : in[1], back ? in[1] : in[2]};
+    int r = 0;
+    for (int k = 1; k < 3; k++)
+        if (o3[k]->y < o3[r]->y || (o3[k]->y == o3[r]->y && o3[k]->x < o3[r]->x)) r = k;
+    const svert *v[3] = {o3[r], o3[(r + 1) % 3], o3[(r + 2) % 3]};
+
+    /* Built in place, in the arena's next slot (or, when the arena is
+     * full, aside: a culled record is counted whether it would fit or not). */
+    tri_arena *a = ctx->out;
+    tri aside, *t = reserve(ctx) ? &a->tris[a->count] : &aside;
+    for (int k = 0; k < 3; k++) t->x[k] = v[k]->x, t->y[k] = v[k]->y;
+    t->row0 = box[0], t->row1 = box[1], t->col0 = box[2], t->col1 = box[3];
+    if (t->row0 >= t->row1 || t->col0 >= t->col1 ||
+        (!centre_tested && raster_is_small(t) && !raster_covers_any(t))) {
+        ctx->stats.empty++;
+        return ILLUM_OK;
+    }
+    if (t == &aside) return ILLUM_OUT_OF_MEMORY;
+    /* Depth plane from the canonical vertices, in pixels. */
+    double dx1 = (double)(v[1]->x - v[0]->x), dy1 = (double)(v[1]->y - v[0]->y);
+    double dx2 = (double)(v[2]->x - v[0]->x), dy2 = (double)(v[2]->y - v[0]->y);
+    double dd1 = v[1]->d - v[0]->d, dd2 = v[2]->d - v[0]->d;
+    double inv_det = FIXED_ONE / (dx1 * dy2 - dx2 * dy1); /* the fixed-point deltas, in pixels */
+    t->z0 = (float)v[0]->d;
+    t->zdx = (float)((dd1 * dy2 - dd2 * dy1) * inv_det);
+    t->zdy = (float)((dx1 * dd2 - dx2 * dd1) * inv_det);
+
+    void *attrs = a->attrs + a->count * mode_attr_size(ctx->mode, ctx->tints);
+    a->count++;
+    ctx->stats.front++;
+    ctx->mode->write(ctx, xm, xv, s, mat, material, back, v, attrs);
+    return ILLUM_OK;
+}
+
+/* One record of a clipped polygon's fan: culled by its area and
+ * orientation, then as every record. */
+static illum_result emit_clipped(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv,
+                                 source *s, const illum_material *mat, uint32_t material,
+                                 const svert *const in[3]) {
     int64_t area = ((int64_t)in[1]->x - in[0]->x) * ((int64_t)in[2]->y - in[0]->y) -
                    ((int64_t)in[2]->x - in[0]->x) * ((int64_t)in[1]->y - in[0]->y);
     if (area == 0) {
@@ -237,154 +316,105 @@ static illum_result emit(setup_ctx *ctx, const xform_mesh *xm, const xform_verts
         ctx->stats.back++;
         return ILLUM_OK;
     }
-    /* Orient (edge(v0, v1, v2) < 0), then rotate: least (y, x) first. */
-    const svert *o3[3] = {in[0], back ? in[2] : in[1], back ? in[1] : in[2]};
-    int r = 0;
-    for (int k = 1; k < 3; k++)
-        if (o3[k]->y < o3[r]->y || (o3[k]->y == o3[r]->y && o3[k]->x < o3[r]->x)) r = k;
-    const svert *v[3] = {o3[r], o3[(r + 1) % 3], o3[(r + 2) % 3]};
-
-    tri t;
-    int32_t ylo = v[0]->y, yhi = v[0]->y, xlo = v[0]->x, xhi = v[0]->x;
-    for (int k = 0; k < 3; k++) {
-        t.x[k] = v[k]->x, t.y[k] = v[k]->y;
-        ylo = v[k]->y < ylo ? v[k]->y : ylo, yhi = v[k]->y > yhi ? v[k]->y : yhi;
-        xlo = v[k]->x < xlo ? v[k]->x : xlo, xhi = v[k]->x > xhi ? v[k]->x : xhi;
+    int32_t ylo = in[0]->y, yhi = in[0]->y, xlo = in[0]->x, xhi = in[0]->x;
+    for (int k = 1; k < 3; k++) {
+        ylo = in[k]->y < ylo ? in[k]->y : ylo, yhi = in[k]->y > yhi ? in[k]->y : yhi;
+        xlo = in[k]->x < xlo ? in[k]->x : xlo, xhi = in[k]->x > xhi ? in[k]->x : xhi;
     }
     const int W = ctx->view->width, H = ctx->view->height;
-    t.row0 = clamp32(ceil_div((int64_t)ylo - FIXED_HALF, FIXED_ONE), 0, H);
-    t.row1 = clamp32(ceil_div((int64_t)yhi - FIXED_HALF, FIXED_ONE), 0, H);
-    t.col0 = clamp32(ceil_div((int64_t)xlo - FIXED_HALF, FIXED_ONE), 0, W);
-    t.col1 = clamp32(ceil_div((int64_t)xhi - FIXED_HALF, FIXED_ONE), 0, W);
-    /* No pixel centre: an empty box, or a small one whose centres all miss
-     * (a one-pixel box of the fast path was tested there already). */
-    bool one = (t.row1 - t.row0) * (t.col1 - t.col0) == 1;
-    if (t.row0 >= t.row1 || t.col0 >= t.col1 ||
-        (!(one && fast) && raster_is_small(&t) && !raster_covers_any(&t))) {
-        ctx->stats.empty++;
-        return ILLUM_OK;
-    }
-    /* Depth plane from the canonical vertices, in pixels. */
-    double dx1 = (double)(t.x[1] - t.x[0]), dy1 = (double)(t.y[1] - t.y[0]);
-    double dx2 = (double)(t.x[2] - t.x[0]), dy2 = (double)(t.y[2] - t.y[0]);
-    double dd1 = v[1]->d - v[0]->d, dd2 = v[2]->d - v[0]->d;
-    double inv_det = FIXED_ONE / (dx1 * dy2 - dx2 * dy1); /* the fixed-point deltas, in pixels */
-    t.z0 = (float)v[0]->d;
-    t.zdx = (float)((dd1 * dy2 - dd2 * dy1) * inv_det);
-    t.zdy = (float)((dx1 * dd2 - dx2 * dd1) * inv_det);
-
-    if (!reserve(ctx)) return ILLUM_OUT_OF_MEMORY;
-    tri_arena *a = ctx->out;
-    a->tris[a->count] = t;
-    void *attrs = a->attrs + a->count * mode_attr_size(ctx->mode, ctx->tints);
-    a->count++;
-    ctx->stats.front++;
-    ctx->mode->write(ctx, xm, xv, s, mat, material, back, v, attrs);
-    return ILLUM_OK;
+    const int32_t box[4] = {centre_at(ylo, H), centre_at(yhi, H), centre_at(xlo, W), centre_at(xhi, W)};
+    return record(ctx, xm, xv, s, mat, material, in, back, box, false);
 }
 
-/* The pixel-centre rows or columns a span [lo, hi] of fixed-point
- * coordinates covers, clamped to [0, n): the first and one past the last. */
-static void centre_range(int32_t lo, int32_t hi, int n, int32_t *first, int32_t *end) {
-    *first = clamp32(ceil_div((int64_t)lo - FIXED_HALF, FIXED_ONE), 0, n);
-    *end = clamp32(ceil_div((int64_t)hi - FIXED_HALF, FIXED_ONE), 0, n);
+/* ---- What the batched front end hands back (setup_kernel.h) ----------- */
+
+/* What a source triangle brings, with nothing computed yet. */
+static void source_init(source *s, const scene_mesh *m, const xform_verts *xv, uint32_t t) {
+    const uint32_t *idx = &m->indices[3 * (size_t)t];
+    for (int k = 0; k < 3; k++) s->idx[k] = idx[k], s->model[k] = &m->positions[3 * (size_t)idx[k]];
+    s->colors = m->colors;
+    s->clipped = false, s->nf_done = false;
+    s->vn_ok = (xv->normal_ok[idx[0]] != 0) & (xv->normal_ok[idx[1]] != 0) & (xv->normal_ok[idx[2]] != 0);
 }
 
-/* The sub-pixel fast path: does a triangle (not zero area) surely cover no
- * pixel centre — an empty box, or a box of one pixel whose centre the edge
- * functions put outside (the tie rule of raster.h, edges taken in the
- * record's orientation: reversed for a back face)? Larger boxes: false. */
-static bool misses_every_centre(const int32_t X[3], const int32_t Y[3], bool back, int W, int H) {
-    int32_t xlo = X[0], xhi = X[0], ylo = Y[0], yhi = Y[0];
-    for (int k = 1; k < 3; k++) {
-        xlo = X[k] < xlo ? X[k] : xlo, xhi = X[k] > xhi ? X[k] : xhi;
-        ylo = Y[k] < ylo ? Y[k] : ylo, yhi = Y[k] > yhi ? Y[k] : yhi;
-    }
-    int32_t c0, c1, r0, r1;
-    centre_range(xlo, xhi, W, &c0, &c1);
-    centre_range(ylo, yhi, H, &r0, &r1);
-    if (c0 >= c1 || r0 >= r1) return true;
-    if (c1 - c0 != 1 || r1 - r0 != 1) return false;
-    int64_t px = (int64_t)c0 * FIXED_ONE + FIXED_HALF, py = (int64_t)r0 * FIXED_ONE + FIXED_HALF;
-    const int order[2][3] = {{0, 1, 2}, {0, 2, 1}};
-    const int *o = order[back];
+illum_result setup_lane_record(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
+                               const xform_verts *xv, uint32_t t, bool back, const int32_t b[4]) {
+    source s;
+    source_init(&s, m, xv, t);
+    svert v[3];
     for (int k = 0; k < 3; k++) {
-        int a = o[k], b = o[(k + 1) % 3];
-        int64_t ey = (int64_t)Y[b] - Y[a];
-        if (ey == 0) continue; /* horizontal: the rows decided */
-        int64_t e = ((int64_t)X[b] - X[a]) * (py - Y[a]) - ey * (px - X[a]);
-        if (e > 0 || (e == 0 && ey < 0)) return true;
+        uint32_t i = s.idx[k];
+        v[k].x = xv->sx[i], v[k].y = xv->sy[i], v[k].d = xv->d[i], v[k].inv_w = 1.0 / xv->w[i];
+        v[k].k = k; /* b unused: the vertex is the source's own */
     }
-    return false;
+    return record(ctx, xm, xv, &s, &ctx->materials[m->material], m->material,
+                  (const svert *const[3]){&v[0], &v[1], &v[2]}, back, b, true);
+}
+
+illum_result setup_lane_clip(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
+                             const xform_verts *xv, uint32_t t) {
+    const xform_view *view = ctx->view;
+    source s;
+    source_init(&s, m, xv, t);
+    s.clipped = true;
+    ctx->stats.clipped++;
+    double in[3][4];
+    for (int k = 0; k < 3; k++) {
+        uint32_t i = s.idx[k];
+        xform_clip(view, xv->vx[i], xv->vy[i], xv->vz[i], in[k]);
+    }
+    clip_vert poly[CLIP_MAX_VERTS];
+    int n = clip_triangle(in, view->gx, view->gy, xform_ortho_range(view), poly);
+    if (n == 0) ctx->stats.outside++;
+    svert v[CLIP_MAX_VERTS];
+    for (int k = 0; k < n; k++) {
+        xform_project(view, poly[k].c, &v[k].x, &v[k].y, &v[k].d, &v[k].inv_w);
+        xform_unclip(view, poly[k].c, v[k].p);
+        v[k].k = -1;
+        memcpy(v[k].b, poly[k].b, sizeof v[k].b);
+    }
+    illum_result r = ILLUM_OK;
+    for (int k = 1; k + 1 < n && r == ILLUM_OK; k++)
+        r = emit_clipped(ctx, xm, xv, &s, &ctx->materials[m->material], m->material,
+                         (const svert *const[3]){&v[0], &v[k], &v[k + 1]});
+    return r;
+}
+
+/* ---- Which batched front end ----------------------------------------------
+ * The kernels a build leaves out are those the lighting kernel's dispatch
+ * leaves out (LIGHT_NO_SSE2, LIGHT_NO_AVX2, LIGHT_NO_AVX512: light_dispatch.c),
+ * and light_isa_supported says what this CPU runs. */
+
+typedef illum_result (*batch_fn)(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
+                                 const xform_verts *xv, uint32_t first, uint32_t end);
+
+static batch_fn batch_for(illum_isa isa, const xform_verts *xv) {
+    /* x86 gathers take signed 32-bit indices */
+    if (xv->cap > (size_t)INT32_MAX) return setup_triangles_scalar;
+    if (isa == ILLUM_ISA_DEFAULT) isa = light_isa_detect();
+    else if (!light_isa_supported(isa)) isa = ILLUM_ISA_SCALAR;
+    switch (isa) {
+#if defined(__x86_64__) || defined(__i386__)
+#ifndef LIGHT_NO_SSE2
+    case ILLUM_ISA_SSE2: return setup_triangles_sse2;
+#endif
+#ifndef LIGHT_NO_AVX2
+    case ILLUM_ISA_AVX2: return setup_triangles_avx2;
+#endif
+#ifndef LIGHT_NO_AVX512
+    case ILLUM_ISA_AVX512: return setup_triangles_avx512;
+#endif
+#elif defined(__aarch64__)
+    case ILLUM_ISA_NEON: return setup_triangles_neon;
+#endif
+    default: return setup_triangles_scalar;
+    }
 }
 
 illum_result setup_triangles(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
                              const xform_verts *xv, uint32_t first, uint32_t end) {
-    const illum_material *mat = &ctx->materials[m->material];
-    const xform_view *view = ctx->view;
-    for (uint32_t t = first; t < end; t++) {
-        const uint32_t *idx = &m->indices[3 * t];
-        unsigned c0 = xv->code[idx[0]], c1 = xv->code[idx[1]], c2 = xv->code[idx[2]];
-        if ((c0 | c1 | c2) & XFORM_NONFINITE) {
-            ctx->stats.nonfinite++;
-            continue;
-        }
-        if (c0 & c1 & c2 & XFORM_FRUSTUM) {
-            ctx->stats.outside++;
-            continue;
-        }
-        bool fast = !((c0 | c1 | c2) & XFORM_NEEDS_CLIP);
-        if (fast) { /* cull before anything else is gathered */
-            const int32_t X[3] = {xv->sx[idx[0]], xv->sx[idx[1]], xv->sx[idx[2]]};
-            const int32_t Y[3] = {xv->sy[idx[0]], xv->sy[idx[1]], xv->sy[idx[2]]};
-            int64_t area = ((int64_t)X[1] - X[0]) * ((int64_t)Y[2] - Y[0]) -
-                           ((int64_t)X[2] - X[0]) * ((int64_t)Y[1] - Y[0]);
-            if (area > 0 && !mat->double_sided) {
-                ctx->stats.back++;
-                continue;
-            }
-            if (area == 0 || misses_every_centre(X, Y, area > 0, view->width, view->height)) {
-                ctx->stats.empty++;
-                continue;
-            }
-        }
-        source s = {.idx = {idx[0], idx[1], idx[2]}, .colors = m->colors,
-                    .vn_ok = xv->normal_ok[idx[0]] && xv->normal_ok[idx[1]] && xv->normal_ok[idx[2]]};
-        for (int k = 0; k < 3; k++) s.model[k] = &m->positions[3 * idx[k]];
-        illum_result r = ILLUM_OK;
-        if (fast) {
-            svert v[3];
-            for (int k = 0; k < 3; k++) {
-                uint32_t i = idx[k];
-                v[k].x = xv->sx[i], v[k].y = xv->sy[i], v[k].d = xv->d[i], v[k].inv_w = 1.0 / xv->w[i];
-                v[k].k = k; /* b unused: the vertex is the source's own */
-            }
-            r = emit(ctx, xm, xv, &s, mat, m->material, (const svert *const[3]){&v[0], &v[1], &v[2]}, true);
-        } else {
-            ctx->stats.clipped++;
-            s.clipped = true;
-            double in[3][4];
-            for (int k = 0; k < 3; k++) {
-                uint32_t i = idx[k];
-                xform_clip(view, xv->vx[i], xv->vy[i], xv->vz[i], in[k]);
-            }
-            clip_vert poly[CLIP_MAX_VERTS];
-            int n = clip_triangle(in, view->gx, view->gy, xform_ortho_range(view), poly);
-            if (n == 0) ctx->stats.outside++;
-            svert v[CLIP_MAX_VERTS];
-            for (int k = 0; k < n; k++) {
-                xform_project(view, poly[k].c, &v[k].x, &v[k].y, &v[k].d, &v[k].inv_w);
-                xform_unclip(view, poly[k].c, v[k].p);
-                v[k].k = -1;
-                memcpy(v[k].b, poly[k].b, sizeof v[k].b);
-            }
-            for (int k = 1; k + 1 < n && r == ILLUM_OK; k++)
-                r = emit(ctx, xm, xv, &s, mat, m->material,
-                         (const svert *const[3]){&v[0], &v[k], &v[k + 1]}, false);
-        }
-        if (r != ILLUM_OK) return r;
-    }
-    return ILLUM_OK;
+    if (first >= end) return ILLUM_OK;
+    return batch_for(ctx->isa, xv)(ctx, m, xm, xv, first, end);
 }
 
 bool setup_bin(const tri_arena *a, size_t first, size_t end, int band_rows, int nbands,

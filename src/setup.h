@@ -101,6 +101,8 @@ typedef struct setup_ctx {
     light_queue *queue;
     const illum_allocator *alloc;
     tri_arena *out;
+    illum_isa isa;               /* the batched front end's (setup_kernel.h): the lighting
+                                    kernel's effective ISA; DEFAULT: the best this CPU runs */
     setup_stats stats;
 } setup_ctx;
 
@@ -133,10 +135,34 @@ void setup_write_phong(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *
  * CLIP_MAX_VERTS vertices, fanned). */
 #define SETUP_MAX_RECORDS_PER_TRIANGLE 7
 
-/* Sets up triangles [first, end) of mesh m. ILLUM_OUT_OF_MEMORY when the
- * arena is full (what was appended stays valid); a caller that leaves room
- * for SETUP_MAX_RECORDS_PER_TRIANGLE records a triangle never sees it. */
+/* Sets up triangles [first, end) of mesh m, VI_LANES at a time on ctx->isa
+ * (setup_kernel.h); the records and the counters are the same on every
+ * ISA. ILLUM_OUT_OF_MEMORY when the arena is full (what was appended stays
+ * valid, the counters count the triangles before the one that did not
+ * fit); a caller that leaves room for SETUP_MAX_RECORDS_PER_TRIANGLE
+ * records a triangle never sees it. */
 illum_result setup_triangles(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
                              const xform_verts *xv, uint32_t first, uint32_t end);
+
+/* ---- The batched front end (setup_kernel.h, one setup_<isa>.c an ISA) ----
+ * Each gathers, rejects and culls its lanes' triangles, then hands the
+ * survivors back in order: fast-path ones (no vertex needs clipping) as
+ * their orientation (back: clockwise on the screen) and box (row0, row1,
+ * col0, col1: a pixel centre inside, if raster_is_small), the others to
+ * the clipper. */
+illum_result setup_triangles_scalar(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
+                                    const xform_verts *xv, uint32_t first, uint32_t end);
+illum_result setup_triangles_sse2(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
+                                  const xform_verts *xv, uint32_t first, uint32_t end);
+illum_result setup_triangles_avx2(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
+                                  const xform_verts *xv, uint32_t first, uint32_t end);
+illum_result setup_triangles_avx512(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
+                                    const xform_verts *xv, uint32_t first, uint32_t end);
+illum_result setup_triangles_neon(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
+                                  const xform_verts *xv, uint32_t first, uint32_t end);
+illum_result setup_lane_record(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
+                               const xform_verts *xv, uint32_t t, bool back, const int32_t box[4]);
+illum_result setup_lane_clip(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
+                             const xform_verts *xv, uint32_t t);
 
 #endif

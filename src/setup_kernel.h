@@ -1,0 +1,296 @@
+/*
+ * setup_kernel — the one body of the batched front end of setup (setup.h):
+ * VI_LANES triangles a step, written once against a small vector
+ * vocabulary of int32 lanes and compiled per ISA by setup_scalar.c (one
+ * lane of plain int32_t: today's per-triangle code, branch-free),
+ * setup_sse2.c, setup_avx2.c, setup_avx512.c and setup_neon.c, each of
+ * which defines the vocabulary below and then includes this file (the
+ * pattern of light_kernel.h).
+ *
+ * In:  triangles [first, end) of a mesh, its transformed vertices
+ *      (xform.h: outcodes, snapped positions sx, sy).
+ * Out: per lane, in lane (= triangle) order: rejected (a non-finite
+ *      vertex; all three outside one frustum plane), culled (back face of a
+ *      single-sided material; zero area; no pixel centre in an empty or a
+ *      one-pixel box), handed to setup_lane_record (fast path: no vertex
+ *      needs clipping) or to setup_lane_clip — each counted where it is
+ *      decided, so that records, their order and setup_stats are those of
+ *      the per-triangle code on every ISA.
+ *
+ * Everything is integer and exact: the snapped coordinates are within the
+ * guard band, |X|, |Y| ≤ 2²³ (fixed.h), so every difference the body takes
+ * fits an int32 lane (< 2²⁴), and every product of two — the area, the
+ * edge functions at a pixel centre — is decided by vi_cross, the exact sign
+ * of a·b − c·d (< 2⁴⁹).
+ *
+ * ---- The vocabulary (what an ISA file defines before including this) ----
+ *
+ *   SK_ISA            the ISA suffix token (sse2, avx2, …)
+ *   VI_LANES          int32 lanes per vector (1, 4, 8, 16)
+ *   vi, vm            int32 vector, lane mask
+ *   vi_set1 vi_loadu vi_store              broadcast, unaligned load / store
+ *   vi_add vi_sub vi_mul vi_and vi_or      wrapping (vi_mul: the low 32 bits), bitwise
+ *   vi_min vi_max                          signed
+ *   vi_sra(v, imm) vi_sll(v, imm)          arithmetic shift right, shift left
+ *   vi_gt vi_eq → vm                       signed compares
+ *   vm_and vm_or vm_andnot(a, b) = a ∧ ¬b, vm_select(m, a, b): a where m (masks)
+ *   vi_select(m, a, b)                     a where m (int32 lanes)
+ *   vm_none vm_all, vm_bits(m) → unsigned  no lane, every lane; lane k's bit at 2^k
+ *   vi_count(acc, m)                       acc + 1 in the lanes of m (wrapping)
+ *   vi_gather(base, p)                     lane k: base[p[3k]] (p: a triangle's indices)
+ *   vi_gather_u8(base, p)                  the same from a byte array, zero-extended
+ *   vi_cross(a, b, c, d, &gt, &eq)         a·b − c·d > 0, = 0, exactly, for |a|, |b|,
+ *                                          |c|, |d| ≤ 2²⁴ (int64, or double where it is
+ *                                          exact and the ISA has no signed 32 × 32 → 64)
+ */
+#ifndef SK_ISA
+#error "define the vector vocabulary and SK_ISA before including setup_kernel.h"
+#endif
+
+#include "raster.h"
+#include "setup.h"
+
+#include <string.h>
+
+#define SK_CAT2(a, b) a##b
+#define SK_CAT(a, b) SK_CAT2(a, b)
+#define SK_NAME(base) SK_CAT(base, SK_ISA)
+
+_Static_assert(VI_LANES <= 16, "lane bits in an unsigned");
+_Static_assert((int64_t)GUARD_PIXELS * FIXED_ONE <= (1 << 23), "vi_cross's operands below 2^24");
+
+/* The lanes of m, one a bit (the rare partial count of a step). */
+static inline unsigned sk_popcount(unsigned m) {
+    unsigned n = 0;
+    for (; m; m &= m - 1) n++;
+    return n;
+}
+
+static inline unsigned sk_ctz(unsigned m) {
+#if defined(__GNUC__) || defined(__clang__)
+    return (unsigned)__builtin_ctz(m);
+#else
+    unsigned n = 0;
+    for (; !(m & 1u); m >>= 1) n++;
+    return n;
+#endif
+}
+
+/* Lanes of m where v has a bit of k. */
+static inline vm sk_has(vm m, vi v, int32_t k) {
+    return vm_andnot(m, vi_eq(vi_and(v, vi_set1(k)), vi_set1(0)));
+}
+
+/* The first pixel centre at or after a fixed-point coordinate, clamped to
+ * [0, n]: ⌈(v − ½) / 1⌉ pixels = ⌊(v + ½ − 2⁻⁸) / 1⌋ (setup.c's centre_at). */
+static inline vi sk_centre(vi v, int n) {
+    vi c = vi_sra(vi_add(v, vi_set1(FIXED_HALF - 1)), FIXED_ORDER);
+    return vi_min(vi_max(c, vi_set1(0)), vi_set1(n));
+}
+
+/* Does the pixel centre (px, py) fall outside edge a → b by the tie rule
+ * of raster.h (an edge going down covers a centre on it, one going up does
+ * not, a horizontal one is left to the rows), the edge taken in the
+ * record's orientation: reversed in the lanes rev? Reversing an edge
+ * negates both its function and its direction. */
+static inline vm sk_edge_misses(vi xa, vi ya, vi xb, vi yb, vi px, vi py, vm rev) {
+    vi ex = vi_sub(xb, xa), ey = vi_sub(yb, ya), zero = vi_set1(0);
+    vm gt, eq;
+    vi_cross(ex, vi_sub(py, ya), ey, vi_sub(px, xa), &gt, &eq);
+    vm lt = vm_andnot(vm_andnot(vm_all(), gt), eq);
+    vm down = vi_gt(ey, zero), up = vi_gt(zero, ey);
+    vm outside = vm_or(vm_select(rev, lt, gt), vm_and(eq, vm_select(rev, down, up)));
+    return vm_and(vm_or(down, up), outside);
+}
+
+/* The rejected and culled, counted per lane (each lane counts at most
+ * 2³² − 1 triangles of a call: the counts wrap as uint32). */
+typedef struct sk_counts {
+    vi nonfinite, outside, back, empty;
+} sk_counts;
+
+static inline uint64_t sk_sum(vi v) {
+    int32_t lane[VI_LANES];
+    vi_store(lane, v);
+    uint64_t sum = 0;
+    for (int l = 0; l < VI_LANES; l++) sum += (uint32_t)lane[l];
+    return sum;
+}
+
+static inline void sk_add_counts(setup_stats *s, const sk_counts *c) {
+    s->nonfinite += sk_sum(c->nonfinite), s->outside += sk_sum(c->outside);
+    s->back += sk_sum(c->back), s->empty += sk_sum(c->empty);
+}
+
+static const int32_t sk_iota[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+
+/* The lanes of small whose box (columns from col0, rows from row0) holds
+ * no pixel centre inside the triangle, by the edge functions and the tie
+ * rule of raster.h in the record's orientation (reversed where rev) — the
+ * test raster_covers_any makes of a record. The centres are visited in
+ * rows, every lane its own box, until each lane has found one inside or
+ * run out (at most RASTER_SMALL steps). */
+static inline vm sk_small_misses(vi X0, vi Y0, vi X1, vi Y1, vi X2, vi Y2, vi col0, vi row0, vi cols,
+                                 vi rows, vm rev, vm small) {
+    const vi zero = vi_set1(0);
+    vm todo = small;
+    vi cx = zero, cy = zero;
+    while (vm_bits(todo)) {
+        const vi px = vi_add(vi_sll(vi_add(col0, cx), FIXED_ORDER), vi_set1(FIXED_HALF));
+        const vi py = vi_add(vi_sll(vi_add(row0, cy), FIXED_ORDER), vi_set1(FIXED_HALF));
+        const vm out = vm_or(vm_or(sk_edge_misses(X0, Y0, X1, Y1, px, py, rev),
+                                   sk_edge_misses(X1, Y1, X2, Y2, px, py, rev)),
+                             sk_edge_misses(X2, Y2, X0, Y0, px, py, rev));
+        const vm inside = vm_andnot(todo, out);
+        small = vm_andnot(small, inside);
+        todo = vm_andnot(todo, inside);
+        /* the next centre: along the row, then down */
+        cx = vi_add(cx, vi_set1(1));
+        const vm wrap = vi_eq(cx, cols);
+        cx = vi_select(wrap, zero, cx);
+        cy = vi_count(cy, wrap);
+        todo = vm_andnot(todo, vi_eq(cy, rows));
+    }
+    return small;
+}
+
+/* What a block's cull leaves for the records, in triangle order. */
+typedef struct sk_item {
+    uint32_t t;
+    bool clip;    /* to the clipper; else a fast-path record: */
+    bool back;    /* clockwise on the screen */
+    int32_t box[4]; /* row0, row1, col0, col1 */
+} sk_item;
+
+/* The vertex data a record of triangle idx reads, fetched while the rest
+ * of the block is culled: survivors are sparse (a few in a hundred on a
+ * dense mesh), so each would otherwise wait for its lines in turn. */
+static inline void sk_prefetch(const xform_verts *xv, const uint32_t *idx, bool back) {
+#if defined(__GNUC__) || defined(__clang__)
+    for (int k = 0; k < 3; k++) {
+        uint32_t i = idx[k];
+        __builtin_prefetch(&xv->d[i]), __builtin_prefetch(&xv->w[i]);
+        __builtin_prefetch(&xv->normal_ok[i]);
+        __builtin_prefetch(&xv->vx[i]), __builtin_prefetch(&xv->vy[i]), __builtin_prefetch(&xv->vz[i]);
+        __builtin_prefetch(&xv->nx[i]), __builtin_prefetch(&xv->ny[i]), __builtin_prefetch(&xv->nz[i]);
+        if (xv->col[back]) __builtin_prefetch(&xv->col[back][3 * (size_t)i]);
+    }
+#else
+    (void)xv, (void)idx, (void)back;
+#endif
+}
+
+/* Triangles a block: culled first, then their records written. */
+#define SK_BLOCK 256
+_Static_assert(SK_BLOCK % VI_LANES == 0, "whole steps a block");
+
+illum_result SK_NAME(setup_triangles_)(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
+                                       const xform_verts *xv, uint32_t first, uint32_t end) {
+    const bool single = !ctx->materials[m->material].double_sided;
+    const int W = ctx->view->width, H = ctx->view->height;
+    sk_counts counts = {vi_set1(0), vi_set1(0), vi_set1(0), vi_set1(0)};
+    sk_item items[SK_BLOCK];
+    unsigned culled[SK_BLOCK / VI_LANES][4]; /* a step's lanes: non-finite, outside, back, empty */
+    for (uint32_t block = first; block < end; block += SK_BLOCK) {
+        const uint32_t block_end = end - block > SK_BLOCK ? block + SK_BLOCK : end;
+        sk_counts block_counts = {vi_set1(0), vi_set1(0), vi_set1(0), vi_set1(0)};
+        int nitems = 0;
+        for (uint32_t t = block; t < block_end; t += VI_LANES) {
+            const uint32_t n = block_end - t < VI_LANES ? block_end - t : VI_LANES;
+            const uint32_t *p = &m->indices[3 * (size_t)t];
+            uint32_t pad[3 * VI_LANES];
+            if (n < VI_LANES) { /* the tail: lanes past it take vertex 0 and are masked off */
+                memset(pad, 0, sizeof pad);
+                memcpy(pad, p, 3 * n * sizeof *p);
+                p = pad;
+            }
+            const vm valid = vi_gt(vi_set1((int32_t)n), vi_loadu(sk_iota));
+            const vi c0 = vi_gather_u8(xv->code, p), c1 = vi_gather_u8(xv->code, p + 1);
+            const vi c2 = vi_gather_u8(xv->code, p + 2);
+            const vi any = vi_or(vi_or(c0, c1), c2), all = vi_and(vi_and(c0, c1), c2);
+            const vm nonfinite = sk_has(valid, any, XFORM_NONFINITE);
+            const vm finite = vm_andnot(valid, nonfinite);
+            const vm outside = sk_has(finite, all, XFORM_FRUSTUM);
+            const vm inside = vm_andnot(finite, outside);
+            const vm clip = sk_has(inside, any, XFORM_NEEDS_CLIP);
+            const vm fast = vm_andnot(inside, clip);
+
+            vm back = vm_none(), empty = vm_none(), keep = vm_none();
+            int32_t lane_box[4][VI_LANES];
+            unsigned cw_bits = 0;
+            if (vm_bits(fast)) {
+                const vi X0 = vi_gather(xv->sx, p), X1 = vi_gather(xv->sx, p + 1);
+                const vi X2 = vi_gather(xv->sx, p + 2), Y0 = vi_gather(xv->sy, p);
+                const vi Y1 = vi_gather(xv->sy, p + 1), Y2 = vi_gather(xv->sy, p + 2);
+                /* twice the area, > 0 clockwise on the screen (a back face) */
+                vm cw, flat;
+                vi_cross(vi_sub(X1, X0), vi_sub(Y2, Y0), vi_sub(X2, X0), vi_sub(Y1, Y0), &cw, &flat);
+                if (single) back = vm_and(fast, cw);
+                const vm facing = vm_andnot(fast, back);
+                if (vm_bits(facing)) {
+                    const vi col0 = sk_centre(vi_min(vi_min(X0, X1), X2), W);
+                    const vi col1 = sk_centre(vi_max(vi_max(X0, X1), X2), W);
+                    const vi row0 = sk_centre(vi_min(vi_min(Y0, Y1), Y2), H);
+                    const vi row1 = sk_centre(vi_max(vi_max(Y0, Y1), Y2), H);
+                    const vi cols = vi_sub(col1, col0), rows = vi_sub(row1, row0), zero = vi_set1(0);
+                    const vm open = vm_andnot(vm_and(facing, vm_and(vi_gt(cols, zero), vi_gt(rows, zero))),
+                                              flat);
+                    /* a small box (raster.h) is kept only with a centre inside */
+                    const vm small = vm_andnot(open, vi_gt(vi_mul(cols, rows), vi_set1(RASTER_SMALL)));
+                    const vm miss = vm_bits(small) ? sk_small_misses(X0, Y0, X1, Y1, X2, Y2, col0, row0,
+                                                                    cols, rows, cw, small)
+                                                   : vm_none();
+                    keep = vm_andnot(open, miss);
+                    empty = vm_andnot(facing, keep);
+                    if (vm_bits(keep)) {
+                        vi_store(lane_box[0], row0), vi_store(lane_box[1], row1);
+                        vi_store(lane_box[2], col0), vi_store(lane_box[3], col1);
+                        cw_bits = vm_bits(cw);
+                    }
+                }
+            }
+
+            /* the survivors and the clipped, in order */
+            const unsigned keep_bits = vm_bits(keep);
+            for (unsigned todo = keep_bits | vm_bits(clip); todo; todo &= todo - 1) {
+                unsigned j = sk_ctz(todo);
+                sk_item *it = &items[nitems++];
+                it->t = t + j;
+                it->clip = !(keep_bits >> j & 1u);
+                if (!it->clip) {
+                    it->back = cw_bits >> j & 1u;
+                    for (int k = 0; k < 4; k++) it->box[k] = lane_box[k][j];
+                    sk_prefetch(xv, &m->indices[3 * (size_t)it->t], it->back);
+                }
+            }
+            unsigned *c = culled[(t - block) / VI_LANES];
+            c[0] = vm_bits(nonfinite), c[1] = vm_bits(outside), c[2] = vm_bits(back), c[3] = vm_bits(empty);
+            block_counts.nonfinite = vi_count(block_counts.nonfinite, nonfinite);
+            block_counts.outside = vi_count(block_counts.outside, outside);
+            block_counts.back = vi_count(block_counts.back, back);
+            block_counts.empty = vi_count(block_counts.empty, empty);
+        }
+
+        for (int i = 0; i < nitems; i++) {
+            const sk_item *it = &items[i];
+            illum_result r = it->clip ? setup_lane_clip(ctx, m, xm, xv, it->t)
+                                      : setup_lane_record(ctx, m, xm, xv, it->t, it->back, it->box);
+            if (r != ILLUM_OK) { /* the counts of the triangles before it */
+                uint64_t *s[4] = {&ctx->stats.nonfinite, &ctx->stats.outside, &ctx->stats.back,
+                                  &ctx->stats.empty};
+                for (uint32_t t = block; t < it->t; t += VI_LANES) {
+                    unsigned lanes = it->t - t >= VI_LANES ? (1u << VI_LANES) - 1u : (1u << (it->t - t)) - 1u;
+                    for (int k = 0; k < 4; k++) *s[k] += sk_popcount(culled[(t - block) / VI_LANES][k] & lanes);
+                }
+                sk_add_counts(&ctx->stats, &counts);
+                return r;
+            }
+        }
+        counts.nonfinite = vi_add(counts.nonfinite, block_counts.nonfinite);
+        counts.outside = vi_add(counts.outside, block_counts.outside);
+        counts.back = vi_add(counts.back, block_counts.back);
+        counts.empty = vi_add(counts.empty, block_counts.empty);
+    }
+    sk_add_counts(&ctx->stats, &counts);
+    return ILLUM_OK;
+}
