@@ -17,7 +17,17 @@
  *     ±GUARD_PIXELS;
  *   - the depth plane: reversed-Z d at the vertices (1 at near, 0 at far or
  *     at infinity), affine in the image;
- *   - setup_bin: each record once per band it touches, in order.
+ *   - setup_bin: each record once per band it touches, in order;
+ *   - the batched front end (setup_kernel.h) on every ISA this CPU runs
+ *     (the others named and skipped): meshes of thousands of hostile
+ *     triangles (sub-pixel, slivers, zero area, one-pixel boxes and pixel
+ *     centres on edges, boxes about RASTER_SMALL, the guard band's edge,
+ *     near and far planes, non-finite, beyond one plane; grids of shared
+ *     vertices; perspective around the eye), single- and double-sided,
+ *     with and without tints, in one call and cut into calls (every tail
+ *     length), and into arenas too small — the same records, attributes,
+ *     order and counters as the scalar path run on each triangle alone,
+ *     whose fast-path triangles are classified here (int64, covers()).
  *
  * The camera is orthographic with an identity view, 64 × 64 pixels and
  * ymag 32, so a view-space (x, y) is the image point (x + 32, 32 − y)
@@ -25,6 +35,7 @@
  * shading mode is Phong (its attributes need no lighting).
  */
 #include "fb.h"
+#include "light.h"
 #include "raster.h"
 #include "setup.h"
 #include "support.h"
@@ -34,6 +45,7 @@
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -63,31 +75,60 @@ typedef struct frame {
     size_t attr_size;
 } frame;
 
+/* How a mesh is set up: ISA (DEFAULT: the best this CPU runs), vertex
+ * normals (NULL: none), vertex colours carried as Phong tints, and the calls: cuts[0 … ncuts) are the
+ * triangles where one call of setup_triangles ends and the next begins
+ * (none: one call for all). */
+typedef struct how {
+    illum_isa isa;
+    const float *normals, *colors;
+    const uint32_t *cuts;
+    int ncuts;
+} how;
+
 /* Sets up triangles idx (ntri) of view-space positions pos (nv) into a new
- * arena of cap records. */
-static void frame_run(frame *f, const illum_camera *cam, float *pos, uint32_t nv, uint32_t *idx,
-                      uint32_t ntri, bool double_sided, size_t cap) {
+ * arena of cap records, as h says (NULL: one call, the best ISA); the
+ * transformed vertices into xv when it is not NULL (the caller frees). */
+static void frame_setup(frame *f, const illum_camera *cam, const float *pos, uint32_t nv,
+                        const uint32_t *idx, uint32_t ntri, bool double_sided, size_t cap,
+                        const how *h, xform_verts *xv_out) {
+    static const how best = {0};
+    if (!h) h = &best;
     memset(f, 0, sizeof *f);
     xform_view_init(cam, W, H, &f->view);
-    scene_mesh m = {.positions = pos, .indices = idx, .vertex_count = nv, .triangle_count = ntri};
+    scene_mesh m = {.positions = (float *)pos, .normals = (float *)h->normals, .colors = (float *)h->colors,
+                    .indices = (uint32_t *)idx, .vertex_count = nv, .triangle_count = ntri};
     m.transform[0] = m.transform[5] = m.transform[10] = m.transform[15] = 1.0f;
     xform_mesh xm;
     xform_mesh_init(&f->view, &m, &xm);
     xform_verts xv = {0};
     assert_true(xform_verts_reserve(&xv, nv, false, NULL));
     xform_vertices(&f->view, &xm, &m, 0, nv, &xv);
-    f->attr_size = mode_attr_size(mode_of(ILLUM_SHADING_PHONG, false), false);
+    const mode_row *mode = mode_of(ILLUM_SHADING_PHONG, false);
+    f->attr_size = mode_attr_size(mode, h->colors != NULL);
     f->arena.cap = cap;
     f->arena.tris = calloc(cap + 1, sizeof(tri));
     f->arena.attrs = calloc(cap + 1, f->attr_size);
     assert_non_null(f->arena.tris), assert_non_null(f->arena.attrs);
     illum_material mat = MAT;
     mat.double_sided = double_sided;
-    setup_ctx ctx = {.view = &f->view, .mode = mode_of(ILLUM_SHADING_PHONG, false), .materials = &mat,
-                     .out = &f->arena};
-    f->result = setup_triangles(&ctx, &m, &xm, &xv, 0, ntri);
+    setup_ctx ctx = {.view = &f->view, .mode = mode, .tints = h->colors != NULL, .materials = &mat,
+                     .out = &f->arena, .isa = h->isa};
+    uint32_t first = 0;
+    f->result = ILLUM_OK;
+    for (int c = 0; c <= h->ncuts && f->result == ILLUM_OK; c++) {
+        uint32_t end = c < h->ncuts ? h->cuts[c] : ntri;
+        f->result = setup_triangles(&ctx, &m, &xm, &xv, first, end);
+        first = end;
+    }
     f->stats = ctx.stats;
-    xform_verts_free(&xv, NULL);
+    if (xv_out) *xv_out = xv;
+    else xform_verts_free(&xv, NULL);
+}
+
+static void frame_run(frame *f, const illum_camera *cam, float *pos, uint32_t nv, uint32_t *idx,
+                      uint32_t ntri, bool double_sided, size_t cap) {
+    frame_setup(f, cam, pos, nv, idx, ntri, double_sided, cap, NULL, NULL);
 }
 
 static void frame_free(frame *f) {
@@ -812,6 +853,391 @@ static void bins_per_band(void **state) {
     frame_free(&f);
 }
 
+/* ---- The batched front end: every ISA against one triangle at a time ---- */
+
+/* A mesh made here: positions from image coordinates (pixels, exact in
+ * 1/256) and view depths, random vertex normals (one in eight missing, so
+ * both ways of the Phong writer run) and colours. */
+typedef struct mesh {
+    float *pos, *nrm, *col;
+    uint32_t *idx;
+    uint32_t nv, ntri;
+} mesh;
+
+enum { MESH_MAX_VERTS = 60000, MESH_MAX_TRIS = 20000 };
+
+static void mesh_init(mesh *m) {
+    memset(m, 0, sizeof *m);
+    m->pos = malloc(MESH_MAX_VERTS * 3 * sizeof(float));
+    m->nrm = malloc(MESH_MAX_VERTS * 3 * sizeof(float));
+    m->col = malloc(MESH_MAX_VERTS * 3 * sizeof(float));
+    m->idx = malloc(MESH_MAX_TRIS * 3 * sizeof(uint32_t));
+    assert_true(m->pos && m->nrm && m->col && m->idx);
+}
+
+static void mesh_free(mesh *m) {
+    free(m->pos), free(m->nrm), free(m->col), free(m->idx);
+}
+
+/* A vertex at view-space (x, y, z). */
+static uint32_t mesh_vertex_view(mesh *m, uint64_t *rng, double x, double y, double z) {
+    assert_true(m->nv < MESH_MAX_VERTS);
+    float *p = &m->pos[3 * m->nv], *n = &m->nrm[3 * m->nv], *c = &m->col[3 * m->nv];
+    p[0] = (float)x, p[1] = (float)y, p[2] = (float)z;
+    bool none = support_rand(rng) < 0.125;
+    for (int k = 0; k < 3; k++) {
+        n[k] = none ? 0.0f : (float)(2.0 * support_rand(rng) - 1.0);
+        c[k] = (float)support_rand(rng);
+    }
+    return m->nv++;
+}
+
+/* A vertex at image point (x, y) of the orthographic camera (pixels, exact
+ * in 1/256; NaN and ±inf allowed), view depth z. */
+static uint32_t mesh_vertex(mesh *m, uint64_t *rng, double x, double y, double z) {
+    if (isfinite(x) && isfinite(y)) assert_true((float)(x - W / 2.0) == x - W / 2.0 && (float)(H / 2.0 - y) == H / 2.0 - y);
+    return mesh_vertex_view(m, rng, x - W / 2.0, H / 2.0 - y, z);
+}
+
+static void mesh_tri(mesh *m, uint32_t a, uint32_t b, uint32_t c) {
+    assert_true(m->ntri < MESH_MAX_TRIS);
+    m->idx[3 * m->ntri] = a, m->idx[3 * m->ntri + 1] = b, m->idx[3 * m->ntri + 2] = c;
+    m->ntri++;
+}
+
+/* A coordinate in [lo, hi] pixels on the lattice of 1/unit pixels. */
+static double lattice(uint64_t *rng, double lo, double hi, double unit) {
+    return floor((lo + support_rand(rng) * (hi - lo)) * unit) / unit;
+}
+
+/* One random triangle of a hostile family: sub-pixel, on the half-pixel
+ * lattice (centres on edges and vertices), slivers, zero area, one-pixel
+ * boxes, boxes about RASTER_SMALL, the guard band's edge and beyond,
+ * across the near or far plane, wholly beyond one plane, non-finite. */
+static void hostile_triangle(mesh *m, uint64_t *rng) {
+    const double G = GUARD_PIXELS - 1;
+    int kind = (int)(support_rand(rng) * 11);
+    double cx = lattice(rng, -2, W + 2, 256), cy = lattice(rng, -2, H + 2, 256);
+    double x[3], y[3], z[3];
+    for (int k = 0; k < 3; k++) z[k] = lattice(rng, -8.5, -1.5, 64);
+    double ext = 0, unit = 256;
+    switch (kind) {
+    case 0: ext = 1.0 / 64 + support_rand(rng) * 1.5; break;          /* sub-pixel */
+    case 1: ext = 3, unit = 2; break;                                  /* half-pixel lattice */
+    case 2: ext = 4 + support_rand(rng) * 26; break;                   /* medium and large */
+    case 3: /* a one-pixel box about a centre, vertices often on its lines */
+        cx = floor(cx) + 0.5, cy = floor(cy) + 0.5, ext = 0.5, unit = support_rand(rng) < 0.5 ? 4 : 256;
+        break;
+    default: ext = 2; break;
+    }
+    for (int k = 0; k < 3; k++) {
+        x[k] = lattice(rng, cx - ext, cx + ext, unit);
+        y[k] = lattice(rng, cy - ext, cy + ext, unit);
+    }
+    switch (kind) {
+    case 4: { /* a sliver: the third vertex within 2/256 of the line of the others */
+        double t = lattice(rng, 0, 1, 16), len = 1 + support_rand(rng) * 20;
+        x[1] = x[0] + lattice(rng, -len, len, 256), y[1] = y[0] + lattice(rng, -len, len, 256);
+        x[2] = x[0] + t * (x[1] - x[0]) + floor(support_rand(rng) * 5 - 2) / 256;
+        y[2] = y[0] + t * (y[1] - y[0]);
+        x[2] = floor(x[2] * 256) / 256, y[2] = floor(y[2] * 256) / 256;
+        break;
+    }
+    case 5: /* zero area: a repeated vertex, or three on a line */
+        if (support_rand(rng) < 0.5) x[2] = x[0], y[2] = y[0];
+        else x[2] = 2 * x[1] - x[0], y[2] = 2 * y[1] - y[0];
+        break;
+    case 6: /* a box of 1 × 16 to 2 × 9 pixels: about RASTER_SMALL */
+        x[1] = x[0] + (int)(support_rand(rng) * 18) + 0.5 * (support_rand(rng) < 0.5);
+        y[1] = y[0] + (support_rand(rng) < 0.5 ? 0.25 : 1.5);
+        x[2] = x[0] + lattice(rng, 0, x[1] - x[0], 4), y[2] = y[0] + lattice(rng, -0.5, 1.5, 4);
+        break;
+    case 7: { /* the guard band, image points [n − G, G] (fixed.h): a vertex on an
+               * edge of it (fast path) or 1/256 beyond (clipped) */
+        int k = (int)(support_rand(rng) * 3);
+        bool low = support_rand(rng) < 0.5, beyond = support_rand(rng) < 0.5, in_x = support_rand(rng) < 0.5;
+        double step = beyond ? 1.0 / 256 : 0, n = in_x ? W : H;
+        double edge = low ? n - G - step : G + step;
+        if (in_x) x[k] = edge;
+        else y[k] = edge;
+        break;
+    }
+    case 8: { /* across the near or the far plane, or wholly beyond the far one */
+        double zs[3] = {-0.5, -9.5, -12.0};
+        int which = (int)(support_rand(rng) * 3);
+        if (which == 2) z[0] = z[1] = z[2] = -9.5;
+        else z[(int)(support_rand(rng) * 3)] = zs[which];
+        break;
+    }
+    case 9: /* wholly left of or below the image */
+        for (int k = 0; k < 3; k++) {
+            if (support_rand(rng) < 0.5) x[k] = -lattice(rng, 0.01, 6, 256);
+            else x[k] = lattice(rng, 0.01, 6, 256), y[k] = H + lattice(rng, 0.01, 6, 256);
+        }
+        if (support_rand(rng) < 0.5) for (int k = 0; k < 3; k++) x[k] = -fabs(x[k]) - 1.0 / 256;
+        break;
+    case 10: { /* a non-finite coordinate */
+        const double bad[3] = {NAN, INFINITY, -INFINITY};
+        int k = (int)(support_rand(rng) * 3), c = (int)(support_rand(rng) * 3);
+        double v = bad[(int)(support_rand(rng) * 3)];
+        if (c == 0) x[k] = v;
+        else if (c == 1) y[k] = v;
+        else z[k] = v;
+        break;
+    }
+    }
+    uint32_t v[3];
+    for (int k = 0; k < 3; k++) v[k] = mesh_vertex(m, rng, x[k], y[k], z[k]);
+    mesh_tri(m, v[0], v[1], v[2]);
+}
+
+/* A jittered grid of nx × ny cells of h pixels from (x0, y0), vertices
+ * shared between cells, a random diagonal a cell (test_stress's grids);
+ * its triangles clockwise on the screen (back faces), or not (flip). */
+static void grid_triangles(mesh *m, uint64_t *rng, double x0, double y0, int nx, int ny, double h,
+                           bool flip) {
+    uint32_t base = m->nv;
+    for (int j = 0; j <= ny; j++)
+        for (int i = 0; i <= nx; i++) {
+            double jx = (i > 0 && i < nx) ? lattice(rng, -h / 5, h / 5, 256) : 0;
+            double jy = (j > 0 && j < ny) ? lattice(rng, -h / 5, h / 5, 256) : 0;
+            mesh_vertex(m, rng, floor((x0 + i * h) * 256) / 256 + jx, floor((y0 + j * h) * 256) / 256 + jy,
+                        -5.0);
+        }
+    for (int j = 0; j < ny; j++)
+        for (int i = 0; i < nx; i++) {
+            uint32_t a = base + (uint32_t)(j * (nx + 1) + i), b = a + 1, c = a + (uint32_t)nx + 1, d = c + 1;
+            if (flip) { uint32_t e = b; b = c, c = e; }
+            if (support_rand(rng) < 0.5) mesh_tri(m, a, b, d), mesh_tri(m, a, d, c);
+            else mesh_tri(m, a, b, c), mesh_tri(m, b, d, c);
+        }
+}
+
+/* What a fast-path triangle must become, decided here: the counter of its
+ * cull, or a record (SETUP_FRONT); from the outcodes and snapped positions
+ * xform gave it, in int64 and by covers(). */
+enum { SETUP_NONFINITE, SETUP_OUTSIDE, SETUP_CLIPPED, SETUP_BACK, SETUP_EMPTY, SETUP_FRONT };
+
+static int classify(const uint8_t code[3], const int64_t X[3], const int64_t Y[3], bool double_sided) {
+    if ((code[0] | code[1] | code[2]) & XFORM_NONFINITE) return SETUP_NONFINITE;
+    if (code[0] & code[1] & code[2] & XFORM_FRUSTUM) return SETUP_OUTSIDE;
+    if ((code[0] | code[1] | code[2]) & XFORM_NEEDS_CLIP) return SETUP_CLIPPED;
+    int64_t a = area2(X, Y);
+    if (a > 0 && !double_sided) return SETUP_BACK;
+    if (a == 0) return SETUP_EMPTY;
+    int64_t xlo = X[0], xhi = X[0], ylo = Y[0], yhi = Y[0];
+    for (int k = 1; k < 3; k++) {
+        xlo = X[k] < xlo ? X[k] : xlo, xhi = X[k] > xhi ? X[k] : xhi;
+        ylo = Y[k] < ylo ? Y[k] : ylo, yhi = Y[k] > yhi ? Y[k] : yhi;
+    }
+    int32_t r0, r1, c0, c1;
+    centre_span(ylo, yhi, H, &r0, &r1);
+    centre_span(xlo, xhi, W, &c0, &c1);
+    if (r0 < 0 || c0 < 0) return SETUP_EMPTY;
+    if ((r1 - r0) * (c1 - c0) > RASTER_SMALL) return SETUP_FRONT; /* kept, covered or not */
+    for (int r = r0; r < r1; r++)
+        for (int c = c0; c < c1; c++)
+            if (covers(X, Y, 256 * (int64_t)c + 128, 256 * (int64_t)r + 128)) return SETUP_FRONT;
+    return SETUP_EMPTY;
+}
+
+static void stats_add(setup_stats *a, const setup_stats *b) {
+    a->front += b->front, a->nonfinite += b->nonfinite, a->outside += b->outside;
+    a->back += b->back, a->empty += b->empty, a->clipped += b->clipped;
+}
+
+/* Two runs wrote the same: result, counters, records and attributes, bit
+ * for bit and in order. */
+static void frames_equal(const frame *got, const frame *want, const char *what) {
+    if (got->result != want->result) fail_msg("%s: result %d, want %d", what, got->result, want->result);
+    const setup_stats *g = &got->stats, *w = &want->stats;
+    if (memcmp(g, w, sizeof *g) != 0)
+        fail_msg("%s: front %llu nonfinite %llu outside %llu back %llu empty %llu clipped %llu, want "
+                 "%llu %llu %llu %llu %llu %llu",
+                 what, (unsigned long long)g->front, (unsigned long long)g->nonfinite,
+                 (unsigned long long)g->outside, (unsigned long long)g->back, (unsigned long long)g->empty,
+                 (unsigned long long)g->clipped, (unsigned long long)w->front,
+                 (unsigned long long)w->nonfinite, (unsigned long long)w->outside,
+                 (unsigned long long)w->back, (unsigned long long)w->empty, (unsigned long long)w->clipped);
+    if (got->arena.count != want->arena.count)
+        fail_msg("%s: %zu records, want %zu", what, got->arena.count, want->arena.count);
+    assert_int_equal(got->attr_size, want->attr_size);
+    for (size_t i = 0; i < got->arena.count; i++) {
+        if (memcmp(&got->arena.tris[i], &want->arena.tris[i], sizeof(tri)) != 0)
+            fail_msg("%s: record %zu differs", what, i);
+        if (memcmp(got->arena.attrs + i * got->attr_size, want->arena.attrs + i * want->attr_size,
+                   got->attr_size) != 0)
+            fail_msg("%s: attributes of record %zu differ", what, i);
+    }
+}
+
+/* The records and counters of mesh m set up one triangle at a time on the
+ * scalar path, each alone in a mesh of its own three vertices; each
+ * fast-path triangle checked against classify() and check_record().
+ * first_at[t]: the first record of triangle t (ntri + 1 entries); kinds[t]
+ * what classify() says of it. */
+static void one_at_a_time(const mesh *m, const illum_camera *cam, bool double_sided, const float *colors,
+                          frame *out, size_t *first_at, int *kinds) {
+    memset(out, 0, sizeof *out);
+    size_t cap = (size_t)m->ntri * SETUP_MAX_RECORDS_PER_TRIANGLE;
+    for (uint32_t t = 0; t < m->ntri; t++) {
+        float pos[9], nrm[9], col[9];
+        for (int k = 0; k < 3; k++)
+            for (int c = 0; c < 3; c++) {
+                uint32_t v = m->idx[3 * t + k];
+                pos[3 * k + c] = m->pos[3 * v + c], nrm[3 * k + c] = m->nrm[3 * v + c];
+                col[3 * k + c] = m->col[3 * v + c];
+            }
+        uint32_t idx[3] = {0, 1, 2};
+        frame f;
+        xform_verts xv;
+        how h = {.isa = ILLUM_ISA_SCALAR, .normals = nrm, .colors = colors ? col : NULL};
+        frame_setup(&f, cam, pos, 3, idx, 1, double_sided, SETUP_MAX_RECORDS_PER_TRIANGLE, &h, &xv);
+        assert_int_equal(f.result, ILLUM_OK);
+        if (t == 0) {
+            *out = f;
+            out->arena.tris = calloc(cap + 1, sizeof(tri));
+            out->arena.attrs = calloc(cap + 1, f.attr_size);
+            out->arena.cap = cap, out->arena.count = 0, out->stats = (setup_stats){0};
+        }
+        first_at[t] = out->arena.count;
+        memcpy(&out->arena.tris[out->arena.count], f.arena.tris, f.arena.count * sizeof(tri));
+        memcpy(out->arena.attrs + out->arena.count * f.attr_size, f.arena.attrs, f.arena.count * f.attr_size);
+        out->arena.count += f.arena.count;
+        stats_add(&out->stats, &f.stats);
+
+        const int64_t X[3] = {xv.sx[0], xv.sx[1], xv.sx[2]}, Y[3] = {xv.sy[0], xv.sy[1], xv.sy[2]};
+        int kind = kinds[t] = classify(xv.code, X, Y, double_sided);
+        static const char *const names[6] = {"non-finite", "outside", "clipped", "back", "empty", "front"};
+        const setup_stats *st = &f.stats;
+        bool ok = kind == SETUP_CLIPPED ? st->clipped == 1 && st->nonfinite == 0
+                                        : f.arena.count == (kind == SETUP_FRONT) &&
+                                              st->front == (kind == SETUP_FRONT) &&
+                                              st->nonfinite == (kind == SETUP_NONFINITE) &&
+                                              st->outside == (kind == SETUP_OUTSIDE) &&
+                                              st->back == (kind == SETUP_BACK) &&
+                                              st->empty == (kind == SETUP_EMPTY) && st->clipped == 0;
+        if (!ok)
+            fail_msg("triangle %u (%s): %zu records, front %llu back %llu empty %llu", t, names[kind],
+                     f.arena.count, (unsigned long long)st->front, (unsigned long long)st->back,
+                     (unsigned long long)st->empty);
+        if (kind == SETUP_FRONT) check_record(&f.arena.tris[0], X, Y);
+        xform_verts_free(&xv, NULL);
+        frame_free(&f);
+    }
+    first_at[m->ntri] = out->arena.count;
+}
+
+/* Every ISA this CPU runs (the others named, skipped), on the mesh as one
+ * call and cut into calls at random triangles, single- and double-sided,
+ * with and without tints; and with arenas too small, the records before
+ * the one that does not fit and the counters of the triangles before it. */
+static void batches_against_one_at_a_time(const mesh *m, const illum_camera *cam, uint64_t *rng,
+                                          const char *what) {
+    for (int variant = 0; variant < 4; variant++) {
+        bool ds = variant & 1;
+        const float *colors = variant & 2 ? m->col : NULL;
+        frame want;
+        size_t *first_at = malloc((m->ntri + 1) * sizeof *first_at);
+        int *kinds = malloc(m->ntri * sizeof *kinds), counts[6] = {0};
+        assert_true(first_at && kinds);
+        one_at_a_time(m, cam, ds, colors, &want, first_at, kinds);
+        for (uint32_t t = 0; t < m->ntri; t++) counts[kinds[t]]++;
+        if (variant == 0)
+            print_message("%s: %u triangles: %d non-finite, %d outside, %d clipped, %d back, %d empty, "
+                          "%d front\n", what, m->ntri, counts[0], counts[1], counts[2], counts[3],
+                          counts[4], counts[5]);
+        for (illum_isa isa = ILLUM_ISA_SCALAR; isa < ILLUM_ISA_COUNT; isa++) {
+            if (!light_isa_supported(isa)) {
+                if (variant == 0) print_message("  %s: not on this CPU, skipped\n", illum_isa_name(isa));
+                continue;
+            }
+            char name[128];
+            uint32_t cuts[64];
+            int ncuts = 0;
+            for (uint32_t c = 0; ncuts < 64; ncuts++) {
+                c += 1 + (uint32_t)(support_rand(rng) * (support_rand(rng) < 0.5 ? 40 : 700));
+                if (c >= m->ntri) break;
+                cuts[ncuts] = c;
+            }
+            for (int cut = 0; cut < 2; cut++) {
+                how h = {.isa = isa, .normals = m->nrm, .colors = colors, .cuts = cuts,
+                         .ncuts = cut ? ncuts : 0};
+                frame got;
+                frame_setup(&got, cam, m->pos, m->nv, m->idx, m->ntri, ds, want.arena.cap, &h, NULL);
+                snprintf(name, sizeof name, "%s, %s, %s%s%s", what, illum_isa_name(isa),
+                         ds ? "double-sided" : "single-sided", colors ? ", tints" : "",
+                         cut ? ", in calls" : "");
+                frames_equal(&got, &want, name);
+                frame_free(&got);
+            }
+            /* Arenas that fill up at the record of a fast-path triangle t:
+             * the records before it, the counters of the triangles before it. */
+            for (int k = 0; k < 3; k++) {
+                uint32_t t = (uint32_t)(support_rand(rng) * m->ntri);
+                while (t < m->ntri && kinds[t] != SETUP_FRONT) t++;
+                if (t >= m->ntri) continue;
+                frame full, before;
+                how h = {.isa = isa, .normals = m->nrm, .colors = colors};
+                frame_setup(&full, cam, m->pos, m->nv, m->idx, m->ntri, ds, first_at[t], &h, NULL);
+                how hs = {.isa = ILLUM_ISA_SCALAR, .normals = m->nrm, .colors = colors};
+                frame_setup(&before, cam, m->pos, m->nv, m->idx, t, ds, first_at[t], &hs, NULL);
+                assert_int_equal(before.result, ILLUM_OK);
+                before.result = ILLUM_OUT_OF_MEMORY;
+                snprintf(name, sizeof name, "%s, %s, %s, an arena of %zu", what, illum_isa_name(isa),
+                         ds ? "double-sided" : "single-sided", first_at[t]);
+                frames_equal(&full, &before, name);
+                frame_free(&full), frame_free(&before);
+            }
+        }
+        free(first_at), free(kinds);
+        frame_free(&want);
+    }
+}
+
+static void batched_front_end(void **state) {
+    (void)state;
+    uint64_t rng = 0xba7c4ed;
+    mesh m;
+    /* hostile triangles, each alone: every lane mixes families */
+    mesh_init(&m);
+    for (int i = 0; i < 2500; i++) hostile_triangle(&m, &rng);
+    const illum_camera ortho = ortho_camera();
+    batches_against_one_at_a_time(&m, &ortho, &rng, "hostile");
+    mesh_free(&m);
+    /* shared vertices: grids of cells from 1/20 pixel to 3 pixels, and runs
+     * of one family (whole batches alike), tails of every length */
+    mesh_init(&m);
+    const double cells[] = {0.05, 0.3, 0.7, 1.0, 3.0};
+    for (size_t i = 0; i < sizeof cells / sizeof *cells; i++) {
+        int n = (int)fmin(20.0, 40.0 / cells[i]);
+        grid_triangles(&m, &rng, lattice(&rng, 0, 20, 256), lattice(&rng, 0, 20, 256), n, n / 2 + 1, cells[i],
+                       i % 2 == 0);
+    }
+    grid_triangles(&m, &rng, 2.0, 2.0, 20, 20, 3.0, true); /* blocks of nothing but records */
+    for (int i = 0; i < 700; i++) hostile_triangle(&m, &rng);
+    batches_against_one_at_a_time(&m, &ortho, &rng, "grids");
+    mesh_free(&m);
+    /* perspective: triangles around the eye, across w = 0 and the near
+     * plane, near and far, large and sub-pixel */
+    mesh_init(&m);
+    illum_camera persp = {.projection = ILLUM_PROJECTION_PERSPECTIVE, .yfov = 0.8f, .znear = 0.5f,
+                          .zfar = 200.0f};
+    persp.view[0] = persp.view[5] = persp.view[10] = persp.view[15] = 1.0f;
+    for (int i = 0; i < 2000; i++) {
+        double z = -0.2 - 150.0 * pow(support_rand(&rng), 3.0) + (support_rand(&rng) < 0.1 ? 2.0 : 0.0);
+        double cx = (2 * support_rand(&rng) - 1) * 0.5 * fabs(z), cy = (2 * support_rand(&rng) - 1) * 0.5 * fabs(z);
+        double ext = pow(10.0, -3.0 + 3.5 * support_rand(&rng)) * fmax(fabs(z), 0.5);
+        uint32_t v[3];
+        for (int k = 0; k < 3; k++)
+            v[k] = mesh_vertex_view(&m, &rng, cx + (2 * support_rand(&rng) - 1) * ext,
+                                    cy + (2 * support_rand(&rng) - 1) * ext, z + (2 * support_rand(&rng) - 1) * ext);
+        mesh_tri(&m, v[0], v[1], v[2]);
+    }
+    batches_against_one_at_a_time(&m, &persp, &rng, "perspective");
+    mesh_free(&m);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(nonfinite_full_arena_and_full_bins),
@@ -824,6 +1250,7 @@ int main(void) {
         cmocka_unit_test(depth_plane_orthographic),
         cmocka_unit_test(depth_plane_perspective),
         cmocka_unit_test(bins_per_band),
+        cmocka_unit_test(batched_front_end),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
