@@ -1132,8 +1132,8 @@ static void one_at_a_time(const mesh *m, const illum_camera *cam, bool double_si
  * call and cut into calls at random triangles, single- and double-sided,
  * with and without tints; and with arenas too small, the records before
  * the one that does not fit and the counters of the triangles before it. */
-static void batches_against_one_at_a_time(const mesh *m, const illum_camera *cam, uint64_t *rng,
-                                          const char *what) {
+static void batches_against_one_at_a_time(const mesh *m, const illum_camera *cam, const char *what) {
+    uint64_t seed = 0xc075, *rng = &seed; /* the cuts: the same whichever ISAs run */
     for (int variant = 0; variant < 4; variant++) {
         bool ds = variant & 1;
         const float *colors = variant & 2 ? m->col : NULL;
@@ -1149,7 +1149,9 @@ static void batches_against_one_at_a_time(const mesh *m, const illum_camera *cam
                           counts[4], counts[5]);
         for (illum_isa isa = ILLUM_ISA_SCALAR; isa < ILLUM_ISA_COUNT; isa++) {
             if (!light_isa_supported(isa)) {
-                if (variant == 0) print_message("  %s: not on this CPU, skipped\n", illum_isa_name(isa));
+                if (variant == 0)
+                    print_message("  %s: skipped (not on this CPU, or not in this build)\n",
+                                  illum_isa_name(isa));
                 continue;
             }
             char name[128];
@@ -1203,7 +1205,7 @@ static void batched_front_end(void **state) {
     mesh_init(&m);
     for (int i = 0; i < 2500; i++) hostile_triangle(&m, &rng);
     const illum_camera ortho = ortho_camera();
-    batches_against_one_at_a_time(&m, &ortho, &rng, "hostile");
+    batches_against_one_at_a_time(&m, &ortho, "hostile");
     mesh_free(&m);
     /* shared vertices: grids of cells from 1/20 pixel to 3 pixels, and runs
      * of one family (whole batches alike), tails of every length */
@@ -1216,7 +1218,7 @@ static void batched_front_end(void **state) {
     }
     grid_triangles(&m, &rng, 2.0, 2.0, 20, 20, 3.0, true); /* blocks of nothing but records */
     for (int i = 0; i < 700; i++) hostile_triangle(&m, &rng);
-    batches_against_one_at_a_time(&m, &ortho, &rng, "grids");
+    batches_against_one_at_a_time(&m, &ortho, "grids");
     mesh_free(&m);
     /* perspective: triangles around the eye, across w = 0 and the near
      * plane, near and far, large and sub-pixel */
@@ -1234,7 +1236,7 @@ static void batched_front_end(void **state) {
                                     cy + (2 * support_rand(&rng) - 1) * ext, z + (2 * support_rand(&rng) - 1) * ext);
         mesh_tri(&m, v[0], v[1], v[2]);
     }
-    batches_against_one_at_a_time(&m, &persp, &rng, "perspective");
+    batches_against_one_at_a_time(&m, &persp, "perspective");
     mesh_free(&m);
 }
 
