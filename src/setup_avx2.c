@@ -48,11 +48,13 @@ static inline vi vi_count(vi acc, vm m) { return _mm256_sub_epi32(acc, m); } /* 
 
 /* Element by element: on Zen 3 eight loads and inserts take less time
  * than vpgatherdd (spheres-256, 7.6 against 9.6 ns a triangle). */
+#define GATHER_LANES(base, p) (base)[(p)[0]], (base)[(p)[3]], (base)[(p)[6]], (base)[(p)[9]], \
+    (base)[(p)[12]], (base)[(p)[15]], (base)[(p)[18]], (base)[(p)[21]]
 static inline vi vi_gather(const int32_t *base, const uint32_t *p) {
-    return _mm256_setr_epi32(base[p[0]], base[p[3]], base[p[6]], base[p[9]], base[p[12]], base[p[15]], base[p[18]], base[p[21]]);
+    return _mm256_setr_epi32(GATHER_LANES(base, p));
 }
 static inline vi vi_gather_u8(const uint8_t *base, const uint32_t *p) {
-    return _mm256_setr_epi32(base[p[0]], base[p[3]], base[p[6]], base[p[9]], base[p[12]], base[p[15]], base[p[18]], base[p[21]]);
+    return _mm256_setr_epi32(GATHER_LANES(base, p));
 }
 
 /* vpmuldq multiplies the even lanes' int32 into int64; the odd ones are

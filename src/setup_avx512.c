@@ -49,11 +49,16 @@ static inline vi vi_count(vi acc, vm m) { return _mm512_mask_add_epi32(acc, m, a
 /* Element by element, as setup_avx2.c (where it beats vpgatherdd), and
  * clear of the microcode that slows gathers on Intel CPUs since 2023
  * (Gather Data Sampling). */
+#define GATHER_LANES(base, p) (base)[(p)[0]], (base)[(p)[3]], (base)[(p)[6]], (base)[(p)[9]], \
+    (base)[(p)[12]], (base)[(p)[15]], (base)[(p)[18]], (base)[(p)[21]], (base)[(p)[24]], \
+    (base)[(p)[27]], (base)[(p)[30]], (base)[(p)[33]], (base)[(p)[36]], (base)[(p)[39]], \
+    (base)[(p)[42]], (base)[(p)[45]]
+#define SETR(...) _mm512_setr_epi32(__VA_ARGS__) /* gcc's is a macro of 16 arguments */
 static inline vi vi_gather(const int32_t *base, const uint32_t *p) {
-    return _mm512_setr_epi32(base[p[0]], base[p[3]], base[p[6]], base[p[9]], base[p[12]], base[p[15]], base[p[18]], base[p[21]], base[p[24]], base[p[27]], base[p[30]], base[p[33]], base[p[36]], base[p[39]], base[p[42]], base[p[45]]);
+    return SETR(GATHER_LANES(base, p));
 }
 static inline vi vi_gather_u8(const uint8_t *base, const uint32_t *p) {
-    return _mm512_setr_epi32(base[p[0]], base[p[3]], base[p[6]], base[p[9]], base[p[12]], base[p[15]], base[p[18]], base[p[21]], base[p[24]], base[p[27]], base[p[30]], base[p[33]], base[p[36]], base[p[39]], base[p[42]], base[p[45]]);
+    return SETR(GATHER_LANES(base, p));
 }
 
 /* Bit k of an 8-bit mask to bit 2k. */

@@ -280,7 +280,8 @@ illum_result SK_NAME(setup_triangles_)(setup_ctx *ctx, const scene_mesh *m, cons
                                   &ctx->stats.empty};
                 for (uint32_t t = block; t < it->t; t += VI_LANES) {
                     unsigned lanes = it->t - t >= VI_LANES ? (1u << VI_LANES) - 1u : (1u << (it->t - t)) - 1u;
-                    for (int k = 0; k < 4; k++) *s[k] += sk_popcount(culled[(t - block) / VI_LANES][k] & lanes);
+                    for (int k = 0; k < 4; k++)
+                        *s[k] += sk_popcount(culled[(t - block) / VI_LANES][k] & lanes);
                 }
                 sk_add_counts(&ctx->stats, &counts);
                 return r;

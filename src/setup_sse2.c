@@ -43,7 +43,9 @@ static inline vm vi_eq(vi a, vi b) { return _mm_cmpeq_epi32(a, b); }
 static inline vm vm_and(vm a, vm b) { return _mm_and_si128(a, b); }
 static inline vm vm_or(vm a, vm b) { return _mm_or_si128(a, b); }
 static inline vm vm_andnot(vm a, vm b) { return _mm_andnot_si128(b, a); }
-static inline vm vm_select(vm m, vm a, vm b) { return _mm_or_si128(_mm_and_si128(m, a), _mm_andnot_si128(m, b)); }
+static inline vm vm_select(vm m, vm a, vm b) {
+    return _mm_or_si128(_mm_and_si128(m, a), _mm_andnot_si128(m, b));
+}
 static inline vm vm_none(void) { return _mm_setzero_si128(); }
 static inline vi vi_select(vm m, vi a, vi b) { return vm_select(m, a, b); }
 static inline vm vm_all(void) { return _mm_set1_epi32(-1); }

@@ -895,7 +895,8 @@ static uint32_t mesh_vertex_view(mesh *m, uint64_t *rng, double x, double y, dou
 /* A vertex at image point (x, y) of the orthographic camera (pixels, exact
  * in 1/256; NaN and ±inf allowed), view depth z. */
 static uint32_t mesh_vertex(mesh *m, uint64_t *rng, double x, double y, double z) {
-    if (isfinite(x) && isfinite(y)) assert_true((float)(x - W / 2.0) == x - W / 2.0 && (float)(H / 2.0 - y) == H / 2.0 - y);
+    if (isfinite(x) && isfinite(y))
+        assert_true((float)(x - W / 2.0) == x - W / 2.0 && (float)(H / 2.0 - y) == H / 2.0 - y);
     return mesh_vertex_view(m, rng, x - W / 2.0, H / 2.0 - y, z);
 }
 
@@ -1228,12 +1229,14 @@ static void batched_front_end(void **state) {
     persp.view[0] = persp.view[5] = persp.view[10] = persp.view[15] = 1.0f;
     for (int i = 0; i < 2000; i++) {
         double z = -0.2 - 150.0 * pow(support_rand(&rng), 3.0) + (support_rand(&rng) < 0.1 ? 2.0 : 0.0);
-        double cx = (2 * support_rand(&rng) - 1) * 0.5 * fabs(z), cy = (2 * support_rand(&rng) - 1) * 0.5 * fabs(z);
+        double cx = (2 * support_rand(&rng) - 1) * 0.5 * fabs(z);
+        double cy = (2 * support_rand(&rng) - 1) * 0.5 * fabs(z);
         double ext = pow(10.0, -3.0 + 3.5 * support_rand(&rng)) * fmax(fabs(z), 0.5);
         uint32_t v[3];
         for (int k = 0; k < 3; k++)
             v[k] = mesh_vertex_view(&m, &rng, cx + (2 * support_rand(&rng) - 1) * ext,
-                                    cy + (2 * support_rand(&rng) - 1) * ext, z + (2 * support_rand(&rng) - 1) * ext);
+                                    cy + (2 * support_rand(&rng) - 1) * ext,
+                                    z + (2 * support_rand(&rng) - 1) * ext);
         mesh_tri(&m, v[0], v[1], v[2]);
     }
     batches_against_one_at_a_time(&m, &persp, "perspective");
