@@ -251,8 +251,9 @@ static int32_t centre_at(int32_t v, int n) {
     return clamp32(ceil_div((int64_t)v - FIXED_HALF, FIXED_ONE), 0, n);
 }
 
-/* The record of a triangle that is not culled by its area or orientation:
- * oriented (back: edge(v0, v1, v2) > 0 as given), rotated, its box
+/* The record of a triangle that is not culled by its area or orientation,
+ * from its vertices in the record's order (setup.h: oriented, least (y, x)
+ * first; back: the source triangle is clockwise on the screen): its box
  * (row0, row1, col0, col1) tested for a pixel centre (empty, or small and
  * every centre missed — unless the batched front end tested it already:
  * centre_tested), its depth plane set up, then written with its
@@ -263,15 +264,8 @@ static int32_t centre_at(int32_t v, int n) {
 __attribute__((always_inline))
 #endif
 static inline illum_result record(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv, source *s,
-                           const illum_material *mat, uint32_t material, const svert *const in[3],
-                           bool back, const int32_t box[4], bool centre_tested) {
-    /* Orient (edge(v0, v1, v2) < 0), then rotate: least (y, x) first. */
-    const svert *o3[3] = {in[0], back ? in[2] : in[1], back ? in[1] : in[2]};
-    int r = 0;
-    for (int k = 1; k < 3; k++)
-        if (o3[k]->y < o3[r]->y || (o3[k]->y == o3[r]->y && o3[k]->x < o3[r]->x)) r = k;
-    const svert *v[3] = {o3[r], o3[(r + 1) % 3], o3[(r + 2) % 3]};
-
+                                  const illum_material *mat, uint32_t material, const svert *const v[3],
+                                  bool back, const int32_t box[4], bool centre_tested) {
     /* Built in place, in the arena's next slot (or, when the arena is
      * full, aside: a culled record is counted whether it would fit or not). */
     tri_arena *a = ctx->out;
@@ -301,7 +295,7 @@ static inline illum_result record(setup_ctx *ctx, const xform_mesh *xm, const xf
 }
 
 /* One record of a clipped polygon's fan: culled by its area and
- * orientation, then as every record. */
+ * orientation, oriented and rotated, then as every record. */
 static illum_result emit_clipped(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv,
                                  source *s, const illum_material *mat, uint32_t material,
                                  const svert *const in[3]) {
@@ -323,7 +317,14 @@ static illum_result emit_clipped(setup_ctx *ctx, const xform_mesh *xm, const xfo
     }
     const int W = ctx->view->width, H = ctx->view->height;
     const int32_t box[4] = {centre_at(ylo, H), centre_at(yhi, H), centre_at(xlo, W), centre_at(xhi, W)};
-    return record(ctx, xm, xv, s, mat, material, in, back, box, false);
+
+    /* Orient (edge(v0, v1, v2) < 0), then rotate: least (y, x) first. */
+    const svert *o3[3] = {in[0], back ? in[2] : in[1], back ? in[1] : in[2]};
+    int r = 0;
+    for (int k = 1; k < 3; k++)
+        if (o3[k]->y < o3[r]->y || (o3[k]->y == o3[r]->y && o3[k]->x < o3[r]->x)) r = k;
+    return record(ctx, xm, xv, s, mat, material,
+                  (const svert *const[3]){o3[r], o3[(r + 1) % 3], o3[(r + 2) % 3]}, back, box, false);
 }
 
 /* ---- What the batched front end hands back (setup_kernel.h) ----------- */
@@ -337,22 +338,8 @@ static void source_init(source *s, const scene_mesh *m, const xform_verts *xv, u
     s->vn_ok = (xv->normal_ok[idx[0]] != 0) & (xv->normal_ok[idx[1]] != 0) & (xv->normal_ok[idx[2]] != 0);
 }
 
-illum_result setup_lane_record(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
-                               const xform_verts *xv, uint32_t t, bool back, const int32_t b[4]) {
-    source s;
-    source_init(&s, m, xv, t);
-    svert v[3];
-    for (int k = 0; k < 3; k++) {
-        uint32_t i = s.idx[k];
-        v[k].x = xv->sx[i], v[k].y = xv->sy[i], v[k].d = xv->d[i], v[k].inv_w = 1.0 / xv->w[i];
-        v[k].k = k; /* b unused: the vertex is the source's own */
-    }
-    return record(ctx, xm, xv, &s, &ctx->materials[m->material], m->material,
-                  (const svert *const[3]){&v[0], &v[1], &v[2]}, back, b, true);
-}
-
-illum_result setup_lane_clip(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
-                             const xform_verts *xv, uint32_t t) {
+static illum_result clip_triangle_of(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
+                                     const xform_verts *xv, uint32_t t) {
     const xform_view *view = ctx->view;
     source s;
     source_init(&s, m, xv, t);
@@ -378,6 +365,54 @@ illum_result setup_lane_clip(setup_ctx *ctx, const scene_mesh *m, const xform_me
         r = emit_clipped(ctx, xm, xv, &s, &ctx->materials[m->material], m->material,
                          (const svert *const[3]){&v[0], &v[k], &v[k + 1]});
     return r;
+}
+
+/* The source vertex at each place of a record: oriented (back: the second
+ * and third swapped), then rotated by rot. */
+static const uint8_t record_order[2][3][3] = {{{0, 1, 2}, {1, 2, 0}, {2, 0, 1}},
+                                              {{0, 2, 1}, {2, 1, 0}, {1, 0, 2}}};
+
+illum_result setup_items(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
+                         const xform_verts *xv, const setup_item *items, int n, int *stop) {
+    const illum_material *mat = &ctx->materials[m->material];
+    enum { AHEAD = 16 };
+    source s[AHEAD];
+    svert v[AHEAD][3];
+    for (int first = 0; first < n; first += AHEAD) {
+        const int end = n - first > AHEAD ? first + AHEAD : n;
+        /* the vertices of the next few, read and divided before any record
+         * is written: independent of each other, their loads and divisions
+         * overlap (one record's would each wait for the last) */
+        for (int i = first; i < end; i++) {
+            if (items[i].clip) continue;
+            source *si = &s[i - first];
+            source_init(si, m, xv, items[i].t);
+            for (int k = 0; k < 3; k++) {
+                uint32_t j = si->idx[k];
+                svert *vk = &v[i - first][k];
+                vk->x = xv->sx[j], vk->y = xv->sy[j], vk->d = xv->d[j], vk->inv_w = 1.0 / xv->w[j];
+                vk->k = k; /* b unused: the vertex is the source's own */
+            }
+        }
+        for (int i = first; i < end; i++) {
+            const setup_item *it = &items[i];
+            illum_result r;
+            if (it->clip) {
+                r = clip_triangle_of(ctx, m, xm, xv, it->t);
+            } else {
+                const svert *vi = v[i - first];
+                const uint8_t *o = record_order[it->back][it->rot];
+                r = record(ctx, xm, xv, &s[i - first], mat, m->material,
+                           (const svert *const[3]){&vi[o[0]], &vi[o[1]], &vi[o[2]]}, it->back, it->box,
+                           true);
+            }
+            if (r != ILLUM_OK) {
+                *stop = i;
+                return r;
+            }
+        }
+    }
+    return ILLUM_OK;
 }
 
 /* ---- Which batched front end ----------------------------------------------

@@ -145,11 +145,10 @@ illum_result setup_triangles(setup_ctx *ctx, const scene_mesh *m, const xform_me
                              const xform_verts *xv, uint32_t first, uint32_t end);
 
 /* ---- The batched front end (setup_kernel.h, one setup_<isa>.c an ISA) ----
- * Each gathers, rejects and culls its lanes' triangles, then hands the
- * survivors back in order: fast-path ones (no vertex needs clipping) as
- * their orientation (back: clockwise on the screen) and box (row0, row1,
- * col0, col1: a pixel centre inside, if raster_is_small), the others to
- * the clipper. */
+ * Each gathers, rejects and culls its lanes' triangles a block at a time,
+ * then hands the block's survivors to setup_items in order: fast-path ones
+ * (no vertex needs clipping) with their orientation, rotation and box, the
+ * others to the clipper. */
 illum_result setup_triangles_scalar(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
                                     const xform_verts *xv, uint32_t first, uint32_t end);
 illum_result setup_triangles_sse2(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
@@ -160,9 +159,19 @@ illum_result setup_triangles_avx512(setup_ctx *ctx, const scene_mesh *m, const x
                                     const xform_verts *xv, uint32_t first, uint32_t end);
 illum_result setup_triangles_neon(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
                                   const xform_verts *xv, uint32_t first, uint32_t end);
-illum_result setup_lane_record(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
-                               const xform_verts *xv, uint32_t t, bool back, const int32_t box[4]);
-illum_result setup_lane_clip(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
-                             const xform_verts *xv, uint32_t t);
+
+/* A triangle that is not culled, for its records. */
+typedef struct setup_item {
+    uint32_t t;       /* the triangle */
+    bool clip;        /* to the clipper; else one fast-path record: */
+    bool back;        /* clockwise on the screen (its record's order reversed) */
+    uint8_t rot;      /* its least (y, x) vertex, once oriented, is the rot-th */
+    int32_t box[4];   /* row0, row1, col0, col1; a pixel centre inside if raster_is_small */
+} setup_item;
+
+/* The records of items [0, n), in order. ILLUM_OUT_OF_MEMORY when the
+ * arena is full, *stop the item whose record did not fit. */
+illum_result setup_items(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
+                         const xform_verts *xv, const setup_item *items, int n, int *stop);
 
 #endif

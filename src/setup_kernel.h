@@ -154,30 +154,15 @@ static inline vm sk_small_misses(vi X0, vi Y0, vi X1, vi Y1, vi X2, vi Y2, vi co
     return small;
 }
 
-/* What a block's cull leaves for the records, in triangle order. */
-typedef struct sk_item {
-    uint32_t t;
-    bool clip;    /* to the clipper; else a fast-path record: */
-    bool back;    /* clockwise on the screen */
-    int32_t box[4]; /* row0, row1, col0, col1 */
-} sk_item;
-
-/* The vertex data a record of triangle idx reads, fetched while the rest
- * of the block is culled: survivors are sparse (a few in a hundred on a
- * dense mesh), so each would otherwise wait for its lines in turn. */
-static inline void sk_prefetch(const xform_verts *xv, const uint32_t *idx, bool back) {
-#if defined(__GNUC__) || defined(__clang__)
-    for (int k = 0; k < 3; k++) {
-        uint32_t i = idx[k];
-        __builtin_prefetch(&xv->d[i]), __builtin_prefetch(&xv->w[i]);
-        __builtin_prefetch(&xv->normal_ok[i]);
-        __builtin_prefetch(&xv->vx[i]), __builtin_prefetch(&xv->vy[i]), __builtin_prefetch(&xv->vz[i]);
-        __builtin_prefetch(&xv->nx[i]), __builtin_prefetch(&xv->ny[i]), __builtin_prefetch(&xv->nz[i]);
-        if (xv->col[back]) __builtin_prefetch(&xv->col[back][3 * (size_t)i]);
-    }
-#else
-    (void)xv, (void)idx, (void)back;
-#endif
+/* The rot-th of three vertices once oriented (reversed in the lanes rev):
+ * the least in (y, x), where the record starts (setup.h). */
+static inline vi sk_rotation(vi X0, vi Y0, vi X1, vi Y1, vi X2, vi Y2, vm rev) {
+    const vi ax = vi_select(rev, X2, X1), ay = vi_select(rev, Y2, Y1);
+    const vi bx = vi_select(rev, X1, X2), by = vi_select(rev, Y1, Y2);
+    const vm a_least = vm_or(vi_gt(Y0, ay), vm_and(vi_eq(Y0, ay), vi_gt(X0, ax)));
+    const vi lx = vi_select(a_least, ax, X0), ly = vi_select(a_least, ay, Y0);
+    const vm b_least = vm_or(vi_gt(ly, by), vm_and(vi_eq(ly, by), vi_gt(lx, bx)));
+    return vi_select(b_least, vi_set1(2), vi_select(a_least, vi_set1(1), vi_set1(0)));
 }
 
 /* Triangles a block: culled first, then their records written. */
@@ -189,7 +174,7 @@ illum_result SK_NAME(setup_triangles_)(setup_ctx *ctx, const scene_mesh *m, cons
     const bool single = !ctx->materials[m->material].double_sided;
     const int W = ctx->view->width, H = ctx->view->height;
     sk_counts counts = {vi_set1(0), vi_set1(0), vi_set1(0), vi_set1(0)};
-    sk_item items[SK_BLOCK];
+    setup_item items[SK_BLOCK];
     unsigned culled[SK_BLOCK / VI_LANES][4]; /* a step's lanes: non-finite, outside, back, empty */
     for (uint32_t block = first; block < end; block += SK_BLOCK) {
         const uint32_t block_end = end - block > SK_BLOCK ? block + SK_BLOCK : end;
@@ -216,7 +201,7 @@ illum_result SK_NAME(setup_triangles_)(setup_ctx *ctx, const scene_mesh *m, cons
             const vm fast = vm_andnot(inside, clip);
 
             vm back = vm_none(), empty = vm_none(), keep = vm_none();
-            int32_t lane_box[4][VI_LANES];
+            int32_t lane_box[4][VI_LANES], lane_rot[VI_LANES];
             unsigned cw_bits = 0;
             if (vm_bits(fast)) {
                 const vi X0 = vi_gather(xv->sx, p), X1 = vi_gather(xv->sx, p + 1);
@@ -245,6 +230,7 @@ illum_result SK_NAME(setup_triangles_)(setup_ctx *ctx, const scene_mesh *m, cons
                     if (vm_bits(keep)) {
                         vi_store(lane_box[0], row0), vi_store(lane_box[1], row1);
                         vi_store(lane_box[2], col0), vi_store(lane_box[3], col1);
+                        vi_store(lane_rot, sk_rotation(X0, Y0, X1, Y1, X2, Y2, cw));
                         cw_bits = vm_bits(cw);
                     }
                 }
@@ -254,13 +240,13 @@ illum_result SK_NAME(setup_triangles_)(setup_ctx *ctx, const scene_mesh *m, cons
             const unsigned keep_bits = vm_bits(keep);
             for (unsigned todo = keep_bits | vm_bits(clip); todo; todo &= todo - 1) {
                 unsigned j = sk_ctz(todo);
-                sk_item *it = &items[nitems++];
+                setup_item *it = &items[nitems++];
                 it->t = t + j;
                 it->clip = !(keep_bits >> j & 1u);
                 if (!it->clip) {
                     it->back = cw_bits >> j & 1u;
+                    it->rot = (uint8_t)lane_rot[j];
                     for (int k = 0; k < 4; k++) it->box[k] = lane_box[k][j];
-                    sk_prefetch(xv, &m->indices[3 * (size_t)it->t], it->back);
                 }
             }
             unsigned *c = culled[(t - block) / VI_LANES];
@@ -271,21 +257,19 @@ illum_result SK_NAME(setup_triangles_)(setup_ctx *ctx, const scene_mesh *m, cons
             block_counts.empty = vi_count(block_counts.empty, empty);
         }
 
-        for (int i = 0; i < nitems; i++) {
-            const sk_item *it = &items[i];
-            illum_result r = it->clip ? setup_lane_clip(ctx, m, xm, xv, it->t)
-                                      : setup_lane_record(ctx, m, xm, xv, it->t, it->back, it->box);
-            if (r != ILLUM_OK) { /* the counts of the triangles before it */
-                uint64_t *s[4] = {&ctx->stats.nonfinite, &ctx->stats.outside, &ctx->stats.back,
-                                  &ctx->stats.empty};
-                for (uint32_t t = block; t < it->t; t += VI_LANES) {
-                    unsigned lanes = it->t - t >= VI_LANES ? (1u << VI_LANES) - 1u : (1u << (it->t - t)) - 1u;
-                    for (int k = 0; k < 4; k++)
-                        *s[k] += sk_popcount(culled[(t - block) / VI_LANES][k] & lanes);
-                }
-                sk_add_counts(&ctx->stats, &counts);
-                return r;
+        int stop;
+        illum_result r = setup_items(ctx, m, xm, xv, items, nitems, &stop);
+        if (r != ILLUM_OK) { /* the counts of the triangles before the one that did not fit */
+            uint64_t *s[4] = {&ctx->stats.nonfinite, &ctx->stats.outside, &ctx->stats.back,
+                              &ctx->stats.empty};
+            const uint32_t t_stop = items[stop].t;
+            for (uint32_t t = block; t < t_stop; t += VI_LANES) {
+                unsigned lanes = t_stop - t >= VI_LANES ? (1u << VI_LANES) - 1u : (1u << (t_stop - t)) - 1u;
+                for (int k = 0; k < 4; k++)
+                    *s[k] += sk_popcount(culled[(t - block) / VI_LANES][k] & lanes);
             }
+            sk_add_counts(&ctx->stats, &counts);
+            return r;
         }
         counts.nonfinite = vi_add(counts.nonfinite, block_counts.nonfinite);
         counts.outside = vi_add(counts.outside, block_counts.outside);
