@@ -2,20 +2,22 @@
  * setup_kernel — the one body of the batched front end of setup (setup.h):
  * VI_LANES triangles a step, written once against a small vector
  * vocabulary of int32 lanes and compiled per ISA by setup_scalar.c (one
- * lane of plain int32_t: today's per-triangle code, branch-free),
- * setup_sse2.c, setup_avx2.c, setup_avx512.c and setup_neon.c, each of
- * which defines the vocabulary below and then includes this file (the
- * pattern of light_kernel.h).
+ * lane of plain int32_t, for any CPU), setup_sse2.c, setup_avx2.c,
+ * setup_avx512.c and setup_neon.c, each of which defines the vocabulary
+ * below and then includes this file (the pattern of light_kernel.h).
  *
  * In:  triangles [first, end) of a mesh, its transformed vertices
  *      (xform.h: outcodes, snapped positions sx, sy).
  * Out: per lane, in lane (= triangle) order: rejected (a non-finite
  *      vertex; all three outside one frustum plane), culled (back face of a
- *      single-sided material; zero area; no pixel centre in an empty or a
- *      one-pixel box), handed to setup_lane_record (fast path: no vertex
- *      needs clipping) or to setup_lane_clip — each counted where it is
- *      decided, so that records, their order and setup_stats are those of
- *      the per-triangle code on every ISA.
+ *      single-sided material; zero area; no pixel centre: an empty box, or a
+ *      small one — raster.h's RASTER_SMALL — whose centres all miss), or
+ *      kept: a block's kept triangles go to setup_items in order, fast-path
+ *      ones (no vertex needs clipping) with their orientation, rotation and
+ *      box, the others to the clipper. Each is counted where it is decided,
+ *      so that records, their order and setup_stats are the per-triangle
+ *      code's on every ISA (test_setup runs each ISA against the scalar one
+ *      triangle at a time).
  *
  * Everything is integer and exact: the snapped coordinates are within the
  * guard band, |X|, |Y| ≤ 2²³ (fixed.h), so every difference the body takes
