@@ -220,6 +220,18 @@ static void centre_span(int64_t lo, int64_t hi, int n, int32_t *first, int32_t *
     }
 }
 
+/* The centres' box of a triangle: rows [b[0], b[1]), columns [b[2], b[3])
+ * (−1 where none). */
+static void centre_box(const int64_t X[3], const int64_t Y[3], int32_t b[4]) {
+    int64_t xlo = X[0], xhi = X[0], ylo = Y[0], yhi = Y[0];
+    for (int k = 1; k < 3; k++) {
+        xlo = X[k] < xlo ? X[k] : xlo, xhi = X[k] > xhi ? X[k] : xhi;
+        ylo = Y[k] < ylo ? Y[k] : ylo, yhi = Y[k] > yhi ? Y[k] : yhi;
+    }
+    centre_span(ylo, yhi, H, &b[0], &b[1]);
+    centre_span(xlo, xhi, W, &b[2], &b[3]);
+}
+
 /* A record of a triangle wholly on the fast path: its vertices are the
  * snapped X, Y, oriented (edge function < 0), least (y, x) first; its box
  * is the centres' rows and columns; rasterised, it covers exactly the
@@ -233,17 +245,11 @@ static void check_record(const tri *t, const int64_t X[3], const int64_t Y[3]) {
         for (int j = 0; j < 3; j++) found += RX[j] == X[k] && RY[j] == Y[k];
         assert_int_equal(found, 1);
     }
-    int64_t xlo = X[0], xhi = X[0], ylo = Y[0], yhi = Y[0];
-    for (int k = 1; k < 3; k++) {
-        xlo = X[k] < xlo ? X[k] : xlo, xhi = X[k] > xhi ? X[k] : xhi;
-        ylo = Y[k] < ylo ? Y[k] : ylo, yhi = Y[k] > yhi ? Y[k] : yhi;
-    }
-    int32_t r0, r1, c0, c1;
-    centre_span(ylo, yhi, H, &r0, &r1);
-    centre_span(xlo, xhi, W, &c0, &c1);
-    assert_true(r0 >= 0 && c0 >= 0);
-    assert_int_equal(t->row0, r0), assert_int_equal(t->row1, r1);
-    assert_int_equal(t->col0, c0), assert_int_equal(t->col1, c1);
+    int32_t b[4];
+    centre_box(X, Y, b);
+    assert_true(b[0] >= 0 && b[2] >= 0);
+    assert_int_equal(t->row0, b[0]), assert_int_equal(t->row1, b[1]);
+    assert_int_equal(t->col0, b[2]), assert_int_equal(t->col1, b[3]);
 }
 
 /* One fast-path triangle given in image coordinates, single- and
@@ -255,19 +261,9 @@ static void check_record(const tri *t, const int64_t X[3], const int64_t Y[3]) {
 static int check_triangle(const int64_t X[3], const int64_t Y[3]) {
     unsigned char want[W * H];
     int n = coverage(X, Y, want);
-    int64_t box_w = 0, box_h = 0;
-    {
-        int64_t lo = X[0], hi = X[0], ylo = Y[0], yhi = Y[0];
-        for (int k = 1; k < 3; k++) {
-            lo = X[k] < lo ? X[k] : lo, hi = X[k] > hi ? X[k] : hi;
-            ylo = Y[k] < ylo ? Y[k] : ylo, yhi = Y[k] > yhi ? Y[k] : yhi;
-        }
-        int32_t a, b, c, d;
-        centre_span(lo, hi, W, &a, &b);
-        centre_span(ylo, yhi, H, &c, &d);
-        box_w = b - a, box_h = d - c;
-    }
-    bool small = box_w * box_h <= RASTER_SMALL;
+    int32_t box[4];
+    centre_box(X, Y, box);
+    bool small = (int64_t)(box[1] - box[0]) * (box[3] - box[2]) <= RASTER_SMALL;
     bool front = area2(X, Y) < 0;
     tri first;
     bool have = false;
@@ -1026,18 +1022,12 @@ static int classify(const uint8_t code[3], const int64_t X[3], const int64_t Y[3
     int64_t a = area2(X, Y);
     if (a > 0 && !double_sided) return SETUP_BACK;
     if (a == 0) return SETUP_EMPTY;
-    int64_t xlo = X[0], xhi = X[0], ylo = Y[0], yhi = Y[0];
-    for (int k = 1; k < 3; k++) {
-        xlo = X[k] < xlo ? X[k] : xlo, xhi = X[k] > xhi ? X[k] : xhi;
-        ylo = Y[k] < ylo ? Y[k] : ylo, yhi = Y[k] > yhi ? Y[k] : yhi;
-    }
-    int32_t r0, r1, c0, c1;
-    centre_span(ylo, yhi, H, &r0, &r1);
-    centre_span(xlo, xhi, W, &c0, &c1);
-    if (r0 < 0 || c0 < 0) return SETUP_EMPTY;
-    if ((r1 - r0) * (c1 - c0) > RASTER_SMALL) return SETUP_FRONT; /* kept, covered or not */
-    for (int r = r0; r < r1; r++)
-        for (int c = c0; c < c1; c++)
+    int32_t b[4];
+    centre_box(X, Y, b);
+    if (b[0] < 0 || b[2] < 0) return SETUP_EMPTY;
+    if ((b[1] - b[0]) * (b[3] - b[2]) > RASTER_SMALL) return SETUP_FRONT; /* kept, covered or not */
+    for (int r = b[0]; r < b[1]; r++)
+        for (int c = b[2]; c < b[3]; c++)
             if (covers(X, Y, 256 * (int64_t)c + 128, 256 * (int64_t)r + 128)) return SETUP_FRONT;
     return SETUP_EMPTY;
 }
