@@ -559,7 +559,7 @@ CORE_CFLAGS  = -std=c11 $(CORE_OPT) -g $(WARN) -D_POSIX_C_SOURCE=200809L $(FPFLA
 # older ones need the flag).
 CORE_LIBS    = -lm $(if $(filter 0,$(CORE_THREADS)),,-lpthread)
 CORE_TESTS   = $(CORE_BUILD)/tests/test_fb_format $(CORE_BUILD)/tests/test_core \
-               $(CORE_BUILD)/tests/test_golden $(CORE_BUILD)/tests/test_xform
+               $(CORE_BUILD)/tests/test_golden $(CORE_BUILD)/tests/test_xform $(CORE_BUILD)/tests/test_setup
 # Run a core binary: directly, or under qemu-user for a cross build.
 CORE_RUN     ?=
 
