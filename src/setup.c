@@ -423,9 +423,7 @@ illum_result setup_items(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *
 typedef illum_result (*batch_fn)(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
                                  const xform_verts *xv, uint32_t first, uint32_t end);
 
-static batch_fn batch_for(illum_isa isa, const xform_verts *xv) {
-    /* x86 gathers take signed 32-bit indices */
-    if (xv->cap > (size_t)INT32_MAX) return setup_triangles_scalar;
+static batch_fn batch_for(illum_isa isa) {
     if (isa == ILLUM_ISA_DEFAULT) isa = light_isa_detect();
     else if (!light_isa_supported(isa)) isa = ILLUM_ISA_SCALAR;
     switch (isa) {
@@ -449,7 +447,7 @@ static batch_fn batch_for(illum_isa isa, const xform_verts *xv) {
 illum_result setup_triangles(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
                              const xform_verts *xv, uint32_t first, uint32_t end) {
     if (first >= end) return ILLUM_OK;
-    return batch_for(ctx->isa, xv)(ctx, m, xm, xv, first, end);
+    return batch_for(ctx->isa)(ctx, m, xm, xv, first, end);
 }
 
 bool setup_bin(const tri_arena *a, size_t first, size_t end, int band_rows, int nbands,

@@ -15,6 +15,9 @@
  * (back face of a single-sided material, zero area, no pixel centre),
  * orient every record the same way, rotate it canonically (the vertex of
  * least (y, x) first), set up the depth plane and gather the attributes.
+ * Rejection and the cull of the fast path run VI_LANES triangles at a
+ * time on the renderer's ISA (setup_kernel.h); what they keep, one record
+ * at a time, here.
  * Flat colours and the Gouraud colours of triangles without usable vertex
  * normals are queued to the lighting kernel here.
  */

@@ -167,9 +167,140 @@ static inline vi sk_rotation(vi X0, vi Y0, vi X1, vi Y1, vi X2, vi Y2, vm rev) {
     return vi_select(b_least, vi_set1(2), vi_select(a_least, vi_set1(1), vi_set1(0)));
 }
 
+/* Does every vertex that indices p[0 … n) name have the outcode 0 (finite,
+ * inside every plane and the guard band)? Asked of the span [lo, hi] of
+ * the indices when it is short (a mesh's neighbours are numbered near each
+ * other), so that a block of such triangles gathers no outcodes; false
+ * when the span is long, or a vertex in it has a bit. */
+#define SK_SPAN_MAX 4096
+static inline bool sk_codes_clear(const uint32_t *p, size_t n, const xform_verts *xv) {
+    vi lo = vi_set1(INT32_MAX), hi = vi_set1(-1);
+    size_t i = 0;
+    for (; i + VI_LANES <= n; i += VI_LANES) {
+#if defined(__GNUC__) || defined(__clang__)
+        __builtin_prefetch(p + i + n); /* the next block's */
+#endif
+        const vi v = vi_loadu((const int32_t *)p + i); /* an index ≥ 2³¹ makes lo < 0: false */
+        lo = vi_min(lo, v), hi = vi_max(hi, v);
+    }
+    int32_t l[VI_LANES], h[VI_LANES];
+    vi_store(l, lo), vi_store(h, hi);
+    int64_t a = INT32_MAX, b = -1;
+    for (int k = 0; k < VI_LANES; k++) a = l[k] < a ? l[k] : a, b = h[k] > b ? h[k] : b;
+    for (; i < n; i++) a = (int32_t)p[i] < a ? (int32_t)p[i] : a, b = (int32_t)p[i] > b ? (int32_t)p[i] : b;
+    if (a < 0 || b - a >= SK_SPAN_MAX) return false;
+    const uint8_t *c = xv->code + a, *c_end = xv->code + b + 1;
+    uint64_t any = 0;
+    for (; c + 8 <= c_end; c += 8) {
+        uint64_t w;
+        memcpy(&w, c, sizeof w);
+        any |= w;
+    }
+    for (; c < c_end; c++) any |= *c;
+    return any == 0;
+}
+
 /* Triangles a block: culled first, then their records written. */
 #define SK_BLOCK 256
 _Static_assert(SK_BLOCK % VI_LANES == 0, "whole steps a block");
+
+#if defined(__GNUC__) || defined(__clang__)
+#define SK_INLINE static inline __attribute__((always_inline))
+#else
+#define SK_INLINE static inline
+#endif
+
+/* The cull of triangles [block, block_end): what is kept into items (its
+ * count into *nitems), each step's culled lanes into culled, their counts
+ * into counts. clear: every vertex the block uses has the outcode 0 — a
+ * constant in each of the two copies the caller makes, so that the copy
+ * for clear blocks gathers no outcodes and carries no masks of them. */
+SK_INLINE void sk_cull_block(const scene_mesh *m, const xform_verts *xv, uint32_t block,
+                             uint32_t block_end, bool single, int W, int H, bool clear,
+                             setup_item *items, int *nitems_out, unsigned culled[][4],
+                             sk_counts *counts) {
+    int nitems = 0;
+    for (uint32_t t = block; t < block_end; t += VI_LANES) {
+        const uint32_t n = block_end - t < VI_LANES ? block_end - t : VI_LANES;
+        const uint32_t *p = &m->indices[3 * (size_t)t];
+        uint32_t pad[3 * VI_LANES];
+        if (n < VI_LANES) { /* the tail: lanes past it take vertex 0 and are masked off */
+            memset(pad, 0, sizeof pad);
+            memcpy(pad, p, 3 * n * sizeof *p);
+            p = pad;
+        }
+        const vm valid = vi_gt(vi_set1((int32_t)n), vi_loadu(sk_iota));
+        vm nonfinite = vm_none(), outside = vm_none(), clip = vm_none(), fast = valid;
+        if (!clear) {
+            const vi c0 = vi_gather_u8(xv->code, p), c1 = vi_gather_u8(xv->code, p + 1);
+            const vi c2 = vi_gather_u8(xv->code, p + 2);
+            const vi any = vi_or(vi_or(c0, c1), c2), all = vi_and(vi_and(c0, c1), c2);
+            nonfinite = sk_has(valid, any, XFORM_NONFINITE);
+            const vm finite = vm_andnot(valid, nonfinite);
+            outside = sk_has(finite, all, XFORM_FRUSTUM);
+            const vm inside = vm_andnot(finite, outside);
+            clip = sk_has(inside, any, XFORM_NEEDS_CLIP);
+            fast = vm_andnot(inside, clip);
+        }
+
+        vm back = vm_none(), empty = vm_none(), keep = vm_none();
+        int32_t lane_box[4][VI_LANES], lane_rot[VI_LANES];
+        unsigned cw_bits = 0;
+        if (vm_bits(fast)) {
+            const vi X0 = vi_gather(xv->sx, p), X1 = vi_gather(xv->sx, p + 1);
+            const vi X2 = vi_gather(xv->sx, p + 2), Y0 = vi_gather(xv->sy, p);
+            const vi Y1 = vi_gather(xv->sy, p + 1), Y2 = vi_gather(xv->sy, p + 2);
+            /* twice the area, > 0 clockwise on the screen (a back face) */
+            vm cw, flat;
+            vi_cross(vi_sub(X1, X0), vi_sub(Y2, Y0), vi_sub(X2, X0), vi_sub(Y1, Y0), &cw, &flat);
+            if (single) back = vm_and(fast, cw);
+            const vm facing = vm_andnot(fast, back);
+            if (vm_bits(facing)) {
+                const vi col0 = sk_centre(vi_min(vi_min(X0, X1), X2), W);
+                const vi col1 = sk_centre(vi_max(vi_max(X0, X1), X2), W);
+                const vi row0 = sk_centre(vi_min(vi_min(Y0, Y1), Y2), H);
+                const vi row1 = sk_centre(vi_max(vi_max(Y0, Y1), Y2), H);
+                const vi cols = vi_sub(col1, col0), rows = vi_sub(row1, row0), zero = vi_set1(0);
+                const vm open = vm_andnot(vm_and(facing, vm_and(vi_gt(cols, zero), vi_gt(rows, zero))),
+                                          flat);
+                /* a small box (raster.h) is kept only with a centre inside */
+                const vm small = vm_andnot(open, vi_gt(vi_mul(cols, rows), vi_set1(RASTER_SMALL)));
+                const vm miss = vm_bits(small) ? sk_small_misses(X0, Y0, X1, Y1, X2, Y2, col0, row0,
+                                                                cols, rows, cw, small)
+                                               : vm_none();
+                keep = vm_andnot(open, miss);
+                empty = vm_andnot(facing, keep);
+                if (vm_bits(keep)) {
+                    vi_store(lane_box[0], row0), vi_store(lane_box[1], row1);
+                    vi_store(lane_box[2], col0), vi_store(lane_box[3], col1);
+                    vi_store(lane_rot, sk_rotation(X0, Y0, X1, Y1, X2, Y2, cw));
+                    cw_bits = vm_bits(cw);
+                }
+            }
+        }
+
+        /* the survivors and the clipped, in order */
+        const unsigned keep_bits = vm_bits(keep);
+        for (unsigned todo = keep_bits | vm_bits(clip); todo; todo &= todo - 1) {
+            unsigned j = sk_ctz(todo);
+            setup_item *it = &items[nitems++];
+            it->t = t + j;
+            it->clip = !(keep_bits >> j & 1u);
+            if (!it->clip) {
+                it->back = cw_bits >> j & 1u;
+                it->rot = (uint8_t)lane_rot[j];
+                for (int k = 0; k < 4; k++) it->box[k] = lane_box[k][j];
+            }
+        }
+        unsigned *c = culled[(t - block) / VI_LANES];
+        c[0] = vm_bits(nonfinite), c[1] = vm_bits(outside), c[2] = vm_bits(back), c[3] = vm_bits(empty);
+        counts->nonfinite = vi_count(counts->nonfinite, nonfinite);
+        counts->outside = vi_count(counts->outside, outside);
+        counts->back = vi_count(counts->back, back);
+        counts->empty = vi_count(counts->empty, empty);
+    }
+    *nitems_out = nitems;
+}
 
 illum_result SK_NAME(setup_triangles_)(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
                                        const xform_verts *xv, uint32_t first, uint32_t end) {
@@ -181,83 +312,13 @@ illum_result SK_NAME(setup_triangles_)(setup_ctx *ctx, const scene_mesh *m, cons
     for (uint32_t block = first; block < end; block += SK_BLOCK) {
         const uint32_t block_end = end - block > SK_BLOCK ? block + SK_BLOCK : end;
         sk_counts block_counts = {vi_set1(0), vi_set1(0), vi_set1(0), vi_set1(0)};
-        int nitems = 0;
-        for (uint32_t t = block; t < block_end; t += VI_LANES) {
-            const uint32_t n = block_end - t < VI_LANES ? block_end - t : VI_LANES;
-            const uint32_t *p = &m->indices[3 * (size_t)t];
-            uint32_t pad[3 * VI_LANES];
-            if (n < VI_LANES) { /* the tail: lanes past it take vertex 0 and are masked off */
-                memset(pad, 0, sizeof pad);
-                memcpy(pad, p, 3 * n * sizeof *p);
-                p = pad;
-            }
-            const vm valid = vi_gt(vi_set1((int32_t)n), vi_loadu(sk_iota));
-            const vi c0 = vi_gather_u8(xv->code, p), c1 = vi_gather_u8(xv->code, p + 1);
-            const vi c2 = vi_gather_u8(xv->code, p + 2);
-            const vi any = vi_or(vi_or(c0, c1), c2), all = vi_and(vi_and(c0, c1), c2);
-            const vm nonfinite = sk_has(valid, any, XFORM_NONFINITE);
-            const vm finite = vm_andnot(valid, nonfinite);
-            const vm outside = sk_has(finite, all, XFORM_FRUSTUM);
-            const vm inside = vm_andnot(finite, outside);
-            const vm clip = sk_has(inside, any, XFORM_NEEDS_CLIP);
-            const vm fast = vm_andnot(inside, clip);
-
-            vm back = vm_none(), empty = vm_none(), keep = vm_none();
-            int32_t lane_box[4][VI_LANES], lane_rot[VI_LANES];
-            unsigned cw_bits = 0;
-            if (vm_bits(fast)) {
-                const vi X0 = vi_gather(xv->sx, p), X1 = vi_gather(xv->sx, p + 1);
-                const vi X2 = vi_gather(xv->sx, p + 2), Y0 = vi_gather(xv->sy, p);
-                const vi Y1 = vi_gather(xv->sy, p + 1), Y2 = vi_gather(xv->sy, p + 2);
-                /* twice the area, > 0 clockwise on the screen (a back face) */
-                vm cw, flat;
-                vi_cross(vi_sub(X1, X0), vi_sub(Y2, Y0), vi_sub(X2, X0), vi_sub(Y1, Y0), &cw, &flat);
-                if (single) back = vm_and(fast, cw);
-                const vm facing = vm_andnot(fast, back);
-                if (vm_bits(facing)) {
-                    const vi col0 = sk_centre(vi_min(vi_min(X0, X1), X2), W);
-                    const vi col1 = sk_centre(vi_max(vi_max(X0, X1), X2), W);
-                    const vi row0 = sk_centre(vi_min(vi_min(Y0, Y1), Y2), H);
-                    const vi row1 = sk_centre(vi_max(vi_max(Y0, Y1), Y2), H);
-                    const vi cols = vi_sub(col1, col0), rows = vi_sub(row1, row0), zero = vi_set1(0);
-                    const vm open = vm_andnot(vm_and(facing, vm_and(vi_gt(cols, zero), vi_gt(rows, zero))),
-                                              flat);
-                    /* a small box (raster.h) is kept only with a centre inside */
-                    const vm small = vm_andnot(open, vi_gt(vi_mul(cols, rows), vi_set1(RASTER_SMALL)));
-                    const vm miss = vm_bits(small) ? sk_small_misses(X0, Y0, X1, Y1, X2, Y2, col0, row0,
-                                                                    cols, rows, cw, small)
-                                                   : vm_none();
-                    keep = vm_andnot(open, miss);
-                    empty = vm_andnot(facing, keep);
-                    if (vm_bits(keep)) {
-                        vi_store(lane_box[0], row0), vi_store(lane_box[1], row1);
-                        vi_store(lane_box[2], col0), vi_store(lane_box[3], col1);
-                        vi_store(lane_rot, sk_rotation(X0, Y0, X1, Y1, X2, Y2, cw));
-                        cw_bits = vm_bits(cw);
-                    }
-                }
-            }
-
-            /* the survivors and the clipped, in order */
-            const unsigned keep_bits = vm_bits(keep);
-            for (unsigned todo = keep_bits | vm_bits(clip); todo; todo &= todo - 1) {
-                unsigned j = sk_ctz(todo);
-                setup_item *it = &items[nitems++];
-                it->t = t + j;
-                it->clip = !(keep_bits >> j & 1u);
-                if (!it->clip) {
-                    it->back = cw_bits >> j & 1u;
-                    it->rot = (uint8_t)lane_rot[j];
-                    for (int k = 0; k < 4; k++) it->box[k] = lane_box[k][j];
-                }
-            }
-            unsigned *c = culled[(t - block) / VI_LANES];
-            c[0] = vm_bits(nonfinite), c[1] = vm_bits(outside), c[2] = vm_bits(back), c[3] = vm_bits(empty);
-            block_counts.nonfinite = vi_count(block_counts.nonfinite, nonfinite);
-            block_counts.outside = vi_count(block_counts.outside, outside);
-            block_counts.back = vi_count(block_counts.back, back);
-            block_counts.empty = vi_count(block_counts.empty, empty);
-        }
+        int nitems;
+        if (sk_codes_clear(&m->indices[3 * (size_t)block], 3 * (size_t)(block_end - block), xv))
+            sk_cull_block(m, xv, block, block_end, single, W, H, true, items, &nitems, culled,
+                          &block_counts);
+        else
+            sk_cull_block(m, xv, block, block_end, single, W, H, false, items, &nitems, culled,
+                          &block_counts);
 
         int stop;
         illum_result r = setup_items(ctx, m, xm, xv, items, nitems, &stop);
