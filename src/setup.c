@@ -375,7 +375,7 @@ static const uint8_t record_order[2][3][3] = {{{0, 1, 2}, {1, 2, 0}, {2, 0, 1}},
 illum_result setup_items(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
                          const xform_verts *xv, const setup_item *items, int n, int *stop) {
     const illum_material *mat = &ctx->materials[m->material];
-    enum { AHEAD = 16 };
+    enum { AHEAD = 8 };
     source s[AHEAD];
     svert v[AHEAD][3];
     for (int first = 0; first < n; first += AHEAD) {

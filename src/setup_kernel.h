@@ -61,13 +61,6 @@
 _Static_assert(VI_LANES <= 16, "lane bits in an unsigned");
 _Static_assert((int64_t)GUARD_PIXELS * FIXED_ONE <= (1 << 23), "vi_cross's operands below 2^24");
 
-/* The lanes of m, one a bit (the rare partial count of a step). */
-static inline unsigned sk_popcount(unsigned m) {
-    unsigned n = 0;
-    for (; m; m &= m - 1) n++;
-    return n;
-}
-
 static inline unsigned sk_ctz(unsigned m) {
 #if defined(__GNUC__) || defined(__clang__)
     return (unsigned)__builtin_ctz(m);
@@ -201,7 +194,7 @@ static inline bool sk_codes_clear(const uint32_t *p, size_t n, const xform_verts
 }
 
 /* Triangles a block: culled first, then their records written. */
-#define SK_BLOCK 256
+#define SK_BLOCK 128
 _Static_assert(SK_BLOCK % VI_LANES == 0, "whole steps a block");
 
 #if defined(__GNUC__) || defined(__clang__)
@@ -211,14 +204,13 @@ _Static_assert(SK_BLOCK % VI_LANES == 0, "whole steps a block");
 #endif
 
 /* The cull of triangles [block, block_end): what is kept into items (its
- * count into *nitems), each step's culled lanes into culled, their counts
- * into counts. clear: every vertex the block uses has the outcode 0 — a
- * constant in each of the two copies the caller makes, so that the copy
- * for clear blocks gathers no outcodes and carries no masks of them. */
+ * count into *nitems), what is not counted into counts. clear: every
+ * vertex the block uses has the outcode 0 — a constant in each of the two
+ * copies the caller makes, so that the copy for clear blocks gathers no
+ * outcodes and carries no masks of them. */
 SK_INLINE void sk_cull_block(const scene_mesh *m, const xform_verts *xv, uint32_t block,
                              uint32_t block_end, bool single, int W, int H, bool clear,
-                             setup_item *items, int *nitems_out, unsigned culled[][4],
-                             sk_counts *counts) {
+                             setup_item *items, int *nitems_out, sk_counts *counts) {
     int nitems = 0;
     for (uint32_t t = block; t < block_end; t += VI_LANES) {
         const uint32_t n = block_end - t < VI_LANES ? block_end - t : VI_LANES;
@@ -292,8 +284,6 @@ SK_INLINE void sk_cull_block(const scene_mesh *m, const xform_verts *xv, uint32_
                 for (int k = 0; k < 4; k++) it->box[k] = lane_box[k][j];
             }
         }
-        unsigned *c = culled[(t - block) / VI_LANES];
-        c[0] = vm_bits(nonfinite), c[1] = vm_bits(outside), c[2] = vm_bits(back), c[3] = vm_bits(empty);
         counts->nonfinite = vi_count(counts->nonfinite, nonfinite);
         counts->outside = vi_count(counts->outside, outside);
         counts->back = vi_count(counts->back, back);
@@ -308,30 +298,26 @@ illum_result SK_NAME(setup_triangles_)(setup_ctx *ctx, const scene_mesh *m, cons
     const int W = ctx->view->width, H = ctx->view->height;
     sk_counts counts = {vi_set1(0), vi_set1(0), vi_set1(0), vi_set1(0)};
     setup_item items[SK_BLOCK];
-    unsigned culled[SK_BLOCK / VI_LANES][4]; /* a step's lanes: non-finite, outside, back, empty */
     for (uint32_t block = first; block < end; block += SK_BLOCK) {
         const uint32_t block_end = end - block > SK_BLOCK ? block + SK_BLOCK : end;
         sk_counts block_counts = {vi_set1(0), vi_set1(0), vi_set1(0), vi_set1(0)};
         int nitems;
         if (sk_codes_clear(&m->indices[3 * (size_t)block], 3 * (size_t)(block_end - block), xv))
-            sk_cull_block(m, xv, block, block_end, single, W, H, true, items, &nitems, culled,
-                          &block_counts);
+            sk_cull_block(m, xv, block, block_end, single, W, H, true, items, &nitems, &block_counts);
         else
-            sk_cull_block(m, xv, block, block_end, single, W, H, false, items, &nitems, culled,
-                          &block_counts);
+            sk_cull_block(m, xv, block, block_end, single, W, H, false, items, &nitems, &block_counts);
 
         int stop;
         illum_result r = setup_items(ctx, m, xm, xv, items, nitems, &stop);
-        if (r != ILLUM_OK) { /* the counts of the triangles before the one that did not fit */
-            uint64_t *s[4] = {&ctx->stats.nonfinite, &ctx->stats.outside, &ctx->stats.back,
-                              &ctx->stats.empty};
+        if (r != ILLUM_OK) {
+            /* the counts of the triangles before the one that did not fit:
+             * those of the block's cull again, up to it (the items are
+             * done with) */
             const uint32_t t_stop = items[stop].t;
-            for (uint32_t t = block; t < t_stop; t += VI_LANES) {
-                unsigned lanes = t_stop - t >= VI_LANES ? (1u << VI_LANES) - 1u : (1u << (t_stop - t)) - 1u;
-                for (int k = 0; k < 4; k++)
-                    *s[k] += sk_popcount(culled[(t - block) / VI_LANES][k] & lanes);
-            }
+            sk_counts before = {vi_set1(0), vi_set1(0), vi_set1(0), vi_set1(0)};
+            sk_cull_block(m, xv, block, t_stop, single, W, H, false, items, &nitems, &before);
             sk_add_counts(&ctx->stats, &counts);
+            sk_add_counts(&ctx->stats, &before);
             return r;
         }
         counts.nonfinite = vi_add(counts.nonfinite, block_counts.nonfinite);
