@@ -450,13 +450,31 @@ illum_result setup_triangles(setup_ctx *ctx, const scene_mesh *m, const xform_me
     return batch_for(ctx->isa)(ctx, m, xm, xv, first, end);
 }
 
+/* The band of a row n without a division (two a record, which took half
+ * of setup_bin's time): ⌊n / d⌋ = ⌊n · M / 2⁴⁰⌋ for M = ⌈2⁴⁰ / d⌉. With
+ * M · d = 2⁴⁰ + e, 0 ≤ e < d, n · M / 2⁴⁰ exceeds n / d by n · e / (d · 2⁴⁰),
+ * less than the 1 / d that would carry it past the next integer while
+ * n · d < 2⁴⁰ — rows and bands are below MAX_SIZE (2¹⁴) here. */
+typedef struct band_div {
+    uint64_t m;
+} band_div;
+
+static band_div band_div_of(int band_rows) {
+    return (band_div){((UINT64_C(1) << 40) + (uint64_t)band_rows - 1) / (uint64_t)band_rows};
+}
+
+static int band_of(band_div d, int32_t row) {
+    return (int)(((uint64_t)row * d.m) >> 40);
+}
+
 bool setup_bin(const tri_arena *a, size_t first, size_t end, int band_rows, int nbands,
                uint32_t *offs, tri_bins *bins) {
+    const band_div d = band_div_of(band_rows);
     for (int b = 0; b <= nbands; b++) offs[b] = 0;
     size_t total = 0;
     for (size_t i = first; i < end; i++) {
         const tri *t = &a->tris[i];
-        int b0 = t->row0 / band_rows, b1 = (t->row1 - 1) / band_rows;
+        int b0 = band_of(d, t->row0), b1 = band_of(d, t->row1 - 1);
         for (int b = b0; b <= b1; b++) offs[b + 1]++;
         total += (size_t)(b1 - b0 + 1);
     }
@@ -467,7 +485,7 @@ bool setup_bin(const tri_arena *a, size_t first, size_t end, int band_rows, int 
     /* fill: a cursor per band, kept in the band's own start slot */
     for (size_t i = first; i < end; i++) {
         const tri *t = &a->tris[i];
-        int b0 = t->row0 / band_rows, b1 = (t->row1 - 1) / band_rows;
+        int b0 = band_of(d, t->row0), b1 = band_of(d, t->row1 - 1);
         for (int b = b0; b <= b1; b++) bins->index[offs[b]++] = (uint32_t)i;
     }
     /* the cursors now sit at each band's end: shift back */

@@ -17,7 +17,8 @@
  *     ±GUARD_PIXELS;
  *   - the depth plane: reversed-Z d at the vertices (1 at near, 0 at far or
  *     at infinity), affine in the image;
- *   - setup_bin: each record once per band it touches, in order;
+ *   - setup_bin: each record once per band it touches, in order, for band
+ *     heights of every kind up to the largest image;
  *   - the batched front end (setup_kernel.h) on every ISA this CPU runs
  *     (the others named and skipped): meshes of thousands of hostile
  *     triangles (sub-pixel, slivers, zero area, one-pixel boxes and pixel
@@ -829,6 +830,30 @@ static void bins_per_band(void **state) {
             assert_int_equal(bins.count, at);
             for (int k = 0; k < 5; k++) assert_int_equal(index[k], 1000u + (uint32_t)k);
         }
+    }
+    /* A record on every row of the largest image: row r in band
+     * r / rows exactly, for band heights of every kind. */
+    {
+        enum { ROWS = 16384 };
+        tri_arena big = {.tris = calloc(ROWS, sizeof(tri)), .count = ROWS, .cap = ROWS};
+        uint32_t *bindex = malloc(ROWS * sizeof *bindex), *boffs = malloc((ROWS + 1) * sizeof *boffs);
+        assert_true(big.tris && bindex && boffs);
+        for (int r = 0; r < ROWS; r++) big.tris[r].row0 = r, big.tris[r].row1 = r + 1;
+        const int heights[] = {1, 3, 7, 10, 13, 100, 127, 1000, 4097, 16383, 16384};
+        for (size_t hi = 0; hi < sizeof heights / sizeof *heights; hi++) {
+            int rows = heights[hi], nb = (ROWS + rows - 1) / rows;
+            tri_bins bins = {.index = bindex, .cap = ROWS};
+            assert_true(setup_bin(&big, 0, ROWS, rows, nb, boffs, &bins));
+            for (int b = 0; b < nb; b++) {
+                uint32_t lo = (uint32_t)(b * rows), hi_ = (uint32_t)(b + 1) * (uint32_t)rows;
+                if (hi_ > ROWS) hi_ = ROWS;
+                if (boffs[b] != lo || boffs[b + 1] != hi_)
+                    fail_msg("rows %d band %d: [%u, %u), want [%u, %u)", rows, b, boffs[b], boffs[b + 1],
+                             lo, hi_);
+                for (uint32_t k = lo; k < hi_; k++) assert_int_equal(bindex[k], k);
+            }
+        }
+        free(big.tris), free(bindex), free(boffs);
     }
     /* And records from setup itself: the band of each row. */
     float pos[] = {-30, 30, -5, -30, -30, -5, 30, 30, -5, 30, -30, -5, -10, 20, -5, -10, 15, -5, 10, 20, -5};
