@@ -375,7 +375,7 @@ static const uint8_t record_order[2][3][3] = {{{0, 1, 2}, {1, 2, 0}, {2, 0, 1}},
 illum_result setup_items(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
                          const xform_verts *xv, const setup_item *items, int n, int *stop) {
     const illum_material *mat = &ctx->materials[m->material];
-    enum { AHEAD = 16 };
+    enum { AHEAD = 8 };
     source s[AHEAD];
     svert v[AHEAD][3];
     for (int first = 0; first < n; first += AHEAD) {
@@ -423,9 +423,7 @@ illum_result setup_items(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *
 typedef illum_result (*batch_fn)(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
                                  const xform_verts *xv, uint32_t first, uint32_t end);
 
-static batch_fn batch_for(illum_isa isa, const xform_verts *xv) {
-    /* x86 gathers take signed 32-bit indices */
-    if (xv->cap > (size_t)INT32_MAX) return setup_triangles_scalar;
+static batch_fn batch_for(illum_isa isa) {
     if (isa == ILLUM_ISA_DEFAULT) isa = light_isa_detect();
     else if (!light_isa_supported(isa)) isa = ILLUM_ISA_SCALAR;
     switch (isa) {
@@ -449,16 +447,34 @@ static batch_fn batch_for(illum_isa isa, const xform_verts *xv) {
 illum_result setup_triangles(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
                              const xform_verts *xv, uint32_t first, uint32_t end) {
     if (first >= end) return ILLUM_OK;
-    return batch_for(ctx->isa, xv)(ctx, m, xm, xv, first, end);
+    return batch_for(ctx->isa)(ctx, m, xm, xv, first, end);
+}
+
+/* The band of a row n without a division (two a record, which took half
+ * of setup_bin's time): ⌊n / d⌋ = ⌊n · M / 2⁴⁰⌋ for M = ⌈2⁴⁰ / d⌉. With
+ * M · d = 2⁴⁰ + e, 0 ≤ e < d, n · M / 2⁴⁰ exceeds n / d by n · e / (d · 2⁴⁰),
+ * less than the 1 / d that would carry it past the next integer while
+ * n · d < 2⁴⁰ — rows and bands are below MAX_SIZE (2¹⁴) here. */
+typedef struct band_div {
+    uint64_t m;
+} band_div;
+
+static band_div band_div_of(int band_rows) {
+    return (band_div){((UINT64_C(1) << 40) + (uint64_t)band_rows - 1) / (uint64_t)band_rows};
+}
+
+static int band_of(band_div d, int32_t row) {
+    return (int)(((uint64_t)row * d.m) >> 40);
 }
 
 bool setup_bin(const tri_arena *a, size_t first, size_t end, int band_rows, int nbands,
                uint32_t *offs, tri_bins *bins) {
+    const band_div d = band_div_of(band_rows);
     for (int b = 0; b <= nbands; b++) offs[b] = 0;
     size_t total = 0;
     for (size_t i = first; i < end; i++) {
         const tri *t = &a->tris[i];
-        int b0 = t->row0 / band_rows, b1 = (t->row1 - 1) / band_rows;
+        int b0 = band_of(d, t->row0), b1 = band_of(d, t->row1 - 1);
         for (int b = b0; b <= b1; b++) offs[b + 1]++;
         total += (size_t)(b1 - b0 + 1);
     }
@@ -469,7 +485,7 @@ bool setup_bin(const tri_arena *a, size_t first, size_t end, int band_rows, int 
     /* fill: a cursor per band, kept in the band's own start slot */
     for (size_t i = first; i < end; i++) {
         const tri *t = &a->tris[i];
-        int b0 = t->row0 / band_rows, b1 = (t->row1 - 1) / band_rows;
+        int b0 = band_of(d, t->row0), b1 = band_of(d, t->row1 - 1);
         for (int b = b0; b <= b1; b++) bins->index[offs[b]++] = (uint32_t)i;
     }
     /* the cursors now sit at each band's end: shift back */
