@@ -406,9 +406,11 @@ bench: all
 bench-quick: all
 	python3 bench/throughput.py report --quick
 
-# ms = a · triangles + b · covered pixels + c over the last report's rows: build/bench/fit.md.
+# ms = a · triangles + b · covered pixels + c over the rows of the last
+# make bench (FIT_SOURCE=peer: of make bench-peer): build/bench/fit.md.
+FIT_SOURCE ?= report
 bench-fit:
-	python3 bench/throughput.py fit
+	python3 bench/throughput.py fit --source $(FIT_SOURCE)
 
 # illum and the llvmpipe peer in turn (A B, 3 pairs a row): build/bench/peer.{jsonl,md}.
 PEER_PACKAGES = libegl-dev libgl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri libstb-dev util-linux

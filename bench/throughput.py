@@ -6,9 +6,10 @@ llvmpipe peer. Standard library only.
                                          mode x specular model x 1 and 2 threads
   bench/throughput.py peer [--quick]     illum and glpeer in turn, A B A B, the
                                          median of the pairs' ratios per row
-  bench/throughput.py fit                a, b, c of ms = a·triangles + b·covered
+  bench/throughput.py fit [--source peer] a, b, c of ms = a·triangles + b·covered
                                          pixels + c, least squares over the
-                                         report's rows (per mode and threads)
+                                         rows of the report (or of bench-peer),
+                                         per mode and threads
 
 Besides the BENCH.md scenes, both take an empty scene (the fixed cost of a
 frame) and the real models of ../shared/scenes/ext (ILLUM_EXT_SCENES to
@@ -266,11 +267,14 @@ def solve3(m, v):
 def fit(args):
     """ms ≈ a · triangles + b · covered pixels + c, per mode and thread count,
     over the rows of the last report (Phong specular)."""
-    path = os.path.join(OUT, "throughput.jsonl")
+    name = "peer" if args.source == "peer" else "throughput"
+    path = os.path.join(OUT, name + ".jsonl")
     if not os.path.exists(path):
-        log("%s is missing: run make bench first" % path)
+        log("%s is missing: run make %s first" % (path, "bench-peer" if name == "peer" else "bench"))
         return 1
     rows = [json.loads(l) for l in open(path) if l.strip()]
+    if name == "peer":  # illum's own runs of each row, their median
+        rows = [dict(r["illum"][0], median_ms=r["illum_ms"], scene=r["scene"]) for r in rows]
     lines = ["# Frame time against the work (from %s)" % os.path.relpath(path, ROOT), "",
              "ms = a · triangles + b · covered pixels + c, least squares over every scene of the report "
              "(Phong specular); a in ns a triangle, b in ns a covered pixel, c in ms.", "",
@@ -300,6 +304,8 @@ def main():
     ap.add_argument("--quick", action="store_true", help="fewer scenes and frames")
     ap.add_argument("--size", default="1920x1080")
     ap.add_argument("--repeats", type=int, default=3, help="A B pairs per row (peer)")
+    ap.add_argument("--source", choices=["report", "peer"], default="report",
+                    help="fit: the rows of make bench (report) or of make bench-peer (peer)")
     args = ap.parse_args()
     if not os.path.exists(ILLUM):
         log("build/illum is missing: run make first")

@@ -109,8 +109,14 @@ static void begin(illum_renderer *r, const illum_scene *scene) {
  * they need, and each worker's light queue. */
 static void view_and_lights(illum_renderer *r) {
     const illum_renderer_desc *d = &r->desc;
+    const illum_scene *s = r->scene;
+    if (!s->has_camera && (r->bounds_id != s->id || r->bounds_version != s->version)) {
+        /* the default camera's bounds walk every drawn vertex: once a scene state */
+        scene_bounds(s, r->bounds_centre, &r->bounds_radius);
+        r->bounds_id = s->id, r->bounds_version = s->version;
+    }
     illum_camera cam;
-    scene_camera(r->scene, (double)d->width / d->height, &cam);
+    scene_camera_at(s, (double)d->width / d->height, r->bounds_centre, r->bounds_radius, &cam);
     xform_view_init(&cam, r->w, r->h, &r->view);
     light_env_build(r->scene, r->view.view, d->specular == ILLUM_SPECULAR_BLINN, r->view.ortho,
                     r->lights, r->lights_d, &r->env);

@@ -107,6 +107,9 @@ struct illum_renderer {
     illum_stats stats;
     uint32_t *ids;       /* render_keep_ids: record ids before resolve */
     size_t flush_records, job_chunks; /* FLUSH/JOB sizes, smaller in tests */
+    /* the bounding sphere of scene bounds_id in state bounds_version (0: none) */
+    unsigned bounds_id, bounds_version;
+    double bounds_centre[3], bounds_radius;
     /* the frame in flight */
     const illum_scene *scene;
     xform_view view;

@@ -11,6 +11,7 @@
 #include <cglm/cglm.h>
 #include <inttypes.h>
 #include <math.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -21,6 +22,8 @@ illum_result illum_scene_create(const illum_scene_desc *desc, illum_scene **out)
     if (!s) return ILLUM_OUT_OF_MEMORY;
     if (desc) s->logger = desc->logger;
     for (int c = 0; c < 3; c++) s->ambient[c] = 0.05f;
+    static atomic_uint next_id = 1;
+    s->id = atomic_fetch_add(&next_id, 1);
     *out = s;
     return ILLUM_OK;
 }
@@ -150,6 +153,7 @@ illum_result illum_scene_add_mesh(illum_scene *s, const illum_mesh *m) {
     if (all_zero(m->transform, 16)) identity(mesh.transform);
     else memcpy(mesh.transform, m->transform, sizeof mesh.transform);
     s->meshes[s->mesh_count++] = mesh;
+    s->version++;
     return ILLUM_OK;
 }
 
@@ -293,13 +297,18 @@ void scene_bounds(const illum_scene *s, double centre[3], double *radius) {
 }
 
 void scene_camera(const illum_scene *s, double aspect, illum_camera *cam) {
+    double centre[3] = {0, 0, 0}, rho = 1.0;
+    if (!s->has_camera) scene_bounds(s, centre, &rho);
+    scene_camera_at(s, aspect, centre, rho, cam);
+}
+
+void scene_camera_at(const illum_scene *s, double aspect, const double centre[3], double rho,
+                     illum_camera *cam) {
     if (s->has_camera) {
         *cam = s->camera;
         return;
     }
     /* SHADING.md §5: 45° vertical, world axes, aimed at the bounding sphere. */
-    double centre[3], rho;
-    scene_bounds(s, centre, &rho);
     double fov_y = 45.0 * ILLUM_PI / 180.0;
     /* δ = 1.1 ρ / sin(min(fov_y, fov_x) / 2), fov_x = 2 atan(tan(fov_y / 2) ·
      * aspect); sin(atan u) = u / √(1 + u²) and both are monotonic, so with

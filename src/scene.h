@@ -37,6 +37,9 @@ struct illum_scene {
     bool has_camera;
     illum_camera camera;
     float ambient[3];
+    /* Which scene and which state of its meshes: a renderer keeps the
+     * bounds (scene_bounds walks every drawn vertex) until either changes. */
+    unsigned id, version;
 };
 
 /* Does any mesh carry vertex colours? */
@@ -46,6 +49,11 @@ bool scene_has_colors(const illum_scene *scene);
  * centre of the bounding box, radius the largest distance to a vertex;
  * the origin and radius 1 when nothing is drawn or the radius is 0. */
 void scene_bounds(const illum_scene *scene, double centre[3], double *radius);
+
+/* The camera of a frame of the given aspect (SHADING.md §5: the scene's,
+ * or the default one aimed at the bounding sphere centre, radius). */
+void scene_camera_at(const illum_scene *scene, double aspect, const double centre[3], double radius,
+                     illum_camera *camera);
 
 /* The camera a frame uses: the scene's, or the default of SHADING.md §5
  * for an image of the given aspect (width / height). */

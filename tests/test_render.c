@@ -883,11 +883,12 @@ static void big_mesh_batches_are_one_mesh(void **state) {
         }
         v += 9;
     }
+    const size_t used = k; /* the spheres' index counts are 12 S (S − 1), below si */
     illum_scene *many = support_sphere_scene(2, &MAT, NULL, 6.0, 0), *one = support_sphere_scene(2, &MAT, NULL, 6.0, 0);
     /* the helper's own small sphere is drawn first in both */
     for (int m = 0; m < SPHERES + FANS; m++) {
         const uint32_t vend = m + 1 < SPHERES + FANS ? mesh_v[m + 1] : (uint32_t)nv;
-        const uint32_t iend = m + 1 < SPHERES + FANS ? mesh_i[m + 1] : (uint32_t)ni;
+        const uint32_t iend = m + 1 < SPHERES + FANS ? mesh_i[m + 1] : (uint32_t)used;
         uint32_t *local = malloc((iend - mesh_i[m]) * sizeof(uint32_t));
         memcpy(local, idx + mesh_i[m], (iend - mesh_i[m]) * sizeof(uint32_t));
         illum_mesh mesh = {.positions = pos + 3 * mesh_v[m], .normals = nrm + 3 * mesh_v[m],
@@ -898,11 +899,11 @@ static void big_mesh_batches_are_one_mesh(void **state) {
     }
     /* one mesh: the indices offset to the concatenated vertices */
     for (int m = 0; m < SPHERES + FANS; m++) {
-        const uint32_t iend = m + 1 < SPHERES + FANS ? mesh_i[m + 1] : (uint32_t)ni;
+        const uint32_t iend = m + 1 < SPHERES + FANS ? mesh_i[m + 1] : (uint32_t)used;
         for (uint32_t i = mesh_i[m]; i < iend; i++) idx[i] += mesh_v[m];
     }
     illum_mesh all = {.positions = pos, .normals = nrm, .indices = idx, .vertex_count = (uint32_t)nv,
-                      .index_count = (uint32_t)ni};
+                      .index_count = (uint32_t)used};
     assert_int_equal(illum_scene_add_mesh(one, &all), ILLUM_OK);
     for (int mode = ILLUM_SHADING_FLAT; mode <= ILLUM_SHADING_PHONG; mode++)
         for (int threads = 1; threads <= 2; threads++)
@@ -931,6 +932,42 @@ static void big_mesh_batches_are_one_mesh(void **state) {
     free(pos), free(nrm), free(idx);
 }
 
+/* The default camera (SHADING.md §5) follows the scene's bounds, which a
+ * renderer keeps between frames: a mesh added between two frames moves the
+ * camera as a fresh renderer's, and another scene's bounds are not kept. */
+static void default_camera_follows_the_scene(void **state) {
+    (void)state;
+    illum_scene *a = support_sphere_scene(8, &MAT, NULL, 6.0, 0), *b = support_sphere_scene(8, &MAT, NULL, 6.0, 0);
+    illum_scene_clear_camera(a);
+    illum_scene_clear_camera(b);
+    const float far[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 6, 1, -2, 1};
+    illum_scene *moved = support_sphere_scene(8, &MAT, far, 6.0, 0);
+    illum_renderer_desc d = {.width = 64, .height = 48, .threads = 1};
+    illum_renderer *r;
+    assert_int_equal(illum_renderer_create(&d, &r), ILLUM_OK);
+    for (int step = 0; step < 3; step++) {
+        const illum_scene *s = step == 2 ? b : a;
+        if (step == 1) { /* a second mesh, far off: the bounds grow */
+            const scene_mesh *m = &moved->meshes[0];
+            illum_mesh mesh = {.positions = m->positions, .normals = m->normals, .indices = m->indices,
+                               .vertex_count = m->vertex_count, .index_count = 3 * m->triangle_count};
+            memcpy(mesh.transform, far, sizeof far);
+            assert_int_equal(illum_scene_add_mesh(a, &mesh), ILLUM_OK);
+        }
+        assert_int_equal(illum_render(r, s), ILLUM_OK);
+        illum_renderer *fresh = support_render(s, &d);
+        illum_image x, y;
+        illum_renderer_image(r, &x);
+        illum_renderer_image(fresh, &y);
+        assert_memory_equal(x.rgba, y.rgba, sizeof(float) * 4 * 64 * 48);
+        illum_renderer_destroy(fresh);
+    }
+    illum_renderer_destroy(r);
+    illum_scene_destroy(a);
+    illum_scene_destroy(b);
+    illum_scene_destroy(moved);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(edge_cases),
@@ -948,6 +985,7 @@ int main(void) {
         cmocka_unit_test(empty_bands_across_frames),
         cmocka_unit_test(thread_times_add_up),
         cmocka_unit_test(big_mesh_batches_are_one_mesh),
+        cmocka_unit_test(default_camera_follows_the_scene),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
