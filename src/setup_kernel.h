@@ -164,14 +164,16 @@ static inline vi sk_rotation(vi X0, vi Y0, vi X1, vi Y1, vi X2, vi Y2, vm rev) {
  * inside every plane and the guard band)? Asked of the span [lo, hi] of
  * the indices when it is short (a mesh's neighbours are numbered near each
  * other), so that a block of such triangles gathers no outcodes; false
- * when the span is long, or a vertex in it has a bit. */
+ * when the span is long, or a vertex in it has a bit. The scan is the
+ * first to read the block's indices: it fetches the ahead indices after
+ * them (the next block's), a line at a time. */
 #define SK_SPAN_MAX 4096
-static inline bool sk_codes_clear(const uint32_t *p, size_t n, const xform_verts *xv) {
+static inline bool sk_codes_clear(const uint32_t *p, size_t n, size_t ahead, const xform_verts *xv) {
     vi lo = vi_set1(INT32_MAX), hi = vi_set1(-1);
     size_t i = 0;
     for (; i + VI_LANES <= n; i += VI_LANES) {
 #if defined(__GNUC__) || defined(__clang__)
-        __builtin_prefetch(p + i + n); /* the next block's */
+        if (i % 16 == 0 && i < ahead) __builtin_prefetch(p + n + i);
 #endif
         const vi v = vi_loadu((const int32_t *)p + i); /* an index ≥ 2³¹ makes lo < 0: false */
         lo = vi_min(lo, v), hi = vi_max(hi, v);
@@ -180,7 +182,10 @@ static inline bool sk_codes_clear(const uint32_t *p, size_t n, const xform_verts
     vi_store(l, lo), vi_store(h, hi);
     int64_t a = INT32_MAX, b = -1;
     for (int k = 0; k < VI_LANES; k++) a = l[k] < a ? l[k] : a, b = h[k] > b ? h[k] : b;
-    for (; i < n; i++) a = (int32_t)p[i] < a ? (int32_t)p[i] : a, b = (int32_t)p[i] > b ? (int32_t)p[i] : b;
+    for (; i < n; i++) {
+        const int32_t v = (int32_t)p[i];
+        a = v < a ? v : a, b = v > b ? v : b;
+    }
     if (a < 0 || b - a >= SK_SPAN_MAX) return false;
     const uint8_t *c = xv->code + a, *c_end = xv->code + b + 1;
     uint64_t any = 0;
@@ -302,7 +307,8 @@ illum_result SK_NAME(setup_triangles_)(setup_ctx *ctx, const scene_mesh *m, cons
         const uint32_t block_end = end - block > SK_BLOCK ? block + SK_BLOCK : end;
         sk_counts block_counts = {vi_set1(0), vi_set1(0), vi_set1(0), vi_set1(0)};
         int nitems;
-        if (sk_codes_clear(&m->indices[3 * (size_t)block], 3 * (size_t)(block_end - block), xv))
+        const size_t ahead = 3 * (size_t)(end - block_end < SK_BLOCK ? end - block_end : SK_BLOCK);
+        if (sk_codes_clear(&m->indices[3 * (size_t)block], 3 * (size_t)(block_end - block), ahead, xv))
             sk_cull_block(m, xv, block, block_end, single, W, H, true, items, &nitems, &block_counts);
         else
             sk_cull_block(m, xv, block, block_end, single, W, H, false, items, &nitems, &block_counts);
