@@ -47,7 +47,8 @@ static inline unsigned vm_bits(vm m) { return (unsigned)_mm256_movemask_ps(_mm25
 static inline vi vi_count(vi acc, vm m) { return _mm256_sub_epi32(acc, m); } /* m: −1 */
 
 /* Element by element: on Zen 3 eight loads and inserts take less time
- * than vpgatherdd (spheres-256, 7.6 against 9.6 ns a triangle). */
+ * than vpgatherdd (setup_triangles alone on spheres-256, one core: 7.6
+ * against 9.6 ns a triangle). */
 #define GATHER_LANES(base, p) (base)[(p)[0]], (base)[(p)[3]], (base)[(p)[6]], (base)[(p)[9]], \
     (base)[(p)[12]], (base)[(p)[15]], (base)[(p)[18]], (base)[(p)[21]]
 static inline vi vi_gather(const int32_t *base, const uint32_t *p) {
