@@ -267,14 +267,13 @@ static void downsample(const illum_renderer *r, int y0, int y1, const float *sam
  * of an SSAA image has the bits a drawn band's background has. */
 void render_background(const illum_renderer *r, float *rgba, float *z, size_t n) {
     const float *bg = r->desc.background, inv = 1.0f / (float)(r->n * r->n);
-    float px[4];
-    for (int c = 0; c < 4; c++) {
+    float px[3]; /* A: the mean of zeros, 0 */
+    for (int c = 0; c < 3; c++) {
         float sum = 0.0f;
-        for (int k = 0; k < r->n * r->n; k++) sum += c < 3 ? bg[c] : 0.0f;
+        for (int k = 0; k < r->n * r->n; k++) sum += bg[c];
         px[c] = r->n > 1 ? sum * inv : sum;
     }
-    for (size_t i = 0; i < n; i++) memcpy(rgba + 4 * i, px, sizeof px);
-    for (size_t i = 0; z && i < n; i++) z[i] = INFINITY;
+    shade_background(px, rgba, z, n);
 }
 
 /* The end of band b in the last flush: the background where nothing is
