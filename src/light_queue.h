@@ -51,7 +51,8 @@ void light_queue_push(light_queue *q, const float n[3], const float p[3],
  * lane's normal and position into q->batch (and, when tinted, multiplies
  * the lane's k_a and k_d by its vertex colour, as light_queue_push does),
  * then light_queue_commit(q, k) queues them. The same lanes, bit for bit,
- * as k calls of light_queue_push. */
+ * as k calls of light_queue_push. Destinations that are not a stride apart
+ * the caller sets itself, in q->dst[i0 … i0 + k). */
 int light_queue_lanes(light_queue *q, const illum_material *m, bool tinted, int n, float *dst,
                       size_t stride, int *k);
 void light_queue_commit(light_queue *q, int k);

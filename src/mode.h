@@ -10,7 +10,7 @@
  *   row        attributes            vertex-colour  lighting runs
  *                                    planes
  *   flat       attr_flat             0              FACE: setup, once a record
- *   Gouraud    attr_gouraud          2              VERTEX: after transform
+ *   Gouraud    attr_gouraud          2              VERTEX: setup, once a vertex a record uses
  *   Phong      attr_phong (+ tints)  0              PIXEL: resolve, once a visible pixel
  *   reference  the mode's            the mode's     the mode's; Phong in double
  */
@@ -30,7 +30,7 @@ struct xform_verts;
 /* Where the lighting kernel runs. */
 typedef enum mode_light {
     MODE_LIGHT_FACE,    /* once a record, in setup (flat) */
-    MODE_LIGHT_VERTEX,  /* once a vertex after transform; face-lit vertices in setup (Gouraud) */
+    MODE_LIGHT_VERTEX,  /* once a vertex records use, in setup; face-lit ones a record (Gouraud) */
     MODE_LIGHT_PIXEL,   /* once a visible pixel, at resolve, through the light queue (Phong) */
     MODE_LIGHT_RESOLVE, /* once a pixel resolved, in double (reference Phong) */
 } mode_light;

@@ -67,7 +67,7 @@ typedef struct worker {
     setup_stats setup;
     uint64_t fragments, covered, bands_empty;
     uint64_t lit;          /* Phong: pixels (samples) lit, at finish or, reference, at resolve */
-    uint64_t vertices_lit; /* Gouraud: vertices lit after transform and, face-lit, in setup */
+    uint64_t vertices_lit; /* Gouraud: vertices lit in setup (those records use; face-lit ones) */
     uint64_t triangles_lit; /* flat: records lit in setup */
     double t_xform, t_setup, t_raster, t_resolve, t_finish;
     illum_result error;

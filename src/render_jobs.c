@@ -1,9 +1,10 @@
 /*
  * render_jobs — the frame's work on the workers (see render_frame.h):
  *
- *   vertices  a big mesh's vertices, split evenly (Gouraud: lit);
+ *   vertices  a big mesh's vertices, split evenly;
  *   setup     chunks of triangles in draw order → records in each worker's
- *             fixed arena, binned to bands of rows (flat: face lighting);
+ *             fixed arena, binned to bands of rows (flat: face lighting;
+ *             Gouraud: the vertices the records use);
  *   flush     band by band, chunks in draw order → visibility buffer, then
  *             resolve: interpolation and (Phong) lighting of each visible
  *             pixel straight into the colour plane, while the band is in
@@ -24,32 +25,14 @@
 #include <string.h>
 
 
-/* Gouraud: vertices [first, end) with a usable normal lit once (twice for a
- * double-sided material: with the normal flipped for its back faces). */
-static void light_vertices(light_queue *q, xform_verts *v, const illum_material *mat,
-                           const float *colors, uint32_t first, uint32_t end) {
-    for (uint32_t i = first; i < end; i++) {
-        if (!v->normal_ok[i]) continue;
-        float n[3] = {v->nx[i], v->ny[i], v->nz[i]}, p[3] = {v->vx[i], v->vy[i], v->vz[i]};
-        const float *tint = colors ? &colors[3 * i] : NULL;
-        light_queue_push(q, n, p, mat, tint, &v->col[0][3 * i]);
-        if (mat->double_sided) {
-            float nb[3] = {-n[0], -n[1], -n[2]};
-            light_queue_push(q, nb, p, mat, tint, &v->col[1][3 * i]);
-        }
-    }
-    light_queue_flush(q);
-}
-
-/* Transforms (and for Gouraud lights) vertices [first, end) of mesh m. */
-static void vertex_work(illum_renderer *r, worker *wk, const scene_mesh *m, const xform_mesh *xm,
-                        xform_verts *v, uint32_t first, uint32_t end) {
+/* Transforms vertices [first, end) of mesh m; Gouraud lights them in setup,
+ * as records need them (setup.h). */
+static void vertex_work(illum_renderer *r, const scene_mesh *m, const xform_mesh *xm, xform_verts *v,
+                        uint32_t first, uint32_t end) {
     xform_vertices(&r->view, xm, m, first, end, v);
-    if (r->mode->light_at == MODE_LIGHT_VERTEX) {
-        uint64_t before = wk->queue->evaluated;
-        light_vertices(wk->queue, v, &r->scene->materials[m->material], m->colors, first, end);
-        wk->vertices_lit += wk->queue->evaluated - before;
-    }
+    if (r->mode->light_at == MODE_LIGHT_VERTEX) /* plain bytes until setup shares them */
+        for (int k = 0; k < XFORM_COLOUR_PLANES; k++)
+            memset((void *)(v->lit[k] + first), XFORM_UNLIT, end - first);
 }
 
 /* The shared planes from vertex base on: a big mesh's own view of them. */
@@ -58,7 +41,7 @@ static xform_verts planes_from(const xform_verts *v, size_t base) {
     float **f[XFORM_FLOAT_PLANES] = {&s.vx, &s.vy, &s.vz, &s.nx, &s.ny, &s.nz, &s.d, &s.w};
     for (int k = 0; k < XFORM_FLOAT_PLANES; k++) *f[k] += base;
     for (int k = 0; k < XFORM_COLOUR_PLANES; k++)
-        if (s.col[k]) s.col[k] += 3 * base;
+        if (s.col[k]) s.col[k] += 3 * base, s.lit[k] += base;
     s.sx += base, s.sy += base, s.code += base, s.normal_ok += base;
     s.cap -= base;
     return s;
@@ -81,7 +64,7 @@ static void job_vertices(void *arg, int w) {
         if (end > m->vertex_count) end = m->vertex_count;
         if (first >= end) continue;
         xform_verts v = planes_from(&r->shared, b->base);
-        vertex_work(r, wk, m, &b->xm, &v, (uint32_t)first, (uint32_t)end);
+        vertex_work(r, m, &b->xm, &v, (uint32_t)first, (uint32_t)end);
     }
     wk->t_xform += now_ms() - t0;
 }
@@ -96,7 +79,7 @@ static illum_result setup_chunk(illum_renderer *r, int w, chunk *c) {
     double t0 = now_ms();
     if (c->own_vertices) {
         xform_mesh_init(&r->view, m, &own);
-        vertex_work(r, wk, m, &own, &wk->verts, 0, m->vertex_count);
+        vertex_work(r, m, &own, &wk->verts, 0, m->vertex_count);
         xm = &own, v = &wk->verts;
     } else {
         big = planes_from(&r->shared, r->big[c->big].base);
@@ -106,14 +89,15 @@ static illum_result setup_chunk(illum_renderer *r, int w, chunk *c) {
     setup_ctx sc = {.view = &r->view, .mode = r->mode, .tints = r->tints,
                     .materials = r->scene->materials,
                     .queue = wk->queue, .alloc = &r->desc.allocator, .out = &wk->arena,
-                    .isa = r->kernel.isa};
+                    .isa = r->kernel.isa, .light_vertices = r->mode->light_at == MODE_LIGHT_VERTEX,
+                    .worker = w, .shared_vertices = !c->own_vertices};
     c->worker = w;
     c->rec_first = wk->arena.count;
     const uint64_t before = wk->queue->evaluated;
     illum_result res = setup_triangles(&sc, m, xm, v, c->first, c->end);
     light_queue_flush(wk->queue);
-    /* the points setup lit: flat, one a record; Gouraud, the vertices of
-     * the records without vertex normals */
+    /* the points setup lit: flat, one a record; Gouraud, the vertices its
+     * records use (those without vertex normals, a record's own three) */
     uint64_t lit = wk->queue->evaluated - before;
     if (r->mode->light_at == MODE_LIGHT_FACE) wk->triangles_lit += lit;
     else wk->vertices_lit += lit;

@@ -372,9 +372,110 @@ static illum_result clip_triangle_of(setup_ctx *ctx, const scene_mesh *m, const 
 static const uint8_t record_order[2][3][3] = {{{0, 1, 2}, {1, 2, 0}, {2, 0, 1}},
                                               {{0, 2, 1}, {2, 1, 0}, {1, 0, 2}}};
 
+/* ---- Gouraud: the vertices the items use, lit once (setup.h) ---------- */
+
+_Static_assert(XFORM_LIGHTING + ILLUM_MAX_THREADS <= 255, "a claim in a state byte");
+
+/* The sides of its vertices a triangle's records read: its own, or, for a
+ * clipped one (whose pieces' orientation clipping decides), the front and,
+ * double-sided, the back. Bit k: side k. 0: its records light themselves
+ * (a vertex without a usable normal). */
+static unsigned item_sides(const scene_mesh *m, const xform_verts *xv, const illum_material *mat,
+                           const setup_item *it) {
+    const uint32_t *idx = &m->indices[3 * (size_t)it->t];
+    if (!xv->normal_ok[idx[0]] || !xv->normal_ok[idx[1]] || !xv->normal_ok[idx[2]]) return 0;
+    if (!it->clip) return 1u << it->back;
+    return mat->double_sided ? 3u : 1u;
+}
+
+/* Claims vertex i's side if nobody has (into claimed, as side · 2³¹ + i);
+ * true when another worker claimed it first and has yet to mark it lit. A
+ * chunk's own vertices are nobody else's: no lock. */
+static bool claim_vertex(const setup_ctx *ctx, const xform_verts *xv, int side, uint32_t i,
+                         uint32_t *claimed, int *nclaimed) {
+    const uint8_t mine = (uint8_t)(XFORM_LIGHTING + ctx->worker);
+    _Atomic uint8_t *st = &xv->lit[side][i];
+    uint8_t state = atomic_load_explicit(st, memory_order_acquire);
+    if (state != XFORM_UNLIT) return state != XFORM_LIT && state != mine;
+    if (!ctx->shared_vertices) atomic_store_explicit(st, mine, memory_order_relaxed);
+    else if (!atomic_compare_exchange_strong_explicit(st, &state, mine, memory_order_acquire,
+                                                      memory_order_acquire))
+        return state != XFORM_LIT;
+    claimed[(*nclaimed)++] = (uint32_t)side << 31 | i;
+    return false;
+}
+
+/* The claimed vertex sides through the light queue: gathered straight into
+ * the kernel's lanes (the reference path: pushed), each colour to its own
+ * place in col. */
+static void light_claimed(setup_ctx *ctx, const xform_verts *xv, const illum_material *mat,
+                          const float *colors, const uint32_t *claimed, int n) {
+    light_queue *q = ctx->queue;
+    light_batch *b = &q->batch;
+    for (int c = 0; c < n;) {
+        const uint32_t side = claimed[c] >> 31, i = claimed[c] & 0x7fffffffu;
+        const float f = side ? -1.0f : 1.0f;
+        if (q->reference) {
+            float nrm[3] = {f * xv->nx[i], f * xv->ny[i], f * xv->nz[i]}, p[3] = {xv->vx[i], xv->vy[i], xv->vz[i]};
+            light_queue_push(q, nrm, p, mat, colors ? &colors[3 * (size_t)i] : NULL, &xv->col[side][3 * (size_t)i]);
+            c++;
+            continue;
+        }
+        int k;
+        const int i0 = light_queue_lanes(q, mat, colors != NULL, n - c, xv->col[0], 0, &k);
+        for (int j = 0; j < k; j++) {
+            const uint32_t sj = claimed[c + j] >> 31, v = claimed[c + j] & 0x7fffffffu, l = (uint32_t)(i0 + j);
+            const float fj = sj ? -1.0f : 1.0f;
+            b->nx[l] = fj * xv->nx[v], b->ny[l] = fj * xv->ny[v], b->nz[l] = fj * xv->nz[v];
+            b->px[l] = xv->vx[v], b->py[l] = xv->vy[v], b->pz[l] = xv->vz[v];
+            if (colors)
+                for (int ch = 0; ch < 3; ch++) {
+                    b->ka[ch][l] *= colors[3 * (size_t)v + ch];
+                    b->kd[ch][l] *= colors[3 * (size_t)v + ch];
+                }
+            q->dst[l] = &xv->col[sj][3 * (size_t)v];
+        }
+        light_queue_commit(q, k);
+        c += k;
+    }
+}
+
+/* The vertices the items read, lit: claimed, lit, the queue flushed and
+ * they marked lit; then those of other workers awaited. */
+static void light_item_vertices(setup_ctx *ctx, const scene_mesh *m, const xform_verts *xv,
+                                const setup_item *items, int n) {
+    enum { MOST = 6 * SETUP_MAX_ITEMS }; /* three vertices, two sides an item */
+    const illum_material *mat = &ctx->materials[m->material];
+    unsigned char sides[SETUP_MAX_ITEMS];
+    uint32_t claimed[MOST];
+    int nclaimed = 0;
+    bool foreign = false;
+    for (int i = 0; i < n; i++) {
+        sides[i] = (unsigned char)item_sides(m, xv, mat, &items[i]);
+        const uint32_t *idx = &m->indices[3 * (size_t)items[i].t];
+        for (int side = 0; side < 2; side++)
+            for (int k = 0; k < 3 && (sides[i] >> side & 1u); k++)
+                foreign |= claim_vertex(ctx, xv, side, idx[k], claimed, &nclaimed);
+    }
+    light_claimed(ctx, xv, mat, m->colors, claimed, nclaimed);
+    light_queue_flush(ctx->queue);
+    for (int c = 0; c < nclaimed; c++)
+        atomic_store_explicit(&xv->lit[claimed[c] >> 31][claimed[c] & 0x7fffffffu], XFORM_LIT,
+                              memory_order_release);
+    for (int i = 0; foreign && i < n; i++) {
+        const uint32_t *idx = &m->indices[3 * (size_t)items[i].t];
+        for (int side = 0; side < 2; side++)
+            for (int k = 0; k < 3 && (sides[i] >> side & 1u); k++)
+                while (atomic_load_explicit(&xv->lit[side][idx[k]], memory_order_acquire) != XFORM_LIT) {
+                    /* the other worker is between its claim and its flush */
+                }
+    }
+}
+
 illum_result setup_items(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
                          const xform_verts *xv, const setup_item *items, int n, int *stop) {
     const illum_material *mat = &ctx->materials[m->material];
+    if (ctx->light_vertices) light_item_vertices(ctx, m, xv, items, n);
     enum { AHEAD = 8 };
     source s[AHEAD];
     svert v[AHEAD][3];

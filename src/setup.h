@@ -18,8 +18,9 @@
  * Rejection and the cull of the fast path run VI_LANES triangles at a
  * time on the renderer's ISA (setup_kernel.h); what they keep, one record
  * at a time, here.
- * Flat colours and the Gouraud colours of triangles without usable vertex
- * normals are queued to the lighting kernel here.
+ * Flat colours, the Gouraud colours of the vertices records use and those
+ * of triangles without usable vertex normals are queued to the lighting
+ * kernel here.
  */
 #ifndef ILLUM_SETUP_H
 #define ILLUM_SETUP_H
@@ -106,8 +107,22 @@ typedef struct setup_ctx {
     tri_arena *out;
     illum_isa isa;               /* the batched front end's (setup_kernel.h): the lighting
                                     kernel's effective ISA; DEFAULT: the best this CPU runs */
+    bool light_vertices;         /* Gouraud: light the vertices records need (below) */
+    int worker;                  /* … claiming them as this worker */
+    bool shared_vertices;        /* … which other workers' chunks may claim too */
     setup_stats stats;
 } setup_ctx;
+
+/* Gouraud lights a vertex when the first record that needs it is set up,
+ * not after transform: most vertices of a dense mesh belong only to culled
+ * triangles. xform_verts.lit[side] says, a vertex, where its colour
+ * col[side] stands; the transform sets XFORM_UNLIT. Chunks of one big mesh
+ * share its vertices across workers: a worker claims the unlit ones its
+ * triangles need (XFORM_LIGHTING + its index), lights them in one batch,
+ * marks them XFORM_LIT, and only then waits for those another worker
+ * claimed first — it never waits while it holds claims, so no two wait on
+ * each other. Whoever lights a vertex, its colour has the same bits. */
+enum { XFORM_UNLIT = 0, XFORM_LIT = 1, XFORM_LIGHTING = 2 };
 
 /* Binning: the image is cut into bands of band_rows rows. For a run of
  * records [first, end) of one arena, setup_bin appends each record's index
@@ -172,7 +187,10 @@ typedef struct setup_item {
     int32_t box[4];   /* row0, row1, col0, col1; a pixel centre inside if raster_is_small */
 } setup_item;
 
-/* The records of items [0, n), in order. ILLUM_OUT_OF_MEMORY when the
+/* The most items a call of setup_items takes: a block of the front end. */
+#define SETUP_MAX_ITEMS 128
+
+/* The records of items [0, n ≤ SETUP_MAX_ITEMS), in order. ILLUM_OUT_OF_MEMORY when the
  * arena is full, *stop the item whose record did not fit. */
 illum_result setup_items(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
                          const xform_verts *xv, const setup_item *items, int n, int *stop);

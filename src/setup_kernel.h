@@ -199,7 +199,7 @@ static inline bool sk_codes_clear(const uint32_t *p, size_t n, size_t ahead, con
 }
 
 /* Triangles a block: culled first, then their records written. */
-#define SK_BLOCK 128
+#define SK_BLOCK SETUP_MAX_ITEMS
 _Static_assert(SK_BLOCK % VI_LANES == 0, "whole steps a block");
 
 #if defined(__GNUC__) || defined(__clang__)
@@ -241,7 +241,7 @@ SK_INLINE void sk_cull_block(const scene_mesh *m, const xform_verts *xv, uint32_
         }
 
         vm back = vm_none(), empty = vm_none(), keep = vm_none();
-        int32_t lane_box[4][VI_LANES], lane_rot[VI_LANES];
+        int32_t lane_box[4][VI_LANES], lane_rot[VI_LANES] = {0}; /* read only where stored (-O1 cannot tell) */
         unsigned cw_bits = 0;
         if (vm_bits(fast)) {
             const vi X0 = vi_gather(xv->sx, p), X1 = vi_gather(xv->sx, p + 1);

@@ -175,8 +175,10 @@ bool xform_verts_reserve(xform_verts *v, size_t n, bool colours, const illum_all
     _Static_assert(sizeof v->col / sizeof *v->col == XFORM_COLOUR_PLANES, "xform.h: the colour planes");
     bool ok = true;
     for (int i = 0; i < XFORM_FLOAT_PLANES; i++) ok = (*planes[i] = illum_alloc(a, n * sizeof(float))) && ok;
-    for (int k = 0; colours && k < XFORM_COLOUR_PLANES; k++)
+    for (int k = 0; colours && k < XFORM_COLOUR_PLANES; k++) {
         ok = (v->col[k] = illum_alloc(a, n * XFORM_COLOUR_BYTES)) && ok;
+        v->lit[k] = v->col[k] ? (_Atomic uint8_t *)(v->col[k] + 3 * n) : NULL;
+    }
     for (int i = 0; i < XFORM_INT_PLANES; i++) ok = (*ints[i] = illum_alloc(a, n * sizeof(int32_t))) && ok;
     for (int i = 0; i < XFORM_BYTE_PLANES; i++) ok = (*bytes[i] = illum_alloc(a, n * sizeof(uint8_t))) && ok;
     if (!ok) {

@@ -24,6 +24,7 @@
 #include "scene.h"
 
 #include <math.h>
+#include <stdatomic.h>
 
 struct xform_mesh;
 struct xform_verts;
@@ -138,6 +139,8 @@ typedef struct xform_verts {
     uint8_t *normal_ok;
     float *col[2];               /* Gouraud colour, 3 floats a vertex: [0] with the
                                     normal, [1] with it flipped (double-sided) */
+    _Atomic uint8_t *lit[2];     /* col[k]'s state a vertex, lit by setup as records
+                                    need it (setup.h: XFORM_UNLIT, …); in col[k]'s block */
     int32_t *sx, *sy;            /* snapped image position (without NEEDS_CLIP; else 0) */
     float *d, *w;                /* depth and w (likewise; setup takes 1/w in double) */
     uint8_t *code;               /* outcode */
@@ -146,11 +149,11 @@ typedef struct xform_verts {
 
 /* The planes of xform_verts, in the order xform_verts_reserve allocates
  * them: the float planes vx … nz, d, w; the two colour planes (3 floats
- * a vertex, only with colours); sx, sy; code, normal_ok. The memory plan
+ * and a state byte a vertex, only with colours); sx, sy; code, normal_ok. The memory plan
  * (render_plan.c) sums the same description. */
 #define XFORM_FLOAT_PLANES 8
 #define XFORM_COLOUR_PLANES 2
-#define XFORM_COLOUR_BYTES (3 * sizeof(float))
+#define XFORM_COLOUR_BYTES (3 * sizeof(float) + 1)
 #define XFORM_INT_PLANES 2
 #define XFORM_BYTE_PLANES 2
 

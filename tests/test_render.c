@@ -606,10 +606,10 @@ static void stats_overdraw_shades_each_pixel_once(void **state) {
 }
 
 /* Flat lights each record setup writes, once, hidden or not; nothing that
- * setup drops. Gouraud lights every vertex of each mesh inside the frustum
- * (before culling; twice for a double-sided material) and, for a mesh
- * without normals, the three vertices of each record in setup. The counts
- * come from the scene as built, not from the renderer's other counters. */
+ * setup drops. Gouraud lights each vertex (each side of it: the back, for
+ * a double-sided back face) that a record uses, once, and for a mesh
+ * without normals the three vertices of each record. The counts come from
+ * the scene as built, not from the renderer's other counters. */
 static void stats_lit_where_lit(void **state) {
     (void)state;
     illum_material two = MAT;
@@ -628,7 +628,8 @@ static void stats_lit_where_lit(void **state) {
     illum_mesh f = {.positions = line, .normals = up, .indices = tri3, .vertex_count = 3, .index_count = 3};
     assert_int_equal(illum_scene_add_mesh(s, &f), ILLUM_OK); /* F: zero area */
     const uint64_t records = 32 + 32 + 2 + 2;
-    const uint64_t vertices = 64 + 64 + 64 + 2 * 4 + 3 /* after transform */ + 3 * 2 /* G, in setup */;
+    const uint64_t vertices = 64 + 64 /* A, B: each vertex once */ + 4 /* D: the back side */ +
+                              3 * 2 /* G: a record's three */;
 
     for (int ref = 0; ref < 2; ref++)
         for (int threads = 1; threads <= 3; threads += 2)
@@ -664,6 +665,68 @@ static void stats_lit_where_lit(void **state) {
                 else
                     assert_int_equal(st.pixels_shaded, st.pixels_covered); /* lit once */
             }
+    illum_scene_destroy(s);
+}
+
+/* A k × k grid of quads over [−1.6, 1.6] × [−1.2, 1.2] at z sharing its
+ * (k + 1)² vertices (normal +Z), counter-clockwise seen from +Z unless
+ * reversed. */
+static void add_shared_grid(illum_scene *s, int k, float z, bool reversed) {
+    const uint32_t side = (uint32_t)k + 1, nv = side * side;
+    float *pos = malloc(3 * sizeof(float) * nv), *nrm = malloc(3 * sizeof(float) * nv);
+    uint32_t *idx = malloc(6 * sizeof(uint32_t) * (size_t)k * (size_t)k), n = 0;
+    for (uint32_t j = 0; j < side; j++)
+        for (uint32_t i = 0; i < side; i++) {
+            float *p = &pos[3 * (j * side + i)], *nn = &nrm[3 * (j * side + i)];
+            p[0] = -1.6f + 3.2f * (float)i / (float)k, p[1] = -1.2f + 2.4f * (float)j / (float)k, p[2] = z;
+            nn[0] = 0.0f, nn[1] = 0.0f, nn[2] = 1.0f;
+        }
+    for (uint32_t j = 0; j < (uint32_t)k; j++)
+        for (uint32_t i = 0; i < (uint32_t)k; i++) {
+            const uint32_t a = j * side + i, q[4] = {a, a + 1, a + side + 1, a + side};
+            const uint32_t ccw[6] = {0, 1, 2, 0, 2, 3}, cw[6] = {0, 2, 1, 0, 3, 2};
+            for (int t = 0; t < 6; t++) idx[n++] = q[(reversed ? cw : ccw)[t]];
+        }
+    illum_mesh m = {.positions = pos, .normals = nrm, .indices = idx, .vertex_count = nv, .index_count = n};
+    assert_int_equal(illum_scene_add_mesh(s, &m), ILLUM_OK);
+    free(pos), free(nrm), free(idx);
+}
+
+/* Gouraud lights a vertex when a record first needs it: a grid of 8192
+ * triangles is set up in chunks on every worker at once, sharing the rows
+ * of vertices between chunks, and each vertex that a record uses is lit
+ * once however many workers claim it — the same image, and exactly the
+ * grid's vertex count, for every thread count and flush. The grid behind
+ * it makes records too (hidden is not culled); the reversed one none. */
+static void gouraud_lights_each_used_vertex_once(void **state) {
+    (void)state;
+    enum { K = 64, GW = 512, GH = 384 };
+    illum_scene *s = stats_scene(&MAT);
+    add_shared_grid(s, K, 0.0f, false);
+    add_shared_grid(s, K, -0.5f, false);
+    add_shared_grid(s, K, 0.5f, true);
+    const uint64_t vertices = 2 * (K + 1) * (K + 1);
+    float *first = NULL;
+    for (int threads = 1; threads <= 3; threads++)
+        for (size_t flush = 0; flush <= 1; flush++) {
+            illum_renderer_desc d = {.width = GW, .height = GH, .threads = threads,
+                                     .shading = ILLUM_SHADING_GOURAUD};
+            illum_renderer *r;
+            assert_int_equal(illum_renderer_create(&d, &r), ILLUM_OK);
+            if (flush) render_set_flush(r, 3000, 1);
+            assert_int_equal(illum_render(r, s), ILLUM_OK);
+            illum_stats st;
+            illum_renderer_stats(r, &st);
+            assert_int_equal(st.triangles_front, 2 * 2 * K * K);
+            assert_int_equal(st.vertices_lit, vertices);
+            illum_image img;
+            illum_renderer_image(r, &img);
+            const size_t bytes = (size_t)GW * GH * 4 * sizeof(float);
+            if (!first) first = malloc(bytes), memcpy(first, img.rgba, bytes);
+            else assert_memory_equal(img.rgba, first, bytes);
+            illum_renderer_destroy(r);
+        }
+    free(first);
     illum_scene_destroy(s);
 }
 
@@ -985,6 +1048,7 @@ int main(void) {
         cmocka_unit_test(empty_bands_across_frames),
         cmocka_unit_test(thread_times_add_up),
         cmocka_unit_test(big_mesh_batches_are_one_mesh),
+        cmocka_unit_test(gouraud_lights_each_used_vertex_once),
         cmocka_unit_test(default_camera_follows_the_scene),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -428,10 +428,11 @@ typedef struct illum_stats {
      * handed to it (or, on the reference path, the double evaluations).
      * Phong: pixels lit — each visible sample once, whatever the overdraw;
      * on the reference path lighting runs at resolve, so a sample that a
-     * nearer triangle wins after a flush is lit again. Gouraud: vertices
-     * lit after transform (twice for a double-sided material) and, for
-     * triangles without vertex normals, the vertices of each record lit
-     * with its face normal in setup. Flat: the records lit in setup, one
+     * nearer triangle wins after a flush is lit again. Gouraud: each
+     * vertex a record uses, once (each side a record uses, for a
+     * double-sided material; a clipped triangle's vertices whatever its
+     * pieces make) and, for triangles without vertex normals, the
+     * vertices of each record lit with its face normal. Flat: the records lit in setup, one
      * each, hidden or not. Each is 0 in the other modes. */
     uint64_t pixels_shaded;
     uint64_t vertices_lit;
