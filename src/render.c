@@ -122,6 +122,7 @@ static void view_and_lights(illum_renderer *r) {
                     r->lights, r->lights_d, &r->env);
     light_kernel_select(d->isa, d->precision, &r->env, &r->kernel);
     xform_view_set_isa(&r->view, r->kernel.isa);
+    r->view.skip_normals = r->mode->light_at == MODE_LIGHT_FACE; /* flat: face normals (§2) */
     for (int w = 0; w < r->nworkers; w++)
         light_queue_init(r->workers[w].queue, &r->env, r->kernel.fn, r->mode->reference);
 }

@@ -330,19 +330,21 @@ static illum_result emit_clipped(setup_ctx *ctx, const xform_mesh *xm, const xfo
 /* ---- What the batched front end hands back (setup_kernel.h) ----------- */
 
 /* What a source triangle brings, with nothing computed yet. */
-static void source_init(source *s, const scene_mesh *m, const xform_verts *xv, uint32_t t) {
+static void source_init(source *s, const setup_ctx *ctx, const scene_mesh *m, const xform_verts *xv,
+                        uint32_t t) {
     const uint32_t *idx = &m->indices[3 * (size_t)t];
     for (int k = 0; k < 3; k++) s->idx[k] = idx[k], s->model[k] = &m->positions[3 * (size_t)idx[k]];
     s->colors = m->colors;
     s->clipped = false, s->nf_done = false;
-    s->vn_ok = (xv->normal_ok[idx[0]] != 0) & (xv->normal_ok[idx[1]] != 0) & (xv->normal_ok[idx[2]] != 0);
+    s->vn_ok = !ctx->view->skip_normals && /* flat: not written (xform.h) */
+               (xv->normal_ok[idx[0]] != 0) & (xv->normal_ok[idx[1]] != 0) & (xv->normal_ok[idx[2]] != 0);
 }
 
 static illum_result clip_triangle_of(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *xm,
                                      const xform_verts *xv, uint32_t t) {
     const xform_view *view = ctx->view;
     source s;
-    source_init(&s, m, xv, t);
+    source_init(&s, ctx, m, xv, t);
     s.clipped = true;
     ctx->stats.clipped++;
     double in[3][4];
@@ -487,7 +489,7 @@ illum_result setup_items(setup_ctx *ctx, const scene_mesh *m, const xform_mesh *
         for (int i = first; i < end; i++) {
             if (items[i].clip) continue;
             source *si = &s[i - first];
-            source_init(si, m, xv, items[i].t);
+            source_init(si, ctx, m, xv, items[i].t);
             for (int k = 0; k < 3; k++) {
                 uint32_t j = si->idx[k];
                 svert *vk = &v[i - first][k];

@@ -46,6 +46,8 @@ typedef struct xform_view {
     double planes[6][4]; /* view-space frustum planes (inside ≥ 0), for culling spheres */
     xform_kernel_fn kernel; /* xform_vertices' ISA: scalar, or xform_view_set_isa's */
     illum_isa isa;
+    bool skip_normals; /* nothing reads vertex normals (flat): nx, ny, nz and normal_ok
+                          are not written (false after xform_view_init) */
 } xform_view;
 
 /* From the camera of the frame and the image size; the scalar kernel. */

@@ -156,6 +156,7 @@ typedef struct xk_uniform {
      * fl(gxf·c3f) means no GUARD (DAZ makes a subnormal c0f and c0 both 0). */
     vf gxf, gyf;
     bool ortho, orange_pos;    /* the view's; orange_pos: orange > 0 */
+    bool normals;              /* not the view's skip_normals */
 } xk_uniform;
 
 /* A pass works on a block of XK_BLOCK vertices (a multiple of every
@@ -281,7 +282,8 @@ XK_INLINE void xk_run(const xk_uniform *u, const float *pos, const float *nrm, x
         size_t e = end - b < XK_BLOCK ? end : b + XK_BLOCK;
         for (size_t k = b; k < e; k += VF_LANES) xk_view(u, pos + 3 * (k - i), o, k);
         for (size_t k = b; k < e; k += VF_LANES) xk_clip(u, o, k, ortho, orange_pos);
-        for (size_t k = b; k < e; k += VF_LANES) xk_normals(u, nrm ? nrm + 3 * (k - i) : NULL, o, k);
+        for (size_t k = b; k < e && u->normals; k += VF_LANES)
+            xk_normals(u, nrm ? nrm + 3 * (k - i) : NULL, o, k);
     }
 }
 
@@ -335,7 +337,7 @@ void XK_NAME(xform_vertices_)(const xform_view *v, const xform_mesh *xm, const f
     u.scale_x = vd_set1(0.5 * FIXED_ONE * v->width), u.scale_y = vd_set1(0.5 * FIXED_ONE * v->height);
     u.gxf = vf_set1(v->gx >= 1.0 ? (float)(v->gx * (1.0 - 0x1p-20)) : -1.0f);
     u.gyf = vf_set1(v->gy >= 1.0 ? (float)(v->gy * (1.0 - 0x1p-20)) : -1.0f);
-    u.ortho = v->ortho, u.orange_pos = xform_ortho_range(v) > 0.0;
+    u.ortho = v->ortho, u.orange_pos = xform_ortho_range(v) > 0.0, u.normals = !v->skip_normals;
     xk_run_fn run = xk_pick(&u);
 
     size_t whole = first + (end - first) / VF_LANES * VF_LANES;
@@ -353,14 +355,14 @@ void XK_NAME(xform_vertices_)(const xform_view *v, const xform_mesh *xm, const f
         memcpy(p, pos + 3 * whole, 3 * n * sizeof *p);
         if (nrm) memcpy(q, nrm + 3 * whole, 3 * n * sizeof *q);
         run(&u, p, nrm ? q : NULL, &t, 0, VF_LANES);
-        float *const fsrc[] = {vx, vy, vz, nx, ny, nz, d, w};
-        float *const fdst[] = {out->vx, out->vy, out->vz, out->nx, out->ny, out->nz, out->d, out->w};
-        for (size_t k = 0; k < sizeof fsrc / sizeof *fsrc; k++)
-            memcpy(fdst[k] + whole, fsrc[k], n * sizeof(float));
+        float *const fsrc[] = {vx, vy, vz, d, w, nx, ny, nz};
+        float *const fdst[] = {out->vx, out->vy, out->vz, out->d, out->w, out->nx, out->ny, out->nz};
+        const size_t planes = u.normals ? 8 : 5; /* the normals last */
+        for (size_t k = 0; k < planes; k++) memcpy(fdst[k] + whole, fsrc[k], n * sizeof(float));
         memcpy(out->sx + whole, sx, n * sizeof *sx);
         memcpy(out->sy + whole, sy, n * sizeof *sy);
         memcpy(out->code + whole, code, n);
-        memcpy(out->normal_ok + whole, ok, n);
+        if (u.normals) memcpy(out->normal_ok + whole, ok, n);
     }
 #endif
 }

@@ -320,22 +320,26 @@ static void verts_fill(xform_verts *xv, size_t n, int fill) {
 static bool same_float(float a, float b) { return bits(a) == bits(b) || (isnan(a) && isnan(b)); }
 
 /* got against want at [first, end), and got untouched (every byte 0x5a)
- * outside; fails with the first difference. */
+ * outside — and, without normals (the view's skip_normals), in the normal
+ * planes everywhere; fails with the first difference. */
 static void compare(const char *what, illum_isa isa, const xform_verts *got, const xform_verts *want,
-                    const float *pos, const float *nrm, uint32_t first, uint32_t end, size_t n) {
+                    const float *pos, const float *nrm, uint32_t first, uint32_t end, size_t n,
+                    bool normals) {
     static const char *const names[] = {"vx", "vy", "vz", "nx", "ny", "nz", "d", "w"};
     const float *gf[] = {got->vx, got->vy, got->vz, got->nx, got->ny, got->nz, got->d, got->w};
     const float *wf[] = {want->vx, want->vy, want->vz, want->nx, want->ny, want->nz, want->d, want->w};
     for (size_t i = 0; i < n; i++) {
-        bool in = i >= first && i < end;
+        const bool at = i >= first && i < end;
         char why[96] = "";
         for (int k = 0; k < 8 && !why[0]; k++) {
+            const bool in = at && (normals || k < 3 || k > 5);
             bool projected = k < 6 || (in && !(want->code[i] & XFORM_NEEDS_CLIP));
             float expect = in && projected ? wf[k][i] : in ? 0.0f : from_bits(0x5a5a5a5au);
             if (!same_float(gf[k][i], expect))
                 snprintf(why, sizeof why, "%s = %a (0x%08x), want %a (0x%08x)", names[k],
                          (double)gf[k][i], (unsigned)bits(gf[k][i]), (double)expect, (unsigned)bits(expect));
         }
+        const bool in = at;
         const int32_t *gi[] = {got->sx, got->sy}, *wi[] = {want->sx, want->sy};
         for (int k = 0; k < 2 && !why[0]; k++) {
             int32_t expect = !in ? 0x5a5a5a5a : want->code[i] & XFORM_NEEDS_CLIP ? 0 : wi[k][i];
@@ -344,8 +348,9 @@ static void compare(const char *what, illum_isa isa, const xform_verts *got, con
         }
         if (!why[0] && got->code[i] != (in ? want->code[i] : 0x5a))
             snprintf(why, sizeof why, "code = %u, want %u", got->code[i], in ? want->code[i] : 0x5a);
-        if (!why[0] && got->normal_ok[i] != (in ? want->normal_ok[i] : 0x5a))
-            snprintf(why, sizeof why, "normal_ok = %u, want %u", got->normal_ok[i], in ? want->normal_ok[i] : 0x5a);
+        const unsigned ok = in && normals ? want->normal_ok[i] : 0x5a;
+        if (!why[0] && got->normal_ok[i] != ok)
+            snprintf(why, sizeof why, "normal_ok = %u, want %u", got->normal_ok[i], ok);
         if (why[0])
             fail_msg("%s, %s, range [%u, %u): vertex %zu%s: %s; position (%a, %a, %a), normal (%a, %a, %a)",
                      what, illum_isa_name(isa), (unsigned)first, (unsigned)end, i, in ? "" : " (outside)",
@@ -465,9 +470,13 @@ static void kernels_against_reference(bool flush) {
                     if (!light_isa_supported((illum_isa)isa)) continue;
                     xform_view_set_isa(&v, (illum_isa)isa);
                     assert_int_equal(v.isa, isa);
-                    verts_fill(&got, NV, 0x5a);
-                    xform_vertices(&v, &xm, &m, first, end, &got);
-                    compare(c->name, (illum_isa)isa, &got, &want, pos, nr, first, end, NV);
+                    for (int skip = 0; skip < 2; skip++) { /* flat's transform: no normals */
+                        v.skip_normals = skip;
+                        verts_fill(&got, NV, 0x5a);
+                        xform_vertices(&v, &xm, &m, first, end, &got);
+                        compare(c->name, (illum_isa)isa, &got, &want, pos, nr, first, end, NV, !skip);
+                    }
+                    v.skip_normals = false;
                     ran[isa] = true;
                 }
 #if HAVE_FLUSH
