@@ -24,6 +24,15 @@
  * number of fragments that passed the depth test. */
 uint64_t raster_tri(const tri *t, uint32_t id, int y0, int y1, fb *f);
 
+/* The same walk on an ISA's vectors (raster_kernel.h): raster_tri 4 pixels
+ * a step, the AVX2 walk 8, AVX-512 16 — the same planes, bit for bit.
+ * raster_for gives isa's when the build has it and the CPU runs it
+ * (light_isa_supported), else raster_tri's; DEFAULT: the best. */
+typedef uint64_t (*raster_fn)(const tri *t, uint32_t id, int y0, int y1, fb *f);
+raster_fn raster_for(illum_isa isa);
+uint64_t raster_tri_avx2(const tri *t, uint32_t id, int y0, int y1, fb *f);
+uint64_t raster_tri_avx512(const tri *t, uint32_t id, int y0, int y1, fb *f);
+
 /* Small records (a box of at most RASTER_SMALL pixels) are not walked:
  * each pixel centre of the box is tested against the three edge functions
  * E(a→b, p) = (xb − xa)(py − ya) − (yb − ya)(px − xa), which are negative

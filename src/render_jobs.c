@@ -161,6 +161,7 @@ static void band_records(const illum_renderer *r, size_t b, record_visit visit, 
 
 typedef struct band_pass {
     fb *fb;
+    raster_fn raster; /* the walk on the kernel's ISA */
     int y0, y1;
     uint64_t fragments;
     uint64_t lit; /* reference Phong: pixels lit in double at resolve */
@@ -170,7 +171,7 @@ typedef struct band_pass {
 static void raster_record(void *ctx, const tri *t, const void *attrs, uint32_t id) {
     band_pass *p = ctx;
     (void)attrs;
-    p->fragments += raster_tri(t, id, p->y0, p->y1, p->fb);
+    p->fragments += p->raster(t, id, p->y0, p->y1, p->fb);
 }
 
 /* Small records resolve in record order (their boxes are cheap to walk);
@@ -200,7 +201,7 @@ static void keep_ids(illum_renderer *r, int b, int y0, int y1) {
 
 /* Band b of this flush: raster its records, then resolve and light them. */
 static void draw_band(illum_renderer *r, worker *wk, const shade_ctx *sc, int b, int y0, int y1) {
-    band_pass p = {.fb = &r->fb, .y0 = y0, .y1 = y1, .sc = sc};
+    band_pass p = {.fb = &r->fb, .raster = raster_for(r->kernel.isa), .y0 = y0, .y1 = y1, .sc = sc};
     double t0 = now_ms();
     const bool any = band_has_records(r, (size_t)b);
     if (any && !r->band_drawn[b]) {

@@ -5,6 +5,7 @@
  * triangles crossing the near plane or w = 0 cover what a ray cast says.
  */
 #include "fb.h"
+#include "light.h"
 #include "raster.h"
 #include "render.h"
 #include "support.h"
@@ -232,6 +233,63 @@ static void near_plane_and_w0_crossings(void **state) {
     }
 }
 
+/* Every ISA's walk (raster_for) against raster_tri, bit for bit: the
+ * depth and id planes and the fragments counted, for the records of a
+ * sphere seen close (long spans, every tail length) and far (small
+ * records) and random screen-sized triangles drawn over each other
+ * (depth tests both ways), rasterised band by band in bands of odd sizes. */
+static void isa_walks_match(void **state) {
+    (void)state;
+    enum { RW = 347, RH = 203 };
+    uint64_t rng = 99;
+    illum_scene *scenes[3];
+    scenes[0] = support_sphere_scene(24, &MAT, NULL, 1.6, 0);
+    scenes[1] = support_sphere_scene(24, &MAT, NULL, 12.0, 1);
+    assert_int_equal(illum_scene_create(NULL, &scenes[2]), ILLUM_OK);
+    float pos[3 * 3 * 40];
+    for (int i = 0; i < 3 * 40; i++) {
+        pos[3 * i] = (float)(support_rand(&rng) * 4 - 2), pos[3 * i + 1] = (float)(support_rand(&rng) * 3 - 1.5);
+        pos[3 * i + 2] = (float)(-2 - support_rand(&rng) * 2);
+    }
+    illum_material two = MAT;
+    two.double_sided = true;
+    uint32_t mi;
+    assert_int_equal(illum_scene_add_material(scenes[2], &two, &mi), ILLUM_OK);
+    illum_mesh m = {.positions = pos, .vertex_count = 3 * 40};
+    assert_int_equal(illum_scene_add_mesh(scenes[2], &m), ILLUM_OK);
+    fb want, got;
+    assert_int_equal(fb_init(&want, RW, RH, &(fb_layout){.z = false}, NULL), ILLUM_OK);
+    assert_int_equal(fb_init(&got, RW, RH, &(fb_layout){.z = false}, NULL), ILLUM_OK);
+    int ran = 0;
+    for (int k = 0; k < 3; k++) {
+        illum_renderer *r = render_flat(scenes[k], RW, RH);
+        assert_true(render_record_count(r) > 10);
+        fb_clear_rows(&want, 0, RH);
+        uint64_t want_n = 0;
+        for (size_t i = 0; i < render_record_count(r); i++)
+            want_n += raster_tri(render_record(r, i), (uint32_t)i, 0, RH, &want);
+        for (int isa = ILLUM_ISA_SCALAR; isa < ILLUM_ISA_COUNT; isa++) {
+            if (!light_isa_supported((illum_isa)isa)) continue;
+            const raster_fn walk = raster_for((illum_isa)isa);
+            fb_clear_rows(&got, 0, RH);
+            uint64_t n = 0;
+            for (int y0 = 0, rows = 7; y0 < RH; y0 += rows, rows = rows % 23 + 5)
+                for (size_t i = 0; i < render_record_count(r); i++)
+                    n += walk(render_record(r, i), (uint32_t)i, y0, y0 + rows > RH ? RH : y0 + rows, &got);
+            assert_int_equal(n, want_n);
+            assert_memory_equal(got.depth, want.depth, sizeof(float) * RW * RH);
+            assert_memory_equal(got.id, want.id, sizeof(uint32_t) * RW * RH);
+            ran += walk != raster_tri;
+        }
+        illum_renderer_destroy(r);
+        illum_scene_destroy(scenes[k]);
+    }
+    print_message("%d walks other than raster_tri's checked (%s)\n", ran,
+                  ran ? "AVX2 or AVX-512 here" : "none on this CPU or build");
+    fb_free(&want, NULL);
+    fb_free(&got, NULL);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(shared_edge_covered_once),
@@ -239,6 +297,7 @@ int main(void) {
         cmocka_unit_test(vertex_rotation_changes_nothing),
         cmocka_unit_test(ray_hits_far_plane),
         cmocka_unit_test(near_plane_and_w0_crossings),
+        cmocka_unit_test(isa_walks_match),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,0 +1,164 @@
+/*
+ * raster_kernel — the body of the scanline walk (raster.h), compiled once
+ * an ISA: raster.c at 4 lanes (SSE2 on x86-64, NEON on aarch64, scalar
+ * code where there are no vectors), raster_avx2.c at 8, raster_avx512.c
+ * at 16. Every lane computes a pixel's depth with the operations of the
+ * one-pixel code, so every width gives the same planes, bit for bit.
+ *
+ * The including file defines RK_LANES and RK_NAME(name) (name, or
+ * name ## _isa) and includes raster_common.h first.
+ */
+
+/* An edge a → b (ya < yb) walked down the rows: col = ⌈num / den⌉ with
+ * num = (xa − ½)(yb − ya) + (xb − xa)(yc − ya), den = (yb − ya) in pixels
+ * (fixed point throughout); kept as num = col · den − rem, 0 ≤ rem < den. */
+typedef struct edge {
+    int64_t col, rem, den, step_col, step_rem;
+} edge;
+
+static void edge_start(edge *e, int32_t xa, int32_t ya, int32_t xb, int32_t yb, int64_t yc) {
+    int64_t dy = (int64_t)yb - ya;
+    int64_t num = ((int64_t)xa - FIXED_HALF) * dy + ((int64_t)xb - xa) * (yc - ya);
+    e->den = dy * FIXED_ONE;
+    e->col = ceil_div(num, e->den);
+    e->rem = e->col * e->den - num;
+    int64_t step = ((int64_t)xb - xa) * FIXED_ONE; /* one row: yc += FIXED_ONE */
+    e->step_col = floor_div(step, e->den);
+    e->step_rem = step - e->step_col * e->den;
+}
+
+static void edge_step(edge *e) {
+    e->col += e->step_col;
+    e->rem -= e->step_rem;
+    if (e->rem < 0) {
+        e->rem += e->den;
+        e->col++;
+    }
+}
+
+/* The depth test along one span [x0, x1) of a row, RK_LANES pixels at a
+ * time (GCC/clang vector extensions: one vector op per lane group on any
+ * ISA), the tail one by one; both compute d exactly alike:
+ * base + zdx · (x_centre − x0) with the same float operations. */
+typedef float span_vf __attribute__((vector_size(4 * RK_LANES)));
+typedef int32_t span_vi __attribute__((vector_size(4 * RK_LANES)));
+
+static float depth_at(const tri *t, float base, int64_t x) {
+    float fx = (float)(x * FIXED_ONE + FIXED_HALF - t->x[0]) * (1.0f / FIXED_ONE);
+    return base + t->zdx * fx;
+}
+
+/* The depth test of one pixel: 1 when the fragment passed (and was written). */
+static inline uint64_t depth_test(float dz, int64_t x, uint32_t id, float *depth, uint32_t *ids) {
+    if (!(dz > depth[x])) return 0;
+    depth[x] = dz;
+    ids[x] = id;
+    return 1;
+}
+
+static uint64_t span_depth(const tri *t, uint32_t id, float base, int64_t x0, int64_t x1,
+                           float *depth, uint32_t *ids) {
+    uint64_t passed = 0;
+    int64_t x = x0;
+    if (x1 - x0 >= RK_LANES) {
+        span_vi lane;
+        for (int k = 0; k < RK_LANES; k++) lane[k] = k * FIXED_ONE;
+        const span_vi idv = (span_vi){0} + (int32_t)id;
+        span_vi count = {0}; /* − the passes, lane by lane */
+        for (; x + RK_LANES <= x1; x += RK_LANES) {
+            /* |x·256 + 128 − x0| < 2^24 (setup.h): exact in int32 and float */
+            span_vi xi = (int32_t)(x * FIXED_ONE + FIXED_HALF - t->x[0]) + lane;
+            span_vf dz = base + t->zdx * (__builtin_convertvector(xi, span_vf) * (1.0f / FIXED_ONE));
+            span_vf old;
+            span_vi oid;
+            memcpy(&old, depth + x, sizeof old);
+            memcpy(&oid, ids + x, sizeof oid);
+            span_vi pass = dz > old; /* −1 where nearer */
+            span_vi nd = ((span_vi)dz & pass) | ((span_vi)old & ~pass);
+            span_vi ni = (idv & pass) | (oid & ~pass);
+            memcpy(depth + x, &nd, sizeof nd);
+            memcpy(ids + x, &ni, sizeof ni);
+            count += pass;
+        }
+        for (int k = 0; k < RK_LANES; k++) passed += (uint64_t)-(int64_t)count[k];
+    }
+    for (; x < x1; x++) passed += depth_test(depth_at(t, base, x), x, id, depth, ids);
+    return passed;
+}
+
+/* Rows [r0, r1) of one record along edges a→b (left) and c→d (right). */
+static uint64_t span_rows(const tri *t, uint32_t id, int a, int b, int c, int d, int r0, int r1,
+                          fb *f) {
+    if (r0 >= r1) return 0;
+    edge left, right;
+    edge_start(&left, t->x[a], t->y[a], t->x[b], t->y[b], row_centre(r0));
+    edge_start(&right, t->x[c], t->y[c], t->x[d], t->y[d], row_centre(r0));
+    uint64_t passed = 0;
+    const int w = f->width;
+    for (int y = r0; y < r1; y++, edge_step(&left), edge_step(&right)) {
+        int64_t x0 = left.col < 0 ? 0 : left.col, x1 = right.col > w ? w : right.col;
+        if (x0 >= x1) continue;
+        float fy = (float)(row_centre(y) - t->y[0]) * (1.0f / FIXED_ONE);
+        float base = t->z0 + t->zdy * fy;
+        passed += span_depth(t, id, base, x0, x1, f->depth + (size_t)y * (size_t)w,
+                             f->id + (size_t)y * (size_t)w);
+    }
+    return passed;
+}
+
+
+/* The first row whose centre is at or below fixed-point y. */
+static int first_row_at(int32_t y) {
+    return (int)ceil_div((int64_t)y - FIXED_HALF, FIXED_ONE);
+}
+
+/* The rows of [y0, y1) a record covers, in two parts between a left edge
+ * a→b and a right edge c→d: v0 is the top, v1 on the left chain, v2 on the
+ * right (setup.h). Returns the number of parts (0 or 2; a part may be empty). */
+typedef struct part {
+    int a, b, c, d, r0, r1;
+} part;
+
+static int tri_parts(const tri *t, int y0, int y1, part p[2]) {
+    int r0 = max_int(t->row0, y0), r1 = min_int(t->row1, y1);
+    if (r0 >= r1) return 0;
+    bool left_bends = t->y[1] <= t->y[2];
+    int split = min_int(max_int(first_row_at(left_bends ? t->y[1] : t->y[2]), r0), r1);
+    p[0] = (part){0, 1, 0, 2, r0, split};
+    p[1] = left_bends ? (part){1, 2, 0, 2, split, r1} : (part){0, 1, 2, 1, split, r1};
+    return 2;
+}
+
+static uint64_t raster_small(const tri *t, uint32_t id, int r0, int r1, fb *f);
+
+uint64_t RK_NAME(raster_tri)(const tri *t, uint32_t id, int y0, int y1, fb *f) {
+    if (raster_is_small(t)) {
+        int r0 = max_int(t->row0, y0), r1 = min_int(t->row1, y1);
+        return r0 < r1 ? raster_small(t, id, r0, r1, f) : 0;
+    }
+    part p[2];
+    uint64_t passed = 0;
+    for (int k = 0, n = tri_parts(t, y0, y1, p); k < n; k++)
+        passed += span_rows(t, id, p[k].a, p[k].b, p[k].c, p[k].d, p[k].r0, p[k].r1, f);
+    return passed;
+}
+
+static uint64_t raster_small(const tri *t, uint32_t id, int r0, int r1, fb *f) {
+    edge_fns ef;
+    edge_fns_init(t, &ef);
+    uint64_t passed = 0;
+    const int w = f->width;
+    for (int y = t->row0; y < r1; y++) {
+        int64_t e0 = ef.e[0], e1 = ef.e[1], e2 = ef.e[2];
+        ef.e[0] += ef.dy[0], ef.e[1] += ef.dy[1], ef.e[2] += ef.dy[2];
+        if (y < r0) continue;
+        float base = t->z0 + t->zdy * ((float)(row_centre(y) - t->y[0]) * (1.0f / FIXED_ONE));
+        float *depth = f->depth + (size_t)y * (size_t)w;
+        uint32_t *ids = f->id + (size_t)y * (size_t)w;
+        for (int x = t->col0; x < t->col1; x++, e0 += ef.dx[0], e1 += ef.dx[1], e2 += ef.dx[2]) {
+            if ((e0 & e1 & e2) < 0) /* all negative: inside */
+                passed += depth_test(depth_at(t, base, x), x, id, depth, ids);
+        }
+    }
+    return passed;
+}
