@@ -521,7 +521,9 @@ memcheck: all
 #   make core-size          text + data of libillum-core.a at -Os, x86-64 and aarch64
 #
 # Variants are built by a recursive make of core-lib with CORE_BUILD (folder),
-# CORE_CC / CORE_TOOLS (compiler, binutils prefix), CORE_THREADS and CORE_OPT.
+# CORE_CC / CORE_TOOLS (compiler, binutils prefix), CORE_THREADS, CORE_OPT and
+# CORE_SMALL (1: -DILLUM_SMALL, the small build of issue 16 — one run-time
+# variant of each kernel body instead of its specialisations, the same bits).
 
 # The core is the renderer, src/*.c (the CLI is in src/cli/, its tools in
 # src/tools/), less the file formats: whoever adds a module that needs a
@@ -556,7 +558,7 @@ endif
 CORE_OBJS    = $(CORE_C:src/%.c=$(CORE_BUILD)/%.o)
 CORE_LIB     = $(CORE_BUILD)/libillum-core.a
 CORE_CFLAGS  = -std=c11 $(CORE_OPT) -g $(WARN) -D_POSIX_C_SOURCE=200809L $(FPFLAGS) \
-               -DILLUM_THREADS=$(CORE_THREADS) $(CORE_KERNELS)
+               -DILLUM_THREADS=$(CORE_THREADS) $(CORE_KERNELS) $(if $(CORE_SMALL),-DILLUM_SMALL)
 # pthreads for the threaded variant only (glibc ≥ 2.34 has them in libc,
 # older ones need the flag).
 CORE_LIBS    = -lm $(if $(filter 0,$(CORE_THREADS)),,-lpthread)
@@ -699,7 +701,8 @@ core-size-one: $(CORE_LIB)
 # ---- Bare-metal Cortex-M (issue 16) -----------------------------------------
 #
 #   make test-cortexm       the core cross-built for a Cortex-M4F (gcc-arm-none-eabi,
-#                           newlib; ILLUM_THREADS=0, the scalar kernel alone) and
+#                           newlib; ILLUM_THREADS=0, the scalar kernel alone,
+#                           CORE_SMALL=1) and
 #                           linked with tests/cortexm/ (vector table, FPU enable,
 #                           linker script, semihosting) into
 #                           $(CM_BUILD)/illum-cortexm.elf, run under qemu-system-arm
@@ -719,7 +722,7 @@ CM_MFLAGS   = -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
 CM_INC      = $(CM_BUILD)/include
 CM_CC       = arm-none-eabi-gcc $(CM_MFLAGS) -ffunction-sections -fdata-sections \
               -D_POSIX_TIMERS -D_POSIX_MONOTONIC_CLOCK -I$(CM_INC)
-CM_CORE     = CORE_CC="$(CM_CC)" CORE_TOOLS=arm-none-eabi- CORE_THREADS=0
+CM_CORE     = CORE_CC="$(CM_CC)" CORE_TOOLS=arm-none-eabi- CORE_THREADS=0 CORE_SMALL=1
 CM_PROG     = tests/cortexm/main.c
 CM_QEMU     = qemu-system-arm -M mps2-an386 -cpu cortex-m4 -nographic -monitor none \
               -serial none -semihosting -kernel

@@ -99,6 +99,12 @@
  * and per-group early-outs (no lane lit) are cheap and predictable; none
  * changes a lane's bits (test_light's test_lane_local checks every lane
  * alone against the same lane among others).
+ *
+ * ILLUM_SMALL (the size build of the embedded core, make core-size): the
+ * variants keep their names and their table, but they all call one body
+ * that tests at run time what they fix at compile time (the same IEEE
+ * operations in the same order, so the same bits: make test-cortexm
+ * compares it with the specialised host build) — one body instead of 72.
  */
 #ifndef LK_ISA
 #error "define the vector vocabulary and LK_ISA before including light_kernel.h"
@@ -309,8 +315,18 @@ LK_INLINE vf lk_add_term(vm lit, vf I, vf e, vf c) {
 #define LK_PATH_POINT LIGHT_PATH_POINT
 #define LK_PATH_ANY LIGHT_PATH_ANY
 
-LK_INLINE unsigned lk_body(const light_env *env, light_batch *b, int n, const int prec,
-                       const int path, const int spec, const int blinn, const int amb) {
+#if !defined(ILLUM_SMALL)
+#define LK_BODY LK_INLINE
+#elif defined(__clang__)
+#define LK_BODY static __attribute__((noinline))
+#elif defined(__GNUC__)
+#define LK_BODY static __attribute__((noinline, noclone)) /* no constant-propagated copies */
+#else
+#define LK_BODY static
+#endif
+
+LK_BODY unsigned lk_body(const light_env *env, light_batch *b, int n, const int prec,
+                         const int path, const int spec, const int blinn, const int amb) {
     const vf one = vf_set1(1.0f), zero = vf_set1(0.0f);
     for (int i = 0; i < n; i += VF_LANES) {
         /* N, normalised; a normal whose squared length leaves float's
