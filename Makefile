@@ -675,9 +675,10 @@ core-size: core-deps
 	    CORE_OPT=-Os CORE_CC=$(CORE_SIZE_X86_CC) CORE_TOOLS=$(CORE_SIZE_X86_TOOLS)
 	@$(MAKE) --no-print-directory core-size-one CORE_NAME=aarch64 CORE_BUILD=build/core-size-aarch64 \
 	    CORE_OPT=-Os CORE_CC=$(CORE_SIZE_ARM_CC) CORE_TOOLS=$(CORE_SIZE_ARM_TOOLS)
-	@$(MAKE) --no-print-directory core-size-by-object CORE_NAME="x86-64, scalar kernel only" \
-	    CORE_BUILD=build/core-size-x86_64-scalar CORE_OPT=-Os CORE_SCALAR=1 \
-	    CORE_CC=$(CORE_SIZE_X86_CC) CORE_TOOLS=$(CORE_SIZE_X86_TOOLS)
+	@$(MAKE) --no-print-directory core-size-linked CORE_NAME="x86-64, scalar kernel only" \
+	    CORE_BUILD=build/core-size-x86_64-scalar$(if $(CM_SMALL),-small) CORE_OPT=-Os \
+	    CORE_SCALAR=1 CORE_SMALL=$(CM_SMALL) CORE_THREADS=0 CORE_TOOLS=$(CORE_SIZE_X86_TOOLS) \
+	    CORE_CC="$(CORE_SIZE_X86_CC) -ffunction-sections -fdata-sections" CORE_SIZE_LIMIT=0
 	@$(MAKE) --no-print-directory core-size-cortexm
 
 .PHONY: core-size-one
@@ -722,13 +723,16 @@ CM_MFLAGS   = -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
 CM_INC      = $(CM_BUILD)/include
 CM_CC       = arm-none-eabi-gcc $(CM_MFLAGS) -ffunction-sections -fdata-sections \
               -D_POSIX_TIMERS -D_POSIX_MONOTONIC_CLOCK -I$(CM_INC)
-CM_CORE     = CORE_CC="$(CM_CC)" CORE_TOOLS=arm-none-eabi- CORE_THREADS=0 CORE_SMALL=1
+# CM_SMALL (default 1; empty: the specialised kernel variants) is the
+# CORE_SMALL of the Cortex-M core, and of the x86-64 scalar one of core-size.
+CM_SMALL   ?= 1
+CM_CORE     = CORE_CC="$(CM_CC)" CORE_TOOLS=arm-none-eabi- CORE_THREADS=0 CORE_SMALL=$(CM_SMALL)
 CM_PROG     = tests/cortexm/main.c
 CM_QEMU     = qemu-system-arm -M mps2-an386 -cpu cortex-m4 -nographic -monitor none \
               -serial none -semihosting -kernel
 CM_TIMEOUT ?= 120
 
-.PHONY: test-cortexm cortexm-deps core-size-cortexm core-size-by-object
+.PHONY: test-cortexm cortexm-deps core-size-cortexm
 cortexm-deps:
 	$(call install_missing,$(CM_PACKAGES))
 
@@ -763,36 +767,37 @@ test-cortexm: cortexm-deps $(CM_INC)/cglm
 	    cmp $$f host-$${f#cortexm-} && python3 $(CURDIR)/tests/cortexm/rgb565_png.py $$f 320 240 \
 	        $${f%.rgb565}.png || exit 1; done; echo "PNG of the Cortex-M framebuffers:" $(CM_BUILD)/cortexm-*.png
 
-# $(call cm_size_awk): text + data of an archive (size's output), each object
-# and the total, against CM_SIZE_MAX; scene_gen.o (the built-in scenes,
-# linked only by illum_scene_generate) also left out in a second total.
+# The archive by object (size's output), largest first; then what
+# tests/cortexm/size.c — a scene built in C, one frame, RGB565 out — links
+# of it at -Os with --gc-sections (the linker map, tests/cortexm/map_size.py):
+# the figure an embedded program pays for the pipeline, the kernel and the
+# RGB565 output, which fails the target when over CORE_SIZE_LIMIT (0: none).
 CM_SIZE_MAX = 40960
-CM_SIZE_AWK = function kib(b) { return sprintf("%.1f KiB", b / 1024) } \
+CORE_SIZE_LIMIT ?= $(CM_SIZE_MAX)
+CORE_SIZE_LDFLAGS ?=
+CORE_SIZE_AWK = function kib(b) { return sprintf("%.1f KiB", b / 1024) } \
     NR == 1 { next } \
     $$NF == "(TOTALS)" { t = $$1 + $$2; next } \
-    { n[$$6] = $$1 + $$2; if ($$6 == "scene_gen.o") gen = $$1 + $$2 } \
-    END { printf "libillum-core.a, %s, -Os: text + data = %d bytes (%s), target %s: %s\n", \
-              name, t, kib(t), kib(max), t <= max ? "met" : "NOT met"; \
-          printf "  without scene_gen.o (the built-in scenes): %s, %s\n", kib(t - gen), \
-              t - gen <= max ? "met" : "NOT met"; \
-          printf "  by object:"; k = 0; \
+    { n[$$6] = $$1 + $$2 } \
+    END { printf "libillum-core.a, %s, -Os: text + data = %d bytes (%s); by object:", \
+              name, t, kib(t); k = 0; \
           for (o in n) order[++k] = o; \
           for (i = 1; i <= k; i++) for (j = i + 1; j <= k; j++) \
               if (n[order[j]] > n[order[i]]) { x = order[i]; order[i] = order[j]; order[j] = x } \
           for (i = 1; i <= k; i++) printf "%s %s %s", i % 4 == 1 ? "\n   " : "", order[i], kib(n[order[i]]); \
           printf "\n" }
 
-core-size-by-object: $(CORE_LIB)
-	@$(CORE_TOOLS)size -t $(CORE_LIB) | awk -v name="$(CORE_NAME)" -v max=$(CM_SIZE_MAX) '$(CM_SIZE_AWK)'
+.PHONY: core-size-linked
+core-size-linked: $(CORE_LIB)
+	@$(CORE_TOOLS)size -t $(CORE_LIB) | awk -v name="$(CORE_NAME)" '$(CORE_SIZE_AWK)'
+	@$(CORE_CC) -std=c11 -Os $(WARN) -Werror $(FPFLAGS) -Iinclude $(CORE_SIZE_LDFLAGS) \
+	    -Wl,--gc-sections -Wl,-Map=$(CORE_BUILD)/size.map -o $(CORE_BUILD)/size \
+	    tests/cortexm/size.c $(CORE_LIB) -lm
+	@python3 tests/cortexm/map_size.py $(CORE_BUILD)/size.map libillum-core.a $(CORE_SIZE_LIMIT)
 
-# Then what tests/cortexm/main.c links of it at -Os with --gc-sections (the
-# linker map, tests/cortexm/map_size.py): the figure an embedded program pays.
+# The Cortex-M4F core at -Os (Thumb-2), CM_SMALL as test-cortexm builds it.
 core-size-cortexm: cortexm-deps $(CM_INC)/cglm
-	@$(MAKE) --no-print-directory core-size-by-object $(CM_CORE) CORE_OPT=-Os \
-	    CORE_NAME="Cortex-M4F (Thumb-2, scalar kernel)" CORE_BUILD=$(CM_BUILD)/core-size
-	@$(CM_CC) -std=c11 -Os $(FPFLAGS) -Iinclude -Isrc --specs=rdimon.specs -T tests/cortexm/link.ld \
-	    -Wl,--gc-sections -Wl,-Map=$(CM_BUILD)/core-size/program.map \
-	    -o $(CM_BUILD)/core-size/program.elf $(CM_PROG) tests/cortexm/startup.c \
-	    $(CM_BUILD)/core-size/libillum-core.a -lm
-	@python3 tests/cortexm/map_size.py $(CM_BUILD)/core-size/program.map libillum-core.a \
-	    $(CM_SIZE_MAX)
+	@$(MAKE) --no-print-directory core-size-linked $(CM_CORE) CORE_OPT=-Os \
+	    CORE_NAME="Cortex-M4F (Thumb-2, scalar kernel$(if $(CM_SMALL),, specialised))" \
+	    CORE_BUILD=$(CM_BUILD)/core-size$(if $(CM_SMALL),,-specialised) \
+	    CORE_SIZE_LDFLAGS="--specs=rdimon.specs -T tests/cortexm/link.ld tests/cortexm/startup.c"

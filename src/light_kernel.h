@@ -454,11 +454,23 @@ static bool lk_any_specular(const light_batch *b, int n) {
 /* One function per (class, path, model, ambient), deciding per batch
  * whether the specular term is needed; it returns what it ran (light.h). */
 #define LK_FN(p, pa, bl, am) LK_NAME(LK_CAT(LK_CAT(LK_CAT(LK_CAT(lk_fn_, p), pa), bl), am))
+#ifndef ILLUM_SMALL
 #define LK_DEF(p, pa, bl, am)                                                         \
     static unsigned LK_FN(p, pa, bl, am)(const light_env *env, light_batch *b, int n) { \
         if (lk_any_specular(b, n)) return lk_body(env, b, n, p, pa, 1, bl, am);       \
         return lk_body(env, b, n, p, pa, 0, bl, am);                                  \
     }
+#else
+/* ILLUM_SMALL: each variant a tail call with its constants in one word. */
+LK_BODY unsigned lk_run(const light_env *env, light_batch *b, int n, unsigned v) {
+    return lk_body(env, b, n, (int)(v & 3u), (int)(v >> 2 & 3u), lk_any_specular(b, n),
+                   (int)(v >> 4 & 1u), (int)(v >> 5));
+}
+#define LK_DEF(p, pa, bl, am)                                                         \
+    static unsigned LK_FN(p, pa, bl, am)(const light_env *env, light_batch *b, int n) { \
+        return lk_run(env, b, n, (p) | (pa) << 2 | (bl) << 4 | (am) << 5);            \
+    }
+#endif
 #define LK_DEF_AM(p, pa, bl) LK_DEF(p, pa, bl, 0) LK_DEF(p, pa, bl, 1)
 #define LK_DEF_BL(p, pa) LK_DEF_AM(p, pa, 0) LK_DEF_AM(p, pa, 1)
 #define LK_DEF_PA(p) LK_DEF_BL(p, LK_PATH_DIR) LK_DEF_BL(p, LK_PATH_POINT) LK_DEF_BL(p, LK_PATH_ANY)

@@ -5,7 +5,9 @@
 
 Sums the sizes of the input sections the linker kept (after --gc-sections)
 from members of ARCHIVE-NAME (e.g. libillum-core.a), except .bss and debug
-sections, and prints the total against LIMIT-BYTES and each object's part.
+sections, and prints the total, each object's part and its largest
+sections. Exits with status 1 when the total is over LIMIT-BYTES (0: no
+limit).
 """
 import collections
 import re
@@ -17,6 +19,7 @@ def main():
     lines = open(path).read().split("\n")
     start = next(i for i, l in enumerate(lines) if l.startswith("Linker script and memory map"))
     sizes = collections.Counter()
+    sections = collections.Counter()
     pending = None  # a section name on a line of its own (the rest on the next line)
     for line in lines[start:]:
         m = re.match(r"^ (\.\S+)\s*$", line)
@@ -30,18 +33,23 @@ def main():
             continue
         if re.match(r"\.(bss|debug|comment|ARM\.attributes|noinit)", name):
             continue
-        sizes[m.group(3).split("(")[1].rstrip(")")] += int(m.group(2), 16)
+        obj = m.group(3).split("(")[1].rstrip(")")
+        sizes[obj] += int(m.group(2), 16)
+        sections[f"{obj}:{name.split('.', 2)[-1]}"] += int(m.group(2), 16)
     total = sum(sizes.values())
     kernel = sum(v for k, v in sizes.items() if k.startswith("light_scalar"))
     kib = lambda b: f"{b / 1024:.1f} KiB"
-    print(f"  linked into a program (-Os, --gc-sections): {total} bytes ({kib(total)}), "
-          f"target {kib(limit)}: {'met' if total <= limit else 'NOT met'}")
+    target = f", target {kib(limit)}: {'met' if total <= limit else 'NOT met'}" if limit else ""
+    print(f"  linked into tests/cortexm/size.c (-Os, --gc-sections): {total} bytes "
+          f"({kib(total)}){target}")
     print(f"    of which the scalar kernel {kernel} bytes ({kib(kernel)}), the rest "
           f"{total - kernel} bytes ({kib(total - kernel)})")
     row = [f"{k} {kib(v)}" for k, v in sizes.most_common()]
     for i in range(0, len(row), 4):
         print("    " + "; ".join(row[i:i + 4]))
-
+    print("    largest functions and tables: " + "; ".join(
+        f"{k} {v}" for k, v in sections.most_common(12)))
+    return 1 if limit and total > limit else 0
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
