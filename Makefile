@@ -183,6 +183,25 @@ test: deps
 	@$(MAKE) --no-print-directory test-core-aarch64
 	@$(MAKE) --no-print-directory test-cortexm
 
+# The small scalar kernel (ILLUM_SMALL: one run-time body, light_kernel.h)
+# in the full library, ahead of libillum.a's light_scalar.o: test_light
+# compares it bit for bit with SSE2 (the same unfused family) and against
+# the reference, test_golden with golden.txt — the same bits as the
+# specialised variants. Part of test-cortexm (the core that ships it).
+SMALL_TESTS = $(BUILD)/small/test_light $(BUILD)/small/test_golden
+$(BUILD)/small/light_scalar.o: src/light_scalar.c $(SRC_H)
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -DILLUM_SMALL $(SANFLAGS) -c -o $@ $<
+$(BUILD)/small/test_%: tests/test_%.c $(BUILD)/small/light_scalar.o $(TEST_SUPPORT) $(BUILD)/libillum.a
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(EXR_CFLAGS) $(SANFLAGS) $(shell pkg-config --cflags cmocka) \
+	    -o $@ $< $(TEST_SUPPORT) $(BUILD)/small/light_scalar.o $(BUILD)/libillum.a \
+	    $(shell pkg-config --libs cmocka) $(LIBS) -lstdc++
+.PHONY: test-small
+test-small: $(SMALL_TESTS)
+	@for t in $(SMALL_TESTS); do \
+	    nm $$t | grep -q ' lk_run$$' || { echo "$$t: not the ILLUM_SMALL kernel"; exit 1; }; \
+	    echo "== $$t (ILLUM_SMALL scalar kernel)"; $$t || exit 1; done
+
 # $(call no_estimates,OBJDUMP,FILE): fails when FILE (an object, archive or
 # program) holds an estimate instruction, whose bits the architecture leaves
 # to the implementation (SHADING.md §8, Determinism): x86 rcp/rsqrt in
@@ -740,7 +759,7 @@ $(CM_INC)/cglm:
 	@mkdir -p $(@D)
 	ln -sfn $(shell pkg-config --variable=includedir cglm)/cglm $@
 
-test-cortexm: cortexm-deps $(CM_INC)/cglm
+test-cortexm: cortexm-deps $(CM_INC)/cglm test-small
 	@$(MAKE) --no-print-directory $(CM_CORE) CORE_BUILD=$(CM_BUILD)/core \
 	    $(CM_BUILD)/core/libillum-core.a
 	@bad=$$(arm-none-eabi-nm -u $(CM_BUILD)/core/libillum-core.a | awk 'NF { print $$NF }' | \
