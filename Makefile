@@ -76,10 +76,12 @@ SSE2_C   = $(wildcard src/*_sse2.c)
 AVX2_C   = $(wildcard src/*_avx2.c)
 AVX512_C = $(wildcard src/*_avx512.c)
 NEON_C   = $(wildcard src/*_neon.c)
+# Helium (M-profile MVE): only in the Cortex-M55 core (test-helium).
+MVE_C    = $(wildcard src/*_mve.c)
 ifeq ($(ARCH),aarch64)
-LIB_C    = $(filter-out $(SSE2_C) $(AVX2_C) $(AVX512_C),$(ALL_C))
+LIB_C    = $(filter-out $(SSE2_C) $(AVX2_C) $(AVX512_C) $(MVE_C),$(ALL_C))
 else
-LIB_C    = $(filter-out $(NEON_C),$(ALL_C))
+LIB_C    = $(filter-out $(NEON_C) $(MVE_C),$(ALL_C))
 endif
 LIB_CXX  = $(wildcard src/*.cpp)
 LIB_OBJS = $(LIB_C:src/%.c=$(BUILD)/%.o) $(LIB_CXX:src/%.cpp=$(BUILD)/%.o)
@@ -559,18 +561,18 @@ CORE_THREADS ?= 1
 CORE_OPT     ?= -O2
 CORE_ARCH    := $(shell $(CORE_CC) -dumpmachine 2>/dev/null | cut -d- -f1)
 ifeq ($(CORE_ARCH),aarch64)
-CORE_C = $(filter-out $(CORE_FORMATS) $(SSE2_C) $(AVX2_C) $(AVX512_C), \
+CORE_C = $(filter-out $(CORE_FORMATS) $(SSE2_C) $(AVX2_C) $(AVX512_C) $(MVE_C), \
                       $(wildcard src/*.c))
 else ifneq ($(filter arm,$(CORE_ARCH))$(CORE_SCALAR),)
 # The scalar kernel alone (issue 16): a Cortex-M (arm-none-eabi), or
 # CORE_SCALAR=1 on x86-64 (the scalar-only figure of core-size).
-CORE_C = $(filter-out $(CORE_FORMATS) $(NEON_C) $(SSE2_C) $(AVX2_C) $(AVX512_C), \
-                      $(wildcard src/*.c))
+CORE_C = $(filter-out $(CORE_FORMATS) $(NEON_C) $(SSE2_C) $(AVX2_C) $(AVX512_C) \
+                      $(if $(CORE_MVE),,$(MVE_C)), $(wildcard src/*.c))
 CORE_KERNELS = -DLIGHT_NO_SSE2 -DLIGHT_NO_AVX2 -DLIGHT_NO_AVX512
 else
 # x86-64: the scalar kernel and the AVX2 one (light_dispatch.c builds
 # without the others), within the size budget of issue 8.
-CORE_C = $(filter-out $(CORE_FORMATS) $(NEON_C) $(SSE2_C) $(AVX512_C), \
+CORE_C = $(filter-out $(CORE_FORMATS) $(NEON_C) $(SSE2_C) $(AVX512_C) $(MVE_C), \
                       $(wildcard src/*.c))
 CORE_KERNELS = -DLIGHT_NO_SSE2 -DLIGHT_NO_AVX512
 endif
@@ -759,32 +761,84 @@ $(CM_INC)/cglm:
 	@mkdir -p $(@D)
 	ln -sfn $(shell pkg-config --variable=includedir cglm)/cglm $@
 
-test-cortexm: cortexm-deps $(CM_INC)/cglm test-small
-	@$(MAKE) --no-print-directory $(CM_CORE) CORE_BUILD=$(CM_BUILD)/core \
-	    $(CM_BUILD)/core/libillum-core.a
-	@bad=$$(arm-none-eabi-nm -u $(CM_BUILD)/core/libillum-core.a | awk 'NF { print $$NF }' | \
-	    sort -u | grep -E '^(exr_|png_|SDL_|_Z|__cxa_|__gxx_|_Unwind_|tinygltf|pthread_)'); \
-	if [ -n "$$bad" ]; then echo "the Cortex-M core references what it must not:" $$bad; exit 1; fi
-	$(CM_CC) -std=c11 -O2 -g $(WARN) -Werror $(FPFLAGS) -Iinclude -Isrc --specs=rdimon.specs \
-	    -T tests/cortexm/link.ld -Wl,--gc-sections -o $(CM_BUILD)/illum-cortexm.elf \
-	    $(CM_PROG) tests/cortexm/startup.c $(CM_BUILD)/core/libillum-core.a -lm
+# The same program on the host, against the scalar-only host core (the
+# specialised variants): its hash lines with and without the subnormal flush.
+.PHONY: cortexm-host
+cortexm-host:
 	@$(MAKE) --no-print-directory CORE_BUILD=$(CM_BUILD)/host-core CORE_THREADS=0 CORE_SCALAR=1 \
 	    $(CM_BUILD)/host-core/libillum-core.a
 	$(CC) -std=c11 -O2 -g $(WARN) -Werror -D_POSIX_C_SOURCE=200809L $(FPFLAGS) -Iinclude -Isrc \
 	    -o $(CM_BUILD)/illum-cortexm-host $(CM_PROG) $(CM_BUILD)/host-core/libillum-core.a -lm
-	@echo "== $(CM_QEMU) $(CM_BUILD)/illum-cortexm.elf"
-	@t0=$$(date +%s%N); st=0; cd $(CM_BUILD) && \
-	    timeout $(CM_TIMEOUT) $(CM_QEMU) illum-cortexm.elf > cortexm.out || st=$$?; \
+	cd $(CM_BUILD) && ./illum-cortexm-host > host.out && ILLUM_FTZ=0 ./illum-cortexm-host > host-noftz.out
+	@cd $(CM_BUILD) && for f in host host-noftz; do grep -v '^#' $$f.out > $$f.hashes; done
+
+# $(call cm_run,QEMU,DIR,CPU): runs DIR/illum-cortexm.elf under QEMU (in DIR,
+# where semihosting writes the framebuffers) and fails unless it prints
+# cortexm-host's hash lines and framebuffers; the PNGs of its framebuffers.
+define cm_run
+	@echo "== $(1) $(2)/illum-cortexm.elf"
+	@t0=$$(date +%s%N); st=0; cd $(2) && \
+	    timeout $(CM_TIMEOUT) $(1) illum-cortexm.elf > cortexm.out || st=$$?; \
 	    cat cortexm.out; echo "(qemu: $$(( ($$(date +%s%N) - t0) / 1000000 )) ms, status $$st)"; \
 	    exit $$st
-	cd $(CM_BUILD) && ./illum-cortexm-host > host.out && ILLUM_FTZ=0 ./illum-cortexm-host > host-noftz.out
-	@cd $(CM_BUILD) && for f in cortexm host host-noftz; do grep -v '^#' $$f.out > $$f.hashes; done && \
-	    grep -qx done cortexm.hashes && diff -u host.hashes cortexm.hashes && \
-	    diff -u host-noftz.hashes cortexm.hashes && \
-	    echo "test-cortexm: $$(grep -c rgba32f cortexm.hashes) frames, the same bits on the Cortex-M4F and the host"
-	@cd $(CM_BUILD) && for f in cortexm-*.rgb565; do \
-	    cmp $$f host-$${f#cortexm-} && python3 $(CURDIR)/tests/cortexm/rgb565_png.py $$f 320 240 \
-	        $${f%.rgb565}.png || exit 1; done; echo "PNG of the Cortex-M framebuffers:" $(CM_BUILD)/cortexm-*.png
+	@cd $(2) && grep -v '^#' cortexm.out > cortexm.hashes && grep -qx done cortexm.hashes && \
+	    diff -u $(CURDIR)/$(CM_BUILD)/host.hashes cortexm.hashes && \
+	    diff -u $(CURDIR)/$(CM_BUILD)/host-noftz.hashes cortexm.hashes && \
+	    echo "$(2): $$(grep -c rgba32f cortexm.hashes) frames, the same bits on the $(3) and the host"
+	@cd $(2) && for f in cortexm-*.rgb565; do \
+	    cmp $$f $(CURDIR)/$(CM_BUILD)/host-$${f#cortexm-} && \
+	    python3 $(CURDIR)/tests/cortexm/rgb565_png.py $$f 320 240 $${f%.rgb565}.png || exit 1; \
+	done; echo "PNG of the framebuffers:" $(2)/cortexm-*.png
+endef
+
+# The Cortex-M core's undefined symbols: none of the formats', C++'s or pthreads'.
+define cm_symbols
+	@bad=$$(arm-none-eabi-nm -u $(1) | awk 'NF { print $$NF }' | \
+	    sort -u | grep -E '^(exr_|png_|SDL_|_Z|__cxa_|__gxx_|_Unwind_|tinygltf|pthread_)'); \
+	if [ -n "$$bad" ]; then echo "$(1) references what it must not:" $$bad; exit 1; fi
+endef
+
+test-cortexm: cortexm-deps $(CM_INC)/cglm test-small cortexm-host
+	@$(MAKE) --no-print-directory $(CM_CORE) CORE_BUILD=$(CM_BUILD)/core \
+	    $(CM_BUILD)/core/libillum-core.a
+	$(call cm_symbols,$(CM_BUILD)/core/libillum-core.a)
+	$(CM_CC) -std=c11 -O2 -g $(WARN) -Werror $(FPFLAGS) -Iinclude -Isrc --specs=rdimon.specs \
+	    -Ltests/cortexm -T tests/cortexm/link.ld -Wl,--gc-sections -o $(CM_BUILD)/illum-cortexm.elf \
+	    $(CM_PROG) tests/cortexm/startup.c $(CM_BUILD)/core/libillum-core.a -lm
+	$(call cm_run,$(CM_QEMU),$(CM_BUILD),Cortex-M4F)
+
+# ---- Helium on a Cortex-M55 (issue 16, part 5) ------------------------------
+#
+#   make test-helium   the core for a Cortex-M55 (-mcpu=cortex-m55: MVE with
+#                      floating point, a double-precision FPU; ILLUM_THREADS=0)
+#                      with the Helium kernel (light_mve.c) beside the scalar
+#                      one, run under qemu-system-arm -M mps3-an547
+#                      (tests/cortexm/link-an547.ld): main.c's frames with the
+#                      MVE kernel must be the host's scalar ones, bit for bit;
+#                      then tests/cortexm/count.c under -icount shift=0 checks
+#                      the two kernels lane for lane and prints instructions per
+#                      lit point of each. Not part of make test.
+M55_BUILD  = $(CM_BUILD)/m55
+M55_CC     = arm-none-eabi-gcc -mcpu=cortex-m55 -mthumb -mfloat-abi=hard -ffunction-sections \
+             -fdata-sections -D_POSIX_TIMERS -D_POSIX_MONOTONIC_CLOCK -I$(CM_INC)
+M55_LINK   = -std=c11 -O2 -g $(WARN) -Werror $(FPFLAGS) -Iinclude -Isrc --specs=rdimon.specs \
+             -Ltests/cortexm -T tests/cortexm/link-an547.ld -Wl,--gc-sections
+M55_QEMU   = qemu-system-arm -M mps3-an547 -nographic -monitor none -serial none -semihosting
+.PHONY: test-helium
+test-helium: cortexm-deps $(CM_INC)/cglm cortexm-host
+	@$(MAKE) --no-print-directory CORE_CC="$(M55_CC)" CORE_TOOLS=arm-none-eabi- CORE_THREADS=0 \
+	    CORE_MVE=1 CORE_BUILD=$(M55_BUILD)/core $(M55_BUILD)/core/libillum-core.a
+	$(call cm_symbols,$(M55_BUILD)/core/libillum-core.a)
+	$(M55_CC) $(M55_LINK) -DCORTEXM_ISA=ILLUM_ISA_MVE -o $(M55_BUILD)/illum-cortexm.elf \
+	    $(CM_PROG) tests/cortexm/startup.c $(M55_BUILD)/core/libillum-core.a -lm
+	$(M55_CC) $(M55_LINK) -o $(M55_BUILD)/count.elf tests/cortexm/count.c tests/cortexm/startup.c \
+	    $(M55_BUILD)/core/libillum-core.a -lm
+	$(call cm_run,$(M55_QEMU) -kernel,$(M55_BUILD),Cortex-M55 (MVE kernel))
+	@grep -q '^# board-phong-half: kernel mve/' $(M55_BUILD)/cortexm.out || \
+	    { echo "test-helium: the frames did not run the MVE kernel"; exit 1; }
+	@echo "== $(M55_QEMU) -icount shift=0 -kernel $(M55_BUILD)/count.elf"
+	@cd $(M55_BUILD) && timeout $(CM_TIMEOUT) $(M55_QEMU) -icount shift=0 -kernel count.elf > count.out; \
+	    st=$$?; cat count.out; [ $$st = 0 ] && grep -qx done count.out
 
 # The archive by object (size's output), largest first; then what
 # tests/cortexm/size.c — a scene built in C, one frame, RGB565 out — links
@@ -819,4 +873,4 @@ core-size-cortexm: cortexm-deps $(CM_INC)/cglm
 	@$(MAKE) --no-print-directory core-size-linked $(CM_CORE) CORE_OPT=-Os \
 	    CORE_NAME="Cortex-M4F (Thumb-2, scalar kernel$(if $(CM_SMALL),, specialised))" \
 	    CORE_BUILD=$(CM_BUILD)/core-size$(if $(CM_SMALL),,-specialised) \
-	    CORE_SIZE_LDFLAGS="--specs=rdimon.specs -T tests/cortexm/link.ld tests/cortexm/startup.c"
+	    CORE_SIZE_LDFLAGS="--specs=rdimon.specs -Ltests/cortexm -T tests/cortexm/link.ld tests/cortexm/startup.c"

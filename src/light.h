@@ -116,6 +116,8 @@ light_batch_fn light_select_avx512(illum_precision precision, light_path path, b
                                    bool ambient);
 light_batch_fn light_select_neon(illum_precision precision, light_path path, bool blinn,
                                  bool ambient);
+light_batch_fn light_select_mve(illum_precision precision, light_path path, bool blinn,
+                                bool ambient);
 
 /* Whether this CPU (and OS) runs isa; SCALAR always. */
 bool light_isa_supported(illum_isa isa);

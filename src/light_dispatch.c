@@ -17,6 +17,8 @@
 #define LIGHT_X86 1
 #elif defined(__aarch64__)
 #define LIGHT_ARM64 1
+#elif defined(__ARM_FEATURE_MVE) && (__ARM_FEATURE_MVE & 2)
+#define LIGHT_MVE 1 /* Helium with floating point (Cortex-M55): light_mve.c */
 #endif
 
 /* A build may leave kernels out (the embedded core ships scalar + AVX2 on
@@ -55,6 +57,8 @@ bool light_isa_supported(illum_isa isa) {
                __builtin_cpu_supports("fma");
 #elif LIGHT_ARM64
     case ILLUM_ISA_NEON: return true; /* Advanced SIMD is part of AArch64 */
+#elif LIGHT_MVE
+    case ILLUM_ISA_MVE: return true; /* the build's -mcpu has it */
 #endif
     default: return false;
     }
@@ -66,13 +70,13 @@ bool light_isa_fused(illum_isa isa) {
 
 illum_isa light_isa_detect(void) {
     static const illum_isa best_first[] = {ILLUM_ISA_AVX512, ILLUM_ISA_AVX2, ILLUM_ISA_SSE2,
-                                           ILLUM_ISA_NEON};
+                                           ILLUM_ISA_NEON, ILLUM_ISA_MVE};
     for (size_t i = 0; i < sizeof best_first / sizeof best_first[0]; i++)
         if (light_isa_supported(best_first[i])) return best_first[i];
     return ILLUM_ISA_SCALAR;
 }
 
-/* ILLUM_ISA=scalar|sse2|avx2|avx512|neon; anything else is ignored. */
+/* ILLUM_ISA=scalar|sse2|avx2|avx512|neon|mve; anything else is ignored. */
 static illum_isa isa_from_env(void) {
     const char *s = getenv("ILLUM_ISA");
     illum_isa isa = s ? illum_isa_parse(s) : ILLUM_ISA_DEFAULT;
@@ -80,13 +84,13 @@ static illum_isa isa_from_env(void) {
 }
 
 /* min(requested, detected) within the CPU's family: x86 ISAs are ordered
- * SSE2 < AVX2 < AVX-512; a request from the other family (NEON on x86,
- * x86 on ARM) gets the best the CPU has. */
+ * SSE2 < AVX2 < AVX-512; a request from another family (NEON or MVE on
+ * x86, x86 on ARM) gets the best the CPU has. */
 static illum_isa effective_isa(illum_isa req) {
     illum_isa best = light_isa_detect();
     if (req == ILLUM_ISA_SCALAR) return ILLUM_ISA_SCALAR;
     if (req <= ILLUM_ISA_DEFAULT || req >= ILLUM_ISA_COUNT) return best;
-    if (req == ILLUM_ISA_NEON || best == ILLUM_ISA_NEON) return best;
+    if (req >= ILLUM_ISA_NEON || best >= ILLUM_ISA_NEON) return best; /* NEON, MVE */
     if (best == ILLUM_ISA_SCALAR) return best;
     illum_isa isa = req < best ? req : best;
     while (isa > ILLUM_ISA_SCALAR && !light_isa_supported(isa)) isa--; /* left out of this build */
@@ -108,6 +112,8 @@ static light_batch_fn pick(illum_isa isa, illum_precision p, light_path path, bo
 #endif
 #elif LIGHT_ARM64
     case ILLUM_ISA_NEON: return light_select_neon(p, path, blinn, ambient);
+#elif LIGHT_MVE
+    case ILLUM_ISA_MVE: return light_select_mve(p, path, blinn, ambient);
 #endif
     default: return light_select_scalar(p, path, blinn, ambient);
     }

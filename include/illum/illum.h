@@ -287,8 +287,9 @@ illum_precision illum_precision_parse(const char *name);
 
 /* Instruction set of the lighting kernel. DEFAULT: the best the CPU has,
  * or the one named by the environment variable ILLUM_ISA
- * (scalar|sse2|avx2|avx512|neon). A request beyond the CPU falls back to
- * the best it has. */
+ * (scalar|sse2|avx2|avx512|neon|mve). A request beyond the CPU falls back
+ * to the best it has. MVE: Helium, the M-profile vector extension
+ * (Cortex-M55), in the embedded core built for it. */
 typedef enum illum_isa {
     ILLUM_ISA_DEFAULT = 0,
     ILLUM_ISA_SCALAR,
@@ -296,10 +297,11 @@ typedef enum illum_isa {
     ILLUM_ISA_AVX2,
     ILLUM_ISA_AVX512,
     ILLUM_ISA_NEON,
+    ILLUM_ISA_MVE,
     ILLUM_ISA_COUNT
 } illum_isa;
 
-/* "scalar", "sse2", "avx2", "avx512", "neon" (see illum_light_type_name). */
+/* "scalar", "sse2", "avx2", "avx512", "neon", "mve" (see illum_light_type_name). */
 const char *illum_isa_name(illum_isa isa);
 illum_isa illum_isa_parse(const char *name);
 

@@ -16,7 +16,9 @@
  * glibc's) gives other bits. Lines starting with '#' (memory, time, those
  * counts) are information, not compared.
  *
- * The frames through the public API (include/illum/illum.h) alone.
+ * The frames through the public API (include/illum/illum.h) alone, with
+ * the kernel CORTEXM_ISA: scalar, or MVE for the Cortex-M55 of
+ * `make test-helium` (the same bits: light_mve.c is unfused).
  */
 #include "illum/illum.h"
 
@@ -30,6 +32,10 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+
+#ifndef CORTEXM_ISA
+#define CORTEXM_ISA ILLUM_ISA_SCALAR
+#endif
 
 enum { W = 320, H = 240, FLOOR_N = 24 };
 
@@ -214,7 +220,7 @@ int main(void) {
     for (size_t i = 0; ok && i < sizeof frames / sizeof frames[0]; i++) {
         const frame *f = &frames[i];
         illum_renderer_desc d = {.width = W, .height = H, .shading = f->shading,
-                                 .precision = f->precision, .isa = ILLUM_ISA_SCALAR,
+                                 .precision = f->precision, .isa = CORTEXM_ISA,
                                  .threads = 1, .arena_records = 4096};
         illum_footprint fp;
         illum_renderer *r;

@@ -11,7 +11,9 @@
  * _POSIX_TIMERS but has none), here from clock(), the semihosting clock in
  * centiseconds.
  *
- * Board: qemu-system-arm -M mps2-an386 (MPS2 AN386, Cortex-M4F).
+ * Boards: qemu-system-arm -M mps2-an386 (MPS2 AN386, Cortex-M4F; link.ld)
+ * and -M mps3-an547 (MPS3 AN547, Cortex-M55, whose MVE registers the same
+ * CPACR bits switch on; link-an547.ld).
  */
 #include <errno.h>
 #include <stddef.h>
