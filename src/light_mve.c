@@ -33,17 +33,20 @@ static inline vf vf_set1(float x) { return vdupq_n_f32(x); }
 static inline vf vf_add(vf a, vf b) { return vaddq_f32(a, b); }
 static inline vf vf_sub(vf a, vf b) { return vsubq_f32(a, b); }
 static inline vf vf_mul(vf a, vf b) { return vmulq_f32(a, b); }
+/* Lane by lane: the lanes of a Q register are S registers of the FPU. */
 static inline vf vf_div(vf a, vf b) {
-    float x[4], y[4];
-    vst1q_f32(x, a), vst1q_f32(y, b);
-    for (int k = 0; k < 4; k++) x[k] /= y[k];
-    return vld1q_f32(x);
+    vf r = a;
+    r = vsetq_lane_f32(vgetq_lane_f32(a, 0) / vgetq_lane_f32(b, 0), r, 0);
+    r = vsetq_lane_f32(vgetq_lane_f32(a, 1) / vgetq_lane_f32(b, 1), r, 1);
+    r = vsetq_lane_f32(vgetq_lane_f32(a, 2) / vgetq_lane_f32(b, 2), r, 2);
+    return vsetq_lane_f32(vgetq_lane_f32(a, 3) / vgetq_lane_f32(b, 3), r, 3);
 }
 static inline vf vf_sqrt(vf a) {
-    float x[4];
-    vst1q_f32(x, a);
-    for (int k = 0; k < 4; k++) x[k] = sqrtf(x[k]);
-    return vld1q_f32(x);
+    vf r = a;
+    r = vsetq_lane_f32(sqrtf(vgetq_lane_f32(a, 0)), r, 0);
+    r = vsetq_lane_f32(sqrtf(vgetq_lane_f32(a, 1)), r, 1);
+    r = vsetq_lane_f32(sqrtf(vgetq_lane_f32(a, 2)), r, 2);
+    return vsetq_lane_f32(sqrtf(vgetq_lane_f32(a, 3)), r, 3);
 }
 /* Two roundings, as in light_scalar.c (an exact zero is +0 either way). */
 static inline vf vf_fmadd(vf a, vf b, vf c) { return vaddq_f32(vmulq_f32(a, b), c); }
