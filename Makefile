@@ -7,7 +7,8 @@
 #                   for estimate instructions), under ASan+UBSan, under
 #                   ThreadSanitizer, the clang build (warnings as errors, the
 #                   golden images and the kernels), NEON and the aarch64 core
-#                   under qemu-user, the core on a bare-metal Cortex-M4F
+#                   under qemu-user, the core on a bare-metal Cortex-M4F and
+#                   with the Helium kernel on a Cortex-M55 (qemu-system-arm)
 #   make deps       install missing Debian packages (apt-get; root or sudo)
 #   make install    PREFIX=/usr/local DESTDIR=
 #
@@ -184,6 +185,7 @@ test: deps
 	@$(MAKE) --no-print-directory test-neon
 	@$(MAKE) --no-print-directory test-core-aarch64
 	@$(MAKE) --no-print-directory test-cortexm
+	@$(MAKE) --no-print-directory test-helium
 
 # The small scalar kernel (ILLUM_SMALL: one run-time body, light_kernel.h)
 # in the full library, ahead of libillum.a's light_scalar.o: test_light
@@ -817,7 +819,7 @@ test-cortexm: cortexm-deps $(CM_INC)/cglm test-small cortexm-host
 #                      MVE kernel must be the host's scalar ones, bit for bit;
 #                      then tests/cortexm/count.c under -icount shift=0 checks
 #                      the two kernels lane for lane and prints instructions per
-#                      lit point of each. Not part of make test.
+#                      lit point of each. Part of make test.
 M55_BUILD  = $(CM_BUILD)/m55
 M55_CC     = arm-none-eabi-gcc -mcpu=cortex-m55 -mthumb -mfloat-abi=hard -ffunction-sections \
              -fdata-sections -D_POSIX_TIMERS -D_POSIX_MONOTONIC_CLOCK -I$(CM_INC)

@@ -2,7 +2,8 @@
  * light_kernel — the one body of the lighting kernel (SHADING.md §1, §3),
  * written once against a small vector vocabulary and compiled per ISA by
  * light_scalar.c (one lane of plain float), light_sse2.c, light_avx2.c,
- * light_avx512.c and light_neon.c, each of which defines the vocabulary
+ * light_avx512.c, light_neon.c and light_mve.c (Helium, Cortex-M55), each
+ * of which defines the vocabulary
  * below and then includes this file (the template-header pattern of
  * llvmpipe and of Intel's Masked Occlusion Culling). light_ref.c is the
  * independent statement of the model, in double; this file is that model
@@ -22,7 +23,8 @@
  *   vf_fmadd(a,b,c) = a·b+c   vf_fmsub(a,b,c) = a·b−c   vf_fnmadd(a,b,c) = c−a·b
  *                       fused (one rounding) where the ISA has FMA (AVX2,
  *                       AVX-512, NEON), two roundings where it has none
- *                       (scalar, SSE2); an exact zero is +0 either way
+ *                       (scalar, SSE2) and on MVE (whose images are thereby
+ *                       the scalar ones); an exact zero is +0 either way
  *   vf_mul_err(a,b,p)   optional (VF_HAVE_MUL_ERR): a·b − p exactly for
  *                       p = fl(a·b), an FMA; the generic one below is
  *                       Dekker's product — the same exact value
@@ -103,8 +105,10 @@
  * ILLUM_SMALL (the size build of the embedded core, make core-size): the
  * variants keep their names and their table, but they all call one body
  * that tests at run time what they fix at compile time (the same IEEE
- * operations in the same order, so the same bits: make test-cortexm
- * compares it with the specialised host build) — one body instead of 72.
+ * operations in the same order, so the same bits: make test-small runs
+ * test_light and test_golden on it, make test-cortexm compares the
+ * Cortex-M frames with the specialised host build) — one body instead of
+ * 72 (36 variants, each with and without the specular term).
  */
 #ifndef LK_ISA
 #error "define the vector vocabulary and LK_ISA before including light_kernel.h"
