@@ -13,6 +13,10 @@
  * instructions = ticks / (ticks per instruction). Without -icount the
  * counts mean nothing (the line says so) but the check stands.
  */
+#if !defined(__ARM_FEATURE_MVE)
+#error "a Cortex-M55 program (make test-helium): SysTick, Thumb assembly, light_select_mve"
+#endif
+
 #include "light.h"
 
 #include <stdint.h>
