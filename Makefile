@@ -541,7 +541,10 @@ memcheck: all
 #   make test-core-aarch64  the same for aarch64 (the core with the NEON kernel,
 #                           cross-built with gcc-aarch64-linux-gnu), run under
 #                           qemu-aarch64; after core-check. Part of make test
-#   make core-size          text + data of libillum-core.a at -Os, x86-64 and aarch64
+#   make core-size          text + data of libillum-core.a at -Os, x86-64 and aarch64;
+#                           the x86-64 scalar-only and the Cortex-M4F cores as
+#                           tests/cortexm/size.c links them, by object and
+#                           function; fails when the Cortex-M4F's is over 40 KiB
 #
 # Variants are built by a recursive make of core-lib with CORE_BUILD (folder),
 # CORE_CC / CORE_TOOLS (compiler, binutils prefix), CORE_THREADS, CORE_OPT and
@@ -734,8 +737,10 @@ core-size-one: $(CORE_LIB)
 #                           scalar-only host core, run with and without the subnormal
 #                           flush; fails unless all three print the same hash lines
 #                           (SHADING.md §8). Part of make test; installs its packages.
-#   make core-size-cortexm  text + data of that core at -Os (Thumb-2), by object,
-#                           against the 40 KiB of issue 16 (part of make core-size)
+#   make core-size-cortexm  text + data of that core at -Os (Thumb-2) as
+#                           tests/cortexm/size.c links it, by object; fails over
+#                           the 40 KiB of issue 16 (part of make core-size; not of
+#                           make test while it fails)
 CM_PACKAGES = gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
 CM_BUILD   ?= build/cortexm
 CM_MFLAGS   = -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
