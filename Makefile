@@ -7,7 +7,8 @@
 #                   for estimate instructions), under ASan+UBSan, under
 #                   ThreadSanitizer, the clang build (warnings as errors, the
 #                   golden images and the kernels), NEON and the aarch64 core
-#                   under qemu-user, the core on a bare-metal Cortex-M4F
+#                   under qemu-user, the core on a bare-metal Cortex-M4F and
+#                   with the Helium kernel on a Cortex-M55 (qemu-system-arm)
 #   make deps       install missing Debian packages (apt-get; root or sudo)
 #   make install    PREFIX=/usr/local DESTDIR=
 #
@@ -76,10 +77,12 @@ SSE2_C   = $(wildcard src/*_sse2.c)
 AVX2_C   = $(wildcard src/*_avx2.c)
 AVX512_C = $(wildcard src/*_avx512.c)
 NEON_C   = $(wildcard src/*_neon.c)
+# Helium (M-profile MVE): only in the Cortex-M55 core (test-helium).
+MVE_C    = $(wildcard src/*_mve.c)
 ifeq ($(ARCH),aarch64)
-LIB_C    = $(filter-out $(SSE2_C) $(AVX2_C) $(AVX512_C),$(ALL_C))
+LIB_C    = $(filter-out $(SSE2_C) $(AVX2_C) $(AVX512_C) $(MVE_C),$(ALL_C))
 else
-LIB_C    = $(filter-out $(NEON_C),$(ALL_C))
+LIB_C    = $(filter-out $(NEON_C) $(MVE_C),$(ALL_C))
 endif
 LIB_CXX  = $(wildcard src/*.cpp)
 LIB_OBJS = $(LIB_C:src/%.c=$(BUILD)/%.o) $(LIB_CXX:src/%.cpp=$(BUILD)/%.o)
@@ -182,6 +185,26 @@ test: deps
 	@$(MAKE) --no-print-directory test-neon
 	@$(MAKE) --no-print-directory test-core-aarch64
 	@$(MAKE) --no-print-directory test-cortexm
+	@$(MAKE) --no-print-directory test-helium
+
+# The small scalar kernel (ILLUM_SMALL: one run-time body, light_kernel.h)
+# in the full library, ahead of libillum.a's light_scalar.o: test_light
+# compares it bit for bit with SSE2 (the same unfused family) and against
+# the reference, test_golden with golden.txt — the same bits as the
+# specialised variants. Part of test-cortexm (the core that ships it).
+SMALL_TESTS = $(BUILD)/small/test_light $(BUILD)/small/test_golden
+$(BUILD)/small/light_scalar.o: src/light_scalar.c $(SRC_H)
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -DILLUM_SMALL $(SANFLAGS) -c -o $@ $<
+$(BUILD)/small/test_%: tests/test_%.c $(BUILD)/small/light_scalar.o $(TEST_SUPPORT) $(BUILD)/libillum.a
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(EXR_CFLAGS) $(SANFLAGS) $(shell pkg-config --cflags cmocka) \
+	    -o $@ $< $(TEST_SUPPORT) $(BUILD)/small/light_scalar.o $(BUILD)/libillum.a \
+	    $(shell pkg-config --libs cmocka) $(LIBS) -lstdc++
+.PHONY: test-small
+test-small: $(SMALL_TESTS)
+	@for t in $(SMALL_TESTS); do \
+	    nm $$t | grep -q ' lk_run$$' || { echo "$$t: not the ILLUM_SMALL kernel"; exit 1; }; \
+	    echo "== $$t (ILLUM_SMALL scalar kernel)"; $$t || exit 1; done
 
 # $(call no_estimates,OBJDUMP,FILE): fails when FILE (an object, archive or
 # program) holds an estimate instruction, whose bits the architecture leaves
@@ -518,10 +541,15 @@ memcheck: all
 #   make test-core-aarch64  the same for aarch64 (the core with the NEON kernel,
 #                           cross-built with gcc-aarch64-linux-gnu), run under
 #                           qemu-aarch64; after core-check. Part of make test
-#   make core-size          text + data of libillum-core.a at -Os, x86-64 and aarch64
+#   make core-size          text + data of libillum-core.a at -Os, x86-64 and aarch64;
+#                           the x86-64 scalar-only and the Cortex-M4F cores as
+#                           tests/cortexm/size.c links them, by object and
+#                           function; fails when the Cortex-M4F's is over 40 KiB
 #
 # Variants are built by a recursive make of core-lib with CORE_BUILD (folder),
-# CORE_CC / CORE_TOOLS (compiler, binutils prefix), CORE_THREADS and CORE_OPT.
+# CORE_CC / CORE_TOOLS (compiler, binutils prefix), CORE_THREADS, CORE_OPT and
+# CORE_SMALL (1: -DILLUM_SMALL, the small build of issue 16 — one run-time
+# variant of each kernel body instead of its specialisations, the same bits).
 
 # The core is the renderer, src/*.c (the CLI is in src/cli/, its tools in
 # src/tools/), less the file formats: whoever adds a module that needs a
@@ -538,25 +566,25 @@ CORE_THREADS ?= 1
 CORE_OPT     ?= -O2
 CORE_ARCH    := $(shell $(CORE_CC) -dumpmachine 2>/dev/null | cut -d- -f1)
 ifeq ($(CORE_ARCH),aarch64)
-CORE_C = $(filter-out $(CORE_FORMATS) $(SSE2_C) $(AVX2_C) $(AVX512_C), \
+CORE_C = $(filter-out $(CORE_FORMATS) $(SSE2_C) $(AVX2_C) $(AVX512_C) $(MVE_C), \
                       $(wildcard src/*.c))
 else ifneq ($(filter arm,$(CORE_ARCH))$(CORE_SCALAR),)
 # The scalar kernel alone (issue 16): a Cortex-M (arm-none-eabi), or
 # CORE_SCALAR=1 on x86-64 (the scalar-only figure of core-size).
-CORE_C = $(filter-out $(CORE_FORMATS) $(NEON_C) $(SSE2_C) $(AVX2_C) $(AVX512_C), \
-                      $(wildcard src/*.c))
+CORE_C = $(filter-out $(CORE_FORMATS) $(NEON_C) $(SSE2_C) $(AVX2_C) $(AVX512_C) \
+                      $(if $(CORE_MVE),,$(MVE_C)), $(wildcard src/*.c))
 CORE_KERNELS = -DLIGHT_NO_SSE2 -DLIGHT_NO_AVX2 -DLIGHT_NO_AVX512
 else
 # x86-64: the scalar kernel and the AVX2 one (light_dispatch.c builds
 # without the others), within the size budget of issue 8.
-CORE_C = $(filter-out $(CORE_FORMATS) $(NEON_C) $(SSE2_C) $(AVX512_C), \
+CORE_C = $(filter-out $(CORE_FORMATS) $(NEON_C) $(SSE2_C) $(AVX512_C) $(MVE_C), \
                       $(wildcard src/*.c))
 CORE_KERNELS = -DLIGHT_NO_SSE2 -DLIGHT_NO_AVX512
 endif
 CORE_OBJS    = $(CORE_C:src/%.c=$(CORE_BUILD)/%.o)
 CORE_LIB     = $(CORE_BUILD)/libillum-core.a
 CORE_CFLAGS  = -std=c11 $(CORE_OPT) -g $(WARN) -D_POSIX_C_SOURCE=200809L $(FPFLAGS) \
-               -DILLUM_THREADS=$(CORE_THREADS) $(CORE_KERNELS)
+               -DILLUM_THREADS=$(CORE_THREADS) $(CORE_KERNELS) $(if $(CORE_SMALL),-DILLUM_SMALL)
 # pthreads for the threaded variant only (glibc ≥ 2.34 has them in libc,
 # older ones need the flag).
 CORE_LIBS    = -lm $(if $(filter 0,$(CORE_THREADS)),,-lpthread)
@@ -673,9 +701,10 @@ core-size: core-deps
 	    CORE_OPT=-Os CORE_CC=$(CORE_SIZE_X86_CC) CORE_TOOLS=$(CORE_SIZE_X86_TOOLS)
 	@$(MAKE) --no-print-directory core-size-one CORE_NAME=aarch64 CORE_BUILD=build/core-size-aarch64 \
 	    CORE_OPT=-Os CORE_CC=$(CORE_SIZE_ARM_CC) CORE_TOOLS=$(CORE_SIZE_ARM_TOOLS)
-	@$(MAKE) --no-print-directory core-size-by-object CORE_NAME="x86-64, scalar kernel only" \
-	    CORE_BUILD=build/core-size-x86_64-scalar CORE_OPT=-Os CORE_SCALAR=1 \
-	    CORE_CC=$(CORE_SIZE_X86_CC) CORE_TOOLS=$(CORE_SIZE_X86_TOOLS)
+	@$(MAKE) --no-print-directory core-size-linked CORE_NAME="x86-64, scalar kernel only" \
+	    CORE_BUILD=build/core-size-x86_64-scalar$(if $(CM_SMALL),-small) CORE_OPT=-Os \
+	    CORE_SCALAR=1 CORE_SMALL=$(CM_SMALL) CORE_THREADS=0 CORE_TOOLS=$(CORE_SIZE_X86_TOOLS) \
+	    CORE_CC="$(CORE_SIZE_X86_CC) -ffunction-sections -fdata-sections" CORE_SIZE_LIMIT=0
 	@$(MAKE) --no-print-directory core-size-cortexm
 
 .PHONY: core-size-one
@@ -699,7 +728,8 @@ core-size-one: $(CORE_LIB)
 # ---- Bare-metal Cortex-M (issue 16) -----------------------------------------
 #
 #   make test-cortexm       the core cross-built for a Cortex-M4F (gcc-arm-none-eabi,
-#                           newlib; ILLUM_THREADS=0, the scalar kernel alone) and
+#                           newlib; ILLUM_THREADS=0, the scalar kernel alone,
+#                           CORE_SMALL=1) and
 #                           linked with tests/cortexm/ (vector table, FPU enable,
 #                           linker script, semihosting) into
 #                           $(CM_BUILD)/illum-cortexm.elf, run under qemu-system-arm
@@ -707,8 +737,10 @@ core-size-one: $(CORE_LIB)
 #                           scalar-only host core, run with and without the subnormal
 #                           flush; fails unless all three print the same hash lines
 #                           (SHADING.md §8). Part of make test; installs its packages.
-#   make core-size-cortexm  text + data of that core at -Os (Thumb-2), by object,
-#                           against the 40 KiB of issue 16 (part of make core-size)
+#   make core-size-cortexm  text + data of that core at -Os (Thumb-2) as
+#                           tests/cortexm/size.c links it, by object; fails over
+#                           the 40 KiB of issue 16 (part of make core-size; not of
+#                           make test while it fails)
 CM_PACKAGES = gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
 CM_BUILD   ?= build/cortexm
 CM_MFLAGS   = -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
@@ -719,13 +751,16 @@ CM_MFLAGS   = -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
 CM_INC      = $(CM_BUILD)/include
 CM_CC       = arm-none-eabi-gcc $(CM_MFLAGS) -ffunction-sections -fdata-sections \
               -D_POSIX_TIMERS -D_POSIX_MONOTONIC_CLOCK -I$(CM_INC)
-CM_CORE     = CORE_CC="$(CM_CC)" CORE_TOOLS=arm-none-eabi- CORE_THREADS=0
+# CM_SMALL (default 1; empty: the specialised kernel variants) is the
+# CORE_SMALL of the Cortex-M core, and of the x86-64 scalar one of core-size.
+CM_SMALL   ?= 1
+CM_CORE     = CORE_CC="$(CM_CC)" CORE_TOOLS=arm-none-eabi- CORE_THREADS=0 CORE_SMALL=$(CM_SMALL)
 CM_PROG     = tests/cortexm/main.c
 CM_QEMU     = qemu-system-arm -M mps2-an386 -cpu cortex-m4 -nographic -monitor none \
               -serial none -semihosting -kernel
 CM_TIMEOUT ?= 120
 
-.PHONY: test-cortexm cortexm-deps core-size-cortexm core-size-by-object
+.PHONY: test-cortexm cortexm-deps core-size-cortexm
 cortexm-deps:
 	$(call install_missing,$(CM_PACKAGES))
 
@@ -733,63 +768,116 @@ $(CM_INC)/cglm:
 	@mkdir -p $(@D)
 	ln -sfn $(shell pkg-config --variable=includedir cglm)/cglm $@
 
-test-cortexm: cortexm-deps $(CM_INC)/cglm
-	@$(MAKE) --no-print-directory $(CM_CORE) CORE_BUILD=$(CM_BUILD)/core \
-	    $(CM_BUILD)/core/libillum-core.a
-	@bad=$$(arm-none-eabi-nm -u $(CM_BUILD)/core/libillum-core.a | awk 'NF { print $$NF }' | \
-	    sort -u | grep -E '^(exr_|png_|SDL_|_Z|__cxa_|__gxx_|_Unwind_|tinygltf|pthread_)'); \
-	if [ -n "$$bad" ]; then echo "the Cortex-M core references what it must not:" $$bad; exit 1; fi
-	$(CM_CC) -std=c11 -O2 -g $(WARN) -Werror $(FPFLAGS) -Iinclude -Isrc --specs=rdimon.specs \
-	    -T tests/cortexm/link.ld -Wl,--gc-sections -o $(CM_BUILD)/illum-cortexm.elf \
-	    $(CM_PROG) tests/cortexm/startup.c $(CM_BUILD)/core/libillum-core.a -lm
+# The same program on the host, against the scalar-only host core (the
+# specialised variants): its hash lines with and without the subnormal flush.
+.PHONY: cortexm-host
+cortexm-host:
 	@$(MAKE) --no-print-directory CORE_BUILD=$(CM_BUILD)/host-core CORE_THREADS=0 CORE_SCALAR=1 \
 	    $(CM_BUILD)/host-core/libillum-core.a
 	$(CC) -std=c11 -O2 -g $(WARN) -Werror -D_POSIX_C_SOURCE=200809L $(FPFLAGS) -Iinclude -Isrc \
 	    -o $(CM_BUILD)/illum-cortexm-host $(CM_PROG) $(CM_BUILD)/host-core/libillum-core.a -lm
-	@echo "== $(CM_QEMU) $(CM_BUILD)/illum-cortexm.elf"
-	@t0=$$(date +%s%N); st=0; cd $(CM_BUILD) && \
-	    timeout $(CM_TIMEOUT) $(CM_QEMU) illum-cortexm.elf > cortexm.out || st=$$?; \
+	cd $(CM_BUILD) && ./illum-cortexm-host > host.out && ILLUM_FTZ=0 ./illum-cortexm-host > host-noftz.out
+	@cd $(CM_BUILD) && for f in host host-noftz; do grep -v '^#' $$f.out > $$f.hashes; done
+
+# $(call cm_run,QEMU,DIR,CPU): runs DIR/illum-cortexm.elf under QEMU (in DIR,
+# where semihosting writes the framebuffers) and fails unless it prints
+# cortexm-host's hash lines and framebuffers; the PNGs of its framebuffers.
+define cm_run
+	@echo "== $(1) $(2)/illum-cortexm.elf"
+	@t0=$$(date +%s%N); st=0; cd $(2) && \
+	    timeout $(CM_TIMEOUT) $(1) illum-cortexm.elf > cortexm.out || st=$$?; \
 	    cat cortexm.out; echo "(qemu: $$(( ($$(date +%s%N) - t0) / 1000000 )) ms, status $$st)"; \
 	    exit $$st
-	cd $(CM_BUILD) && ./illum-cortexm-host > host.out && ILLUM_FTZ=0 ./illum-cortexm-host > host-noftz.out
-	@cd $(CM_BUILD) && for f in cortexm host host-noftz; do grep -v '^#' $$f.out > $$f.hashes; done && \
-	    grep -qx done cortexm.hashes && diff -u host.hashes cortexm.hashes && \
-	    diff -u host-noftz.hashes cortexm.hashes && \
-	    echo "test-cortexm: $$(grep -c rgba32f cortexm.hashes) frames, the same bits on the Cortex-M4F and the host"
-	@cd $(CM_BUILD) && for f in cortexm-*.rgb565; do \
-	    cmp $$f host-$${f#cortexm-} && python3 $(CURDIR)/tests/cortexm/rgb565_png.py $$f 320 240 \
-	        $${f%.rgb565}.png || exit 1; done; echo "PNG of the Cortex-M framebuffers:" $(CM_BUILD)/cortexm-*.png
+	@cd $(2) && grep -v '^#' cortexm.out > cortexm.hashes && grep -qx done cortexm.hashes && \
+	    diff -u $(CURDIR)/$(CM_BUILD)/host.hashes cortexm.hashes && \
+	    diff -u $(CURDIR)/$(CM_BUILD)/host-noftz.hashes cortexm.hashes && \
+	    echo "$(2): $$(grep -c rgba32f cortexm.hashes) frames, the same bits on the $(3) and the host"
+	@cd $(2) && for f in cortexm-*.rgb565; do \
+	    cmp $$f $(CURDIR)/$(CM_BUILD)/host-$${f#cortexm-} && \
+	    python3 $(CURDIR)/tests/cortexm/rgb565_png.py $$f 320 240 $${f%.rgb565}.png || exit 1; \
+	done; echo "PNG of the framebuffers:" $(2)/cortexm-*.png
+endef
 
-# $(call cm_size_awk): text + data of an archive (size's output), each object
-# and the total, against CM_SIZE_MAX; scene_gen.o (the built-in scenes,
-# linked only by illum_scene_generate) also left out in a second total.
+# The Cortex-M core's undefined symbols: none of the formats', C++'s or pthreads'.
+define cm_symbols
+	@bad=$$(arm-none-eabi-nm -u $(1) | awk 'NF { print $$NF }' | \
+	    sort -u | grep -E '^(exr_|png_|SDL_|_Z|__cxa_|__gxx_|_Unwind_|tinygltf|pthread_)'); \
+	if [ -n "$$bad" ]; then echo "$(1) references what it must not:" $$bad; exit 1; fi
+endef
+
+test-cortexm: cortexm-deps $(CM_INC)/cglm test-small cortexm-host
+	@$(MAKE) --no-print-directory $(CM_CORE) CORE_BUILD=$(CM_BUILD)/core \
+	    $(CM_BUILD)/core/libillum-core.a
+	$(call cm_symbols,$(CM_BUILD)/core/libillum-core.a)
+	$(CM_CC) -std=c11 -O2 -g $(WARN) -Werror $(FPFLAGS) -Iinclude -Isrc --specs=rdimon.specs \
+	    -Ltests/cortexm -T tests/cortexm/link.ld -Wl,--gc-sections -o $(CM_BUILD)/illum-cortexm.elf \
+	    $(CM_PROG) tests/cortexm/startup.c $(CM_BUILD)/core/libillum-core.a -lm
+	$(call cm_run,$(CM_QEMU),$(CM_BUILD),Cortex-M4F)
+
+# ---- Helium on a Cortex-M55 (issue 16, part 5) ------------------------------
+#
+#   make test-helium   the core for a Cortex-M55 (-mcpu=cortex-m55: MVE with
+#                      floating point, a double-precision FPU; ILLUM_THREADS=0)
+#                      with the Helium kernel (light_mve.c) beside the scalar
+#                      one, run under qemu-system-arm -M mps3-an547
+#                      (tests/cortexm/link-an547.ld): main.c's frames with the
+#                      MVE kernel must be the host's scalar ones, bit for bit;
+#                      then tests/cortexm/count.c under -icount shift=0 checks
+#                      the two kernels lane for lane and prints instructions per
+#                      lit point of each. Part of make test.
+M55_BUILD  = $(CM_BUILD)/m55
+M55_CC     = arm-none-eabi-gcc -mcpu=cortex-m55 -mthumb -mfloat-abi=hard -ffunction-sections \
+             -fdata-sections -D_POSIX_TIMERS -D_POSIX_MONOTONIC_CLOCK -I$(CM_INC)
+M55_LINK   = -std=c11 -O2 -g $(WARN) -Werror $(FPFLAGS) -Iinclude -Isrc --specs=rdimon.specs \
+             -Ltests/cortexm -T tests/cortexm/link-an547.ld -Wl,--gc-sections
+M55_QEMU   = qemu-system-arm -M mps3-an547 -nographic -monitor none -serial none -semihosting
+.PHONY: test-helium
+test-helium: cortexm-deps $(CM_INC)/cglm cortexm-host
+	@$(MAKE) --no-print-directory CORE_CC="$(M55_CC)" CORE_TOOLS=arm-none-eabi- CORE_THREADS=0 \
+	    CORE_MVE=1 CORE_BUILD=$(M55_BUILD)/core $(M55_BUILD)/core/libillum-core.a
+	$(call cm_symbols,$(M55_BUILD)/core/libillum-core.a)
+	$(M55_CC) $(M55_LINK) -DCORTEXM_ISA=ILLUM_ISA_MVE -o $(M55_BUILD)/illum-cortexm.elf \
+	    $(CM_PROG) tests/cortexm/startup.c $(M55_BUILD)/core/libillum-core.a -lm
+	$(M55_CC) $(M55_LINK) -o $(M55_BUILD)/count.elf tests/cortexm/count.c tests/cortexm/startup.c \
+	    $(M55_BUILD)/core/libillum-core.a -lm
+	$(call cm_run,$(M55_QEMU) -kernel,$(M55_BUILD),Cortex-M55 (MVE kernel))
+	@grep -q '^# board-phong-half: kernel mve/' $(M55_BUILD)/cortexm.out || \
+	    { echo "test-helium: the frames did not run the MVE kernel"; exit 1; }
+	@echo "== $(M55_QEMU) -icount shift=0 -kernel $(M55_BUILD)/count.elf"
+	@cd $(M55_BUILD) && timeout $(CM_TIMEOUT) $(M55_QEMU) -icount shift=0 -kernel count.elf > count.out; \
+	    st=$$?; cat count.out; [ $$st = 0 ] && grep -qx done count.out
+
+# The archive by object (size's output), largest first; then what
+# tests/cortexm/size.c — a scene built in C, one frame, RGB565 out — links
+# of it at -Os with --gc-sections (the linker map, tests/cortexm/map_size.py):
+# the figure an embedded program pays for the pipeline, the kernel and the
+# RGB565 output, which fails the target when over CORE_SIZE_LIMIT (0: none).
 CM_SIZE_MAX = 40960
-CM_SIZE_AWK = function kib(b) { return sprintf("%.1f KiB", b / 1024) } \
+CORE_SIZE_LIMIT ?= $(CM_SIZE_MAX)
+CORE_SIZE_LDFLAGS ?=
+CORE_SIZE_AWK = function kib(b) { return sprintf("%.1f KiB", b / 1024) } \
     NR == 1 { next } \
     $$NF == "(TOTALS)" { t = $$1 + $$2; next } \
-    { n[$$6] = $$1 + $$2; if ($$6 == "scene_gen.o") gen = $$1 + $$2 } \
-    END { printf "libillum-core.a, %s, -Os: text + data = %d bytes (%s), target %s: %s\n", \
-              name, t, kib(t), kib(max), t <= max ? "met" : "NOT met"; \
-          printf "  without scene_gen.o (the built-in scenes): %s, %s\n", kib(t - gen), \
-              t - gen <= max ? "met" : "NOT met"; \
-          printf "  by object:"; k = 0; \
+    { n[$$6] = $$1 + $$2 } \
+    END { printf "libillum-core.a, %s, -Os: text + data = %d bytes (%s); by object:", \
+              name, t, kib(t); k = 0; \
           for (o in n) order[++k] = o; \
           for (i = 1; i <= k; i++) for (j = i + 1; j <= k; j++) \
               if (n[order[j]] > n[order[i]]) { x = order[i]; order[i] = order[j]; order[j] = x } \
           for (i = 1; i <= k; i++) printf "%s %s %s", i % 4 == 1 ? "\n   " : "", order[i], kib(n[order[i]]); \
           printf "\n" }
 
-core-size-by-object: $(CORE_LIB)
-	@$(CORE_TOOLS)size -t $(CORE_LIB) | awk -v name="$(CORE_NAME)" -v max=$(CM_SIZE_MAX) '$(CM_SIZE_AWK)'
+.PHONY: core-size-linked
+core-size-linked: $(CORE_LIB)
+	@$(CORE_TOOLS)size -t $(CORE_LIB) | awk -v name="$(CORE_NAME)" '$(CORE_SIZE_AWK)'
+	@$(CORE_CC) -std=c11 -Os $(WARN) -Werror $(FPFLAGS) -Iinclude $(CORE_SIZE_LDFLAGS) \
+	    -Wl,--gc-sections -Wl,-Map=$(CORE_BUILD)/size.map -o $(CORE_BUILD)/size \
+	    tests/cortexm/size.c $(CORE_LIB) -lm
+	@python3 tests/cortexm/map_size.py $(CORE_BUILD)/size.map libillum-core.a $(CORE_SIZE_LIMIT)
 
-# Then what tests/cortexm/main.c links of it at -Os with --gc-sections (the
-# linker map, tests/cortexm/map_size.py): the figure an embedded program pays.
+# The Cortex-M4F core at -Os (Thumb-2), CM_SMALL as test-cortexm builds it.
 core-size-cortexm: cortexm-deps $(CM_INC)/cglm
-	@$(MAKE) --no-print-directory core-size-by-object $(CM_CORE) CORE_OPT=-Os \
-	    CORE_NAME="Cortex-M4F (Thumb-2, scalar kernel)" CORE_BUILD=$(CM_BUILD)/core-size
-	@$(CM_CC) -std=c11 -Os $(FPFLAGS) -Iinclude -Isrc --specs=rdimon.specs -T tests/cortexm/link.ld \
-	    -Wl,--gc-sections -Wl,-Map=$(CM_BUILD)/core-size/program.map \
-	    -o $(CM_BUILD)/core-size/program.elf $(CM_PROG) tests/cortexm/startup.c \
-	    $(CM_BUILD)/core-size/libillum-core.a -lm
-	@python3 tests/cortexm/map_size.py $(CM_BUILD)/core-size/program.map libillum-core.a \
-	    $(CM_SIZE_MAX)
+	@$(MAKE) --no-print-directory core-size-linked $(CM_CORE) CORE_OPT=-Os \
+	    CORE_NAME="Cortex-M4F (Thumb-2, scalar kernel$(if $(CM_SMALL),, specialised))" \
+	    CORE_BUILD=$(CM_BUILD)/core-size$(if $(CM_SMALL),,-specialised) \
+	    CORE_SIZE_LDFLAGS="--specs=rdimon.specs -Ltests/cortexm -T tests/cortexm/link.ld tests/cortexm/startup.c"

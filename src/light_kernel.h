@@ -2,7 +2,8 @@
  * light_kernel — the one body of the lighting kernel (SHADING.md §1, §3),
  * written once against a small vector vocabulary and compiled per ISA by
  * light_scalar.c (one lane of plain float), light_sse2.c, light_avx2.c,
- * light_avx512.c and light_neon.c, each of which defines the vocabulary
+ * light_avx512.c, light_neon.c and light_mve.c (Helium, Cortex-M55), each
+ * of which defines the vocabulary
  * below and then includes this file (the template-header pattern of
  * llvmpipe and of Intel's Masked Occlusion Culling). light_ref.c is the
  * independent statement of the model, in double; this file is that model
@@ -22,7 +23,8 @@
  *   vf_fmadd(a,b,c) = a·b+c   vf_fmsub(a,b,c) = a·b−c   vf_fnmadd(a,b,c) = c−a·b
  *                       fused (one rounding) where the ISA has FMA (AVX2,
  *                       AVX-512, NEON), two roundings where it has none
- *                       (scalar, SSE2); an exact zero is +0 either way
+ *                       (scalar, SSE2) and on MVE (whose images are thereby
+ *                       the scalar ones); an exact zero is +0 either way
  *   vf_mul_err(a,b,p)   optional (VF_HAVE_MUL_ERR): a·b − p exactly for
  *                       p = fl(a·b), an FMA; the generic one below is
  *                       Dekker's product — the same exact value
@@ -99,6 +101,14 @@
  * and per-group early-outs (no lane lit) are cheap and predictable; none
  * changes a lane's bits (test_light's test_lane_local checks every lane
  * alone against the same lane among others).
+ *
+ * ILLUM_SMALL (the size build of the embedded core, make core-size): the
+ * variants keep their names and their table, but they all call one body
+ * that tests at run time what they fix at compile time (the same IEEE
+ * operations in the same order, so the same bits: make test-small runs
+ * test_light and test_golden on it, make test-cortexm compares the
+ * Cortex-M frames with the specialised host build) — one body instead of
+ * 72 (36 variants, each with and without the specular term).
  */
 #ifndef LK_ISA
 #error "define the vector vocabulary and LK_ISA before including light_kernel.h"
@@ -309,8 +319,18 @@ LK_INLINE vf lk_add_term(vm lit, vf I, vf e, vf c) {
 #define LK_PATH_POINT LIGHT_PATH_POINT
 #define LK_PATH_ANY LIGHT_PATH_ANY
 
-LK_INLINE unsigned lk_body(const light_env *env, light_batch *b, int n, const int prec,
-                       const int path, const int spec, const int blinn, const int amb) {
+#if !defined(ILLUM_SMALL)
+#define LK_BODY LK_INLINE
+#elif defined(__clang__)
+#define LK_BODY static __attribute__((noinline))
+#elif defined(__GNUC__)
+#define LK_BODY static __attribute__((noinline, noclone)) /* no constant-propagated copies */
+#else
+#define LK_BODY static
+#endif
+
+LK_BODY unsigned lk_body(const light_env *env, light_batch *b, int n, const int prec,
+                         const int path, const int spec, const int blinn, const int amb) {
     const vf one = vf_set1(1.0f), zero = vf_set1(0.0f);
     for (int i = 0; i < n; i += VF_LANES) {
         /* N, normalised; a normal whose squared length leaves float's
@@ -438,11 +458,23 @@ static bool lk_any_specular(const light_batch *b, int n) {
 /* One function per (class, path, model, ambient), deciding per batch
  * whether the specular term is needed; it returns what it ran (light.h). */
 #define LK_FN(p, pa, bl, am) LK_NAME(LK_CAT(LK_CAT(LK_CAT(LK_CAT(lk_fn_, p), pa), bl), am))
+#ifndef ILLUM_SMALL
 #define LK_DEF(p, pa, bl, am)                                                         \
     static unsigned LK_FN(p, pa, bl, am)(const light_env *env, light_batch *b, int n) { \
         if (lk_any_specular(b, n)) return lk_body(env, b, n, p, pa, 1, bl, am);       \
         return lk_body(env, b, n, p, pa, 0, bl, am);                                  \
     }
+#else
+/* ILLUM_SMALL: each variant a tail call with its constants in one word. */
+LK_BODY unsigned lk_run(const light_env *env, light_batch *b, int n, unsigned v) {
+    return lk_body(env, b, n, (int)(v & 3u), (int)(v >> 2 & 3u), lk_any_specular(b, n),
+                   (int)(v >> 4 & 1u), (int)(v >> 5));
+}
+#define LK_DEF(p, pa, bl, am)                                                         \
+    static unsigned LK_FN(p, pa, bl, am)(const light_env *env, light_batch *b, int n) { \
+        return lk_run(env, b, n, (p) | (pa) << 2 | (bl) << 4 | (am) << 5);            \
+    }
+#endif
 #define LK_DEF_AM(p, pa, bl) LK_DEF(p, pa, bl, 0) LK_DEF(p, pa, bl, 1)
 #define LK_DEF_BL(p, pa) LK_DEF_AM(p, pa, 0) LK_DEF_AM(p, pa, 1)
 #define LK_DEF_PA(p) LK_DEF_BL(p, LK_PATH_DIR) LK_DEF_BL(p, LK_PATH_POINT) LK_DEF_BL(p, LK_PATH_ANY)
