@@ -30,14 +30,14 @@ void fb_free(fb *f, const illum_allocator *a) {
 }
 
 void fb_clear_visibility(fb *f, int y0, int y1) {
-    size_t i0 = (size_t)y0 * (size_t)f->width, n = (size_t)(y1 - y0) * (size_t)f->width;
+    size_t i0 = fb_row(f, y0), n = (size_t)(y1 - y0) * (size_t)f->width;
     memset(f->depth + i0, 0, n * sizeof(float));
     memset(f->id + i0, 0xff, n * sizeof(uint32_t));
 }
 
 void fb_clear_rows(fb *f, int y0, int y1) {
     fb_clear_visibility(f, y0, y1);
-    size_t i0 = (size_t)y0 * (size_t)f->width, n = (size_t)(y1 - y0) * (size_t)f->width;
+    size_t i0 = fb_row(f, y0), n = (size_t)(y1 - y0) * (size_t)f->width;
     memset(f->rgba + 4 * i0, 0, 4 * n * sizeof(float));
     if (f->z)
         for (size_t i = 0; i < n; i++) f->z[i0 + i] = INFINITY;

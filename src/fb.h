@@ -1,6 +1,7 @@
 /*
- * fb — the framebuffer planes of a frame. Row 0 is the top; pixel (x, y)
- * is at index y · width + x in every plane.
+ * fb — the framebuffer planes of a frame, or of one band of it at a time
+ * (the renderer's band_local mode). Row 0 of the image is the top; pixel
+ * (x, y) is at index fb_row(f, y) + x in every plane: rows from y0 on.
  *
  *   visibility  depth (reversed-Z d of the nearest fragment) and id (its
  *               record, or FB_RESOLVED once its colour is in rgba), written
@@ -22,18 +23,25 @@
 #define FB_RESOLVED (UINT32_MAX - 1)  /* covered; its colour is in rgba */
 
 typedef struct fb {
-    int width, height;
+    int width, height; /* of the planes: height rows from image row y0 */
+    int y0;
     float *depth;
     uint32_t *id;
     float *rgba;
     float *z;
 } fb;
 
+/* The index of pixel (0, y) in every plane. */
+static inline size_t fb_row(const fb *f, int y) {
+    return (size_t)(y - f->y0) * (size_t)f->width;
+}
+
 /* The planes a frame needs beside visibility and colour: the Z plane or not. */
 typedef struct fb_layout {
     bool z;
 } fb_layout;
 
+/* Planes of width × height pixels, from image row 0 (y0 may move them). */
 illum_result fb_init(fb *f, int width, int height, const fb_layout *l, const illum_allocator *a);
 void fb_free(fb *f, const illum_allocator *a);
 

@@ -100,8 +100,7 @@ static uint64_t span_rows(const tri *t, uint32_t id, int a, int b, int c, int d,
         if (x0 >= x1) continue;
         float fy = (float)(row_centre(y) - t->y[0]) * (1.0f / FIXED_ONE);
         float base = t->z0 + t->zdy * fy;
-        passed += span_depth(t, id, base, x0, x1, f->depth + (size_t)y * (size_t)w,
-                             f->id + (size_t)y * (size_t)w);
+        passed += span_depth(t, id, base, x0, x1, f->depth + fb_row(f, y), f->id + fb_row(f, y));
     }
     return passed;
 }
@@ -147,14 +146,13 @@ static uint64_t raster_small(const tri *t, uint32_t id, int r0, int r1, fb *f) {
     edge_fns ef;
     edge_fns_init(t, &ef);
     uint64_t passed = 0;
-    const int w = f->width;
     for (int y = t->row0; y < r1; y++) {
         int64_t e0 = ef.e[0], e1 = ef.e[1], e2 = ef.e[2];
         ef.e[0] += ef.dy[0], ef.e[1] += ef.dy[1], ef.e[2] += ef.dy[2];
         if (y < r0) continue;
         float base = t->z0 + t->zdy * ((float)(row_centre(y) - t->y[0]) * (1.0f / FIXED_ONE));
-        float *depth = f->depth + (size_t)y * (size_t)w;
-        uint32_t *ids = f->id + (size_t)y * (size_t)w;
+        float *depth = f->depth + fb_row(f, y);
+        uint32_t *ids = f->id + fb_row(f, y);
         for (int x = t->col0; x < t->col1; x++, e0 += ef.dx[0], e1 += ef.dx[1], e2 += ef.dx[2]) {
             if ((e0 & e1 & e2) < 0) /* all negative: inside */
                 passed += depth_test(depth_at(t, base, x), x, id, depth, ids);

@@ -4,12 +4,14 @@
  *
  *   reserve    the scene's buffers (render_plan.c), before anything is drawn
  *   lights     the camera, the view, the light environment, the kernel
- *   geometry   per mesh: cull the instance, then transform (Gouraud:
- *              vertex lighting) and set up its chunks (render_jobs.c),
- *              flushing raster and resolve whenever an arena fills
+ *   geometry   per mesh: cull the instance, then transform and set up its
+ *              chunks (render_jobs.c; Gouraud lights the vertices records
+ *              use), flushing raster and resolve whenever an arena fills
  *   flush      the last chunks: raster, resolve and lighting band by band,
  *              then each band finished: background, SSAA, the image or
  *              the band callback
+ *              (band_local: geometry and flush once a band, the planes
+ *              holding that band's rows)
  *   stats      the workers' counters summed
  */
 #include "render_frame.h"
@@ -19,17 +21,19 @@
 _Static_assert(ILLUM_MAX_THREADS == POOL_MAX_WORKERS, "illum.h: the thread limit");
 #include <string.h>
 
-static illum_result geometry(illum_renderer *r) {
+/* The meshes in draw order (count: into the frame's triangle and
+ * instance counters — once a frame, also when band_local walks the scene
+ * once a band). */
+static illum_result geometry(illum_renderer *r, bool count) {
     const illum_scene *s = r->scene;
     for (size_t i = 0; i < s->mesh_count; i++) {
         const scene_mesh *m = &s->meshes[i];
-        r->stats.triangles += m->triangle_count;
+        if (count) r->stats.triangles += m->triangle_count;
         if (m->triangle_count == 0) continue;
         xform_mesh xm;
         xform_mesh_init(&r->view, m, &xm);
         if (xform_sphere_outside(&r->view, xm.mv, m->centre, m->radius)) {
-            r->stats.instances_culled++;
-            r->stats.triangles_culled += m->triangle_count;
+            if (count) r->stats.instances_culled++, r->stats.triangles_culled += m->triangle_count;
             continue;
         }
         illum_result res = render_small_mesh(&r->sz, m)
@@ -97,12 +101,36 @@ static void begin(illum_renderer *r, const illum_scene *scene) {
         wk->t_xform = wk->t_setup = wk->t_raster = wk->t_resolve = wk->t_finish = 0.0;
         wk->error = ILLUM_OK;
     }
+    r->scene = scene;
+    memset(r->band_drawn, 0, sizeof r->band_drawn);
+}
+
+/* A walk of the scene that draws bands [lo, hi): nothing queued yet. */
+static void begin_pass(illum_renderer *r, int lo, int hi) {
     render_drop_records(r);
     r->chunk_count = r->job_first = 0;
     r->big_count = r->big_done = 0;
     r->big_vertices = 0;
-    r->scene = scene;
-    memset(r->band_drawn, 0, sizeof r->band_drawn);
+    r->band_lo = lo, r->band_hi = hi;
+}
+
+/* geometry (xform, setup, flushes) and the last flush, once — or, with
+ * band_local, once a band, the planes moved to its rows. */
+static illum_result passes(illum_renderer *r) {
+    if (!r->desc.band_local) {
+        begin_pass(r, 0, r->nbands);
+        illum_result res = geometry(r, true);
+        if (res == ILLUM_OK) render_flush(r, true); /* the last chunks, and every band finished */
+        return res;
+    }
+    for (int b = 0; b < r->nbands; b++) {
+        begin_pass(r, b, b + 1);
+        r->fb.y0 = b * r->band_rows;
+        illum_result res = geometry(r, b == 0);
+        if (res != ILLUM_OK) return res;
+        render_flush(r, true);
+    }
+    return ILLUM_OK;
 }
 
 /* The camera and the view, the lights in view space, the kernel variant
@@ -148,14 +176,13 @@ illum_result illum_render(illum_renderer *r, const illum_scene *scene) {
     begin(r, scene);
     view_and_lights(r);                                        /* lights */
     double t1 = now_ms();
-    res = geometry(r);                                         /* geometry: xform, setup, flushes */
+    res = passes(r);                                           /* geometry and flush */
     warn_nonfinite(r);
     if (res != ILLUM_OK) {
         illum_log(&r->desc.logger, ILLUM_LOG_ERROR, "render: %s", illum_result_str(res));
         render_clear_image(r);
         return res;
     }
-    render_flush(r, true); /* flush: the last chunks, and every band finished */
     gather_stats(r, t0, now_ms() - t1);                        /* stats */
     return ILLUM_OK;
 }

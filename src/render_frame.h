@@ -50,6 +50,9 @@ typedef struct sizes {
     size_t bins;          /* bins a worker holds: a chunk whose every record spans
                              every band, twice over */
     int band_rows, nbands;
+    int bands_binned;     /* bands a record is binned to, at most: all, or (band_local) 1 */
+    size_t max_chunks;    /* chunks between flushes (the chunk table) */
+    size_t job_chunks;    /* chunks a setup job */
     uint32_t small_verts; /* a mesh up to chunk_tris triangles and this many
                              vertices is one chunk with its own vertices */
 } sizes;
@@ -132,6 +135,9 @@ struct illum_renderer {
      * in it); its output rows hold the background already (the last frame
      * drew nothing there either), so an empty band costs nothing. */
     bool band_drawn[MAX_BANDS], band_bg[MAX_BANDS];
+    /* The bands this frame's flushes draw: all, or (band_local) the one
+     * whose rows the planes hold; setup keeps records touching them. */
+    int band_lo, band_hi;
     bool stale;          /* the arenas hold flushed records, dropped before setup */
 };
 

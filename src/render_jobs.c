@@ -69,6 +69,30 @@ static void job_vertices(void *arg, int w) {
     wk->t_xform += now_ms() - t0;
 }
 
+static int band_end(const illum_renderer *r, int y0) {
+    int y1 = y0 + r->band_rows;
+    return y1 > r->h ? r->h : y1;
+}
+
+/* band_local: of the records from first on, those touching the rows of
+ * the bands drawn (band_lo … band_hi), cut to those rows and moved up in
+ * order; the others dropped. A record cut to fewer rows covers the same
+ * pixels of them (raster.h: the rows are the walk's bounds). */
+static void keep_window(const illum_renderer *r, tri_arena *a, size_t first) {
+    const int32_t y0 = r->band_lo * r->band_rows, y1 = band_end(r, (r->band_hi - 1) * r->band_rows);
+    const size_t stride = mode_attr_size(r->mode, r->tints);
+    size_t k = first;
+    for (size_t i = first; i < a->count; i++) {
+        tri t = a->tris[i];
+        t.row0 = t.row0 > y0 ? t.row0 : y0, t.row1 = t.row1 < y1 ? t.row1 : y1;
+        if (t.row0 >= t.row1) continue;
+        a->tris[k] = t;
+        if (k != i) memcpy(a->attrs + k * stride, a->attrs + i * stride, stride);
+        k++;
+    }
+    a->count = k;
+}
+
 static illum_result setup_chunk(illum_renderer *r, int w, chunk *c) {
     worker *wk = &r->workers[w];
     const scene_mesh *m = &r->scene->meshes[c->mesh];
@@ -101,6 +125,7 @@ static illum_result setup_chunk(illum_renderer *r, int w, chunk *c) {
     uint64_t lit = wk->queue->evaluated - before;
     if (r->mode->light_at == MODE_LIGHT_FACE) wk->triangles_lit += lit;
     else wk->vertices_lit += lit;
+    if (r->desc.band_local) keep_window(r, &wk->arena, c->rec_first);
     c->rec_end = wk->arena.count;
     const setup_stats *s = &sc.stats;
     wk->setup.front += s->front, wk->setup.nonfinite += s->nonfinite;
@@ -120,7 +145,7 @@ static illum_result setup_chunk(illum_renderer *r, int w, chunk *c) {
 /* Does a worker have room for one more chunk (records and bins)? */
 static bool room(const illum_renderer *r, const worker *wk) {
     return wk->arena.cap - wk->arena.count >= r->sz.chunk_records &&
-           wk->bins.cap - wk->bins.count >= r->sz.chunk_records * (size_t)r->nbands;
+           wk->bins.cap - wk->bins.count >= r->sz.chunk_records * (size_t)r->sz.bands_binned;
 }
 
 /* Chunks from job_first on, taken in turn by whichever worker is free; a
@@ -134,11 +159,6 @@ static void job_setup(void *arg, int w) {
         illum_result res = setup_chunk(r, w, &r->chunks[k]);
         if (res != ILLUM_OK) wk->error = res;
     }
-}
-
-static int band_end(const illum_renderer *r, int y0) {
-    int y1 = y0 + r->band_rows;
-    return y1 > r->h ? r->h : y1;
 }
 
 /* Calls visit for every record binned to band b, chunk by chunk in draw
@@ -195,7 +215,7 @@ static bool band_has_records(const illum_renderer *r, size_t b) {
 /* For tests (render_keep_ids): band b's record ids before resolve. */
 static void keep_ids(illum_renderer *r, int b, int y0, int y1) {
     size_t i0 = (size_t)y0 * (size_t)r->w, n = (size_t)(y1 - y0) * (size_t)r->w;
-    if (r->band_drawn[b]) memcpy(r->ids + i0, r->fb.id + i0, sizeof(uint32_t) * n);
+    if (r->band_drawn[b]) memcpy(r->ids + i0, r->fb.id + fb_row(&r->fb, y0), sizeof(uint32_t) * n);
     else memset(r->ids + i0, 0xff, sizeof(uint32_t) * n); /* FB_EMPTY */
 }
 
@@ -238,7 +258,7 @@ static void downsample(const illum_renderer *r, int y0, int y1, const float *sam
                 for (int i = 0; i < n; i++)
                     for (int c = 0; c < 4; c++) sum[c] += row[4 * i + c];
                 if (z) {
-                    const float *zr = r->fb.z + (size_t)(y0 + py * n + j) * r->w + (size_t)px * n;
+                    const float *zr = r->fb.z + fb_row(&r->fb, y0 + py * n + j) + (size_t)px * n;
                     for (int i = 0; i < n; i++) near = zr[i] < near ? zr[i] : near;
                 }
             }
@@ -265,7 +285,7 @@ void render_background(const illum_renderer *r, float *rgba, float *z, size_t n)
  * drawn, SSAA's downsampling, the band callback. */
 static void finish_band(illum_renderer *r, worker *wk, int b, int y0, int y1) {
     const illum_renderer_desc *d = &r->desc;
-    const size_t W = (size_t)d->width, row0 = (size_t)y0 * (size_t)r->w;
+    const size_t W = (size_t)d->width, row0 = fb_row(&r->fb, y0);
     const int p0 = y0 / r->n, p1 = y1 / r->n; /* the band's pixels: rows [p0, p1) */
     const size_t pixels = (size_t)(p1 - p0) * W;
     const float *pix, *pz;
@@ -282,7 +302,7 @@ static void finish_band(illum_renderer *r, worker *wk, int b, int y0, int y1) {
         }
     } else {
         wk->bands_empty++;
-        if (d->band_fn) {
+        if (r->bg_rgba) { /* band output: the prepared band */
             pix = r->bg_rgba, pz = r->bg_z;
         } else {
             float *rgba = r->n > 1 ? r->out_rgba + (size_t)p0 * W * 4 : r->fb.rgba + 4 * row0;
@@ -290,7 +310,7 @@ static void finish_band(illum_renderer *r, worker *wk, int b, int y0, int y1) {
             if (z) z += r->n > 1 ? (size_t)p0 * W : row0;
             if (!r->band_bg[b]) {
                 render_background(r, rgba, z, pixels);
-                r->band_bg[b] = true;
+                r->band_bg[b] = !d->band_local; /* its planes hold the next band's rows */
             }
             pix = rgba, pz = z;
         }
@@ -311,8 +331,8 @@ static void job_bands(illum_renderer *r, int w, bool last) {
     for (int k = 0; k < r->nworkers; k++) arenas[k] = r->workers[k].arena;
     sc.arenas = arenas;
     for (;;) {
-        size_t b = atomic_fetch_add(&r->next, 1);
-        if (b >= (size_t)r->nbands) break;
+        size_t b = (size_t)r->band_lo + atomic_fetch_add(&r->next, 1);
+        if (b >= (size_t)r->band_hi) break;
         int y0 = (int)b * r->band_rows, y1 = band_end(r, y0);
         draw_band(r, wk, &sc, (int)b, y0, y1);
         if (last) {
@@ -393,7 +413,7 @@ illum_result render_queue_chunk(illum_renderer *r, uint32_t mesh, uint32_t first
                                           .big = own ? -1 : r->big_count - 1};
     illum_result res = ILLUM_OK;
     if (r->chunk_count - r->job_first >= r->job_chunks) res = render_setup_queued(r);
-    if (res == ILLUM_OK && r->chunk_count >= MAX_CHUNKS - r->job_chunks) render_flush(r, false);
+    if (res == ILLUM_OK && r->chunk_count >= r->sz.max_chunks - r->job_chunks) render_flush(r, false);
     return res;
 }
 

@@ -12,7 +12,7 @@
 #include <math.h>
 #include <string.h>
 
-static int band_rows_of(int height, int n);
+static int band_rows_of(int height, int n, int least);
 
 static sizes sizes_of(const illum_renderer_desc *d) {
     sizes z;
@@ -21,9 +21,14 @@ static sizes sizes_of(const illum_renderer_desc *d) {
     z.chunk_tris = (uint32_t)(tris > CHUNK_TRIS ? CHUNK_TRIS : tris < 32 ? 32 : tris);
     z.chunk_records = (size_t)z.chunk_tris * SETUP_MAX_RECORDS_PER_TRIANGLE;
     int h = d->height * d->ssaa;
-    z.band_rows = band_rows_of(h, d->ssaa);
+    z.band_rows = band_rows_of(h, d->ssaa, d->band_local ? 8 : 16);
     z.nbands = (h + z.band_rows - 1) / z.band_rows;
-    z.bins = 2 * z.chunk_records * (size_t)z.nbands;
+    /* band_local: a record is cut to the band drawn (render_jobs.c), and a
+     * small device flushes a short chunk table */
+    z.bands_binned = d->band_local ? 1 : z.nbands;
+    z.bins = 2 * z.chunk_records * (size_t)z.bands_binned;
+    z.max_chunks = d->band_local ? 64 : MAX_CHUNKS;
+    z.job_chunks = d->band_local ? 16 : JOB_CHUNKS;
     z.small_verts = 2 * z.chunk_tris;
     return z;
 }
@@ -63,9 +68,10 @@ static bool desc_valid(const illum_renderer_desc *d, const illum_logger *log) {
                    1, MAX_SIZE) && ok;
     ok = check(log, d->threads >= 1 && d->threads <= POOL_MAX_WORKERS, "threads", d->threads, 1,
                POOL_MAX_WORKERS) && ok;
-    if (d->arena_records != 0 && (d->arena_records < 1024 || d->arena_records > RECORD_MAX)) {
-        illum_log(log, ILLUM_LOG_ERROR, "renderer: arena_records %zu out of range 1024 … %u (or 0)",
-                  d->arena_records, RECORD_MAX);
+    const size_t least = d->band_local ? 256 : 1024;
+    if (d->arena_records != 0 && (d->arena_records < least || d->arena_records > RECORD_MAX)) {
+        illum_log(log, ILLUM_LOG_ERROR, "renderer: arena_records %zu out of range %zu … %u (or 0)",
+                  d->arena_records, least, RECORD_MAX);
         ok = false;
     }
     ok = check(log, (unsigned)d->shading < ILLUM_SHADING_COUNT, "shading", (long)(int)d->shading, 0,
@@ -75,6 +81,10 @@ static bool desc_valid(const illum_renderer_desc *d, const illum_logger *log) {
     ok = check(log, (unsigned)d->precision < ILLUM_PRECISION_COUNT, "precision", (long)(int)d->precision, 0,
                ILLUM_PRECISION_COUNT - 1) && ok;
     ok = check(log, (unsigned)d->isa < ILLUM_ISA_COUNT, "isa", (long)(int)d->isa, 0, ILLUM_ISA_COUNT - 1) && ok;
+    if (d->band_local && (!d->band_fn || d->ssaa > 1)) {
+        illum_log(log, ILLUM_LOG_ERROR, "renderer: band_local needs band_fn and no ssaa");
+        ok = false;
+    }
     return ok;
 }
 
@@ -83,11 +93,12 @@ static fb_layout layout_of(const illum_renderer_desc *d) {
     return (fb_layout){.z = d->depth};
 }
 
-/* Rows of a band of the sample grid: at least 16, few enough bands, and a
- * multiple of the SSAA factor n (a band makes whole pixel rows). */
-static int band_rows_of(int height, int n) {
+/* Rows of a band of the sample grid: at least least (16; band_local 8),
+ * few enough bands, and a multiple of the SSAA factor n (a band makes
+ * whole pixel rows). */
+static int band_rows_of(int height, int n, int least) {
     int rows = (height + MAX_BANDS - 1) / MAX_BANDS;
-    rows = rows < 16 ? 16 : rows;
+    rows = rows < least ? least : rows;
     return (rows + n - 1) / n * n;
 }
 
@@ -158,10 +169,14 @@ void render_plan(const illum_renderer_desc *d, int nworkers, const illum_scene *
     const mode_row *mode = mode_of(d->shading, d->reference);
     const sizes z = sizes_of(d);
     const size_t n = (size_t)d->ssaa, W = (size_t)d->width, H = (size_t)d->height;
-    const size_t samples = n * n * W * H, pixels = W * H;
+    const size_t pixels = W * H;
+    /* the planes: the samples of the frame, or of one band (band_local) */
+    const size_t samples = d->band_local ? W * (size_t)z.band_rows : n * n * W * H;
     const bool ssaa = n > 1, bands = d->band_fn != NULL;
     const size_t colours = (size_t)mode->vertex_colour_planes;
     memcpy(p->row, rows, sizeof rows);
+    if (d->band_local) /* one band's planes, whatever the image's height */
+        for (plan_id id = PLAN_DEPTH; id <= PLAN_Z; id++) p->row[id].term = PLAN_TERM_FIXED;
     p->workers = nworkers;
     p->pixels = pixels;
     p->records = (size_t)nworkers * z.arena;
@@ -175,17 +190,18 @@ void render_plan(const illum_renderer_desc *d, int nworkers, const illum_scene *
     size(p, PLAN_ID, samples, sizeof(uint32_t), 1);
     size(p, PLAN_RGBA, samples, 4 * sizeof(float), 1);
     size(p, PLAN_Z, samples, sizeof(float), l.z);
-    size(p, PLAN_CHUNKS, MAX_CHUNKS, sizeof(chunk), 1);
+    size(p, PLAN_CHUNKS, z.max_chunks, sizeof(chunk), 1);
     size(p, PLAN_OUT_RGBA, pixels, 4 * sizeof(float), ssaa && !bands);
     size(p, PLAN_OUT_Z, pixels, sizeof(float), ssaa && d->depth);
-    size(p, PLAN_BG_RGBA, (size_t)z.band_rows / n * W, 4 * sizeof(float), bands);
-    size(p, PLAN_BG_Z, (size_t)z.band_rows / n * W, sizeof(float), bands && d->depth);
+    /* band_local writes an empty band's background into its planes */
+    size(p, PLAN_BG_RGBA, (size_t)z.band_rows / n * W, 4 * sizeof(float), bands && !d->band_local);
+    size(p, PLAN_BG_Z, (size_t)z.band_rows / n * W, sizeof(float), bands && !d->band_local && d->depth);
     size(p, PLAN_WORKERS, (size_t)nworkers, sizeof(worker), 1);
     size(p, PLAN_QUEUE, 1, sizeof(light_queue), 1);
     size(p, PLAN_TRIS, z.arena, sizeof(tri), 1);
     size(p, PLAN_ATTRS, z.arena, mode_attr_size(mode, p->tints), 1);
     size(p, PLAN_BINS, z.bins, sizeof(uint32_t), 1);
-    size(p, PLAN_OFFS, MAX_CHUNKS * (size_t)(z.nbands + 1), sizeof(uint32_t), 1);
+    size(p, PLAN_OFFS, z.max_chunks * (size_t)(z.nbands + 1), sizeof(uint32_t), 1);
     size(p, PLAN_BAND_OUT, (size_t)z.band_rows / n * W, 4 * sizeof(float), bands && ssaa);
     vertex_planes(p, PLAN_VERTS_FLOAT, z.small_verts, colours);
     vertex_planes(p, PLAN_SHARED_FLOAT, p->vertices, colours);
@@ -280,7 +296,7 @@ static bool worker_init(illum_renderer *r, const plan *p, worker *wk) {
 }
 
 void render_clear_image(illum_renderer *r) {
-    fb_clear_rows(&r->fb, 0, r->h);
+    fb_clear_rows(&r->fb, r->fb.y0, r->fb.y0 + r->fb.height);
     memset(r->band_bg, 0, sizeof r->band_bg);
     size_t pixels = (size_t)r->desc.width * (size_t)r->desc.height;
     if (r->out_rgba) memset(r->out_rgba, 0, pixels * 4 * sizeof(float));
@@ -313,10 +329,10 @@ illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_render
     r->band_rows = r->sz.band_rows;
     r->nbands = r->sz.nbands;
     r->flush_records = r->sz.arena * (size_t)d.threads;
-    r->job_chunks = JOB_CHUNKS;
+    r->job_chunks = r->sz.job_chunks;
     fb_layout l = layout_of(&d);
     bool ok = pool_create(d.threads, a, &r->pool) == ILLUM_OK &&
-              fb_init(&r->fb, r->w, r->h, &l, a) == ILLUM_OK &&
+              fb_init(&r->fb, r->w, d.band_local ? r->band_rows : r->h, &l, a) == ILLUM_OK &&
               got(&p, PLAN_CHUNKS, r->chunks = take(&p, PLAN_CHUNKS, a));
     if (ok) ok = got(&p, PLAN_OUT_RGBA, r->out_rgba = take(&p, PLAN_OUT_RGBA, a));
     if (ok) ok = got(&p, PLAN_OUT_Z, r->out_z = take(&p, PLAN_OUT_Z, a));

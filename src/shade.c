@@ -305,7 +305,7 @@ uint64_t shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const v
     int64_t de[3];
     interp_edge_steps(t, de);
     for (int y = r0; y < r1; y++) {
-        const size_t row = (size_t)y * (size_t)f->width;
+        const size_t row = fb_row(f, y);
         const uint32_t *ids = f->id + row;
         for (int x = t->col0; x < t->col1;) {
             if (ids[x] != id) {
@@ -327,7 +327,7 @@ uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1) {
     const size_t stride = mode_attr_size(ctx->mode, ctx->tints);
     uint64_t lit = 0;
     for (int y = y0; y < y1; y++) {
-        const size_t row = (size_t)y * (size_t)f->width;
+        const size_t row = fb_row(f, y);
         const uint32_t *ids = f->id + row;
         for (int x = 0; x < f->width;) {
             uint32_t id = ids[x];
@@ -359,7 +359,7 @@ void shade_background(const float background[3], float *rgba, float *z, size_t n
 }
 
 uint64_t shade_finish(fb *f, const float background[3], int y0, int y1) {
-    const size_t i0 = (size_t)y0 * (size_t)f->width, i1 = (size_t)y1 * (size_t)f->width;
+    const size_t i0 = fb_row(f, y0), i1 = fb_row(f, y1);
     uint64_t covered = 0;
     for (size_t i = i0; i < i1;) {
         if (f->id[i] == FB_RESOLVED) {

@@ -290,19 +290,22 @@ static void allocations_are_the_plan(void **state) {
         bool reference, depth, bands;
         int ssaa, threads;
         size_t arena;
+        bool band_local;
     } cases[] = {
-        {ILLUM_SHADING_FLAT, false, false, false, 1, 1, 0},
-        {ILLUM_SHADING_FLAT, true, true, false, 1, 2, 0},
-        {ILLUM_SHADING_GOURAUD, false, true, false, 1, 2, 0},
-        {ILLUM_SHADING_GOURAUD, true, false, false, 2, 1, 0},
-        {ILLUM_SHADING_PHONG, false, false, false, 1, 1, 0},
-        {ILLUM_SHADING_PHONG, false, true, false, 1, 3, 1024},
-        {ILLUM_SHADING_PHONG, true, true, false, 1, 2, 0},
-        {ILLUM_SHADING_PHONG, false, true, false, 2, 2, 0},
-        {ILLUM_SHADING_PHONG, false, false, false, 3, 1, 0},
-        {ILLUM_SHADING_PHONG, false, true, true, 1, 2, 0},
-        {ILLUM_SHADING_PHONG, false, true, true, 2, 2, 0},
-        {ILLUM_SHADING_GOURAUD, false, false, true, 2, 1, 4096},
+        {ILLUM_SHADING_FLAT, false, false, false, 1, 1, 0, false},
+        {ILLUM_SHADING_FLAT, true, true, false, 1, 2, 0, false},
+        {ILLUM_SHADING_GOURAUD, false, true, false, 1, 2, 0, false},
+        {ILLUM_SHADING_GOURAUD, true, false, false, 2, 1, 0, false},
+        {ILLUM_SHADING_PHONG, false, false, false, 1, 1, 0, false},
+        {ILLUM_SHADING_PHONG, false, true, false, 1, 3, 1024, false},
+        {ILLUM_SHADING_PHONG, true, true, false, 1, 2, 0, false},
+        {ILLUM_SHADING_PHONG, false, true, false, 2, 2, 0, false},
+        {ILLUM_SHADING_PHONG, false, false, false, 3, 1, 0, false},
+        {ILLUM_SHADING_PHONG, false, true, true, 1, 2, 0, false},
+        {ILLUM_SHADING_PHONG, false, true, true, 2, 2, 0, false},
+        {ILLUM_SHADING_GOURAUD, false, false, true, 2, 1, 4096, false},
+        {ILLUM_SHADING_PHONG, false, true, true, 1, 1, 256, true},
+        {ILLUM_SHADING_GOURAUD, true, false, true, 1, 2, 0, true},
     };
     ledger *l = calloc(1, sizeof *l);
     assert_non_null(l);
@@ -314,6 +317,7 @@ static void allocations_are_the_plan(void **state) {
                                      .ssaa = cases[c].ssaa, .threads = cases[c].threads,
                                      .arena_records = cases[c].arena,
                                      .band_fn = cases[c].bands ? no_band : NULL,
+                                     .band_local = cases[c].band_local,
                                      .allocator = {.alloc = ledger_alloc, .free = ledger_free, .user = l}};
             char what[64];
             snprintf(what, sizeof what, "case %zu, %s scene", c, sc ? "coloured" : "plain");
@@ -330,6 +334,58 @@ static void allocations_are_the_plan(void **state) {
     illum_scene_destroy(coloured);
 }
 
+/* Issue 16's small device: a 320 × 240 RGB565 frame of a 2,024-triangle
+ * sphere, Phong, one band's planes at a time (band_local, 256 records):
+ * the renderer never holds more than 192 KiB through the allocator hooks
+ * (the scene and the caller's framebuffer aside), exactly the footprint
+ * it reports, and the frame is the full-frame renderer's, code for code. */
+typedef struct rgb565_fb {
+    uint16_t px[320 * 240];
+} rgb565_fb;
+
+static void to_rgb565(void *user, const illum_image *band, int y0, int y1) {
+    rgb565_fb *f = user;
+    assert_int_equal(illum_image_convert(band, 0, y1 - y0, ILLUM_PIXEL_FORMAT_RGB565, NULL, false,
+                                         f->px + (size_t)y0 * 320, 320 * sizeof(uint16_t)),
+                     ILLUM_OK);
+}
+
+static void band_local_fits_a_microcontroller(void **state) {
+    (void)state;
+    enum { S = 23 }; /* 12 S (S − 1) / 3 = 2,024 triangles */
+    illum_scene *s = support_sphere_scene(S, &(illum_material){.ka = {0.1f, 0.1f, 0.1f},
+                                                               .kd = {0.6f, 0.5f, 0.4f},
+                                                               .ks = {0.3f, 0.3f, 0.3f},
+                                                               .shininess = 20},
+                                          NULL, 3.0, 0);
+    static rgb565_fb got, want;
+    counter c = {0};
+    illum_renderer_desc d = {.width = 320, .height = 240, .threads = 1, .shading = ILLUM_SHADING_PHONG,
+                             .band_fn = to_rgb565, .band_user = &got, .band_local = true,
+                             .arena_records = 256, .allocator = hooks(&c)};
+    illum_footprint fp;
+    assert_int_equal(illum_renderer_footprint(&d, s, &fp), ILLUM_OK);
+    illum_renderer *r;
+    assert_int_equal(illum_renderer_create(&d, &r), ILLUM_OK);
+    assert_int_equal(illum_render(r, s), ILLUM_OK);
+    illum_stats st;
+    illum_renderer_stats(r, &st);
+    illum_renderer_destroy(r);
+    print_message("band_local 320 x 240 Phong, %llu triangles: footprint %zu bytes, peak %zu "
+                  "(%.1f KiB), %llu flushes\n", (unsigned long long)st.triangles, fp.total, c.peak,
+                  c.peak / 1024.0, (unsigned long long)st.flushes);
+    assert_int_equal(st.triangles, 2024);
+    assert_true(c.peak <= fp.total);
+    assert_true(c.peak >= fp.total / 10 * 9); /* the pool's thread and rounding aside */
+    assert_true(fp.total <= 192 * 1024);
+    d.band_user = &want, d.band_local = false, d.arena_records = 0, d.allocator = (illum_allocator){0};
+    assert_int_equal(illum_renderer_create(&d, &r), ILLUM_OK);
+    assert_int_equal(illum_render(r, s), ILLUM_OK);
+    illum_renderer_destroy(r);
+    assert_memory_equal(got.px, want.px, sizeof got.px);
+    illum_scene_destroy(s);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(budget_is_refused_before_the_frame),
@@ -337,6 +393,7 @@ int main(void) {
         cmocka_unit_test(bands_equal_the_full_image),
         cmocka_unit_test(small_arena_same_image),
         cmocka_unit_test(allocations_are_the_plan),
+        cmocka_unit_test(band_local_fits_a_microcontroller),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -817,6 +817,66 @@ static void refusing_free(void *user, void *ptr) {
     free(ptr);
 }
 
+/* band_local holds one band's planes and walks the scene once a band: its
+ * bands, collected, are the full-frame image bit for bit — every mode and
+ * the reference path, 1 to 3 threads, a mesh of several chunks, overdraw,
+ * empty bands, and records flushed within a band — while its pixel
+ * planes are one band's: the footprint's per-pixel term 0, its total below
+ * the full frame's by at least the other rows' 24 bytes a pixel. */
+static void band_local_is_the_frame(void **state) {
+    (void)state;
+    enum { BW = 200, BH = 150 };
+    illum_scene *scenes[3] = {support_sphere_scene(48, &MAT, NULL, 2.5, 0), NULL,
+                              support_sphere_scene(12, &MAT, NULL, 12.0, 0)}; /* empty bands */
+    assert_int_equal(illum_scene_generate("overdraw-8", NULL, &scenes[1]), ILLUM_OK);
+    const size_t n = (size_t)BW * BH;
+    float *want = malloc(n * 4 * sizeof(float)), *wantz = malloc(n * sizeof(float));
+    collected c = {.rgba = malloc(n * 4 * sizeof(float)), .depth = malloc(n * sizeof(float)), .width = BW};
+    for (int k = 0; k < 3; k++)
+        for (int mode = ILLUM_SHADING_FLAT; mode <= ILLUM_SHADING_PHONG; mode++)
+            for (int ref = 0; ref < 2; ref++)
+                for (int threads = 1; threads <= 3; threads++) {
+                    illum_renderer_desc d = {.width = BW, .height = BH, .depth = true, .threads = threads,
+                                             .shading = (illum_shading)mode, .reference = ref};
+                    illum_renderer *full;
+                    assert_int_equal(illum_renderer_create(&d, &full), ILLUM_OK);
+                    assert_int_equal(illum_render(full, scenes[k]), ILLUM_OK);
+                    illum_image img;
+                    illum_renderer_image(full, &img);
+                    memcpy(want, img.rgba, n * 4 * sizeof(float));
+                    memcpy(wantz, img.depth, n * sizeof(float));
+                    illum_renderer_destroy(full);
+                    d.band_fn = collect_band, d.band_user = &c, d.band_local = true;
+                    memset(c.rgba, 0xff, n * 4 * sizeof(float));
+                    memset(c.depth, 0xff, n * sizeof(float));
+                    illum_renderer *banded;
+                    assert_int_equal(illum_renderer_create(&d, &banded), ILLUM_OK);
+                    if (threads == 2) render_set_flush(banded, 4, 1); /* flushes within bands too */
+                    assert_int_equal(illum_render(banded, scenes[k]), ILLUM_OK);
+                    illum_stats st;
+                    illum_renderer_stats(banded, &st);
+                    assert_true(st.flushes >= (BH + 15) / 16 + (threads == 2 ? 10 : 0));
+                    illum_renderer_destroy(banded);
+                    assert_memory_equal(c.rgba, want, n * 4 * sizeof(float));
+                    assert_memory_equal(c.depth, wantz, n * sizeof(float));
+                }
+    illum_renderer_desc d = {.width = 320, .height = 240, .band_fn = collect_band, .threads = 1};
+    illum_footprint whole, band;
+    assert_int_equal(illum_renderer_footprint(&d, scenes[0], &whole), ILLUM_OK);
+    d.band_local = true;
+    assert_int_equal(illum_renderer_footprint(&d, scenes[0], &band), ILLUM_OK);
+    assert_int_equal(band.bytes_per_pixel, 0);
+    /* one band of 8 rows; smaller tables besides */
+    assert_true(band.total + whole.bytes_per_pixel * 320 * (240 - 8) <= whole.total);
+    /* band_local needs the band callback and no SSAA */
+    d.ssaa = 2;
+    assert_int_equal(illum_renderer_footprint(&d, NULL, &band), ILLUM_INVALID_ARGUMENT);
+    d.ssaa = 1, d.band_fn = NULL;
+    assert_int_equal(illum_renderer_footprint(&d, NULL, &band), ILLUM_INVALID_ARGUMENT);
+    free(want), free(wantz), free(c.rgba), free(c.depth);
+    for (int k = 0; k < 3; k++) illum_scene_destroy(scenes[k]);
+}
+
 /* A band nothing is drawn in is not visited, and one whose output already
  * holds the background from the last frame is not written: frame after
  * frame — a small sphere leaving most bands empty, an empty scene, a
@@ -1049,6 +1109,7 @@ int main(void) {
         cmocka_unit_test(thread_times_add_up),
         cmocka_unit_test(big_mesh_batches_are_one_mesh),
         cmocka_unit_test(gouraud_lights_each_used_vertex_once),
+        cmocka_unit_test(band_local_is_the_frame),
         cmocka_unit_test(default_camera_follows_the_scene),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

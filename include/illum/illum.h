@@ -330,8 +330,8 @@ typedef struct illum_renderer_desc {
     size_t memory_budget;  /* bytes the renderer may hold in all; 0: no limit */
     /* Triangle records a worker holds before the frame flushes them (the
      * main term of the footprint that does not follow the image size);
-     * 0: 2^18. From 1024 on; small values suit small devices, at the price
-     * of more flushes. */
+     * 0: 2^18. From 1024 on (256 with band_local); small values suit small
+     * devices, at the price of more flushes. */
     size_t arena_records;
     /* Band output: when set, each band of rows is handed over when it is
      * final, with an image of just those rows (rgba and depth start at row
@@ -342,6 +342,17 @@ typedef struct illum_renderer_desc {
      * records can be flushed before a frame is done). */
     void (*band_fn)(void *user, const illum_image *band, int y0, int y1);
     void *band_user;
+    /* With band_fn, for devices with little memory: hold the planes of one
+     * band at a time (visibility, colour, Z), not the frame's. Each band is
+     * then a pass over the whole scene that keeps only the triangle records
+     * touching it — the scene is transformed and set up once a band, so a
+     * frame costs about as many front ends as it has bands — and the bands
+     * go to band_fn one at a time, top to bottom, with the same bits as
+     * without. The planes are one band's of 8 rows or more
+     * (illum_renderer_footprint: in fixed), the chunk table and bins a
+     * small device's. Not with ssaa > 1. Setup and lighting
+     * counters (triangles_front … triangles_lit) count every pass. */
+    bool band_local;
     /* Supersampling N × N (SHADING.md §9): samples at (x + (i + ½)/N,
      * y + (j + ½)/N), each covered and shaded as a pixel centre; the pixel
      * is their mean in linear space, A the covered fraction, Z the nearest
@@ -378,7 +389,7 @@ illum_result illum_render(illum_renderer *renderer, const illum_scene *scene);
  * frame of a scene) allocates that. Once a scene is reserved, rendering it
  * allocates nothing. */
 typedef struct illum_footprint {
-    size_t bytes_per_pixel;   /* visibility, colour, Z */
+    size_t bytes_per_pixel;   /* visibility, colour, Z (band_local: 0, one band's in fixed) */
     size_t bytes_per_record;  /* a triangle record with its attributes and bins */
     size_t records;           /* record capacity of all workers together */
     size_t bytes_per_vertex;  /* a transformed vertex */
