@@ -23,8 +23,9 @@ _Static_assert(ILLUM_MAX_THREADS == POOL_MAX_WORKERS, "illum.h: the thread limit
 
 /* The meshes in draw order (count: into the frame's triangle and
  * instance counters — once a frame, also when band_local walks the scene
- * once a band). */
-static illum_result geometry(illum_renderer *r, bool count) {
+ * once a band; rows: NULL, or the view narrowed to the band's rows, which
+ * culls the meshes that cannot touch it). */
+static illum_result geometry(illum_renderer *r, bool count, const xform_view *rows) {
     const illum_scene *s = r->scene;
     for (size_t i = 0; i < s->mesh_count; i++) {
         const scene_mesh *m = &s->meshes[i];
@@ -36,6 +37,7 @@ static illum_result geometry(illum_renderer *r, bool count) {
             if (count) r->stats.instances_culled++, r->stats.triangles_culled += m->triangle_count;
             continue;
         }
+        if (rows && xform_sphere_outside(rows, xm.mv, m->centre, m->radius)) continue;
         illum_result res = render_small_mesh(&r->sz, m)
                                ? render_queue_chunk(r, (uint32_t)i, 0, m->triangle_count, true)
                                : render_queue_big(r, (uint32_t)i, &xm);
@@ -119,14 +121,16 @@ static void begin_pass(illum_renderer *r, int lo, int hi) {
 static illum_result passes(illum_renderer *r) {
     if (!r->desc.band_local) {
         begin_pass(r, 0, r->nbands);
-        illum_result res = geometry(r, true);
+        illum_result res = geometry(r, true, NULL);
         if (res == ILLUM_OK) render_flush(r, true); /* the last chunks, and every band finished */
         return res;
     }
     for (int b = 0; b < r->nbands; b++) {
         begin_pass(r, b, b + 1);
         r->fb.y0 = b * r->band_rows;
-        illum_result res = geometry(r, b == 0);
+        xform_view rows = r->view;
+        xform_view_rows(&rows, r->fb.y0, r->fb.y0 + r->band_rows);
+        illum_result res = geometry(r, b == 0, &rows);
         if (res != ILLUM_OK) return res;
         render_flush(r, true);
     }

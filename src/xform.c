@@ -56,6 +56,20 @@ void xform_view_init(const illum_camera *cam, int width, int height, xform_view 
     }
 }
 
+void xform_view_rows(xform_view *v, int y0, int y1) {
+    /* image row y is NDC 1 − 2y/height; bottom y_c − b·w ≥ 0, top t·w − y_c ≥ 0 */
+    const double t = 1.0 - 2.0 * (y0 - 1) / v->height, b = 1.0 - 2.0 * (y1 + 1) / v->height;
+    const double p[2][2] = {{1.0, -b}, {-1.0, t}}; /* y and w coefficients */
+    for (int k = 0; k < 2; k++) {
+        double *q = v->planes[4 + k];
+        q[0] = 0.0, q[1] = v->sy * p[k][0];
+        q[2] = v->ortho ? 0.0 : -p[k][1]; /* w = −z, or 1 */
+        q[3] = v->ortho ? p[k][1] : 0.0;
+        const double len = sqrt(q[1] * q[1] + q[2] * q[2]);
+        for (int c = 0; c < 4; c++) q[c] /= len;
+    }
+}
+
 bool xform_sphere_outside(const xform_view *v, const double mv[16], const float centre[3],
                           float radius) {
     double c[3], scale = 0.0;

@@ -124,6 +124,10 @@ static inline void xform_project(const xform_view *v, const double c[4], int32_t
 bool xform_sphere_outside(const xform_view *v, const double mv[16], const float centre[3],
                           float radius);
 
+/* Narrows v's bottom and top planes to image rows [y0, y1), and a row more
+ * each side: xform_sphere_outside then tells what cannot touch them. */
+void xform_view_rows(xform_view *v, int y0, int y1);
+
 /* Per-mesh matrices: model-view, normal matrix, sign of the determinant. */
 typedef struct xform_mesh {
     double mv[16];

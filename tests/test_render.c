@@ -829,6 +829,18 @@ static void band_local_is_the_frame(void **state) {
     illum_scene *scenes[3] = {support_sphere_scene(48, &MAT, NULL, 2.5, 0), NULL,
                               support_sphere_scene(12, &MAT, NULL, 12.0, 0)}; /* empty bands */
     assert_int_equal(illum_scene_generate("overdraw-8", NULL, &scenes[1]), ILLUM_OK);
+    /* and a column of small spheres, each its own mesh, their tops and
+     * bottoms at every offset within a band (culled by the band's rows) */
+    enum { SS = 6, SPH = 29 };
+    static float spos[(SS + 1) * (2 * SS + 1) * 3], snrm[(SS + 1) * (2 * SS + 1) * 3];
+    static uint32_t sidx[12 * SS * (SS - 1)];
+    for (int i = 0; i < SPH; i++) {
+        const double c[3] = {-2.5 + 0.18 * i, -2.6 + 0.1871 * i, 0.0};
+        uint32_t ni = support_uv_sphere(SS, c, 0.09 + 0.004 * i, spos, snrm, sidx);
+        illum_mesh m = {.positions = spos, .normals = snrm, .indices = sidx,
+                        .vertex_count = (SS + 1) * (2 * SS + 1), .index_count = ni};
+        assert_int_equal(illum_scene_add_mesh(scenes[2], &m), ILLUM_OK);
+    }
     const size_t n = (size_t)BW * BH;
     float *want = malloc(n * 4 * sizeof(float)), *wantz = malloc(n * sizeof(float));
     collected c = {.rgba = malloc(n * 4 * sizeof(float)), .depth = malloc(n * sizeof(float)), .width = BW};

@@ -40,11 +40,15 @@
 enum { W = 320, H = 240, FLOOR_N = 24 };
 
 /* FNV-1a, 64 bits, over n bytes. */
-static uint64_t fnv1a(const void *p, size_t n) {
+/* FNV-1a of n bytes, going on from h (0xcbf29ce484222325 to start). */
+static uint64_t fnv1a_from(uint64_t h, const void *p, size_t n) {
     const unsigned char *b = p;
-    uint64_t h = 0xcbf29ce484222325u;
     for (size_t i = 0; i < n; i++) h = (h ^ b[i]) * 0x100000001b3u;
     return h;
+}
+
+static uint64_t fnv1a(const void *p, size_t n) {
+    return fnv1a_from(0xcbf29ce484222325u, p, n);
 }
 
 /* newlib's printf: no %a, and 64-bit integers only in some builds. */
@@ -154,16 +158,18 @@ typedef struct frame {
     int scene; /* 0: the board, 1: the spot-lit room */
     illum_shading shading;
     illum_precision precision;
+    bool band_local; /* one band's planes at a time: the frame before's bits */
 } frame;
 
 static const frame frames[] = {
-    {"board-flat-half", 0, ILLUM_SHADING_FLAT, ILLUM_PRECISION_HALF},
-    {"board-gouraud-half", 0, ILLUM_SHADING_GOURAUD, ILLUM_PRECISION_HALF},
-    {"board-phong-half", 0, ILLUM_SHADING_PHONG, ILLUM_PRECISION_HALF},
-    {"board-phong-exact", 0, ILLUM_SHADING_PHONG, ILLUM_PRECISION_EXACT},
-    {"spot-flat-half", 1, ILLUM_SHADING_FLAT, ILLUM_PRECISION_HALF},
-    {"spot-gouraud-half", 1, ILLUM_SHADING_GOURAUD, ILLUM_PRECISION_HALF},
-    {"spot-phong-half", 1, ILLUM_SHADING_PHONG, ILLUM_PRECISION_HALF},
+    {"board-flat-half", 0, ILLUM_SHADING_FLAT, ILLUM_PRECISION_HALF, false},
+    {"board-gouraud-half", 0, ILLUM_SHADING_GOURAUD, ILLUM_PRECISION_HALF, false},
+    {"board-phong-half", 0, ILLUM_SHADING_PHONG, ILLUM_PRECISION_HALF, false},
+    {"board-phong-half-bands", 0, ILLUM_SHADING_PHONG, ILLUM_PRECISION_HALF, true},
+    {"board-phong-exact", 0, ILLUM_SHADING_PHONG, ILLUM_PRECISION_EXACT, false},
+    {"spot-flat-half", 1, ILLUM_SHADING_FLAT, ILLUM_PRECISION_HALF, false},
+    {"spot-gouraud-half", 1, ILLUM_SHADING_GOURAUD, ILLUM_PRECISION_HALF, false},
+    {"spot-phong-half", 1, ILLUM_SHADING_PHONG, ILLUM_PRECISION_HALF, false},
 };
 
 /* detmath over N arguments of each kind: uniform in [−2π, 2π] and in
@@ -207,6 +213,22 @@ static void dump(const char *name, const uint16_t *fb) {
     fclose(f);
 }
 
+/* band_local's bands, top to bottom: into the framebuffer, and hashed as
+ * the whole float image is. */
+typedef struct band_sink {
+    uint16_t *fb;
+    uint64_t h;
+    bool ok;
+} band_sink;
+
+static void to_display(void *user, const illum_image *band, int y0, int y1) {
+    band_sink *s = user;
+    s->h = fnv1a_from(s->h, band->rgba, sizeof(float) * 4 * (size_t)W * (size_t)(y1 - y0));
+    s->ok = s->ok && check(illum_image_convert(band, 0, y1 - y0, ILLUM_PIXEL_FORMAT_RGB565, NULL,
+                                               false, s->fb + (size_t)y0 * W, 2 * W),
+                           "convert");
+}
+
 static unsigned long ms_since(clock_t t0) {
     return (unsigned long)((clock() - t0) * 1000 / CLOCKS_PER_SEC);
 }
@@ -217,11 +239,15 @@ int main(void) {
     int ok = check(illum_scene_generate("spheres-8", &(illum_scene_desc){0}, &scenes[0]),
                    "spheres-8") &&
              (scenes[1] = spot_scene()) != NULL;
+    uint64_t last[2] = {0, 0}; /* the frame before's hashes */
     for (size_t i = 0; ok && i < sizeof frames / sizeof frames[0]; i++) {
         const frame *f = &frames[i];
+        band_sink sink = {.fb = fb, .h = 0xcbf29ce484222325u, .ok = true};
         illum_renderer_desc d = {.width = W, .height = H, .shading = f->shading,
                                  .precision = f->precision, .isa = CORTEXM_ISA,
-                                 .threads = 1, .arena_records = 4096};
+                                 .threads = 1, .arena_records = f->band_local ? 256 : 4096,
+                                 .band_fn = f->band_local ? to_display : NULL, .band_user = &sink,
+                                 .band_local = f->band_local};
         illum_footprint fp;
         illum_renderer *r;
         if (!(ok = check(illum_renderer_footprint(&d, scenes[f->scene], &fp), "footprint") &&
@@ -232,16 +258,25 @@ int main(void) {
         unsigned long ms = ms_since(t0);
         illum_image img;
         illum_renderer_image(r, &img);
-        ok = ok && check(illum_image_convert(&img, 0, H, ILLUM_PIXEL_FORMAT_RGB565, NULL, false,
-                                             fb, 2 * W),
-                         "convert");
+        if (!f->band_local)
+            ok = ok && check(illum_image_convert(&img, 0, H, ILLUM_PIXEL_FORMAT_RGB565, NULL, false,
+                                                 fb, 2 * W),
+                             "convert");
+        ok = ok && sink.ok;
         if (ok) {
             illum_stats st;
             illum_renderer_stats(r, &st);
+            const uint64_t h[2] = {f->band_local ? sink.h : fnv1a(img.rgba, sizeof(float) * 4 * W * H),
+                                   fnv1a(fb, sizeof fb)};
             printf("%-20s rgba32f ", f->name);
-            print_hash(fnv1a(img.rgba, sizeof(float) * 4 * W * H));
+            print_hash(h[0]);
             printf(" rgb565 ");
-            print_hash(fnv1a(fb, sizeof fb));
+            print_hash(h[1]);
+            if (f->band_local && (h[0] != last[0] || h[1] != last[1])) {
+                printf("\n%s: not the bits of the frame before\n", f->name);
+                ok = false;
+            }
+            last[0] = h[0], last[1] = h[1];
             if (f->shading == ILLUM_SHADING_PHONG && f->precision == ILLUM_PRECISION_HALF)
                 dump(f->name, fb);
             printf("\n# %s: kernel %s, %lu ms, renderer %lu bytes (%lu per pixel)\n", f->name,
