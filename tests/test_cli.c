@@ -96,6 +96,8 @@ static void error_paths(void **state) {
         "render spheres-4 --size 64x48 --out x.exr",        /* x.exr is a directory */
         "render spheres-4 --size 64x48 --out ro/a.exr",     /* read-only folder */
         "render spheres-4 --size 64x48 --out a.exr --png ro/a.png",
+        "render spheres-4 --size 64x48 --band-local --no-stream --out a.exr",
+        "render spheres-4 --size 64x48 --band-local --ssaa 2 --out a.exr",
         "frobnicate",
         "",
     };
@@ -199,7 +201,8 @@ static void same_files(const char *a, const char *b) {
 }
 
 /* Streamed files (the default) are those of the whole frame
- * (--no-stream), for one frame with its preview and Z, with SSAA, and for
+ * (--no-stream), for one frame with its preview and Z, with SSAA, band by
+ * band in one band's memory (--band-local), and for
  * the frames of --orbit (finished while the next renders); --compression
  * reaches the file. */
 static void streamed_output(void **state) {
@@ -211,6 +214,12 @@ static void streamed_output(void **state) {
                          "--out w.exr --png w.png", &lines), 0);
     same_files("s.exr", "w.exr");
     same_files("s.png", "w.png");
+    assert_int_equal(run("render spheres-12 --size 96x64 --threads 2 --depth --band-local --out l.exr "
+                         "--png l.png", &lines), 0);
+    assert_int_equal(run("render spheres-12 --size 96x64 --threads 2 --depth --out f.exr --png f.png",
+                         &lines), 0);
+    same_files("l.exr", "f.exr");
+    same_files("l.png", "f.png");
     assert_int_equal(run("render spheres-12 --size 80x48 --threads 2 --orbit 3 --out a/", &lines), 0);
     assert_int_equal(run("render spheres-12 --size 80x48 --threads 2 --orbit 3 --no-stream --out b/",
                          &lines), 0);

@@ -138,8 +138,9 @@ int cli_renderer_option(const char *command, const char *opt, const char *val,
         if (cli_parse_int(val, 1, 8, &n)) d->ssaa = (int)n;
         else problem = "--ssaa takes 1 to 8";
     } else if (!strcmp(opt, "--arena-records")) {
-        if (cli_parse_int(val, 1024, 1L << 26, &n)) d->arena_records = (size_t)n;
-        else problem = "--arena-records takes 1024 to 67108864";
+        /* from 1024, or 256 with band_local: the renderer says which */
+        if (cli_parse_int(val, 256, 1L << 26, &n)) d->arena_records = (size_t)n;
+        else problem = "--arena-records takes 256 to 67108864";
     } else {
         return 0;
     }

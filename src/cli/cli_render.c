@@ -40,6 +40,8 @@ static const char RENDER_USAGE[] =
     "                              EXR compression (default zip, deflate level 1)\n"
     "  --no-stream                 render the whole frame, then write it (as\n"
     "                              --exposure auto does) instead of streaming bands\n"
+    "  --band-local                hold one band of planes at a time, the scene\n"
+    "                              walked once a band (streamed output, no --ssaa)\n"
     "  --clamp                     clamp each channel to [0, 1] after exposure\n"
     "  --exposure EV|auto          multiply RGB by 2^EV (auto: 99th percentile to 1)\n"
     "  --precision exact|half|fast lighting kernel accuracy class (default half)\n"
@@ -50,7 +52,7 @@ static const char RENDER_USAGE[] =
     "  --threads N                 worker threads, 1..32 (default: online CPUs)\n"
     "  --ssaa N                    N x N supersampling, 1..8 (default 1)\n"
     "  --arena-records N           triangle records a worker holds before a flush\n"
-    "                              (default 262144; from 1024)\n"
+    "                              (default 262144; from 1024, 256 with --band-local)\n"
     "  --background R,G,B          colour where nothing is drawn (default 0,0,0)\n"
     "  --look-from X,Y,Z           camera position (default: the scene's camera)\n"
     "  --look-at X,Y,Z             point looked at (default: the scene's centre)\n"
@@ -178,6 +180,8 @@ int cli_render_option(int argc, char **argv, int *i, cli_render_opts *o) {
         o->analytic = true;
     } else if (!strcmp(a, "--no-stream")) {
         o->no_stream = true;
+    } else if (!strcmp(a, "--band-local")) {
+        o->desc.band_local = true;
     } else if (a[0] == '-' && a[1] == '-') {
         /* every other option takes a value */
         if (!v) return bad("missing value for", a);
@@ -499,6 +503,12 @@ int cli_render(int argc, char **argv) {
     o.desc.logger = cli_logger(&state);
     o.output.logger = o.desc.logger;
     sinks cur = {0};
+    if (o.desc.band_local && !streaming(&o)) {
+        fprintf(stderr, "illum: error: --band-local needs streamed output (not with --no-stream or "
+                        "--exposure auto) (illum render --help)\n");
+        illum_scene_destroy(scene);
+        return 2;
+    }
     if (streaming(&o)) {
         o.desc.band_fn = to_sinks;
         o.desc.band_user = &cur;
