@@ -56,29 +56,41 @@ static inline uint64_t depth_test(float dz, int64_t x, uint32_t id, float *depth
     return 1;
 }
 
-static uint64_t span_depth(const tri *t, uint32_t id, float base, int64_t x0, int64_t x1,
+/* RK_LANES pixels from x (those of lanes below live) against the depth
+ * plane: the nearer written; returns the lanes that passed, as −1s. */
+static inline span_vi span_step(const tri *t, float base, int64_t x, span_vi lane, span_vi idv,
+                                span_vi live, float *depth, uint32_t *ids) {
+    /* |x·256 + 128 − x0| < 2^24 (setup.h): exact in int32 and float */
+    span_vi xi = (int32_t)(x * FIXED_ONE + FIXED_HALF - t->x[0]) + lane;
+    span_vf dz = base + t->zdx * (__builtin_convertvector(xi, span_vf) * (1.0f / FIXED_ONE));
+    span_vf old;
+    span_vi oid;
+    memcpy(&old, depth + x, sizeof old);
+    memcpy(&oid, ids + x, sizeof oid);
+    span_vi pass = (dz > old) & live; /* −1 where nearer */
+    span_vi nd = ((span_vi)dz & pass) | ((span_vi)old & ~pass);
+    span_vi ni = (idv & pass) | (oid & ~pass);
+    memcpy(depth + x, &nd, sizeof nd);
+    memcpy(ids + x, &ni, sizeof ni);
+    return pass;
+}
+
+/* The span [x0, x1) of a row w pixels wide: whole vectors, then the rest
+ * as one vector whose lanes past x1 keep what they hold (when the vector
+ * stays inside the row; else, and for a lone pixel, one by one). */
+static uint64_t span_depth(const tri *t, uint32_t id, float base, int64_t x0, int64_t x1, int64_t w,
                            float *depth, uint32_t *ids) {
     uint64_t passed = 0;
     int64_t x = x0;
-    if (x1 - x0 >= RK_LANES) {
-        span_vi lane;
-        for (int k = 0; k < RK_LANES; k++) lane[k] = k * FIXED_ONE;
-        const span_vi idv = (span_vi){0} + (int32_t)id;
+    if (x1 - x0 >= 2) {
+        span_vi lane, index;
+        for (int k = 0; k < RK_LANES; k++) lane[k] = k * FIXED_ONE, index[k] = k;
+        const span_vi idv = (span_vi){0} + (int32_t)id, all = (span_vi){0} - 1;
         span_vi count = {0}; /* − the passes, lane by lane */
-        for (; x + RK_LANES <= x1; x += RK_LANES) {
-            /* |x·256 + 128 − x0| < 2^24 (setup.h): exact in int32 and float */
-            span_vi xi = (int32_t)(x * FIXED_ONE + FIXED_HALF - t->x[0]) + lane;
-            span_vf dz = base + t->zdx * (__builtin_convertvector(xi, span_vf) * (1.0f / FIXED_ONE));
-            span_vf old;
-            span_vi oid;
-            memcpy(&old, depth + x, sizeof old);
-            memcpy(&oid, ids + x, sizeof oid);
-            span_vi pass = dz > old; /* −1 where nearer */
-            span_vi nd = ((span_vi)dz & pass) | ((span_vi)old & ~pass);
-            span_vi ni = (idv & pass) | (oid & ~pass);
-            memcpy(depth + x, &nd, sizeof nd);
-            memcpy(ids + x, &ni, sizeof ni);
-            count += pass;
+        for (; x + RK_LANES <= x1; x += RK_LANES) count += span_step(t, base, x, lane, idv, all, depth, ids);
+        if (x1 - x >= 2 && x + RK_LANES <= w) {
+            count += span_step(t, base, x, lane, idv, index < (int32_t)(x1 - x), depth, ids);
+            x = x1;
         }
         for (int k = 0; k < RK_LANES; k++) passed += (uint64_t)-(int64_t)count[k];
     }
@@ -100,11 +112,10 @@ static uint64_t span_rows(const tri *t, uint32_t id, int a, int b, int c, int d,
         if (x0 >= x1) continue;
         float fy = (float)(row_centre(y) - t->y[0]) * (1.0f / FIXED_ONE);
         float base = t->z0 + t->zdy * fy;
-        passed += span_depth(t, id, base, x0, x1, f->depth + fb_row(f, y), f->id + fb_row(f, y));
+        passed += span_depth(t, id, base, x0, x1, w, f->depth + fb_row(f, y), f->id + fb_row(f, y));
     }
     return passed;
 }
-
 
 /* The first row whose centre is at or below fixed-point y. */
 static int first_row_at(int32_t y) {

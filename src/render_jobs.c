@@ -325,8 +325,9 @@ static void finish_band(illum_renderer *r, worker *wk, int b, int y0, int y1) {
  * also finishes it. */
 static void job_bands(illum_renderer *r, int w, bool last) {
     worker *wk = &r->workers[w];
-    shade_ctx sc = {.mode = r->mode, .tints = r->tints, .materials = r->scene->materials,
-                    .env = &r->env, .queue = wk->queue};
+    shade_ctx sc = {.mode = r->mode, .resolve = shade_resolver(r->mode, r->kernel.isa),
+                    .tints = r->tints, .materials = r->scene->materials, .env = &r->env,
+                    .queue = wk->queue};
     tri_arena arenas[POOL_MAX_WORKERS];
     for (int k = 0; k < r->nworkers; k++) arenas[k] = r->workers[k].arena;
     sc.arenas = arenas;

@@ -1,8 +1,26 @@
 /*
- * shade — resolve and light (see shade.h).
+ * shade — resolve and light (see shade.h). Compiled twice: here at the
+ * baseline ISA, and by shade_avx2.c (SHADE_ISA = avx2) for the resolvers'
+ * AVX2 twins, every function of its copy named with the suffix.
  */
+#ifdef SHADE_ISA
+#define SHADE_CAT2(name, isa) name##_##isa
+#define SHADE_CAT(name, isa) SHADE_CAT2(name, isa)
+#define shade_resolve_flat SHADE_CAT(shade_resolve_flat, SHADE_ISA)
+#define shade_resolve_gouraud SHADE_CAT(shade_resolve_gouraud, SHADE_ISA)
+#define shade_resolve_gouraud_ref SHADE_CAT(shade_resolve_gouraud_ref, SHADE_ISA)
+#define shade_resolve_phong SHADE_CAT(shade_resolve_phong, SHADE_ISA)
+#define shade_resolve_phong_ref SHADE_CAT(shade_resolve_phong_ref, SHADE_ISA)
+#define shade_resolve_record SHADE_CAT(shade_resolve_record, SHADE_ISA)
+#define shade_resolve SHADE_CAT(shade_resolve, SHADE_ISA)
+#define shade_background SHADE_CAT(shade_background, SHADE_ISA)
+#define shade_finish SHADE_CAT(shade_finish, SHADE_ISA)
+#define shade_resolver SHADE_CAT(shade_resolver, SHADE_ISA)
+#endif
+
 #include "shade.h"
 #include "interp.h"
+#include "light.h"
 
 #include <math.h>
 #include <string.h>
@@ -220,8 +238,37 @@ static inline void resolve_flat(const attr_flat *a, const int64_t e[3], float rg
 uint64_t shade_resolve_flat(const shade_ctx *ctx, light_queue *q, const void *a, const int64_t e[3],
                             const int64_t de[3], int n, float *rgba, float *z) {
     (void)ctx, (void)q;
-    RUN(resolve_flat(a, e_, px, pz));
+    if (z) {
+        RUN(resolve_flat(a, e_, px, pz));
+        return 0;
+    }
+    const attr_flat *f = a; /* one colour: one 16-byte store a pixel */
+    const float px[4] = {f->col[0], f->col[1], f->col[2], 1.0f};
+    for (int k = 0; k < n; k++) memcpy(rgba + 4 * k, px, sizeof px);
     return 0;
+}
+
+/* Four pixels' R, G, B (a vector each) into RGBA pixels with A = 1: a
+ * 4 × 4 transpose in registers, one store a pixel. */
+static inline void store_rgb1(const run_vf rgb[3], float *rgba) {
+    _Static_assert(RUN_LANES == 4, "a 4 x 4 transpose");
+#if defined(__clang__) || (defined(__GNUC__) && __GNUC__ >= 12)
+    const run_vf one = {1.0f, 1.0f, 1.0f, 1.0f};
+    const run_vf rg_lo = __builtin_shufflevector(rgb[0], rgb[1], 0, 4, 1, 5);
+    const run_vf b1_lo = __builtin_shufflevector(rgb[2], one, 0, 4, 1, 5);
+    const run_vf rg_hi = __builtin_shufflevector(rgb[0], rgb[1], 2, 6, 3, 7);
+    const run_vf b1_hi = __builtin_shufflevector(rgb[2], one, 2, 6, 3, 7);
+    const run_vf px[4] = {__builtin_shufflevector(rg_lo, b1_lo, 0, 1, 4, 5),
+                          __builtin_shufflevector(rg_lo, b1_lo, 2, 3, 6, 7),
+                          __builtin_shufflevector(rg_hi, b1_hi, 0, 1, 4, 5),
+                          __builtin_shufflevector(rg_hi, b1_hi, 2, 3, 6, 7)};
+    memcpy(rgba, px, sizeof px);
+#else
+    for (int j = 0; j < RUN_LANES; j++) {
+        float *px = rgba + 4 * j;
+        px[0] = rgb[0][j], px[1] = rgb[1][j], px[2] = rgb[2][j], px[3] = 1.0f;
+    }
+#endif
 }
 
 /* Gouraud: interp_colour and the Z of resolve_gouraud, RUN_LANES pixels a
@@ -240,13 +287,19 @@ uint64_t shade_resolve_gouraud(const shade_ctx *ctx, light_queue *q, const void 
         run_vf l[3], rgb[3];
         weights_v(ev, step, g->inv_w, l);
         const run_vi pos[3] = {l[0] > 0.0f, l[1] > 0.0f, l[2] > 0.0f};
-        for (int c = 0; c < 3; c++) {
-            run_vf t[3];
-            for (int v = 0; v < 3; v++) t[v] = (run_vf)((run_vi)(l[v] * g->col[v][c]) & pos[v]);
-            rgb[c] = t[0] + t[1] + t[2];
+        for (int c = 0; c < 3; c++) { /* the terms of weights > 0, as interp_colour */
+            const run_vf t0 = (run_vf)((run_vi)(l[0] * g->col[0][c]) & pos[0]);
+            const run_vf t1 = (run_vf)((run_vi)(l[1] * g->col[1][c]) & pos[1]);
+            const run_vf t2 = (run_vf)((run_vi)(l[2] * g->col[2][c]) & pos[2]);
+            rgb[c] = t0 + t1 + t2;
         }
         const run_vf zv = l[0] * g->zv[0] + l[1] * g->zv[1] + l[2] * g->zv[2];
         const int m = n - i < RUN_LANES ? n - i : RUN_LANES;
+        if (m == RUN_LANES) {
+            store_rgb1(rgb, rgba + 4 * i);
+            if (z) memcpy(z + i, &zv, sizeof zv);
+            continue;
+        }
         for (int j = 0; j < m; j++) {
             float *px = rgba + 4 * (i + j);
             px[0] = rgb[0][j], px[1] = rgb[1][j], px[2] = rgb[2][j], px[3] = 1.0f;
@@ -292,8 +345,7 @@ uint64_t shade_resolve_phong_ref(const shade_ctx *ctx, light_queue *q, const voi
  * pixels marked resolved. */
 static inline uint64_t resolve_run(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3],
                                    const int64_t de[3], size_t i, int n) {
-    uint64_t lit = ctx->mode->resolve(ctx, ctx->queue, a, e, de, n, f->rgba + 4 * i,
-                                      f->z ? f->z + i : NULL);
+    uint64_t lit = ctx->resolve(ctx, ctx->queue, a, e, de, n, f->rgba + 4 * i, f->z ? f->z + i : NULL);
     for (int k = 0; k < n; k++) f->id[i + (size_t)k] = FB_RESOLVED;
     return lit;
 }
@@ -372,4 +424,18 @@ uint64_t shade_finish(fb *f, const float background[3], int y0, int y1) {
         i = end;
     }
     return covered;
+}
+
+mode_resolver shade_resolver(const mode_row *m, illum_isa isa) {
+#if defined(__x86_64__) && !defined(LIGHT_NO_AVX2) && !defined(SHADE_ISA)
+    if (isa == ILLUM_ISA_DEFAULT) isa = light_isa_detect();
+    if ((isa == ILLUM_ISA_AVX2 || isa == ILLUM_ISA_AVX512) && light_isa_supported(isa)) {
+        if (m->resolve == shade_resolve_flat) return shade_resolve_flat_avx2;
+        if (m->resolve == shade_resolve_gouraud) return shade_resolve_gouraud_avx2;
+        if (m->resolve == shade_resolve_phong) return shade_resolve_phong_avx2;
+    }
+#else
+    (void)isa;
+#endif
+    return m->resolve;
 }

@@ -24,7 +24,8 @@
 #include "setup.h"
 
 typedef struct shade_ctx {
-    const mode_row *mode;    /* its resolver */
+    const mode_row *mode;    /* the mode's row */
+    mode_resolver resolve;   /* its resolver on the renderer's ISA (shade_resolver) */
     bool tints;              /* Phong records carry vertex colours (setup.h) */
     const illum_material *materials;
     const tri_arena *arenas; /* per worker, indexed by the record id's worker */
@@ -45,6 +46,22 @@ uint64_t shade_resolve_phong(const shade_ctx *ctx, light_queue *q, const void *a
 uint64_t shade_resolve_phong_ref(const shade_ctx *ctx, light_queue *q, const void *a,
                                  const int64_t e[3], const int64_t de[3], int n, float *rgba,
                                  float *z);
+
+/* The fast resolvers again, compiled by shade_avx2.c with -mavx2 (the
+ * same operations, lane for lane: the same bits; the 4-lane vectors of
+ * doubles and floats in one register each, three-operand instructions). */
+uint64_t shade_resolve_flat_avx2(const shade_ctx *ctx, light_queue *q, const void *a,
+                                 const int64_t e[3], const int64_t de[3], int n, float *rgba, float *z);
+uint64_t shade_resolve_gouraud_avx2(const shade_ctx *ctx, light_queue *q, const void *a,
+                                    const int64_t e[3], const int64_t de[3], int n, float *rgba,
+                                    float *z);
+uint64_t shade_resolve_phong_avx2(const shade_ctx *ctx, light_queue *q, const void *a,
+                                  const int64_t e[3], const int64_t de[3], int n, float *rgba,
+                                  float *z);
+
+/* Mode m's resolver on isa (its AVX2 twin where the build has it and the
+ * CPU runs AVX2; DEFAULT: the best): what shade_ctx.resolve holds. */
+mode_resolver shade_resolver(const mode_row *m, illum_isa isa);
 
 /* Resolves rows [y0, y1): each pixel whose id names a record. Returns the
  * pixels the reference Phong lighting ran for (0 on the other paths).

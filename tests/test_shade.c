@@ -9,6 +9,7 @@
  */
 #include "interp.h"
 #include "light_queue.h"
+#include "light.h"
 #include "shade.h"
 #include "support.h"
 
@@ -112,9 +113,15 @@ static void phong_runs_are_the_one_pixel_formulas(void **state) {
     _Alignas(16) unsigned char buf[sizeof(attr_phong) + 9 * sizeof(float)];
     static float z[RUN_MAX], sink[3];
     long checked = 0;
-    for (int trial = 0; trial < 3000; trial++) {
-        const int kind = trial % 6;
-        const bool tints = (trial / 6) % 2;
+    const mode_row *row = mode_of(ILLUM_SHADING_PHONG, false);
+    const bool twin = shade_resolver(row, ILLUM_ISA_AVX2) != row->resolve;
+    if (light_isa_supported(ILLUM_ISA_AVX2)) assert_true(twin);
+    print_message("resolvers: the baseline build%s\n", twin ? " and its AVX2 twin" : " alone (no AVX2 here)");
+    for (int trial = 0; trial < 6000; trial++) {
+        /* every other trial on the AVX2 twin, where the CPU runs it */
+        const mode_resolver resolve = shade_resolver(row, trial % 2 ? ILLUM_ISA_AVX2 : ILLUM_ISA_SCALAR);
+        const int kind = trial / 2 % 6;
+        const bool tints = (trial / 12) % 2;
         random_attrs(&rng, kind, buf);
         const attr_phong *a = (const attr_phong *)buf;
         /* the run: edge functions of some pixel and their steps, as interp.h
@@ -124,7 +131,7 @@ static void phong_runs_are_the_one_pixel_formulas(void **state) {
             e[k] = (int64_t)(support_rand(&rng) * 4e12) + 1;
             de[k] = (int64_t)((support_rand(&rng) * 2.0 - 1.0) * 2e9);
         }
-        const int n = 1 + (int)(support_rand(&rng) * (trial % 3 == 0 ? 9 : RUN_MAX - 1));
+        const int n = 1 + (int)(support_rand(&rng) * (trial / 2 % 3 == 0 ? 9 : RUN_MAX - 1));
         light_queue_init(q, &env, record_lanes, false);
         hooked = q;
         memset(lanes, 0, sizeof lanes);
@@ -132,8 +139,8 @@ static void phong_runs_are_the_one_pixel_formulas(void **state) {
         const int offset = (int)(support_rand(&rng) * 63);
         for (int k = 0; k < offset; k++)
             light_queue_push(q, (const float[3]){0, 0, 1}, (const float[3]){0, 0, -1}, &mat, NULL, sink);
-        shade_ctx ctx = {.tints = tints, .materials = &mat, .queue = q};
-        shade_resolve_phong(&ctx, q, a, e, de, n, rgba, z);
+        shade_ctx ctx = {.mode = row, .resolve = resolve, .tints = tints, .materials = &mat, .queue = q};
+        resolve(&ctx, q, a, e, de, n, rgba, z);
         light_queue_flush(q);
         for (int i = 0; i < n; i++) {
             const int64_t ei[3] = {e[0] + i * de[0], e[1] + i * de[1], e[2] + i * de[2]};
@@ -166,7 +173,9 @@ static void colour_runs_are_the_one_pixel_formulas(void **state) {
     (void)state;
     uint64_t rng = 0xc0105ull;
     static float z[RUN_MAX];
-    for (int trial = 0; trial < 500; trial++) {
+    const mode_row *row = mode_of(ILLUM_SHADING_GOURAUD, false);
+    for (int trial = 0; trial < 1000; trial++) {
+        const mode_resolver resolve = shade_resolver(row, trial % 2 ? ILLUM_ISA_AVX2 : ILLUM_ISA_SCALAR);
         attr_gouraud a;
         for (int v = 0; v < 3; v++) {
             a.inv_w[v] = (float)(0.01 + support_rand(&rng));
@@ -179,7 +188,7 @@ static void colour_runs_are_the_one_pixel_formulas(void **state) {
             de[k] = (int64_t)((support_rand(&rng) * 2.0 - 1.0) * 2e9);
         }
         const int n = 1 + (int)(support_rand(&rng) * (RUN_MAX - 1));
-        shade_resolve_gouraud(NULL, NULL, &a, e, de, n, rgba, z);
+        resolve(NULL, NULL, &a, e, de, n, rgba, z);
         for (int i = 0; i < n; i++) {
             const int64_t ei[3] = {e[0] + i * de[0], e[1] + i * de[1], e[2] + i * de[2]};
             float l[3], c[3];
@@ -193,10 +202,40 @@ static void colour_runs_are_the_one_pixel_formulas(void **state) {
     }
 }
 
+/* Flat: every pixel of a run the record's colour and A = 1, with the Z
+ * plane asked for and without (one store a pixel), on every resolver. */
+static void flat_runs_are_the_record_colour(void **state) {
+    (void)state;
+    uint64_t rng = 0xf1a7ull;
+    static float z[RUN_MAX], other[4 * RUN_MAX];
+    const mode_row *row = mode_of(ILLUM_SHADING_FLAT, false);
+    for (int trial = 0; trial < 400; trial++) {
+        const mode_resolver resolve = shade_resolver(row, trial % 2 ? ILLUM_ISA_AVX2 : ILLUM_ISA_SCALAR);
+        attr_flat a;
+        for (int v = 0; v < 3; v++) a.inv_w[v] = (float)(0.01 + support_rand(&rng)), a.zv[v] = 1.0f + v;
+        for (int c = 0; c < 3; c++) a.col[c] = (float)support_rand(&rng);
+        int64_t e[3], de[3];
+        for (int k = 0; k < 3; k++) {
+            e[k] = (int64_t)(support_rand(&rng) * 4e12) + 1;
+            de[k] = (int64_t)((support_rand(&rng) * 2.0 - 1.0) * 2e9);
+        }
+        const int n = 1 + (int)(support_rand(&rng) * (RUN_MAX - 1));
+        memset(rgba, 0, sizeof(float) * 4 * (size_t)n);
+        resolve(NULL, NULL, &a, e, de, n, rgba, NULL);
+        resolve(NULL, NULL, &a, e, de, n, other, z);
+        for (int i = 0; i < n; i++) {
+            const float want[4] = {a.col[0], a.col[1], a.col[2], 1.0f};
+            assert_memory_equal(&rgba[4 * i], want, sizeof want);
+            assert_memory_equal(&other[4 * i], want, sizeof want);
+        }
+    }
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(phong_runs_are_the_one_pixel_formulas),
         cmocka_unit_test(colour_runs_are_the_one_pixel_formulas),
+        cmocka_unit_test(flat_runs_are_the_record_colour),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
