@@ -39,4 +39,7 @@ NAMES(specular, ILLUM_SPECULAR, "default", "phong", "blinn")
 NAMES(precision, ILLUM_PRECISION, "default", "exact", "half", "fast")
 NAMES(isa, ILLUM_ISA, "default", "scalar", "sse2", "avx2", "avx512", "neon")
 NAMES(pixel_format, ILLUM_PIXEL_FORMAT, "default", "rgba32f", "rgba16f", "rgba8-srgb", "rgb565")
+NAMES(wrap, ILLUM_WRAP, "default", "repeat", "mirrored-repeat", "clamp")
+NAMES(filter, ILLUM_FILTER, "default", "nearest", "linear", "nearest-mipmap-nearest",
+      "linear-mipmap-nearest", "nearest-mipmap-linear", "linear-mipmap-linear")
 NAMES(compression, ILLUM_COMPRESSION, "default", "none", "rle", "zips", "zip", "piz")

@@ -34,8 +34,13 @@ void illum_scene_destroy(illum_scene *s) {
         free(s->meshes[i].positions);
         free(s->meshes[i].normals);
         free(s->meshes[i].colors);
+        free(s->meshes[i].texcoords[0]);
+        free(s->meshes[i].texcoords[1]);
+        free(s->meshes[i].tangents);
         free(s->meshes[i].indices);
     }
+    for (size_t i = 0; i < s->texture_count; i++) tex_free(&s->textures[i]);
+    free(s->textures);
     free(s->meshes);
     free(s->materials);
     free(s->lights);
@@ -53,9 +58,33 @@ static bool reserve(void **ptr, size_t *cap, size_t count, size_t elem) {
     return true;
 }
 
+illum_result illum_scene_add_texture(illum_scene *s, const illum_texture *t, uint32_t *index) {
+    assert(s && t);
+    if (s->texture_count >= UINT32_MAX - 1) return ILLUM_TOO_LARGE;
+    if (!reserve((void **)&s->textures, &s->texture_cap, s->texture_count, sizeof *s->textures))
+        return ILLUM_OUT_OF_MEMORY;
+    const char *why = "";
+    illum_result r = tex_create(&s->textures[s->texture_count], t, &why);
+    if (r == ILLUM_INVALID_ARGUMENT) illum_log(&s->logger, ILLUM_LOG_ERROR, "texture: %s", why);
+    if (r != ILLUM_OK) return r;
+    if (index) *index = (uint32_t)s->texture_count;
+    s->texture_count++;
+    return ILLUM_OK;
+}
+
 illum_result illum_scene_add_material(illum_scene *s, const illum_material *m, uint32_t *index) {
     assert(s && m);
     if (s->material_count >= UINT32_MAX) return ILLUM_TOO_LARGE;
+    const illum_texture_ref *refs[] = {&m->base_color_texture, &m->metallic_roughness_texture,
+                                       &m->occlusion_texture, &m->emissive_texture, &m->normal_texture};
+    for (int k = 0; k < 5; k++)
+        if (refs[k]->texture > s->texture_count || refs[k]->texcoord > 1) {
+            illum_log(&s->logger, ILLUM_LOG_ERROR,
+                      "material: texture %" PRIu32 " not added (%zu textures) or texcoord %" PRIu32
+                      " not 0 or 1",
+                      refs[k]->texture, s->texture_count, refs[k]->texcoord);
+            return ILLUM_INVALID_ARGUMENT;
+        }
     if (!reserve((void **)&s->materials, &s->material_cap, s->material_count, sizeof *m))
         return ILLUM_OUT_OF_MEMORY;
     s->materials[s->material_count] = *m;
@@ -139,11 +168,19 @@ illum_result illum_scene_add_mesh(illum_scene *s, const illum_mesh *m) {
     mesh.positions = copy(m->positions, vbytes);
     mesh.normals = m->normals ? copy(m->normals, vbytes) : NULL;
     mesh.colors = m->colors ? copy(m->colors, vbytes) : NULL;
+    for (int k = 0; k < 2; k++)
+        mesh.texcoords[k] = m->texcoords[k] ? copy(m->texcoords[k], vbytes / 3 * 2) : NULL;
+    mesh.tangents = m->tangents ? copy(m->tangents, vbytes / 3 * 4) : NULL;
     mesh.indices = malloc(index_count * sizeof(uint32_t) + 1);
-    if (!mesh.positions || (m->normals && !mesh.normals) || (m->colors && !mesh.colors) || !mesh.indices) {
+    if (!mesh.positions || (m->normals && !mesh.normals) || (m->colors && !mesh.colors) ||
+        (m->texcoords[0] && !mesh.texcoords[0]) || (m->texcoords[1] && !mesh.texcoords[1]) ||
+        (m->tangents && !mesh.tangents) || !mesh.indices) {
         free(mesh.positions);
         free(mesh.normals);
         free(mesh.colors);
+        free(mesh.texcoords[0]);
+        free(mesh.texcoords[1]);
+        free(mesh.tangents);
         free(mesh.indices);
         return ILLUM_OUT_OF_MEMORY;
     }
@@ -204,11 +241,18 @@ bool scene_has_colors(const illum_scene *s) {
     return false;
 }
 
+bool scene_has_textures(const illum_scene *s) {
+    for (size_t i = 0; i < s->material_count; i++)
+        if (tex_material_textured(&s->materials[i])) return true;
+    return false;
+}
+
 void illum_scene_get_info(const illum_scene *s, illum_scene_info *info) {
     assert(s && info);
     *info = (illum_scene_info){.meshes = (uint32_t)s->mesh_count,
                                .materials = (uint32_t)s->material_count,
                                .lights = (uint32_t)s->light_count,
+                               .textures = (uint32_t)s->texture_count,
                                .has_camera = s->has_camera};
     for (size_t i = 0; i < s->mesh_count; i++) {
         info->vertices += s->meshes[i].vertex_count;

@@ -12,11 +12,14 @@
 #define ILLUM_SCENE_H
 
 #include "common.h"
+#include "texture.h"
 
 typedef struct scene_mesh {
     float *positions;   /* 3 per vertex, model space */
     float *normals;     /* 3 per vertex, or NULL */
     float *colors;      /* 3 per vertex (COLOR_0), or NULL */
+    float *texcoords[2]; /* 2 per vertex (TEXCOORD_0, _1), or NULL */
+    float *tangents;    /* 4 per vertex (TANGENT), or NULL */
     uint32_t *indices;  /* 3 per triangle */
     uint32_t vertex_count;
     uint32_t triangle_count;
@@ -34,6 +37,8 @@ struct illum_scene {
     size_t material_count, material_cap;
     illum_light *lights;
     size_t light_count, light_cap;
+    scene_texture *textures; /* SHADING.md §10, in the stored format (texture.h) */
+    size_t texture_count, texture_cap;
     bool has_camera;
     illum_camera camera;
     float ambient[3];
@@ -44,6 +49,10 @@ struct illum_scene {
 
 /* Does any mesh carry vertex colours? */
 bool scene_has_colors(const illum_scene *scene);
+
+/* Does any material name a texture (texture.h)? Records then carry
+ * attr_tex (setup.h). */
+bool scene_has_textures(const illum_scene *scene);
 
 /* The world-space bounding sphere of every drawn vertex (SHADING.md §5):
  * centre of the bounding box, radius the largest distance to a vertex;

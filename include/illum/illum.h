@@ -114,6 +114,80 @@ typedef struct illum_allocator {
 
 typedef struct illum_scene illum_scene;
 
+/* Textures (SHADING.md §10). A texture is an RGBA8 image (alpha is read
+ * by nothing in §10) with its sampler, converted once, when it is added,
+ * into the stored format of §10: level 0 as the 8-bit values with a
+ * 256-entry decode table (the exact sRGB curve, or c / 255), every further
+ * level down to 1 × 1 (each side halved, rounded down, at least 1) by a
+ * 2 × 2 box filter of the decoded level above in linear space, rounded to
+ * float (an odd side's last row or column is left out; a side of 1 is
+ * averaged with itself). Sampling is exact (texture.h): every ISA and CPU
+ * gives the same bits. */
+typedef enum illum_wrap {
+    ILLUM_WRAP_DEFAULT = 0, /* = ILLUM_WRAP_REPEAT */
+    ILLUM_WRAP_REPEAT,
+    ILLUM_WRAP_MIRRORED_REPEAT,
+    ILLUM_WRAP_CLAMP, /* clamp to edge */
+    ILLUM_WRAP_COUNT
+} illum_wrap;
+
+/* "repeat", "mirrored-repeat", "clamp" (see illum_light_type_name). */
+const char *illum_wrap_name(illum_wrap wrap);
+illum_wrap illum_wrap_parse(const char *name);
+
+/* glTF's (and GL's) filters. A magnification filter is NEAREST or LINEAR
+ * (DEFAULT: LINEAR); a minification filter any (DEFAULT:
+ * LINEAR_MIPMAP_LINEAR, trilinear). */
+typedef enum illum_filter {
+    ILLUM_FILTER_DEFAULT = 0,
+    ILLUM_FILTER_NEAREST,
+    ILLUM_FILTER_LINEAR,
+    ILLUM_FILTER_NEAREST_MIPMAP_NEAREST,
+    ILLUM_FILTER_LINEAR_MIPMAP_NEAREST,
+    ILLUM_FILTER_NEAREST_MIPMAP_LINEAR,
+    ILLUM_FILTER_LINEAR_MIPMAP_LINEAR,
+    ILLUM_FILTER_COUNT
+} illum_filter;
+
+/* "nearest", "linear", "nearest-mipmap-nearest", "linear-mipmap-nearest",
+ * "nearest-mipmap-linear", "linear-mipmap-linear". */
+const char *illum_filter_name(illum_filter filter);
+illum_filter illum_filter_parse(const char *name);
+
+typedef struct illum_sampler {
+    illum_wrap wrap_s, wrap_t;      /* u and v */
+    illum_filter mag_filter, min_filter;
+} illum_sampler;
+
+typedef struct illum_texture {
+    int width, height;    /* 1 … 16384 each */
+    const uint8_t *rgba;  /* width · height · 4 bytes, row 0 at v = 0 (glTF's top) */
+    bool srgb;            /* decode with the sRGB curve (base colour, emission); else linear */
+    illum_sampler sampler;
+} illum_texture;
+
+/* A material's use of a texture: which one, through which TEXCOORD set,
+ * and KHR_texture_transform's matrix. */
+typedef struct illum_texture_ref {
+    uint32_t texture;  /* 1 + the index from illum_scene_add_texture; 0: no texture */
+    uint32_t texcoord; /* 0: TEXCOORD_0 (illum_mesh.texcoords[0]), 1: TEXCOORD_1 */
+    /* normal texture: its scale; occlusion texture: its strength; taken as
+     * given (glTF's default is 1), ignored by the other three */
+    float scale;
+    /* uv' = (t[0] u + t[2] v + t[4], t[1] u + t[3] v + t[5]) (column-major
+     * 3 × 2, KHR_texture_transform's offset · rotation · scale); all zero:
+     * the identity */
+    float transform[6];
+} illum_texture_ref;
+
+/* extras.illum fields that win over the textured values (illum_material.fixed). */
+enum {
+    ILLUM_FIXED_KA = 1u,
+    ILLUM_FIXED_KD = 2u,
+    ILLUM_FIXED_KS = 4u,
+    ILLUM_FIXED_SHININESS = 8u,
+};
+
 typedef struct illum_material {
     float ka[3];     /* ambient reflectance */
     float kd[3];     /* diffuse reflectance */
@@ -121,6 +195,25 @@ typedef struct illum_material {
     float shininess; /* n, clamped to [0, 16384] at render time */
     bool double_sided;
     float emissive[3]; /* added to C before exposure (SHADING.md §9); 0: none */
+    /* Textures (SHADING.md §10), each optional (texture 0); all zero: an
+     * untextured material, rendered as before textures existed. With a
+     * base colour or metallic-roughness texture, k_d, k_s, n and k_a are
+     * SHADING.md §4's formulas per pixel, from base_color, metallic and
+     * roughness times the texture (those three fields are read only then),
+     * except the ones named in fixed, which keep the fields above. The
+     * occlusion texture scales the ambient term, the emissive texture
+     * multiplies emissive, the normal texture bends the normal (Phong
+     * mode, meshes with tangents only). Flat and Gouraud shading of a
+     * textured material split the light from the material (§10) and use
+     * the untextured shininess. */
+    illum_texture_ref base_color_texture;
+    illum_texture_ref metallic_roughness_texture;
+    illum_texture_ref occlusion_texture;
+    illum_texture_ref emissive_texture;
+    illum_texture_ref normal_texture;
+    float base_color[3]; /* baseColorFactor.rgb */
+    float metallic, roughness;
+    unsigned fixed;      /* ILLUM_FIXED_* */
 } illum_material;
 
 typedef struct illum_mesh {
@@ -132,6 +225,12 @@ typedef struct illum_mesh {
     uint32_t index_count;   /* a multiple of 3; ignored without indices */
     uint32_t material;      /* index from illum_scene_add_material */
     float transform[16];    /* model → world; all zero means identity */
+    /* What textured materials read (SHADING.md §10), or NULL: TEXCOORD_0
+     * and _1 (2 floats a vertex; a missing set reads uv = (0, 0)) and
+     * TANGENT (4 floats a vertex, xyz and the handedness w = ±1; the
+     * normal texture needs it). */
+    const float *texcoords[2];
+    const float *tangents;
 } illum_mesh;
 /* Front faces are counter-clockwise as seen after the transform: a mesh
  * under a mirroring transform (negative determinant) needs its triangles'
@@ -210,6 +309,13 @@ void illum_scene_destroy(illum_scene *scene);
 illum_result illum_scene_add_material(illum_scene *scene, const illum_material *material,
                                       uint32_t *index);
 illum_result illum_scene_add_mesh(illum_scene *scene, const illum_mesh *mesh);
+/* Converts texture into the stored format (see illum_texture); index may
+ * be NULL. Add textures before the materials that name them: a material
+ * naming a texture not added, or a texcoord other than 0 and 1, is
+ * ILLUM_INVALID_ARGUMENT. So is a size out of range, rgba NULL, an enum out
+ * of range or a mipmap filter as mag_filter. */
+illum_result illum_scene_add_texture(illum_scene *scene, const illum_texture *texture,
+                                     uint32_t *index);
 illum_result illum_scene_add_light(illum_scene *scene, const illum_light *light);
 illum_result illum_scene_set_camera(illum_scene *scene, const illum_camera *camera);
 void illum_scene_set_ambient(illum_scene *scene, const float rgb[3]);
@@ -221,7 +327,7 @@ illum_result illum_scene_generate(const char *name, const illum_scene_desc *desc
                                   illum_scene **out);
 
 typedef struct illum_scene_info {
-    uint32_t meshes, materials, lights;
+    uint32_t meshes, materials, lights, textures;
     uint64_t vertices, triangles;
     bool has_camera;
     float centre[3], radius; /* the bounding sphere of SHADING.md §5 (world) */
