@@ -277,9 +277,9 @@ void tex_sample(const scene_texture *t, float u, float v, float lambda, float rg
     case ILLUM_FILTER_NEAREST_MIPMAP_NEAREST:
     case ILLUM_FILTER_LINEAR_MIPMAP_NEAREST: {
         int d = 0;
-        if (lambda > 0.5f) { /* ⌈λ + ½⌉ − 1 */
-            const float c = lambda + 0.5f;
-            d = c >= (float)q + 1.0f ? q : floor_i(c) + ((float)floor_i(c) < c) - 1;
+        if (lambda > 0.5f) { /* ⌈λ + ½⌉ − 1 = ⌈λ − ½⌉, λ − ½ exact below 2²³ */
+            const float c = lambda - 0.5f;
+            d = c >= (float)q ? q : floor_i(c) + ((float)floor_i(c) < c);
         }
         sample_level(t, d > q ? q : d, min == ILLUM_FILTER_LINEAR_MIPMAP_NEAREST, u, v, rgb);
         return;
