@@ -35,6 +35,10 @@ static const mode_row rows[ILLUM_SHADING_COUNT][2] = {
     },
 };
 
+size_t mode_attr_size(const mode_row *m, bool tints, bool tex) {
+    return m->attr_size + (tints ? m->attr_tint_size : 0) + (tex ? sizeof(attr_tex) : 0);
+}
+
 const mode_row *mode_of(illum_shading s, bool reference) {
     assert(s > ILLUM_SHADING_DEFAULT && s < ILLUM_SHADING_COUNT);
     return &rows[s][reference];

@@ -70,8 +70,8 @@ static inline bool mode_tints(const mode_row *m, bool scene_has_colours) {
     return m->attr_tint_size > 0 && scene_has_colours;
 }
 
-static inline size_t mode_attr_size(const mode_row *m, bool tints) {
-    return m->attr_size + (tints ? m->attr_tint_size : 0);
-}
+/* A record's attributes: the mode's, its vertex colours (tints), then,
+ * when the scene has textured materials (tex), an attr_tex (setup.h). */
+size_t mode_attr_size(const mode_row *m, bool tints, bool tex);
 
 #endif

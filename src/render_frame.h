@@ -94,6 +94,7 @@ struct illum_renderer {
     int nworkers, nbands, band_rows;
     int n, w, h;         /* SSAA factor and the sample grid (n·width × n·height) */
     bool tints;          /* Phong with vertex colours: records carry them */
+    bool tex;            /* textured materials: records carry attr_tex */
     sizes sz;
     float *out_rgba, *out_z; /* with SSAA: the pixels (rgba NULL with band output) */
     float *bg_rgba, *bg_z;   /* band output: a band of background pixels, handed
@@ -175,6 +176,7 @@ typedef struct plan {
     int workers;
     size_t pixels, records, vertices; /* the footprint's units */
     bool tints;                       /* the scene's records carry vertex colours */
+    bool tex;                         /* and attr_tex (textured materials) */
 } plan;
 
 /* The plan of desc (valid, defaults applied) with nworkers workers and

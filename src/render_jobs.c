@@ -103,7 +103,7 @@ static illum_result setup_chunk(illum_renderer *r, int w, chunk *c) {
         xm = &r->big[c->big].xm, v = &big;
     }
     double t1 = now_ms();
-    setup_ctx sc = {.view = &r->view, .mode = r->mode, .tints = r->tints,
+    setup_ctx sc = {.view = &r->view, .mode = r->mode, .tints = r->tints, .tex = r->tex,
                     .materials = r->scene->materials,
                     .queue = wk->queue, .alloc = &r->desc.allocator, .out = &wk->arena,
                     .isa = r->kernel.isa};
@@ -162,7 +162,7 @@ static int band_end(const illum_renderer *r, int y0) {
 typedef void (*record_visit)(void *ctx, const tri *t, const void *attrs, uint32_t id);
 
 static void band_records(const illum_renderer *r, size_t b, record_visit visit, void *ctx) {
-    const size_t stride = mode_attr_size(r->mode, r->tints);
+    const size_t stride = mode_attr_size(r->mode, r->tints, r->tex);
     for (size_t c = 0; c < r->job_first; c++) {
         const chunk *ch = &r->chunks[c];
         const worker *owner = &r->workers[ch->worker];
@@ -320,7 +320,8 @@ static void finish_band(illum_renderer *r, worker *wk, int b, int y0, int y1) {
  * also finishes it. */
 static void job_bands(illum_renderer *r, int w, bool last) {
     worker *wk = &r->workers[w];
-    shade_ctx sc = {.mode = r->mode, .tints = r->tints, .materials = r->scene->materials,
+    shade_ctx sc = {.mode = r->mode, .tints = r->tints, .tex = r->tex,
+                    .materials = r->scene->materials, .textures = r->scene->textures,
                     .env = &r->env, .queue = wk->queue};
     tri_arena arenas[POOL_MAX_WORKERS];
     for (int k = 0; k < r->nworkers; k++) arenas[k] = r->workers[k].arena;

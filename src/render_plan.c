@@ -167,6 +167,7 @@ void render_plan(const illum_renderer_desc *d, int nworkers, const illum_scene *
     p->records = (size_t)nworkers * z.arena;
     p->vertices = shared_vertices(&z, s);
     p->tints = mode_tints(mode, s && scene_has_colors(s));
+    p->tex = s && scene_has_textures(s);
     const size_t lights = s ? light_env_count(s) : 0;
     fb_layout l = layout_of(d); /* fb.h */
     size(p, PLAN_RENDERER, 1, sizeof(struct illum_renderer), 1);
@@ -183,7 +184,7 @@ void render_plan(const illum_renderer_desc *d, int nworkers, const illum_scene *
     size(p, PLAN_WORKERS, (size_t)nworkers, sizeof(worker), 1);
     size(p, PLAN_QUEUE, 1, sizeof(light_queue), 1);
     size(p, PLAN_TRIS, z.arena, sizeof(tri), 1);
-    size(p, PLAN_ATTRS, z.arena, mode_attr_size(mode, p->tints), 1);
+    size(p, PLAN_ATTRS, z.arena, mode_attr_size(mode, p->tints, p->tex), 1);
     size(p, PLAN_BINS, z.bins, sizeof(uint32_t), 1);
     size(p, PLAN_OFFS, MAX_CHUNKS * (size_t)(z.nbands + 1), sizeof(uint32_t), 1);
     size(p, PLAN_BAND_OUT, (size_t)z.band_rows / n * W, 4 * sizeof(float), bands && ssaa);
@@ -388,7 +389,7 @@ illum_result illum_renderer_reserve(illum_renderer *r, const illum_scene *scene)
      * layout: every arena is made again. */
     bool lost = false;
     for (int w = 0; w < r->nworkers; w++) lost = lost || r->workers[w].arena.cap == 0;
-    if (p.tints != r->tints || lost) { /* the records' layout changes: new arenas */
+    if (p.tints != r->tints || p.tex != r->tex || lost) { /* the records' layout changes: new arenas */
         bool ok = true;
         for (int w = 0; w < r->nworkers; w++) {
             illum_free(a, r->workers[w].arena.attrs);
@@ -398,6 +399,7 @@ illum_result illum_renderer_reserve(illum_renderer *r, const illum_scene *scene)
         for (int w = 0; w < r->nworkers; w++) r->workers[w].arena.cap = ok ? r->sz.arena : 0;
         if (!ok) return ILLUM_OUT_OF_MEMORY;
         r->tints = p.tints;
+        r->tex = p.tex;
     }
     size_t n = p.row[PLAN_LIGHTS].units;
     if (n > r->light_cap) {

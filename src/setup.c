@@ -6,6 +6,7 @@
 #include "mode.h"
 #include "light.h"
 #include "raster.h"
+#include "texture.h"
 
 #include <math.h>
 #include <string.h>
@@ -39,6 +40,7 @@ static bool reserve(setup_ctx *ctx) {
 typedef struct setup_source {
     uint32_t idx[3];
     const float *colors; /* the mesh's vertex colours, or NULL */
+    const float *texcoords[2], *tangents; /* the mesh's, or NULL (textured materials) */
     bool clipped;
     bool vn_ok;     /* all three vertex normals usable */
     bool nf_done;
@@ -162,14 +164,115 @@ static void record_inv_w(const svert *const v[3], float out[3]) {
     for (int j = 0; j < 3; j++) out[j] = (float)ldexp(v[j]->inv_w, 1 - e);
 }
 
+/* ---- Textured materials (SHADING.md §10): attr_tex ----------------------- */
+
+/* A per-vertex attribute of `width` floats a vertex at a record vertex: a
+ * copy, or the weighted sum for a clipped vertex (as at). */
+static void at_n(const float *aos, int width, const source *s, const svert *v, float *out) {
+    for (int c = 0; c < width; c++) {
+        if (v->k >= 0) {
+            out[c] = aos[(size_t)width * s->idx[v->k] + (size_t)c];
+            continue;
+        }
+        double sum = 0.0;
+        for (int i = 0; i < 3; i++) sum += v->b[i] * aos[(size_t)width * s->idx[i] + (size_t)c];
+        out[c] = (float)sum;
+    }
+}
+
+/* The attr_tex of a record: its material (or ATTR_UNTEXTURED), the edge
+ * steps in y and the uv sets; NULL for an untextured material. */
+static attr_tex *tex_common(const setup_ctx *ctx, const source *s, const illum_material *mat,
+                            uint32_t material, const svert *const v[3], void *out) {
+    attr_tex *t = attr_tex_at(out, mode_attr_size(ctx->mode, ctx->tints, false));
+    if (!tex_material_textured(mat)) {
+        t->material = ATTR_UNTEXTURED;
+        return NULL;
+    }
+    t->material = material;
+    /* ∂E_i/∂y by one pixel (interp_edges: E_0 = (x2 − x1)(Y − y1) − …) */
+    t->dey[0] = (float)((double)(v[2]->x - v[1]->x) * FIXED_ONE);
+    t->dey[1] = (float)((double)(v[0]->x - v[2]->x) * FIXED_ONE);
+    t->dey[2] = (float)((double)(v[1]->x - v[0]->x) * FIXED_ONE);
+    for (int set = 0; set < 2; set++)
+        for (int j = 0; j < 3; j++) {
+            if (s->texcoords[set]) at_n(s->texcoords[set], 2, s, v[j], t->uv[set][j]);
+            else t->uv[set][j][0] = t->uv[set][j][1] = 0.0f;
+        }
+    return t;
+}
+
+/* The light of a point split from its material: Σ D_i into d, Σ S_i into
+ * s (SHADING.md §10), through the kernel with k_d = 1 and then k_s = 1
+ * (the other reflectances 0; × 1 and + 0 are exact), the untextured n. */
+static void push_split(light_queue *q, const float n[3], const float p[3], const illum_material *mat,
+                       float *d, float *s) {
+    illum_material md = {.kd = {1.0f, 1.0f, 1.0f}, .shininess = mat->shininess};
+    illum_material ms = {.ks = {1.0f, 1.0f, 1.0f}, .shininess = mat->shininess};
+    light_queue_push(q, n, p, &md, NULL, d);
+    light_queue_push(q, n, p, &ms, NULL, s);
+}
+
+static const float white[3] = {1.0f, 1.0f, 1.0f};
+
+/* Gouraud: the split light at each record vertex, with the vertex normal
+ * (or the face normal without usable ones), evaluated at the source
+ * vertices and, for a clipped record, interpolated as face_lit does. */
+static void tex_gouraud(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv, source *s,
+                        const illum_material *mat, bool back, const svert *const v[3], attr_tex *t) {
+    const float flip = back ? -1.0f : 1.0f;
+    const float *nf = s->vn_ok ? NULL : face_normal(s, xm);
+    float nrm[3][3], pos[3][3];
+    for (int k = 0; k < 3; k++) {
+        uint32_t i = s->idx[k];
+        pos[k][0] = xv->vx[i], pos[k][1] = xv->vy[i], pos[k][2] = xv->vz[i];
+        nrm[k][0] = flip * (nf ? nf[0] : xv->nx[i]);
+        nrm[k][1] = flip * (nf ? nf[1] : xv->ny[i]);
+        nrm[k][2] = flip * (nf ? nf[2] : xv->nz[i]);
+    }
+    for (int j = 0; j < 3; j++) {
+        if (s->colors) at3(s->colors, s, v[j], t->split.tint[j]);
+        else memcpy(t->split.tint[j], white, sizeof white);
+    }
+    if (!s->clipped) {
+        for (int j = 0; j < 3; j++)
+            push_split(ctx->queue, nrm[v[j]->k], pos[v[j]->k], mat, t->split.d[j], t->split.s[j]);
+        return;
+    }
+    float d[3][3], sp[3][3];
+    for (int k = 0; k < 3; k++) push_split(ctx->queue, nrm[k], pos[k], mat, d[k], sp[k]);
+    light_queue_flush(ctx->queue);
+    for (int j = 0; j < 3; j++)
+        for (int c = 0; c < 3; c++) {
+            double sd = 0.0, ss = 0.0; /* the weights > 0 only, as at3 */
+            for (int i = 0; i < 3; i++)
+                if (v[j]->b[i] > 0.0) sd += v[j]->b[i] * d[i][c], ss += v[j]->b[i] * sp[i][c];
+            t->split.d[j][c] = (float)sd, t->split.s[j][c] = (float)ss;
+        }
+}
+
+/* Phong: the view-space tangent at each record vertex (model-view, no
+ * normalisation: the resolver normalises). */
+static void tex_phong(const xform_mesh *xm, const source *s, const svert *const v[3], attr_tex *t) {
+    t->phong.has_tan = s->tangents != NULL;
+    if (!s->tangents) return;
+    for (int j = 0; j < 3; j++) {
+        float m[4];
+        at_n(s->tangents, 4, s, v[j], m);
+        for (int r = 0; r < 3; r++)
+            t->phong.tan[j][r] = (float)(xm->mv[r] * m[0] + xm->mv[4 + r] * m[1] + xm->mv[8 + r] * m[2]);
+        t->phong.tan[j][3] = m[3] < 0.0f ? -1.0f : 1.0f;
+    }
+}
+
 /* The attribute writers of the mode rows (mode.h). */
 void setup_write_flat(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv, source *s,
                       const illum_material *mat, uint32_t material, bool back,
                       const svert *const v[3], void *out) {
-    (void)material;
     float flip = back ? -1.0f : 1.0f;
     attr_flat *a = out;
     record_inv_w(v, a->inv_w);
+    attr_tex *t = ctx->tex ? tex_common(ctx, s, mat, material, v, out) : NULL;
     float p[3][3], pf[3], nf[3];
     const float *n = face_normal(s, xm);
     for (int j = 0; j < 3; j++) {
@@ -187,13 +290,17 @@ void setup_write_flat(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *x
         for (int c = 0; c < 3; c++)
             mean[c] = (float)(((double)s->colors[3 * s->idx[0] + c] + s->colors[3 * s->idx[1] + c] +
                                s->colors[3 * s->idx[2] + c]) / 3.0);
+    if (t) { /* the material per pixel: the light once, split */
+        memcpy(t->split.tint[0], s->colors ? mean : white, sizeof mean);
+        push_split(ctx->queue, nf, pf, mat, t->split.d[0], t->split.s[0]);
+        return;
+    }
     light_queue_push(ctx->queue, nf, pf, mat, s->colors ? mean : NULL, a->col);
 }
 
 void setup_write_gouraud(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv, source *s,
                          const illum_material *mat, uint32_t material, bool back,
                          const svert *const v[3], void *out) {
-    (void)material;
     float flip = back ? -1.0f : 1.0f;
     attr_gouraud *a = out;
     record_inv_w(v, a->inv_w);
@@ -201,6 +308,11 @@ void setup_write_gouraud(setup_ctx *ctx, const xform_mesh *xm, const xform_verts
         float p[3];
         position(xv, s, v[j], p);
         a->zv[j] = -p[2];
+    }
+    attr_tex *t = ctx->tex ? tex_common(ctx, s, mat, material, v, out) : NULL;
+    if (t) {
+        tex_gouraud(ctx, xm, xv, s, mat, back, v, t);
+        return;
     }
     if (s->vn_ok) {
         for (int j = 0; j < 3; j++) at3(xv->col[back], s, v[j], a->col[j]);
@@ -222,7 +334,6 @@ void setup_write_gouraud(setup_ctx *ctx, const xform_mesh *xm, const xform_verts
 void setup_write_phong(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv, source *s,
                        const illum_material *mat, uint32_t material, bool back,
                        const svert *const v[3], void *out) {
-    (void)mat;
     float flip = back ? -1.0f : 1.0f;
     attr_phong *a = out;
     record_inv_w(v, a->inv_w);
@@ -238,11 +349,12 @@ void setup_write_phong(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *
             a->nrm[j][2] = flip * at(xv->nz, s, v[j]);
         }
         if (ctx->tints) {
-            static const float white[3] = {1.0f, 1.0f, 1.0f};
             if (s->colors) at3(s->colors, s, v[j], attr_tints(a)[j]);
             else memcpy(attr_tints(a)[j], white, sizeof white);
         }
     }
+    attr_tex *t = ctx->tex ? tex_common(ctx, s, mat, material, v, out) : NULL;
+    if (t) tex_phong(xm, s, v, t);
 }
 
 /* The first pixel centre at or after a fixed-point coordinate, clamped to
@@ -287,7 +399,7 @@ static inline illum_result record(setup_ctx *ctx, const xform_mesh *xm, const xf
     t->zdx = (float)((dd1 * dy2 - dd2 * dy1) * inv_det);
     t->zdy = (float)((dx1 * dd2 - dx2 * dd1) * inv_det);
 
-    void *attrs = a->attrs + a->count * mode_attr_size(ctx->mode, ctx->tints);
+    void *attrs = a->attrs + a->count * mode_attr_size(ctx->mode, ctx->tints, ctx->tex);
     a->count++;
     ctx->stats.front++;
     ctx->mode->write(ctx, xm, xv, s, mat, material, back, v, attrs);
@@ -334,6 +446,7 @@ static void source_init(source *s, const scene_mesh *m, const xform_verts *xv, u
     const uint32_t *idx = &m->indices[3 * (size_t)t];
     for (int k = 0; k < 3; k++) s->idx[k] = idx[k], s->model[k] = &m->positions[3 * (size_t)idx[k]];
     s->colors = m->colors;
+    s->texcoords[0] = m->texcoords[0], s->texcoords[1] = m->texcoords[1], s->tangents = m->tangents;
     s->clipped = false, s->nf_done = false;
     s->vn_ok = (xv->normal_ok[idx[0]] != 0) & (xv->normal_ok[idx[1]] != 0) & (xv->normal_ok[idx[2]] != 0);
 }

@@ -68,6 +68,35 @@ static inline float (*attr_tints(void *phong_attrs))[3] {
     return (float (*)[3])((unsigned char *)phong_attrs + sizeof(attr_phong));
 }
 
+/* What a record of a textured material carries besides its mode's
+ * attributes (SHADING.md §10), after them and the tints, in every record
+ * of a scene that has textured materials (mode_attr_size); a record of an
+ * untextured material sets only material, to ATTR_UNTEXTURED, and is
+ * resolved as in a scene without textures. */
+#define ATTR_UNTEXTURED UINT32_MAX
+typedef struct attr_tex {
+    uint32_t material;   /* the record's material, or ATTR_UNTEXTURED */
+    float dey[3];        /* the edge functions' steps by one pixel in y (interp.h) */
+    float uv[2][3][2];   /* TEXCOORD_0, _1 at each vertex ((0, 0) where the mesh has none) */
+    union {
+        struct {         /* Phong */
+            float tan[3][4]; /* view-space tangent (xyz) and handedness w */
+            bool has_tan;    /* the mesh has TANGENT (else normal maps are ignored) */
+        } phong;
+        struct {         /* Gouraud at each vertex, flat in [0]: the light without the material */
+            float d[3][3];    /* Σ_i D_i = Σ_i I_i max(N·L_i, 0) */
+            float s[3][3];    /* Σ_i S_i = Σ_i I_i s_i^n, n untextured */
+            float tint[3][3]; /* COLOR_0 (flat: the mean), or 1 */
+        } split;
+    };
+} attr_tex;
+
+/* The attr_tex of a record's attributes, offset bytes in (mode_attr_size
+ * without it). */
+static inline attr_tex *attr_tex_at(const void *attrs, size_t offset) {
+    return (attr_tex *)((unsigned char *)attrs + offset);
+}
+
 /* A record's id in the visibility buffer: its worker and its index in
  * that worker's arena. Arenas are flushed long before 2^27 records. */
 #define RECORD_INDEX_BITS 27
@@ -80,7 +109,7 @@ static inline uint32_t record_id(int worker, size_t index) {
 /* Records of one worker, grown as needed (ids are indices, never pointers). */
 typedef struct tri_arena {
     tri *tris;
-    unsigned char *attrs; /* count × mode_attr_size(mode, tints) */
+    unsigned char *attrs; /* count × mode_attr_size(mode, tints, tex) */
     size_t count, cap;
 } tri_arena;
 
@@ -100,6 +129,7 @@ typedef struct setup_ctx {
     const xform_view *view;
     const mode_row *mode;        /* the row whose writer fills the attributes */
     bool tints;                  /* Phong records carry vertex colours */
+    bool tex;                    /* records carry attr_tex (the scene has textured materials) */
     const illum_material *materials;
     light_queue *queue;
     const illum_allocator *alloc;

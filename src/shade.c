@@ -28,8 +28,121 @@ static void record_normal(const attr_phong *a, double n[3]) {
     for (int c = 0; c < 3; c++) n[c] /= len;
 }
 
+/* ---- Textured materials (SHADING.md §10) -------------------------------- */
+
+/* The record's attr_tex when its material is textured, else NULL. */
+static inline const attr_tex *textured(const shade_ctx *ctx, const void *a) {
+    if (!ctx->tex) return NULL;
+    const attr_tex *t = attr_tex_at(a, mode_attr_size(ctx->mode, ctx->tints, false));
+    return t->material == ATTR_UNTEXTURED ? NULL : t;
+}
+
+/* The material of a textured record at the pixel of edge functions e
+ * (stepping de in x), tint its vertex colour there or NULL. */
+static void pixel_material(const shade_ctx *ctx, const attr_tex *t, const float inv_w[3],
+                           const int64_t e[3], const int64_t de[3], const float *tint,
+                           tex_material *out) {
+    const float dex[3] = {(float)de[0], (float)de[1], (float)de[2]};
+    float uv[2][6];
+    tex_uv(e, dex, t->dey, inv_w, t->uv[0], uv[0]);
+    tex_uv(e, dex, t->dey, inv_w, t->uv[1], uv[1]);
+    tex_material_at(ctx->textures, &ctx->materials[t->material], (const float(*)[6])uv, tint, out);
+}
+
+/* The normal texture's N = normalize(T n.x + B n.y + N n.z), B = w (N × T),
+ * N and T the interpolated ones normalised (weights l); n unchanged when
+ * the record has no tangent or a length is 0. */
+static void bend_normal(const attr_tex *t, const tex_material *tm, const float l[3], float n[3]) {
+    if (!tm->bent || !t->phong.has_tan) return;
+    float T[4];
+    for (int c = 0; c < 4; c++)
+        T[c] = l[0] * t->phong.tan[0][c] + l[1] * t->phong.tan[1][c] + l[2] * t->phong.tan[2][c];
+    const float ln = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    const float lt = sqrtf(T[0] * T[0] + T[1] * T[1] + T[2] * T[2]);
+    if (!(ln > 0.0f) || !(lt > 0.0f) || !isfinite(ln) || !isfinite(lt)) return;
+    float N[3], U[3], B[3], out[3];
+    for (int c = 0; c < 3; c++) N[c] = n[c] / ln, U[c] = T[c] / lt;
+    const float w = T[3] < 0.0f ? -1.0f : 1.0f;
+    B[0] = w * (N[1] * U[2] - N[2] * U[1]);
+    B[1] = w * (N[2] * U[0] - N[0] * U[2]);
+    B[2] = w * (N[0] * U[1] - N[1] * U[0]);
+    for (int c = 0; c < 3; c++) out[c] = U[c] * tm->nmap[0] + B[c] * tm->nmap[1] + N[c] * tm->nmap[2];
+    const float lo = sqrtf(out[0] * out[0] + out[1] * out[1] + out[2] * out[2]);
+    if (!(lo > 0.0f) || !isfinite(lo)) return;
+    for (int c = 0; c < 3; c++) n[c] = out[c] / lo;
+}
+
+/* Phong lanes [i0, i0 + k) of a textured record (already holding its
+ * normals and positions): the material per pixel and the bent normal. */
+static void phong_textured(const shade_ctx *ctx, const attr_phong *ap, const attr_tex *t,
+                           const int64_t e[3], const int64_t de[3], light_queue *q, int i0, int k) {
+    light_batch *b = &q->batch;
+    const float(*tv)[3] = ctx->tints ? (const float(*)[3])attr_tints((void *)ap) : NULL;
+    for (int j = 0; j < k; j++) {
+        const int64_t ej[3] = {e[0] + j * de[0], e[1] + j * de[1], e[2] + j * de[2]};
+        float l[3], tint[3];
+        interp_weights(ej, ap->inv_w, l);
+        if (tv) interp3(l, tv, tint);
+        tex_material tm;
+        pixel_material(ctx, t, ap->inv_w, ej, de, tv ? tint : NULL, &tm);
+        const int i = i0 + j;
+        for (int c = 0; c < 3; c++) {
+            b->ka[c][i] = tm.ka[c], b->kd[c][i] = tm.kd[c], b->ks[c][i] = tm.ks[c];
+            q->emissive[i][c] = tm.emissive[c];
+        }
+        q->any_emissive |= tm.emissive[0] != 0.0f || tm.emissive[1] != 0.0f || tm.emissive[2] != 0.0f;
+        b->shininess[i] = tm.shininess;
+        if (tm.bent) {
+            float n[3] = {b->nx[i], b->ny[i], b->nz[i]};
+            bend_normal(t, &tm, l, n);
+            b->nx[i] = n[0], b->ny[i] = n[1], b->nz[i] = n[2];
+        }
+    }
+}
+
+/* k · x, exactly 0 when k is 0 (SHADING.md §8: an overflowed factor
+ * makes no NaN through a zero reflectance). */
+static inline float term(float k, float x) {
+    return k == 0.0f ? 0.0f : k * x;
+}
+
+/* Flat and Gouraud, textured: C = k_a I_a + k_d Σ D + k_s Σ S + emission,
+ * the material at the pixel, the light (d, s) interpolated by the caller. */
+static void split_pixel(const shade_ctx *ctx, const attr_tex *t, const float inv_w[3],
+                        const int64_t e[3], const int64_t de[3], const float d[3], const float s[3],
+                        const float tint[3], float rgb[3]) {
+    tex_material tm;
+    pixel_material(ctx, t, inv_w, e, de, tint, &tm);
+    const float *ia = ctx->env->ambient;
+    for (int c = 0; c < 3; c++)
+        rgb[c] = term(tm.ka[c], ia[c]) + term(tm.kd[c], d[c]) + term(tm.ks[c], s[c]) + tm.emissive[c];
+}
+
+static void resolve_gouraud_tex(const shade_ctx *ctx, const attr_tex *t, const attr_gouraud *a,
+                                const int64_t e[3], const int64_t de[3], bool ref, float rgb[3],
+                                float *z) {
+    float d[3], s[3], tint[3];
+    if (ref) {
+        double l[3], dd[3], sd[3], td[3];
+        interp_weights_d(e, a->inv_w, l);
+        interp_colour_d(l, t->split.d, dd);
+        interp_colour_d(l, t->split.s, sd);
+        interp_colour_d(l, t->split.tint, td);
+        for (int c = 0; c < 3; c++) d[c] = (float)dd[c], s[c] = (float)sd[c], tint[c] = (float)td[c];
+        if (z) *z = (float)(l[0] * a->zv[0] + l[1] * a->zv[1] + l[2] * a->zv[2]);
+    } else {
+        float l[3];
+        interp_weights(e, a->inv_w, l);
+        interp_colour(l, t->split.d, d);
+        interp_colour(l, t->split.s, s);
+        interp_colour(l, t->split.tint, tint);
+        if (z) *z = l[0] * a->zv[0] + l[1] * a->zv[1] + l[2] * a->zv[2];
+    }
+    split_pixel(ctx, t, a->inv_w, e, de, d, s, tint, rgb);
+}
+
 static void resolve_phong_ref(const shade_ctx *ctx, const attr_phong *a, const int64_t e[3],
-                              float rgb[3], float *z) {
+                              const int64_t de[3], float rgb[3], float *z) {
     double l[3];
     interp_weights_d(e, a->inv_w, l);
     const illum_material *m = &ctx->materials[a->material];
@@ -39,6 +152,25 @@ static void resolve_phong_ref(const shade_ctx *ctx, const attr_phong *a, const i
     if (!usable_normal(pt.n[0] * pt.n[0] + pt.n[1] * pt.n[1] + pt.n[2] * pt.n[2])) record_normal(a, pt.n);
     double tint[3] = {1.0, 1.0, 1.0};
     if (ctx->tints) interp3_d(l, (const float (*)[3])attr_tints((void *)a), tint);
+    const attr_tex *t = textured(ctx, a);
+    if (t) { /* the material sampled as the fast path does (float), lit in double */
+        const float tf[3] = {(float)tint[0], (float)tint[1], (float)tint[2]};
+        const float lf[3] = {(float)l[0], (float)l[1], (float)l[2]};
+        tex_material tm;
+        pixel_material(ctx, t, a->inv_w, e, de, ctx->tints ? tf : NULL, &tm);
+        float n[3] = {(float)pt.n[0], (float)pt.n[1], (float)pt.n[2]};
+        bend_normal(t, &tm, lf, n);
+        for (int k = 0; k < 3; k++) {
+            if (tm.bent) pt.n[k] = n[k];
+            pt.ka[k] = tm.ka[k], pt.kd[k] = tm.kd[k], pt.ks[k] = tm.ks[k];
+        }
+        pt.shininess = tm.shininess;
+        double c[3];
+        light_ref(ctx->env, &pt, c);
+        for (int k = 0; k < 3; k++) rgb[k] = (float)(c[k] + tm.emissive[k]);
+        if (z) *z = (float)-pt.p[2];
+        return;
+    }
     for (int k = 0; k < 3; k++) {
         pt.ka[k] = m->ka[k] * tint[k];
         pt.kd[k] = m->kd[k] * tint[k];
@@ -219,7 +351,14 @@ static inline void resolve_flat(const attr_flat *a, const int64_t e[3], float rg
 
 uint64_t shade_resolve_flat(const shade_ctx *ctx, light_queue *q, const void *a, const int64_t e[3],
                             const int64_t de[3], int n, float *rgba, float *z) {
-    (void)ctx, (void)q;
+    (void)q;
+    const attr_tex *t = textured(ctx, a);
+    if (t) {
+        const attr_flat *f = a;
+        RUN(resolve_flat(a, e_, px, pz);
+            split_pixel(ctx, t, f->inv_w, e_, de, t->split.d[0], t->split.s[0], t->split.tint[0], px));
+        return 0;
+    }
     RUN(resolve_flat(a, e_, px, pz));
     return 0;
 }
@@ -228,7 +367,12 @@ uint64_t shade_resolve_flat(const shade_ctx *ctx, light_queue *q, const void *a,
  * vector (runs of one pixel the one-pixel way). */
 uint64_t shade_resolve_gouraud(const shade_ctx *ctx, light_queue *q, const void *a,
                                const int64_t e[3], const int64_t de[3], int n, float *rgba, float *z) {
-    (void)ctx, (void)q;
+    (void)q;
+    const attr_tex *tx = textured(ctx, a);
+    if (tx) {
+        RUN(resolve_gouraud_tex(ctx, tx, a, e_, de, false, px, pz));
+        return 0;
+    }
     if (n < RUN_LANES / 2) {
         RUN(resolve_gouraud(a, e_, px, pz));
         return 0;
@@ -259,7 +403,12 @@ uint64_t shade_resolve_gouraud(const shade_ctx *ctx, light_queue *q, const void 
 uint64_t shade_resolve_gouraud_ref(const shade_ctx *ctx, light_queue *q, const void *a,
                                    const int64_t e[3], const int64_t de[3], int n, float *rgba,
                                    float *z) {
-    (void)ctx, (void)q;
+    (void)q;
+    const attr_tex *t = textured(ctx, a);
+    if (t) {
+        RUN(resolve_gouraud_tex(ctx, t, a, e_, de, true, px, pz));
+        return 0;
+    }
     RUN(resolve_gouraud_ref(a, e_, px, pz));
     return 0;
 }
@@ -268,10 +417,13 @@ uint64_t shade_resolve_phong(const shade_ctx *ctx, light_queue *q, const void *a
                              const int64_t de[3], int n, float *rgba, float *z) {
     const attr_phong *ap = a;
     const illum_material *m = &ctx->materials[ap->material];
+    const attr_tex *t = textured(ctx, a);
     int64_t ek[3] = {e[0], e[1], e[2]};
     for (int done = 0, k; done < n; done += k) {
-        int i0 = light_queue_lanes(q, m, ctx->tints, n - done, rgba + 4 * done, 4, &k);
+        /* textured lanes are rewritten: not the queue's untinted material */
+        int i0 = light_queue_lanes(q, m, ctx->tints || t, n - done, rgba + 4 * done, 4, &k);
         phong_lanes(ap, ctx->tints, ek, de, &q->batch, i0, k, z ? z + done : NULL);
+        if (t) phong_textured(ctx, ap, t, ek, de, q, i0, k);
         light_queue_commit(q, k);
         for (int i = done; i < done + k; i++) rgba[4 * i + 3] = 1.0f;
         for (int c = 0; c < 3; c++) ek[c] += (int64_t)k * de[c];
@@ -283,7 +435,7 @@ uint64_t shade_resolve_phong_ref(const shade_ctx *ctx, light_queue *q, const voi
                                  const int64_t e[3], const int64_t de[3], int n, float *rgba,
                                  float *z) {
     (void)q;
-    RUN(resolve_phong_ref(ctx, a, e_, px, pz));
+    RUN(resolve_phong_ref(ctx, a, e_, de, px, pz));
     return (uint64_t)n;
 }
 #undef RUN
@@ -324,7 +476,7 @@ uint64_t shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const v
 }
 
 uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1) {
-    const size_t stride = mode_attr_size(ctx->mode, ctx->tints);
+    const size_t stride = mode_attr_size(ctx->mode, ctx->tints, ctx->tex);
     uint64_t lit = 0;
     for (int y = y0; y < y1; y++) {
         const size_t row = (size_t)y * (size_t)f->width;

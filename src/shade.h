@@ -22,11 +22,14 @@
 #include "light_queue.h"
 #include "mode.h"
 #include "setup.h"
+#include "texture.h"
 
 typedef struct shade_ctx {
     const mode_row *mode;    /* its resolver */
     bool tints;              /* Phong records carry vertex colours (setup.h) */
+    bool tex;                /* records carry attr_tex (setup.h) */
     const illum_material *materials;
+    const scene_texture *textures; /* the scene's, with tex */
     const tri_arena *arenas; /* per worker, indexed by the record id's worker */
     const light_env *env;    /* reference Phong */
     light_queue *queue;      /* Phong: the worker's */

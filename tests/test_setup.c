@@ -106,7 +106,7 @@ static void frame_setup(frame *f, const illum_camera *cam, const float *pos, uin
     assert_true(xform_verts_reserve(&xv, nv, false, NULL));
     xform_vertices(&f->view, &xm, &m, 0, nv, &xv);
     const mode_row *mode = mode_of(ILLUM_SHADING_PHONG, false);
-    f->attr_size = mode_attr_size(mode, h->colors != NULL);
+    f->attr_size = mode_attr_size(mode, h->colors != NULL, false);
     f->arena.cap = cap;
     f->arena.tris = calloc(cap + 1, sizeof(tri));
     f->arena.attrs = calloc(cap + 1, f->attr_size);

@@ -179,7 +179,7 @@ static void colour_runs_are_the_one_pixel_formulas(void **state) {
             de[k] = (int64_t)((support_rand(&rng) * 2.0 - 1.0) * 2e9);
         }
         const int n = 1 + (int)(support_rand(&rng) * (RUN_MAX - 1));
-        shade_resolve_gouraud(NULL, NULL, &a, e, de, n, rgba, z);
+        shade_resolve_gouraud(&(shade_ctx){0}, NULL, &a, e, de, n, rgba, z);
         for (int i = 0; i < n; i++) {
             const int64_t ei[3] = {e[0] + i * de[0], e[1] + i * de[1], e[2] + i * de[2]};
             float l[3], c[3];
