@@ -402,6 +402,197 @@ static void test_bad_textures(void **state) {
     assert_string_equal(illum_filter_name(ILLUM_FILTER_LINEAR_MIPMAP_NEAREST), "linear-mipmap-nearest");
 }
 
+/* ---- Renders ------------------------------------------------------------- */
+
+/* One frame of scene; the caller frees the returned RGBA copy. */
+static float *render(const illum_scene *scene, illum_shading mode, bool reference, int w, int h) {
+    illum_renderer_desc d = {.width = w, .height = h, .shading = mode, .reference = reference,
+                             .threads = 2};
+    illum_renderer *r;
+    assert_int_equal(illum_renderer_create(&d, &r), ILLUM_OK);
+    assert_int_equal(illum_render(r, scene), ILLUM_OK);
+    illum_image img;
+    illum_renderer_image(r, &img);
+    float *out = malloc(sizeof(float) * 4 * (size_t)(w * h));
+    memcpy(out, img.rgba, sizeof(float) * 4 * (size_t)(w * h));
+    illum_renderer_destroy(r);
+    return out;
+}
+
+/* A camera at the origin looking down −Z. */
+static void set_camera(illum_scene *s, float yfov) {
+    illum_camera cam = {.projection = ILLUM_PROJECTION_PERSPECTIVE, .yfov = yfov, .znear = 0.1f,
+                        .zfar = 1000.0f};
+    for (int i = 0; i < 16; i++) cam.view[i] = i % 5 == 0 ? 1.0f : 0.0f;
+    assert_int_equal(illum_scene_set_camera(s, &cam), ILLUM_OK);
+}
+
+/* The view-space ray of pixel centre (px + ox, py + oy) for set_camera. */
+static void pixel_ray(int w, int h, double yfov, double px, double py, double dir[3]) {
+    const double t = tan(yfov / 2.0), aspect = (double)w / h;
+    dir[0] = (px * 2.0 / w - 1.0) * t * aspect;
+    dir[1] = (1.0 - py * 2.0 / h) * t;
+    dir[2] = -1.0;
+}
+
+/* A base-colour texture (sRGB, nearest) on a quad facing the camera, lit by
+ * the ambient alone (a light of intensity 0): every covered pixel is the
+ * decoded texel its uv names, in every mode and on the reference path. */
+static void test_render_texels(void **state) {
+    (void)state;
+    enum { TW = 8, TH = 6, W = 96, H = 72 };
+    uint8_t *px = random_rgba(TW, TH);
+    illum_scene *s;
+    assert_int_equal(illum_scene_create(NULL, &s), ILLUM_OK);
+    illum_texture tex = {.width = TW, .height = TH, .rgba = px, .srgb = true,
+                         .sampler = {.mag_filter = ILLUM_FILTER_NEAREST, .min_filter = ILLUM_FILTER_NEAREST}};
+    assert_int_equal(illum_scene_add_texture(s, &tex, NULL), ILLUM_OK);
+    illum_material m = {.base_color_texture = {.texture = 1}, .base_color = {1, 1, 1}, .roughness = 1};
+    uint32_t mi;
+    assert_int_equal(illum_scene_add_material(s, &m, &mi), ILLUM_OK);
+    const float pos[12] = {-1, -1, -2, 1, -1, -2, 1, 1, -2, -1, 1, -2};
+    const float nrm[12] = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
+    const float uv[8] = {0, 1, 1, 1, 1, 0, 0, 0};
+    const uint32_t idx[6] = {0, 1, 2, 0, 2, 3};
+    illum_mesh mesh = {.positions = pos, .normals = nrm, .indices = idx, .vertex_count = 4,
+                       .index_count = 6, .material = mi, .texcoords = {uv}};
+    assert_int_equal(illum_scene_add_mesh(s, &mesh), ILLUM_OK);
+    illum_light l = {.type = ILLUM_LIGHT_DIRECTIONAL, .color = {1, 1, 1}, .intensity = 0,
+                     .direction = {0, 0, -1}};
+    assert_int_equal(illum_scene_add_light(s, &l), ILLUM_OK);
+    illum_scene_set_ambient(s, (const float[3]){1, 1, 1});
+    const float yfov = 1.2f;
+    set_camera(s, yfov);
+    for (int mode = ILLUM_SHADING_FLAT; mode < ILLUM_SHADING_COUNT; mode++)
+        for (int ref = 0; ref < 2; ref++) {
+            float *img = render(s, mode, ref, W, H);
+            int compared = 0;
+            for (int y = 0; y < H; y++)
+                for (int x = 0; x < W; x++) {
+                    const float *p = img + 4 * (y * W + x);
+                    if (p[3] != 1.0f) continue;
+                    double dir[3];
+                    pixel_ray(W, H, yfov, x + 0.5, y + 0.5, dir);
+                    const double X = dir[0] * 2.0, Y = dir[1] * 2.0; /* at z = −2 */
+                    const double u = (X + 1.0) / 2.0 * TW, v = (1.0 - Y) / 2.0 * TH;
+                    if (frac_dist(u) < 1e-3 || frac_dist(v) < 1e-3 || u < 0 || v < 0 || u >= TW || v >= TH)
+                        continue;
+                    const uint8_t *t = px + 4 * ((int)v * TW + (int)u);
+                    for (int c = 0; c < 3; c++)
+                        if (fabs(p[c] - ref_decode(t[c], true)) > 2e-6)
+                            fail_msg("%s%s pixel (%d, %d) channel %d: %.9g, texel %.9g",
+                                     illum_shading_name(mode), ref ? " (reference)" : "", x, y, c,
+                                     p[c], ref_decode(t[c], true));
+                    compared++;
+                }
+            assert_true(compared > W * H / 3);
+            free(img);
+        }
+    illum_scene_destroy(s);
+    free(px);
+}
+
+/* A scene whose records carry attr_tex (a textured material exists) draws
+ * its untextured meshes with the same bits as without it. */
+static void test_untextured_bits(void **state) {
+    (void)state;
+    illum_material m = {.ka = {0.1f, 0.2f, 0.3f}, .kd = {0.5f, 0.4f, 0.3f}, .ks = {0.2f, 0.2f, 0.2f},
+                        .shininess = 40};
+    for (int mode = ILLUM_SHADING_FLAT; mode < ILLUM_SHADING_COUNT; mode++) {
+        illum_scene *a = support_sphere_scene(12, &m, NULL, 3.0, 0);
+        illum_scene *b = support_sphere_scene(12, &m, NULL, 3.0, 0);
+        uint8_t px[4] = {200, 100, 50, 255};
+        assert_int_equal(illum_scene_add_texture(b, &(illum_texture){.width = 1, .height = 1, .rgba = px}, NULL),
+                         ILLUM_OK);
+        assert_int_equal(illum_scene_add_material(b, &(illum_material){.emissive_texture = {.texture = 1}}, NULL),
+                         ILLUM_OK);
+        float *ia = render(a, mode, false, 64, 48), *ib = render(b, mode, false, 64, 48);
+        assert_memory_equal(ia, ib, sizeof(float) * 4 * 64 * 48);
+        free(ia), free(ib);
+        illum_scene_destroy(a), illum_scene_destroy(b);
+    }
+}
+
+/* The checker of squares 1/8 of the texture's side: 0 or 1. */
+static double checker(double u, double v) {
+    return (double)(((long long)floor(8.0 * u) + (long long)floor(8.0 * v)) & 1);
+}
+
+/* A checkerboard on the plane y = −1 seen at grazing angles, as emission
+ * (k_a = k_d = k_s = 0): each pixel against the checkerboard's mean over
+ * the pixel's square (integrated numerically: 24 × 24 points of the exact
+ * function). Trilinear blurs along the axis of least change (λ from the
+ * larger derivative) and aliases nothing; level 0 alone aliases. The
+ * errors are printed; trilinear's must be the smaller, and small. */
+static void test_checker_grazing(void **state) {
+    (void)state;
+    enum { TS = 64, W = 160, H = 120, N = 24 };
+    static uint8_t px[4 * TS * TS];
+    for (int j = 0; j < TS; j++)
+        for (int i = 0; i < TS; i++)
+            for (int c = 0; c < 4; c++) px[4 * (j * TS + i) + c] = (((i / 8) + (j / 8)) & 1) ? 255 : 0;
+    const float yfov = 0.9f;
+    const double near_z = -0.6, far_z = -400.0, half = 200.0, scale = 0.5; /* uv = (X, −Z) / 2 */
+    const illum_filter filters[] = {ILLUM_FILTER_LINEAR_MIPMAP_LINEAR, ILLUM_FILTER_LINEAR_MIPMAP_NEAREST,
+                                    ILLUM_FILTER_LINEAR};
+    double rms[3];
+    for (int f = 0; f < 3; f++) {
+        illum_scene *s;
+        assert_int_equal(illum_scene_create(NULL, &s), ILLUM_OK);
+        illum_texture tex = {.width = TS, .height = TS, .rgba = px,
+                             .sampler = {.min_filter = filters[f]}};
+        assert_int_equal(illum_scene_add_texture(s, &tex, NULL), ILLUM_OK);
+        illum_material m = {.emissive = {1, 1, 1}, .emissive_texture = {.texture = 1}};
+        uint32_t mi;
+        assert_int_equal(illum_scene_add_material(s, &m, &mi), ILLUM_OK);
+        const float pos[12] = {(float)-half, -1, (float)near_z, (float)half, -1, (float)near_z,
+                               (float)half,  -1, (float)far_z,  (float)-half, -1, (float)far_z};
+        float uv[8];
+        for (int k = 0; k < 4; k++) uv[2 * k] = (float)(pos[3 * k] * scale), uv[2 * k + 1] = (float)(-pos[3 * k + 2] * scale);
+        const float nrm[12] = {0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0};
+        const uint32_t idx[6] = {0, 1, 2, 0, 2, 3};
+        illum_mesh mesh = {.positions = pos, .normals = nrm, .indices = idx, .vertex_count = 4,
+                           .index_count = 6, .material = mi, .texcoords = {uv}};
+        assert_int_equal(illum_scene_add_mesh(s, &mesh), ILLUM_OK);
+        illum_scene_set_ambient(s, (const float[3]){0, 0, 0});
+        set_camera(s, yfov);
+        float *img = render(s, ILLUM_SHADING_PHONG, false, W, H);
+        double sum2 = 0.0, worst = 0.0;
+        int n = 0;
+        for (int y = 0; y < H; y++)
+            for (int x = 0; x < W; x++) {
+                const float *p = img + 4 * (y * W + x);
+                if (p[3] != 1.0f) continue;
+                double mean = 0.0;
+                bool inside = true;
+                for (int j = 0; j < N && inside; j++)
+                    for (int i = 0; i < N && inside; i++) {
+                        double dir[3];
+                        pixel_ray(W, H, yfov, x + (i + 0.5) / N, y + (j + 0.5) / N, dir);
+                        if (!(dir[1] < 0.0)) {
+                            inside = false;
+                            break;
+                        }
+                        const double t = -1.0 / dir[1], X = t * dir[0], Z = t * dir[2];
+                        inside = fabs(X) < half && Z < near_z && Z > far_z;
+                        mean += checker(X * scale, -Z * scale);
+                    }
+                if (!inside) continue;
+                mean /= N * N;
+                const double err = fabs(p[0] - mean);
+                sum2 += err * err, worst = err > worst ? err : worst, n++;
+            }
+        rms[f] = sqrt(sum2 / n);
+        print_message("checker at grazing angles, %s: %d pixels, RMS error %.4f, max %.4f\n",
+                      illum_filter_name(filters[f]), n, rms[f], worst);
+        assert_true(n > W * H / 4);
+        free(img);
+        illum_scene_destroy(s);
+    }
+    assert_true(rms[0] < rms[2]); /* trilinear beats level 0 alone */
+    assert_true(rms[0] < 0.12);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_decode_tables),
@@ -412,6 +603,9 @@ int main(void) {
         cmocka_unit_test(test_log2_and_lambda),
         cmocka_unit_test(test_uv_derivatives),
         cmocka_unit_test(test_bad_textures),
+        cmocka_unit_test(test_render_texels),
+        cmocka_unit_test(test_untextured_bits),
+        cmocka_unit_test(test_checker_grazing),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
