@@ -26,6 +26,8 @@
 
 #include <cmocka.h>
 
+#define ILLUM_TEST_PI 3.14159265358979323846
+
 static uint64_t rng_state = 0x9e3779b97f4a7c15ull;
 
 static double rnd(void) { /* [0, 1) */
@@ -593,6 +595,85 @@ static void test_checker_grazing(void **state) {
     assert_true(rms[0] < 0.12);
 }
 
+/* A unit sphere with uv and tangents and a material with all five random
+ * textures (scale and strength not 1, a texture transform): every mode
+ * against its reference path, no NaN; the normal texture bends Phong's
+ * image and is ignored by Gouraud and flat (the same bits without it). */
+static illum_scene *textured_sphere(bool normal_map) {
+    enum { S = 12, V = (S + 1) * (2 * S + 1) };
+    static float pos[3 * V], nrm[3 * V], uv[2 * V], tan4[4 * V];
+    static uint32_t idx[12 * S * (S - 1)];
+    const double centre[3] = {0, 0, 0};
+    uint32_t ni = support_uv_sphere(S, centre, 1.0, pos, nrm, idx);
+    for (int k = 0; k < V; k++) {
+        const double x = pos[3 * k], y = pos[3 * k + 1], z = pos[3 * k + 2];
+        uv[2 * k] = (float)(atan2(z, x) / (2 * ILLUM_TEST_PI) + 0.5);
+        uv[2 * k + 1] = (float)(acos(fmax(-1.0, fmin(1.0, y))) / ILLUM_TEST_PI);
+        const double r = sqrt(x * x + z * z);
+        tan4[4 * k] = r > 0 ? (float)(-z / r) : 1.0f, tan4[4 * k + 1] = 0.0f;
+        tan4[4 * k + 2] = r > 0 ? (float)(x / r) : 0.0f, tan4[4 * k + 3] = 1.0f;
+    }
+    illum_scene *s;
+    assert_int_equal(illum_scene_create(NULL, &s), ILLUM_OK);
+    rng_state = 12345;
+    for (int k = 0; k < 5; k++) {
+        uint8_t *px = random_rgba(16, 16);
+        illum_texture t = {.width = 16, .height = 16, .rgba = px, .srgb = k == 0 || k == 3};
+        assert_int_equal(illum_scene_add_texture(s, &t, NULL), ILLUM_OK);
+        free(px);
+    }
+    illum_material m = {.base_color = {0.9f, 0.8f, 0.7f}, .metallic = 0.6f, .roughness = 0.5f,
+                        .emissive = {0.2f, 0.1f, 0.05f}, .ks = {0.3f, 0.3f, 0.3f}, .shininess = 20,
+                        .fixed = ILLUM_FIXED_KS,
+                        .base_color_texture = {.texture = 1, .transform = {2, 0, 0, 1, 0.25f, 0}},
+                        .metallic_roughness_texture = {.texture = 2},
+                        .occlusion_texture = {.texture = 3, .scale = 0.7f},
+                        .emissive_texture = {.texture = 4},
+                        .normal_texture = {.texture = normal_map ? 5 : 0, .scale = 1.3f}};
+    uint32_t mi;
+    assert_int_equal(illum_scene_add_material(s, &m, &mi), ILLUM_OK);
+    illum_mesh mesh = {.positions = pos, .normals = nrm, .indices = idx, .vertex_count = V,
+                       .index_count = ni, .material = mi, .texcoords = {uv}, .tangents = tan4};
+    assert_int_equal(illum_scene_add_mesh(s, &mesh), ILLUM_OK);
+    illum_light l = {.type = ILLUM_LIGHT_POINT, .color = {1, 1, 1}, .intensity = 8,
+                     .position = {2, 2, 3}};
+    assert_int_equal(illum_scene_add_light(s, &l), ILLUM_OK);
+    illum_camera cam = {.projection = ILLUM_PROJECTION_PERSPECTIVE, .yfov = 0.8f, .znear = 0.1f, .zfar = 20};
+    assert_int_equal(illum_camera_look_at((const float[3]){0, 0.5f, 3.5f}, (const float[3]){0, 0, 0}, NULL, &cam),
+                     ILLUM_OK);
+    assert_int_equal(illum_scene_set_camera(s, &cam), ILLUM_OK);
+    return s;
+}
+
+static void test_every_texture_every_mode(void **state) {
+    (void)state;
+    enum { W = 80, H = 60 };
+    illum_scene *s = textured_sphere(true), *flat_n = textured_sphere(false);
+    for (int mode = ILLUM_SHADING_FLAT; mode < ILLUM_SHADING_COUNT; mode++) {
+        float *fast = render(s, mode, false, W, H), *ref = render(s, mode, true, W, H);
+        float *plain = render(flat_n, mode, false, W, H);
+        double worst = 0.0, peak = 0.0;
+        int covered = 0;
+        for (int i = 0; i < W * H; i++) {
+            if (fast[4 * i + 3] != 1.0f) continue;
+            covered++;
+            for (int c = 0; c < 3; c++) {
+                assert_true(isfinite(fast[4 * i + c]) && isfinite(ref[4 * i + c]));
+                worst = fmax(worst, fabs(fast[4 * i + c] - ref[4 * i + c]));
+                peak = fmax(peak, fabs(ref[4 * i + c]));
+            }
+        }
+        print_message("%s, every texture: %d pixels, max |fast − reference| %.3g (peak %.3g)\n",
+                      illum_shading_name(mode), covered, worst, peak);
+        assert_true(covered > W * H / 5);
+        assert_true(worst <= 1e-3 * peak);
+        bool same = memcmp(fast, plain, sizeof(float) * 4 * W * H) == 0;
+        assert_true(mode == ILLUM_SHADING_PHONG ? !same : same);
+        free(fast), free(ref), free(plain);
+    }
+    illum_scene_destroy(s), illum_scene_destroy(flat_n);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_decode_tables),
@@ -606,6 +687,7 @@ int main(void) {
         cmocka_unit_test(test_render_texels),
         cmocka_unit_test(test_untextured_bits),
         cmocka_unit_test(test_checker_grazing),
+        cmocka_unit_test(test_every_texture_every_mode),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
