@@ -24,7 +24,8 @@ SANITIZE ?=
 
 # Debian packages the full build and its tests need.
 DEB_PACKAGES = build-essential pkg-config libopenexr-dev libcglm-dev libcmocka-dev \
-               libpng-dev clang libtinygltf-dev nlohmann-json3-dev libsdl2-dev libdeflate-dev
+               libpng-dev clang libtinygltf-dev nlohmann-json3-dev libsdl2-dev libdeflate-dev \
+               libstb-dev
 
 WARN     = -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes -Wmissing-prototypes
 CPPFLAGS = -Iinclude -Isrc $(shell pkg-config --cflags cglm)
@@ -46,7 +47,8 @@ EXR_LIBS   = -L$(shell pkg-config --variable=libdir OpenEXR) \
              -lOpenEXRCore$(shell pkg-config --variable=libsuffix OpenEXR)
 PNG_CFLAGS = $(shell pkg-config --cflags libpng)
 PNG_LIBS   = $(shell pkg-config --libs libpng)
-LIBS       = $(EXR_LIBS) $(PNG_LIBS) -ldeflate -lm -lpthread
+# stb_image (libstb-dev) decodes glTF's PNG and JPEG textures (scene_gltf.cpp).
+LIBS       = $(EXR_LIBS) $(PNG_LIBS) -ldeflate -lstb -lm -lpthread
 # SDL2, for the window of `illum view` (src/cli/cli_view.c) alone: the
 # program links it, the libraries and the core never do. -isystem: its
 # headers are not held to our warnings.

@@ -21,8 +21,14 @@
  * the problem, never a read out of bounds. Memory stays proportional to the
  * input, but for instanced geometry, which is capped by MAX_SCENE_BYTES.
  *
- * Textures are ignored: images are accepted undecoded (a no-op loader),
- * external images are never opened (TINYGLTF_NO_EXTERNAL_IMAGE), and files
+ * Textures (SHADING.md §10): tinygltf hands images over undecoded (a no-op
+ * loader; TINYGLTF_NO_EXTERNAL_IMAGE). The images a material uses are
+ * decoded here, once each, by Debian's stb_image (PNG, JPEG; libstb) from
+ * a bufferView, a data: URI or a file beside the glTF (base_dir only),
+ * then added through illum_scene_add_texture with the glTF sampler, once a
+ * (texture, sRGB or linear); KHR_texture_transform becomes the texture
+ * reference's matrix. An image that is missing or does not decode is one
+ * warning and its textures are dropped, never an error of the file. Files
  * are read only through the callbacks below (TINYGLTF_NO_FS).
  *
  * Exceptions: nlohmann::json keeps its exceptions (JSON_NOEXCEPTION would
@@ -41,8 +47,10 @@
 #include <tiny_gltf.h>
 
 extern "C" {
+#include "detmath.h"
 #include "scene.h"
 }
+#include <stb/stb_image.h>
 
 #include <sys/stat.h>
 
@@ -271,6 +279,7 @@ double len3(const double v[3]) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[
 
 struct decoded {
     std::vector<float> pos, nrm, col; /* nrm, col empty: none */
+    std::vector<float> uv[2], tan;    /* TEXCOORD_0, _1, TANGENT; empty: none */
     std::vector<uint32_t> idx;   /* triangle list */
 };
 
@@ -296,12 +305,18 @@ class loader {
     std::vector<uint32_t> material_map_;
     int64_t default_material_ = -1;
     std::map<std::pair<int, int>, std::unique_ptr<decoded>> cache_;
+    bool files_allowed_ = false;
+    std::string base_;                          /* external images: beside the glTF */
+    std::map<std::pair<int, bool>, uint32_t> textures_; /* (glTF texture, sRGB) → 1 + illum texture; 0: dropped */
+    std::map<int, std::vector<unsigned char>> images_;  /* decoded RGBA8 (empty: failed) */
+    std::map<int, std::pair<int, int>> image_size_;
     uint64_t budget_ = 0;
     unsigned warned_ = 0;
     uint64_t skipped_lines_ = 0, skipped_nopos_ = 0;
 
     enum warn_flag : unsigned {
-        W_NONFINITE = 1, W_MORPH = 2, W_TRAILING = 4, W_SINGULAR_LIGHT = 8,
+        W_NONFINITE = 1, W_MORPH = 2, W_TRAILING = 4, W_SINGULAR_LIGHT = 8, W_NO_TANGENT = 16,
+        W_NO_TEXCOORD = 32,
     };
 
     [[noreturn]] void error(illum_result r, const char *fmt, ...) ILLUM_PRINTF(3, 4);
@@ -327,6 +342,11 @@ class loader {
     void compact(decoded *d);
     uint32_t material_index(int m);
     void add_materials();
+    bool image_bytes(int image, std::vector<unsigned char> *bytes, std::string *why);
+    const std::vector<unsigned char> &decode_image(int image);
+    uint32_t texture(int tex, bool srgb);
+    illum_texture_ref texture_ref(const tinygltf::TextureInfo &info, bool srgb, size_t material,
+                                  const char *what);
     mat4 local_matrix(int n);
     void add_light(int node, const mat4 &world);
     void set_camera(int node, const mat4 &world);
@@ -545,6 +565,8 @@ void loader::parse(const unsigned char *data, size_t size, bool glb, const char 
         fs.allowed = true;
         fs.base = *base_dir ? base_dir : ".";
     }
+    files_allowed_ = fs.allowed;
+    base_ = fs.base;
     tinygltf::TinyGLTF gltf;
     gltf.SetImageLoader(image_ignore, nullptr);
     gltf.SetFsCallbacks(tinygltf::FsCallbacks{fs_exists, fs_expand, fs_read, fs_write, &fs});
@@ -865,6 +887,10 @@ void loader::compact(decoded *d) {
             if (!d->nrm.empty()) d->nrm[3 * map[v] + (size_t)c] = d->nrm[3 * v + (size_t)c];
             if (!d->col.empty()) d->col[3 * map[v] + (size_t)c] = d->col[3 * v + (size_t)c];
         }
+        for (int k = 0; k < 2; k++)
+            for (size_t c = 0; c < 2 && !d->uv[k].empty(); c++)
+                d->uv[k][2 * map[v] + c] = d->uv[k][2 * v + c];
+        for (size_t c = 0; c < 4 && !d->tan.empty(); c++) d->tan[4 * map[v] + c] = d->tan[4 * v + c];
     }
     d->pos.resize(3 * (size_t)used);
     d->pos.shrink_to_fit();
@@ -873,6 +899,9 @@ void loader::compact(decoded *d) {
             v->resize(3 * (size_t)used);
             v->shrink_to_fit();
         }
+    for (std::vector<float> *v : {&d->uv[0], &d->uv[1]})
+        if (!v->empty()) v->resize(2 * (size_t)used);
+    if (!d->tan.empty()) d->tan.resize(4 * (size_t)used);
     for (uint32_t &i : d->idx) i = map[i];
 }
 
@@ -906,6 +935,22 @@ const decoded *loader::decode(int mesh, int prim) {
                 error(ILLUM_PARSE_ERROR, "mesh %d primitive %d: %zu colours for %u positions", mesh,
                       prim, model_.accessors[(size_t)ca->second].count, nv);
             read_colors(ca->second, &d->col);
+        }
+        const char *sets[2] = {"TEXCOORD_0", "TEXCOORD_1"};
+        for (int k = 0; k < 2; k++) {
+            auto ta = pr.attributes.find(sets[k]);
+            if (ta == pr.attributes.end()) continue;
+            if (model_.accessors[(size_t)ta->second].count != nv)
+                error(ILLUM_PARSE_ERROR, "mesh %d primitive %d: %zu %s for %u positions", mesh, prim,
+                      model_.accessors[(size_t)ta->second].count, sets[k], nv);
+            read_floats(ta->second, 2, sets[k], &d->uv[k]);
+        }
+        auto tg = pr.attributes.find("TANGENT");
+        if (tg != pr.attributes.end()) {
+            if (model_.accessors[(size_t)tg->second].count != nv)
+                error(ILLUM_PARSE_ERROR, "mesh %d primitive %d: %zu tangents for %u positions", mesh,
+                      prim, model_.accessors[(size_t)tg->second].count, nv);
+            read_floats(tg->second, 4, "TANGENT", &d->tan);
         }
         if (!pr.targets.empty()) warn_once(W_MORPH, "morph targets ignored (base shape drawn)");
 
@@ -952,8 +997,178 @@ const decoded *loader::decode(int mesh, int prim) {
 }
 
 /* SHADING.md §4 for every material of the file, in file order. */
+/* The encoded bytes of an image: its bufferView, data: URI or file. */
+bool loader::image_bytes(int image, std::vector<unsigned char> *bytes, std::string *why) {
+    const tinygltf::Image &im = model_.images[(size_t)image];
+    if (im.bufferView >= 0) { /* checked against its buffer in precheck_json */
+        const tinygltf::BufferView &bv = model_.bufferViews[(size_t)im.bufferView];
+        const unsigned char *p = model_.buffers[(size_t)bv.buffer].data.data() + bv.byteOffset;
+        bytes->assign(p, p + bv.byteLength);
+        return true;
+    }
+    if (im.uri.empty()) {
+        *why = "no uri and no bufferView";
+        return false;
+    }
+    if (tinygltf::IsDataURI(im.uri)) {
+        std::string mime;
+        if (tinygltf::DecodeDataURI(bytes, mime, im.uri, 0, false)) return true;
+        *why = "a data: URI that does not decode";
+        return false;
+    }
+    if (!files_allowed_) {
+        *why = "an external file, and no folder to look in";
+        return false;
+    }
+    std::string path; /* the URI's %XX escapes decoded */
+    for (size_t k = 0; k < im.uri.size(); k++) {
+        unsigned v;
+        if (im.uri[k] == '%' && k + 2 < im.uri.size() && std::sscanf(im.uri.c_str() + k + 1, "%2x", &v) == 1) {
+            path += (char)v;
+            k += 2;
+        } else {
+            path += im.uri[k];
+        }
+    }
+    if (path.find("..") != std::string::npos || path[0] == '/') {
+        *why = "a path outside the glTF's folder";
+        return false;
+    }
+    std::string prefix = base_;
+    if (!prefix.empty() && prefix.back() != '/') prefix += '/';
+    if (!read_whole(bytes, why, prefix + path)) {
+        *why = "'" + path + "': " + *why;
+        return false;
+    }
+    return true;
+}
+
+/* The RGBA8 pixels of an image, decoded once (empty: it failed, warned). */
+const std::vector<unsigned char> &loader::decode_image(int image) {
+    auto hit = images_.find(image);
+    if (hit != images_.end()) return hit->second;
+    std::vector<unsigned char> &px = images_[image];
+    std::vector<unsigned char> bytes;
+    std::string why;
+    int w = 0, h = 0, comp = 0;
+    if (image_bytes(image, &bytes, &why)) {
+        if (bytes.size() > (size_t)INT32_MAX) {
+            why = "larger than 2 GiB";
+        } else if (!stbi_info_from_memory(bytes.data(), (int)bytes.size(), &w, &h, &comp)) {
+            why = std::string("not PNG or JPEG that stb_image reads (") + stbi_failure_reason() + ")";
+        } else if (w < 1 || h < 1 || w > 16384 || h > 16384) {
+            why = std::to_string(w) + " x " + std::to_string(h) + " pixels (1 … 16384 each)";
+        } else {
+            take(4 * (uint64_t)w * (uint64_t)h);
+            unsigned char *p = stbi_load_from_memory(bytes.data(), (int)bytes.size(), &w, &h, &comp, 4);
+            if (p) {
+                px.assign(p, p + 4 * (size_t)w * (size_t)h);
+                stbi_image_free(p);
+                image_size_[image] = {w, h};
+                return px;
+            }
+            why = std::string("does not decode (") + stbi_failure_reason() + ")";
+        }
+    }
+    warn("image %d: %s; its textures are dropped", image, why.c_str());
+    return px;
+}
+
+static illum_wrap wrap_of(int gl) {
+    return gl == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE     ? ILLUM_WRAP_CLAMP
+           : gl == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT ? ILLUM_WRAP_MIRRORED_REPEAT
+                                                         : ILLUM_WRAP_REPEAT;
+}
+
+static illum_filter filter_of(int gl, bool mag) {
+    switch (gl) {
+    case TINYGLTF_TEXTURE_FILTER_NEAREST: return ILLUM_FILTER_NEAREST;
+    case TINYGLTF_TEXTURE_FILTER_LINEAR: return ILLUM_FILTER_LINEAR;
+    case TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_NEAREST:
+        return mag ? ILLUM_FILTER_DEFAULT : ILLUM_FILTER_NEAREST_MIPMAP_NEAREST;
+    case TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_NEAREST:
+        return mag ? ILLUM_FILTER_DEFAULT : ILLUM_FILTER_LINEAR_MIPMAP_NEAREST;
+    case TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_LINEAR:
+        return mag ? ILLUM_FILTER_DEFAULT : ILLUM_FILTER_NEAREST_MIPMAP_LINEAR;
+    default: return ILLUM_FILTER_DEFAULT; /* unset or unknown: linear, trilinear */
+    }
+}
+
+/* 1 + the illum texture of glTF texture tex decoded as sRGB or linear, or
+ * 0 when it is dropped (warned). */
+uint32_t loader::texture(int tex, bool srgb) {
+    auto key = std::make_pair(tex, srgb);
+    auto hit = textures_.find(key);
+    if (hit != textures_.end()) return hit->second;
+    uint32_t &slot = textures_[key];
+    slot = 0;
+    if (tex < 0 || (size_t)tex >= model_.textures.size()) {
+        warn("texture %d does not exist (dropped)", tex);
+        return 0;
+    }
+    const tinygltf::Texture &t = model_.textures[(size_t)tex];
+    if (t.source < 0 || (size_t)t.source >= model_.images.size()) {
+        warn("texture %d: no image illum can read (dropped)", tex);
+        return 0;
+    }
+    const std::vector<unsigned char> &px = decode_image(t.source);
+    if (px.empty()) return 0;
+    illum_texture it = {};
+    it.width = image_size_[t.source].first;
+    it.height = image_size_[t.source].second;
+    it.rgba = px.data();
+    it.srgb = srgb;
+    if (t.sampler >= 0 && (size_t)t.sampler < model_.samplers.size()) {
+        const tinygltf::Sampler &s = model_.samplers[(size_t)t.sampler];
+        it.sampler.wrap_s = wrap_of(s.wrapS);
+        it.sampler.wrap_t = wrap_of(s.wrapT);
+        it.sampler.mag_filter = filter_of(s.magFilter, true);
+        it.sampler.min_filter = filter_of(s.minFilter, false);
+    }
+    uint32_t idx;
+    illum_result res = illum_scene_add_texture(scene_, &it, &idx);
+    if (res != ILLUM_OK) error(res, "texture %d: %s", tex, illum_result_str(res));
+    slot = idx + 1;
+    return slot;
+}
+
+/* A material's textureInfo as an illum_texture_ref (texture 0: none or
+ * dropped), with KHR_texture_transform. */
+illum_texture_ref loader::texture_ref(const tinygltf::TextureInfo &info, bool srgb, size_t material,
+                                      const char *what) {
+    illum_texture_ref r = {};
+    if (info.index < 0) return r;
+    int set = info.texCoord;
+    auto tt = info.extensions.find("KHR_texture_transform");
+    if (tt != info.extensions.end()) {
+        const tinygltf::Value &x = tt->second;
+        double off[2] = {0, 0}, sc[2] = {1, 1}, rot = 0;
+        auto pair = [&](const char *key, double out[2]) {
+            const tinygltf::Value &v = member(x, key);
+            if (v.IsArray() && v.ArrayLen() == 2 && v.Get(0).IsNumber() && v.Get(1).IsNumber())
+                out[0] = v.Get(0).GetNumberAsDouble(), out[1] = v.Get(1).GetNumberAsDouble();
+        };
+        pair("offset", off);
+        pair("scale", sc);
+        if (member(x, "rotation").IsNumber()) rot = member(x, "rotation").GetNumberAsDouble();
+        if (member(x, "texCoord").IsNumber()) set = (int)member(x, "texCoord").GetNumberAsDouble();
+        /* T · R · S of the extension: u' = cos·sx u + sin·sy v + ox, v' = −sin·sx u + cos·sy v + oy */
+        const double c = detmath_cos(rot), s = detmath_sin(rot);
+        const double m[6] = {c * sc[0], -s * sc[0], s * sc[1], c * sc[1], off[0], off[1]};
+        for (int k = 0; k < 6; k++) r.transform[k] = (float)m[k];
+    }
+    if (set < 0 || set > 1) {
+        warn("material %zu: %s uses TEXCOORD_%d (illum reads 0 and 1; dropped)", material, what, set);
+        return illum_texture_ref{};
+    }
+    r.texture = texture(info.index, srgb);
+    r.texcoord = (uint32_t)set;
+    r.scale = 1.0f;
+    if (!r.texture) return illum_texture_ref{};
+    return r;
+}
+
 void loader::add_materials() {
-    bool textures = !model_.textures.empty() || !model_.images.empty();
     for (size_t i = 0; i < model_.materials.size(); i++) {
         const tinygltf::Material &gm = model_.materials[i];
         const auto &pbr = gm.pbrMetallicRoughness;
@@ -968,6 +1183,7 @@ void loader::add_materials() {
         }
         double n = std::fmin(std::fmax(2.0 / (r * r * r * r) - 2.0, 1.0), 16384.0);
         bool have_ka = false;
+        unsigned fixed = 0;
         const tinygltf::Value &ill = member(gm.extras, "illum");
         if (ill.IsObject()) {
             auto rgb = [&](const char *key, double out[3]) {
@@ -982,12 +1198,17 @@ void loader::add_materials() {
                 for (int c = 0; c < 3; c++) out[c] = v.Get(c).GetNumberAsDouble();
                 return true;
             };
-            rgb("kd", kd);
-            rgb("ks", ks);
+            fixed |= rgb("kd", kd) ? (unsigned)ILLUM_FIXED_KD : 0u;
+            fixed |= rgb("ks", ks) ? (unsigned)ILLUM_FIXED_KS : 0u;
             have_ka = rgb("ka", ka);
+            fixed |= have_ka ? (unsigned)ILLUM_FIXED_KA : 0u;
             if (ill.Has("shininess")) {
-                if (ill.Get("shininess").IsNumber()) n = ill.Get("shininess").GetNumberAsDouble();
-                else warn("material %zu: extras.illum.shininess is not a number (ignored)", i);
+                if (ill.Get("shininess").IsNumber()) {
+                    n = ill.Get("shininess").GetNumberAsDouble();
+                    fixed |= ILLUM_FIXED_SHININESS;
+                } else {
+                    warn("material %zu: extras.illum.shininess is not a number (ignored)", i);
+                }
             }
         }
         if (!have_ka)
@@ -1000,11 +1221,24 @@ void loader::add_materials() {
         }
         im.shininess = (float)n;
         im.double_sided = gm.doubleSided;
-        if (gm.pbrMetallicRoughness.baseColorTexture.index >= 0 ||
-            gm.pbrMetallicRoughness.metallicRoughnessTexture.index >= 0 ||
-            gm.normalTexture.index >= 0 || gm.occlusionTexture.index >= 0 ||
-            gm.emissiveTexture.index >= 0)
-            textures = true;
+        /* SHADING.md §10: the inputs of §4 per pixel, and the five textures */
+        for (int c = 0; c < 3; c++) im.base_color[c] = (float)base[c];
+        im.metallic = (float)pbr.metallicFactor;
+        im.roughness = (float)pbr.roughnessFactor;
+        im.fixed = fixed;
+        im.base_color_texture = texture_ref(pbr.baseColorTexture, true, i, "baseColorTexture");
+        im.metallic_roughness_texture =
+            texture_ref(pbr.metallicRoughnessTexture, false, i, "metallicRoughnessTexture");
+        im.emissive_texture = texture_ref(gm.emissiveTexture, true, i, "emissiveTexture");
+        tinygltf::TextureInfo occ, nrm;
+        occ.index = gm.occlusionTexture.index, occ.texCoord = gm.occlusionTexture.texCoord;
+        occ.extensions = gm.occlusionTexture.extensions;
+        nrm.index = gm.normalTexture.index, nrm.texCoord = gm.normalTexture.texCoord;
+        nrm.extensions = gm.normalTexture.extensions;
+        im.occlusion_texture = texture_ref(occ, false, i, "occlusionTexture");
+        if (im.occlusion_texture.texture) im.occlusion_texture.scale = (float)gm.occlusionTexture.strength;
+        im.normal_texture = texture_ref(nrm, false, i, "normalTexture");
+        if (im.normal_texture.texture) im.normal_texture.scale = (float)gm.normalTexture.scale;
         /* SHADING.md §9: emissiveFactor × KHR_materials_emissive_strength;
          * extras.illum.emissive (exact, as the writer stores it) wins. */
         double em[3] = {0, 0, 0}, strength = 1.0;
@@ -1031,8 +1265,6 @@ void loader::add_materials() {
         if (res != ILLUM_OK) error(res, "material %zu: %s", i, illum_result_str(res));
         material_map_.push_back(idx);
     }
-    if (textures) warn("textures ignored (%zu textures, %zu images)", model_.textures.size(),
-                       model_.images.size());
 }
 
 uint32_t loader::material_index(int m) {
@@ -1243,7 +1475,8 @@ void loader::build(illum_scene *s) {
             for (size_t p = 0; p < gm.primitives.size(); p++) {
                 const decoded *d = decode(nd.mesh, (int)p);
                 if (!d || d->idx.empty()) continue;
-                take((d->pos.size() + d->nrm.size() + d->col.size()) * sizeof(float) +
+                take((d->pos.size() + d->nrm.size() + d->col.size() + d->uv[0].size() +
+                      d->uv[1].size() + d->tan.size()) * sizeof(float) +
                      d->idx.size() * 4);
                 std::vector<uint32_t> swapped;
                 const uint32_t *idx = d->idx.data();
@@ -1257,10 +1490,22 @@ void loader::build(illum_scene *s) {
                 m.positions = d->pos.data();
                 m.normals = d->nrm.empty() ? nullptr : d->nrm.data();
                 m.colors = d->col.empty() ? nullptr : d->col.data();
+                for (int k = 0; k < 2; k++) m.texcoords[k] = d->uv[k].empty() ? nullptr : d->uv[k].data();
+                m.tangents = d->tan.empty() ? nullptr : d->tan.data();
                 m.indices = idx;
                 m.vertex_count = (uint32_t)(d->pos.size() / 3);
                 m.index_count = (uint32_t)d->idx.size();
                 m.material = material_index(gm.primitives[p].material);
+                const illum_material &mm = scene_->materials[m.material];
+                if (mm.normal_texture.texture && !m.tangents)
+                    warn_once(W_NO_TANGENT, "a normal texture on a primitive without TANGENT "
+                                            "(ignored there)");
+                for (const illum_texture_ref *r : {&mm.base_color_texture, &mm.metallic_roughness_texture,
+                                                   &mm.occlusion_texture, &mm.emissive_texture,
+                                                   &mm.normal_texture})
+                    if (r->texture && !m.texcoords[r->texcoord])
+                        warn_once(W_NO_TEXCOORD, "a texture through a TEXCOORD set the primitive "
+                                                 "lacks (uv = (0, 0) there)");
                 std::memcpy(m.transform, xf, sizeof xf);
                 if (d->idx.size() > UINT32_MAX)
                     error(ILLUM_TOO_LARGE, "mesh %d primitive %zu: too many triangles", nd.mesh, p);

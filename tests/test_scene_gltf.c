@@ -1008,8 +1008,9 @@ static void test_materials(void **state) {
 static void test_skipped_with_one_warning(void **state) {
     (void)state;
     bin b = tri_bin();
-    /* Three point/line primitives, two textured materials, a skin, morph
-     * targets: one warning each, no error, the triangles still drawn. */
+    /* Three point/line primitives, two materials textured by a missing
+     * image, a skin, morph targets: one warning each (the image's once), no
+     * error, the triangles still drawn. */
     const char *j =
         "{" ASSET "," TRI_VIEWS ",\"images\":[{\"uri\":\"missing.png\"}],"
         "\"textures\":[{\"source\":0}],"
@@ -1029,7 +1030,9 @@ static void test_skipped_with_one_warning(void **state) {
     assert_int_equal(s->mesh_count, 4);
     if (cap.warnings != 4) print_error("%s", cap.text);
     assert_int_equal(cap.warnings, 4);
-    assert_non_null(strstr(cap.text, "textures ignored"));
+    assert_non_null(strstr(cap.text, "image 0: an external file"));
+    assert_non_null(strstr(cap.text, "its textures are dropped"));
+    assert_int_equal(s->texture_count, 0);
     assert_non_null(strstr(cap.text, "3 point and line primitives skipped"));
     assert_non_null(strstr(cap.text, "skins ignored"));
     assert_non_null(strstr(cap.text, "morph targets ignored"));

@@ -674,6 +674,46 @@ static void test_every_texture_every_mode(void **state) {
     illum_scene_destroy(s), illum_scene_destroy(flat_n);
 }
 
+/* The textured models of ../shared/scenes/ext (ILLUM_EXT_SCENES; skipped,
+ * or failed with ILLUM_REQUIRE_EXT=1, when absent): each loads its
+ * textures and renders in every mode with no NaN or infinity. */
+static void test_ext_models(void **state) {
+    (void)state;
+    const char *dir = support_input_path("ILLUM_EXT_SCENES", "../shared/scenes/ext");
+    support_need(dir, SUPPORT_EXTERNAL, "(set ILLUM_EXT_SCENES)");
+    const char *models[] = {"FlightHelmet/FlightHelmet.gltf", "CesiumMilkTruck/CesiumMilkTruck.glb",
+                            "Fox/Fox.glb", "Suzanne/Suzanne.gltf",
+                            "DepthOfFieldExample/DepthOfFieldExample.glb"};
+    for (size_t k = 0; k < sizeof models / sizeof *models; k++) {
+        char path[1024];
+        snprintf(path, sizeof path, "%s/%s", dir, models[k]);
+        support_need(path, SUPPORT_EXTERNAL, "(set ILLUM_EXT_SCENES)");
+        support_log log = {0};
+        illum_gltf_options opt = {.logger = {support_log_fn, &log}};
+        illum_scene *s;
+        assert_int_equal(illum_scene_load_gltf(path, &opt, &s), ILLUM_OK);
+        illum_scene_info info;
+        illum_scene_get_info(s, &info);
+        if (info.textures == 0) fail_msg("%s: no texture loaded\n%s", models[k], log.text);
+        for (int mode = ILLUM_SHADING_FLAT; mode < ILLUM_SHADING_COUNT; mode++) {
+            float *img = render(s, mode, false, 96, 96);
+            int covered = 0;
+            for (int i = 0; i < 96 * 96; i++) {
+                if (img[4 * i + 3] != 1.0f) continue;
+                covered++;
+                for (int c = 0; c < 3; c++)
+                    if (!isfinite(img[4 * i + c]))
+                        fail_msg("%s, %s: pixel %d channel %d is %g", models[k], illum_shading_name(mode),
+                                 i, c, img[4 * i + c]);
+            }
+            assert_true(covered > 0);
+            free(img);
+        }
+        print_message("%s: %u textures, every mode finite\n", models[k], info.textures);
+        illum_scene_destroy(s);
+    }
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_decode_tables),
@@ -688,6 +728,7 @@ int main(void) {
         cmocka_unit_test(test_untextured_bits),
         cmocka_unit_test(test_checker_grazing),
         cmocka_unit_test(test_every_texture_every_mode),
+        cmocka_unit_test(test_ext_models),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
