@@ -43,14 +43,16 @@ static void pixel_material(const shade_ctx *ctx, const attr_tex *t, const float 
                            const int64_t e[3], const int64_t de[3], const float *tint,
                            tex_material *out) {
     const float dex[3] = {(float)de[0], (float)de[1], (float)de[2]};
+    const illum_material *m = &ctx->materials[t->material];
     float uv[2][6];
     tex_uv(e, dex, t->dey, inv_w, t->uv[0], uv[0]);
-    tex_uv(e, dex, t->dey, inv_w, t->uv[1], uv[1]);
-    tex_material_at(ctx->textures, &ctx->materials[t->material], (const float(*)[6])uv, tint, out);
+    if (tex_material_set1(m)) tex_uv(e, dex, t->dey, inv_w, t->uv[1], uv[1]);
+    tex_material_at(ctx->textures, m, (const float(*)[6])uv, tint, out);
 }
 
-/* The normal texture's N = normalize(T n.x + B n.y + N n.z), B = w (N × T),
- * N and T the interpolated ones normalised (weights l); n unchanged when
+/* The normal texture's N = T n.x + B n.y + N n.z, B = w (N × T), N and T
+ * the interpolated ones normalised (weights l); the kernel (and
+ * light_ref) normalises the result, as §10's normalize; n unchanged when
  * the record has no tangent or a length is 0. */
 static void bend_normal(const attr_tex *t, const tex_material *tm, const float l[3], float n[3]) {
     if (!tm->bent || !t->phong.has_tan) return;
@@ -61,15 +63,16 @@ static void bend_normal(const attr_tex *t, const tex_material *tm, const float l
     const float lt = sqrtf(T[0] * T[0] + T[1] * T[1] + T[2] * T[2]);
     if (!(ln > 0.0f) || !(lt > 0.0f) || !isfinite(ln) || !isfinite(lt)) return;
     float N[3], U[3], B[3], out[3];
-    for (int c = 0; c < 3; c++) N[c] = n[c] / ln, U[c] = T[c] / lt;
+    const float rn = 1.0f / ln, rt = 1.0f / lt;
+    for (int c = 0; c < 3; c++) N[c] = n[c] * rn, U[c] = T[c] * rt;
     const float w = T[3] < 0.0f ? -1.0f : 1.0f;
     B[0] = w * (N[1] * U[2] - N[2] * U[1]);
     B[1] = w * (N[2] * U[0] - N[0] * U[2]);
     B[2] = w * (N[0] * U[1] - N[1] * U[0]);
     for (int c = 0; c < 3; c++) out[c] = U[c] * tm->nmap[0] + B[c] * tm->nmap[1] + N[c] * tm->nmap[2];
-    const float lo = sqrtf(out[0] * out[0] + out[1] * out[1] + out[2] * out[2]);
+    const float lo = out[0] * out[0] + out[1] * out[1] + out[2] * out[2];
     if (!(lo > 0.0f) || !isfinite(lo)) return;
-    for (int c = 0; c < 3; c++) n[c] = out[c] / lo;
+    for (int c = 0; c < 3; c++) n[c] = out[c];
 }
 
 /* Phong lanes [i0, i0 + k) of a textured record (already holding its

@@ -203,14 +203,22 @@ float tex_log2(float x) {
     return (float)e + s * (c1 + s2 * (c3 + s2 * (c5 + s2 * (c7 + s2 * c9))));
 }
 
-float tex_lambda(const scene_texture *t, const float d[4]) {
+/* ρ² = max(ρx², ρy²): λ = ½ log2 ρ². */
+static inline float rho2(const scene_texture *t, const float d[4]) {
     const float w = (float)t->w[0], h = (float)t->h[0];
     const float ax = d[0] * w, bx = d[1] * h, ay = d[2] * w, by = d[3] * h;
     const float rx = ax * ax + bx * bx, ry = ay * ay + by * by;
-    const float r = rx > ry ? rx : ry;
+    return rx > ry ? rx : ry;
+}
+
+static inline float lambda_of(float r) {
     if (!(r > 0.0f)) return r == 0.0f ? -150.0f : 0.0f; /* NaN: level 0, magnified */
     if (r > 3.4e38f) return 128.0f;
     return 0.5f * tex_log2(r);
+}
+
+float tex_lambda(const scene_texture *t, const float d[4]) {
+    return lambda_of(rho2(t, d));
 }
 
 /* ⌊x⌋ of a float clamped to ±2³⁰ (NaN: 0), as an int. */
@@ -227,6 +235,7 @@ static inline float clamp_coord(float x) {
 }
 
 static inline int wrap(int i, int n, illum_wrap mode) {
+    if ((unsigned)i < (unsigned)n) return i; /* inside: every mode's identity */
     switch (mode) {
     case ILLUM_WRAP_CLAMP: return i < 0 ? 0 : (i >= n ? n - 1 : i);
     case ILLUM_WRAP_MIRRORED_REPEAT: {
@@ -336,7 +345,10 @@ static bool sample_ref(const scene_texture *textures, const illum_texture_ref *r
         d[0] = m[0] * s[2] + m[2] * s[3], d[1] = m[1] * s[2] + m[3] * s[3];
         d[2] = m[0] * s[4] + m[2] * s[5], d[3] = m[1] * s[4] + m[3] * s[5];
     }
-    tex_sample(t, u, v, tex_lambda(t, d), rgb);
+    /* ρ² ≤ 1 is λ ≤ 0 (tex_log2 is exact at 1 and negative below):
+     * magnification, no log2 needed */
+    const float r2 = rho2(t, d);
+    tex_sample(t, u, v, r2 <= 1.0f ? -1.0f : lambda_of(r2), rgb);
     return true;
 }
 
@@ -349,7 +361,7 @@ float tex_shininess(float r) {
 
 void tex_material_at(const scene_texture *textures, const illum_material *m, const float uv[2][6],
                      const float *tint, tex_material *out) {
-    float t[3];
+    float t[3], orm_r = 0.0f;
     const bool bc = m->base_color_texture.texture != 0, mr = m->metallic_roughness_texture.texture != 0;
     for (int c = 0; c < 3; c++) {
         out->ka[c] = m->ka[c], out->kd[c] = m->kd[c], out->ks[c] = m->ks[c];
@@ -361,7 +373,8 @@ void tex_material_at(const scene_texture *textures, const illum_material *m, con
         float metal = m->metallic, rough = m->roughness;
         if (sample_ref(textures, &m->base_color_texture, uv, t))
             for (int c = 0; c < 3; c++) base[c] *= t[c];
-        if (sample_ref(textures, &m->metallic_roughness_texture, uv, t)) metal *= t[2], rough *= t[1];
+        if (sample_ref(textures, &m->metallic_roughness_texture, uv, t))
+            metal *= t[2], rough *= t[1], orm_r = t[0];
         const float dm = 1.0f - metal;
         const unsigned f = m->fixed;
         for (int c = 0; c < 3; c++) {
@@ -373,7 +386,12 @@ void tex_material_at(const scene_texture *textures, const illum_material *m, con
     }
     if (tint)
         for (int c = 0; c < 3; c++) out->ka[c] *= tint[c], out->kd[c] *= tint[c];
-    if (sample_ref(textures, &m->occlusion_texture, uv, t)) {
+    /* occlusion shares its texture with metallic-roughness in most files
+     * (glTF's ORM packing): the same sample, not sampled again */
+    const illum_texture_ref *o = &m->occlusion_texture, *q = &m->metallic_roughness_texture;
+    const bool shared = mr && o->texture == q->texture && o->texcoord == q->texcoord &&
+                        memcmp(o->transform, q->transform, sizeof o->transform) == 0;
+    if (shared ? (t[0] = orm_r, true) : sample_ref(textures, o, uv, t)) {
         const float occ = 1.0f + m->occlusion_texture.scale * (t[0] - 1.0f);
         for (int c = 0; c < 3; c++) out->ka[c] *= occ;
     }

@@ -82,6 +82,15 @@ static inline bool tex_material_textured(const illum_material *m) {
             m->normal_texture.texture) != 0;
 }
 
+/* Does a texture of m read TEXCOORD_1? */
+static inline bool tex_material_set1(const illum_material *m) {
+    return (m->base_color_texture.texture && m->base_color_texture.texcoord) ||
+           (m->metallic_roughness_texture.texture && m->metallic_roughness_texture.texcoord) ||
+           (m->occlusion_texture.texture && m->occlusion_texture.texcoord) ||
+           (m->emissive_texture.texture && m->emissive_texture.texcoord) ||
+           (m->normal_texture.texture && m->normal_texture.texcoord);
+}
+
 /* A textured material at one pixel. */
 typedef struct tex_material {
     float ka[3], kd[3], ks[3];   /* k_a with the occlusion applied */
@@ -92,7 +101,8 @@ typedef struct tex_material {
 } tex_material;
 
 /* SHADING.md §4, §9, §10 at a pixel whose uv sets (tex_uv's six values
- * each) are uv[0] (TEXCOORD_0) and uv[1]; tint: COLOR_0 there, or NULL. */
+ * each) are uv[0] (TEXCOORD_0) and uv[1] (read only when a texture of m
+ * uses it: tex_material_set1); tint: COLOR_0 there, or NULL. */
 void tex_material_at(const scene_texture *textures, const illum_material *m, const float uv[2][6],
                      const float *tint, tex_material *out);
 
