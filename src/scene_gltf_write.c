@@ -479,6 +479,9 @@ illum_result illum_scene_write_gltf(const illum_scene *s, const char *path,
         }
         w->idx = add_array(&plan, idx, ib, m->triangle_count * 3, 2, i);
     }
+    if (s->texture_count)
+        illum_log(logger, ILLUM_LOG_WARNING, "%s: %zu textures not written (the file is untextured)",
+                  path, s->texture_count);
     if (plan.bin_len > 0xFFFFFFF0ull)
         illum_log(logger, ILLUM_LOG_WARNING,
                   "%s: a buffer of %llu bytes: more than illum's importer reads (4 GiB)", path,

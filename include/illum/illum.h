@@ -753,8 +753,13 @@ typedef struct illum_gltf_options {
 /* Loads a .gltf (external or data-URI buffers) or .glb file into a new
  * scene (*out, the caller's to destroy; NULL on failure). options may be
  * NULL (defaults, no logger). What is read and what is skipped (with one
- * warning each: points and lines, textures, skins, morph targets): see
- * README.md, "glTF 2.0". Results: ILLUM_IO_ERROR (missing or unreadable file or buffer),
+ * warning each: points and lines, skins, morph targets): see README.md,
+ * "glTF 2.0". Textures (SHADING.md §10): PNG and JPEG images from buffer
+ * views, data: URIs or files beside the glTF (never outside its folder),
+ * the five textures of a material with their samplers, texCoord sets 0
+ * and 1, KHR_texture_transform; TEXCOORD_0/1 and TANGENT. An image that is
+ * missing or does not decode is one warning and its textures are dropped,
+ * never an error of the file. Results: ILLUM_IO_ERROR (missing or unreadable file or buffer),
  * ILLUM_PARSE_ERROR (malformed JSON or GLB, out-of-bounds accessor or view,
  * index out of range, a missing reference, a cycle in the node graph or a
  * node with two parents), ILLUM_UNSUPPORTED (a required extension illum
@@ -777,7 +782,9 @@ illum_result illum_scene_load_gltf_memory(const void *data, size_t size, const c
  * path with .gltf replaced), lights as KHR_lights_punctual, the camera as a
  * node, materials with extras.illum, the ambient in the scene's
  * extras.illum. illum_scene_load_gltf reads it back as the same scene, bit
- * for bit; meshes without triangles are left out. Temporary files and rename, as the image
+ * for bit; meshes without triangles are left out. Textures, texture
+ * coordinates and tangents are not written (one warning: the file is
+ * untextured). Temporary files and rename, as the image
  * writers. Results: ILLUM_INVALID_ARGUMENT (an empty path, a
  * non-finite material, light, transform or ambient value, which JSON cannot
  * hold), ILLUM_IO_ERROR, ILLUM_OUT_OF_MEMORY. logger may be NULL. */
