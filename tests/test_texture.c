@@ -714,6 +714,58 @@ static void test_ext_models(void **state) {
     }
 }
 
+/* The normal texture against its formula: a quad facing the camera (N =
+ * +Z, T = +X, w = ±1, so B = ±Y), a 1 × 1 normal texture, k_d = 1 and one
+ * directional light: Phong's C is max(N'·L, 0) with N' = normalize((2t − 1)
+ * (s, s, 1)) in (T, B, N); Gouraud ignores the texture (N·L). */
+static void test_normal_map_formula(void **state) {
+    (void)state;
+    const uint8_t px[4] = {200, 90, 230, 255};
+    const float scale = 0.8f;
+    const double L[3] = {0.3, -0.5, 0.81};
+    const double ll = sqrt(L[0] * L[0] + L[1] * L[1] + L[2] * L[2]);
+    for (int hand = -1; hand <= 1; hand += 2)
+        for (int mode = ILLUM_SHADING_GOURAUD; mode <= ILLUM_SHADING_PHONG; mode++) {
+            illum_scene *s;
+            assert_int_equal(illum_scene_create(NULL, &s), ILLUM_OK);
+            assert_int_equal(illum_scene_add_texture(s, &(illum_texture){.width = 1, .height = 1, .rgba = px}, NULL),
+                             ILLUM_OK);
+            illum_material m = {.kd = {1, 1, 1}, .normal_texture = {.texture = 1, .scale = scale}};
+            uint32_t mi;
+            assert_int_equal(illum_scene_add_material(s, &m, &mi), ILLUM_OK);
+            const float pos[12] = {-1, -1, -2, 1, -1, -2, 1, 1, -2, -1, 1, -2};
+            const float nrm[12] = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
+            const float uv[8] = {0, 1, 1, 1, 1, 0, 0, 0};
+            const float tg[16] = {1, 0, 0, (float)hand, 1, 0, 0, (float)hand,
+                                  1, 0, 0, (float)hand, 1, 0, 0, (float)hand};
+            const uint32_t idx[6] = {0, 1, 2, 0, 2, 3};
+            illum_mesh mesh = {.positions = pos, .normals = nrm, .indices = idx, .vertex_count = 4,
+                               .index_count = 6, .material = mi, .texcoords = {uv}, .tangents = tg};
+            assert_int_equal(illum_scene_add_mesh(s, &mesh), ILLUM_OK);
+            illum_light l = {.type = ILLUM_LIGHT_DIRECTIONAL, .color = {1, 1, 1}, .intensity = 1,
+                             .direction = {(float)-L[0], (float)-L[1], (float)-L[2]}};
+            assert_int_equal(illum_scene_add_light(s, &l), ILLUM_OK);
+            illum_scene_set_ambient(s, (const float[3]){0, 0, 0});
+            set_camera(s, 1.2f);
+            double n[3] = {(2 * px[0] / 255.0 - 1) * scale, hand * (2 * px[1] / 255.0 - 1) * scale,
+                           2 * px[2] / 255.0 - 1};
+            if (mode != ILLUM_SHADING_PHONG) n[0] = 0, n[1] = 0, n[2] = 1;
+            const double nl = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+            const double want = fmax((n[0] * L[0] + n[1] * L[1] + n[2] * L[2]) / (nl * ll), 0.0);
+            float *img = render(s, mode, false, 32, 24);
+            int covered = 0;
+            for (int i = 0; i < 32 * 24; i++) {
+                if (img[4 * i + 3] != 1.0f) continue;
+                covered++;
+                if (fabs(img[4 * i] - want) > 1e-3 * want + 1e-6)
+                    fail_msg("%s, w = %d: %.9g, want %.9g", illum_shading_name(mode), hand, img[4 * i], want);
+            }
+            assert_true(covered > 100);
+            free(img);
+            illum_scene_destroy(s);
+        }
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_decode_tables),
@@ -728,6 +780,7 @@ int main(void) {
         cmocka_unit_test(test_untextured_bits),
         cmocka_unit_test(test_checker_grazing),
         cmocka_unit_test(test_every_texture_every_mode),
+        cmocka_unit_test(test_normal_map_formula),
         cmocka_unit_test(test_ext_models),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
