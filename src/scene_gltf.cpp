@@ -157,9 +157,13 @@ bool fs_write(std::string *err, const std::string &, const std::vector<unsigned 
     return false;
 }
 
-/* Textures are ignored: accept every image without decoding it. */
-bool image_ignore(tinygltf::Image *, const int, std::string *, std::string *, int, int,
-                  const unsigned char *, int, void *) {
+/* Images are not decoded by tinygltf: the bytes of the data: URIs and
+ * bufferViews it hands over are kept by image index (user: the map), to be
+ * decoded when a material uses them (loader::decode_image). */
+bool image_keep(tinygltf::Image *, const int index, std::string *, std::string *, int, int,
+                const unsigned char *bytes, int size, void *user) {
+    auto *kept = static_cast<std::map<int, std::vector<unsigned char>> *>(user);
+    if (bytes && size > 0) (*kept)[index].assign(bytes, bytes + size);
     return true;
 }
 
@@ -308,6 +312,7 @@ class loader {
     bool files_allowed_ = false;
     std::string base_;                          /* external images: beside the glTF */
     std::map<std::pair<int, bool>, uint32_t> textures_; /* (glTF texture, sRGB) → 1 + illum texture; 0: dropped */
+    std::map<int, std::vector<unsigned char>> encoded_; /* data: URIs and bufferViews, as stored */
     std::map<int, std::vector<unsigned char>> images_;  /* decoded RGBA8 (empty: failed) */
     std::map<int, std::pair<int, int>> image_size_;
     uint64_t budget_ = 0;
@@ -568,7 +573,7 @@ void loader::parse(const unsigned char *data, size_t size, bool glb, const char 
     files_allowed_ = fs.allowed;
     base_ = fs.base;
     tinygltf::TinyGLTF gltf;
-    gltf.SetImageLoader(image_ignore, nullptr);
+    gltf.SetImageLoader(image_keep, &encoded_);
     gltf.SetFsCallbacks(tinygltf::FsCallbacks{fs_exists, fs_expand, fs_read, fs_write, &fs});
     std::string err, warn_text;
     bool ok = glb ? gltf.LoadBinaryFromMemory(&model_, &err, &warn_text, data,
@@ -997,23 +1002,17 @@ const decoded *loader::decode(int mesh, int prim) {
 }
 
 /* SHADING.md §4 for every material of the file, in file order. */
-/* The encoded bytes of an image: its bufferView, data: URI or file. */
+/* The encoded bytes of an image: its bufferView or data: URI (as
+ * tinygltf handed them over), or its file. */
 bool loader::image_bytes(int image, std::vector<unsigned char> *bytes, std::string *why) {
     const tinygltf::Image &im = model_.images[(size_t)image];
-    if (im.bufferView >= 0) { /* checked against its buffer in precheck_json */
-        const tinygltf::BufferView &bv = model_.bufferViews[(size_t)im.bufferView];
-        const unsigned char *p = model_.buffers[(size_t)bv.buffer].data.data() + bv.byteOffset;
-        bytes->assign(p, p + bv.byteLength);
+    auto kept = encoded_.find(image);
+    if (kept != encoded_.end()) {
+        bytes->swap(kept->second);
         return true;
     }
-    if (im.uri.empty()) {
-        *why = "no uri and no bufferView";
-        return false;
-    }
-    if (tinygltf::IsDataURI(im.uri)) {
-        std::string mime;
-        if (tinygltf::DecodeDataURI(bytes, mime, im.uri, 0, false)) return true;
-        *why = "a data: URI that does not decode";
+    if (im.uri.empty() || tinygltf::IsDataURI(im.uri)) {
+        *why = "no image data";
         return false;
     }
     if (!files_allowed_) {

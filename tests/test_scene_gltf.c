@@ -24,6 +24,7 @@
 #include "support.h"
 
 #include <dirent.h>
+#include <png.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -1358,6 +1359,169 @@ static void test_committed_scenes(void **state) {
     assert_true(rendered >= n);
 }
 
+/* ---- Textures (SHADING.md §10) ------------------------------------------ */
+
+static const uint8_t TEX_PX[16] = {255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255, 10, 20, 30, 40};
+
+/* A 2 × 2 RGBA PNG of TEX_PX in memory (libpng's simplified API). */
+static unsigned char *tex_png(size_t *n) {
+    png_image img = {.version = PNG_IMAGE_VERSION, .width = 2, .height = 2, .format = PNG_FORMAT_RGBA};
+    png_alloc_size_t size = 0;
+    assert_true(png_image_write_to_memory(&img, NULL, &size, 0, TEX_PX, 0, NULL));
+    unsigned char *buf = malloc(size);
+    assert_true(png_image_write_to_memory(&img, buf, &size, 0, TEX_PX, 0, NULL));
+    *n = size;
+    return buf;
+}
+
+/* The triangle with TEXCOORD_0 (accessor 2) and material 0, whose base
+ * colour is texture 0 (KHR_texture_transform: offset (0.5, 0), scale
+ * (2, 3)) and whose occlusion (strength 0.25) and normal (scale 0.5)
+ * textures are texture 1; images is the images array. */
+static char *textured_json(const char *images, bin *b) {
+    static const float uv[6] = {0, 0, 1, 0, 0, 1};
+    *b = tri_bin();
+    put(b, uv, sizeof uv);
+    char *j = malloc(8192 + strlen(images));
+    sprintf(j,
+            "{" ASSET ",\"extensionsUsed\":[\"KHR_texture_transform\"],"
+            "\"buffers\":[@BUF@],\"bufferViews\":[{\"buffer\":0,\"byteLength\":36},"
+            "{\"buffer\":0,\"byteOffset\":36,\"byteLength\":36},{\"buffer\":0,\"byteOffset\":72,\"byteLength\":24}],"
+            "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"},"
+            "{\"bufferView\":1,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"},"
+            "{\"bufferView\":2,\"componentType\":5126,\"count\":3,\"type\":\"VEC2\"}],"
+            "\"images\":%s,"
+            "\"samplers\":[{\"wrapS\":33648,\"wrapT\":33071,\"magFilter\":9728,\"minFilter\":9985}],"
+            "\"textures\":[{\"source\":0,\"sampler\":0},{\"source\":0}],"
+            "\"materials\":[{\"pbrMetallicRoughness\":{\"baseColorFactor\":[0.5,0.6,0.7,1],"
+            "\"metallicFactor\":0.3,\"roughnessFactor\":0.4,\"baseColorTexture\":{\"index\":0,"
+            "\"extensions\":{\"KHR_texture_transform\":{\"offset\":[0.5,0],\"scale\":[2,3]}}}},"
+            "\"occlusionTexture\":{\"index\":1,\"strength\":0.25},\"normalTexture\":{\"index\":1,\"scale\":0.5}}],"
+            "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0,\"NORMAL\":1,\"TEXCOORD_0\":2},"
+            "\"material\":0}]}],\"nodes\":[{\"mesh\":0}]}",
+            images);
+    return j;
+}
+
+/* The one warning of a good textured file: its normal texture lacks TANGENT. */
+static void expect_tangent_warning(const support_log *cap) {
+    if (cap->warnings != 1) print_error("%s", cap->text);
+    assert_int_equal(cap->warnings, 1);
+    assert_non_null(strstr(cap->text, "without TANGENT"));
+}
+
+static void check_textured(const illum_scene *s) {
+    assert_int_equal(s->texture_count, 2); /* texture 0 sRGB; texture 1 linear (one image) */
+    const scene_texture *t = &s->textures[0];
+    assert_int_equal(t->w[0], 2);
+    assert_int_equal(t->h[0], 2);
+    assert_memory_equal(t->texels, TEX_PX, sizeof TEX_PX);
+    assert_true(t->srgb && !s->textures[1].srgb);
+    assert_int_equal(t->sampler.wrap_s, ILLUM_WRAP_MIRRORED_REPEAT);
+    assert_int_equal(t->sampler.wrap_t, ILLUM_WRAP_CLAMP);
+    assert_int_equal(t->sampler.mag_filter, ILLUM_FILTER_NEAREST);
+    assert_int_equal(t->sampler.min_filter, ILLUM_FILTER_LINEAR_MIPMAP_NEAREST);
+    assert_int_equal(s->textures[1].sampler.min_filter, ILLUM_FILTER_LINEAR_MIPMAP_LINEAR);
+    const illum_material *m = &s->materials[0];
+    assert_int_equal(m->base_color_texture.texture, 1);
+    assert_int_equal(m->occlusion_texture.texture, 2);
+    assert_int_equal(m->normal_texture.texture, 2);
+    assert_true(m->occlusion_texture.scale == 0.25f && m->normal_texture.scale == 0.5f);
+    const float want[6] = {2, 0, 0, 3, 0.5f, 0};
+    for (int k = 0; k < 6; k++) assert_true(m->base_color_texture.transform[k] == want[k]);
+    assert_true(m->base_color[1] == 0.6f && m->metallic == 0.3f && m->roughness == 0.4f);
+    assert_non_null(s->meshes[0].texcoords[0]);
+    assert_true(s->meshes[0].texcoords[0][2] == 1.0f);
+}
+
+/* The image as a data: URI, through a bufferView, and as a file beside
+ * the glTF: the same texels, sampler and material. */
+static void test_texture_sources(void **state) {
+    (void)state;
+    size_t n;
+    unsigned char *png = tex_png(&n);
+    char *b64 = base64(png, n);
+    char images[4096];
+    bin b;
+    /* data: URI */
+    snprintf(images, sizeof images, "[{\"uri\":\"data:image/png;base64,%s\"}]", b64);
+    char *j = textured_json(images, &b);
+    support_log cap = {0};
+    illum_scene *s;
+    assert_int_equal(load(j, &b, &cap, &s), ILLUM_OK);
+    expect_tangent_warning(&cap);
+    check_textured(s);
+    illum_scene_destroy(s);
+    free(j);
+    /* bufferView: the PNG after the geometry, in the same buffer */
+    j = textured_json("[{\"bufferView\":3,\"mimeType\":\"image/png\"}]", &b);
+    size_t off = put(&b, png, n);
+    char *j2 = malloc(strlen(j) + 128), *at = strstr(j, "\"accessors\"");
+    sprintf(j2, "%.*s,{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":%zu}],%s", (int)(at - j - 2), j, off, n, at);
+    memset(&cap, 0, sizeof cap);
+    assert_int_equal(load(j2, &b, &cap, &s), ILLUM_OK);
+    expect_tangent_warning(&cap);
+    check_textured(s);
+    illum_scene_destroy(s);
+    free(j), free(j2);
+    /* a file beside the glTF (its name with a %20 escape) */
+    char dir[256], path[512];
+    support_temp_dir("gltf_tex", dir, sizeof dir);
+    snprintf(path, sizeof path, "%s/t x.png", dir);
+    FILE *f = fopen(path, "wb");
+    assert_non_null(f);
+    assert_int_equal(fwrite(png, 1, n, f), n);
+    fclose(f);
+    j = textured_json("[{\"uri\":\"t%20x.png\"}]", &b);
+    char *json = make_json(j, &b);
+    snprintf(path, sizeof path, "%s/m.gltf", dir);
+    f = fopen(path, "wb");
+    assert_non_null(f);
+    fputs(json, f);
+    fclose(f);
+    memset(&cap, 0, sizeof cap);
+    illum_gltf_options o = {.logger = {support_log_fn, &cap}};
+    assert_int_equal(illum_scene_load_gltf(path, &o, &s), ILLUM_OK);
+    expect_tangent_warning(&cap);
+    check_textured(s);
+    illum_scene_destroy(s);
+    /* the same file with the image gone: one warning, textures dropped */
+    snprintf(path, sizeof path, "%s/t x.png", dir);
+    assert_int_equal(remove(path), 0);
+    snprintf(path, sizeof path, "%s/m.gltf", dir);
+    memset(&cap, 0, sizeof cap);
+    assert_int_equal(illum_scene_load_gltf(path, &o, &s), ILLUM_OK);
+    assert_int_equal(cap.warnings, 1);
+    assert_non_null(strstr(cap.text, "t x.png"));
+    assert_int_equal(s->texture_count, 0);
+    assert_int_equal(s->materials[0].base_color_texture.texture, 0);
+    illum_scene_destroy(s);
+    support_remove_dir(dir);
+    free(j), free(json), free(b64), free(png);
+}
+
+/* Images that are no image, or a path out of the folder: one warning
+ * each, the file still loads, the textures are dropped. */
+static void test_bad_images_warn(void **state) {
+    (void)state;
+    const char *cases[] = {"[{\"uri\":\"data:image/png;base64,AAAAAAAA\"}]",
+                           "[{\"uri\":\"../secret.png\"}]", "[{\"uri\":\"/etc/passwd\"}]"};
+    for (size_t k = 0; k < sizeof cases / sizeof *cases; k++) {
+        bin b;
+        char *j = textured_json(cases[k], &b);
+        support_log cap = {0};
+        illum_scene *s;
+        illum_result r = load(j, &b, &cap, &s);
+        if (r != ILLUM_OK || cap.warnings != 1) print_error("case %zu: %s", k, cap.text);
+        assert_int_equal(r, ILLUM_OK);
+        assert_int_equal(cap.warnings, 1);
+        assert_int_equal(cap.errors, 0);
+        assert_int_equal(s->texture_count, 0);
+        illum_scene_destroy(s);
+        free(j);
+    }
+}
+
 /* ---- External models --------------------------------------------------- */
 
 /* The folder of the external models; the test skips (or, with
@@ -1495,6 +1659,8 @@ int main(void) {
         cmocka_unit_test(test_lights),
         cmocka_unit_test(test_materials),
         cmocka_unit_test(test_skipped_with_one_warning),
+        cmocka_unit_test(test_texture_sources),
+        cmocka_unit_test(test_bad_images_warn),
         cmocka_unit_test(test_nonfinite_positions_warn_once),
         cmocka_unit_test(test_external_files),
         cmocka_unit_test(test_committed_scenes),
