@@ -538,7 +538,10 @@ typedef struct illum_stats {
      * lit after transform (twice for a double-sided material) and, for
      * triangles without vertex normals, the vertices of each record lit
      * with its face normal in setup. Flat: the records lit in setup, one
-     * each, hidden or not. Each is 0 in the other modes. */
+     * each, hidden or not. A textured material's records count twice a
+     * point (SHADING.md §10's split: Σ D and Σ S are two kernel lanes) and,
+     * in Gouraud, are lit in setup at each record vertex. Each is 0 in the
+     * other modes. */
     uint64_t pixels_shaded;
     uint64_t vertices_lit;
     uint64_t triangles_lit;
