@@ -35,9 +35,7 @@ static const mode_row rows[ILLUM_SHADING_COUNT][2] = {
     },
 };
 
-size_t mode_attr_size(const mode_row *m, bool tints, bool tex) {
-    return m->attr_size + (tints ? m->attr_tint_size : 0) + (tex ? sizeof(attr_tex) : 0);
-}
+_Static_assert(MODE_TEX_ATTR_SIZE == sizeof(attr_tex), "mode.h's size of attr_tex");
 
 const mode_row *mode_of(illum_shading s, bool reference) {
     assert(s > ILLUM_SHADING_DEFAULT && s < ILLUM_SHADING_COUNT);

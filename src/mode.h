@@ -70,8 +70,13 @@ static inline bool mode_tints(const mode_row *m, bool scene_has_colours) {
     return m->attr_tint_size > 0 && scene_has_colours;
 }
 
+/* sizeof(attr_tex) (setup.h; checked in mode.c). */
+#define MODE_TEX_ATTR_SIZE 172
+
 /* A record's attributes: the mode's, its vertex colours (tints), then,
  * when the scene has textured materials (tex), an attr_tex (setup.h). */
-size_t mode_attr_size(const mode_row *m, bool tints, bool tex);
+static inline size_t mode_attr_size(const mode_row *m, bool tints, bool tex) {
+    return m->attr_size + (tints ? m->attr_tint_size : 0) + (tex ? MODE_TEX_ATTR_SIZE : 0);
+}
 
 #endif

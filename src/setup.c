@@ -40,7 +40,7 @@ static bool reserve(setup_ctx *ctx) {
 typedef struct setup_source {
     uint32_t idx[3];
     const float *colors; /* the mesh's vertex colours, or NULL */
-    const float *texcoords[2], *tangents; /* the mesh's, or NULL (textured materials) */
+    const scene_mesh *mesh;  /* its texture coordinates and tangents (textured materials) */
     bool clipped;
     bool vn_ok;     /* all three vertex normals usable */
     bool nf_done;
@@ -196,7 +196,7 @@ static attr_tex *tex_common(const setup_ctx *ctx, const source *s, const illum_m
     t->dey[2] = (float)((double)(v[1]->x - v[0]->x) * FIXED_ONE);
     for (int set = 0; set < 2; set++)
         for (int j = 0; j < 3; j++) {
-            if (s->texcoords[set]) at_n(s->texcoords[set], 2, s, v[j], t->uv[set][j]);
+            if (s->mesh->texcoords[set]) at_n(s->mesh->texcoords[set], 2, s, v[j], t->uv[set][j]);
             else t->uv[set][j][0] = t->uv[set][j][1] = 0.0f;
         }
     return t;
@@ -215,11 +215,34 @@ static void push_split(light_queue *q, const float n[3], const float p[3], const
 
 static const float white[3] = {1.0f, 1.0f, 1.0f};
 
+/* The writers' part for scenes with textured materials, out of line (the
+ * untextured path stays as it was): each stamps the record's attr_tex and,
+ * for a textured material, fills it and returns true. */
+#if defined(__GNUC__) || defined(__clang__)
+#define SETUP_COLD __attribute__((noinline))
+#else
+#define SETUP_COLD
+#endif
+
+/* Flat: the light once at P_f, split; the tint the mean COLOR_0. */
+static SETUP_COLD bool tex_flat(setup_ctx *ctx, const source *s, const illum_material *mat,
+                                uint32_t material, const svert *const v[3], const float nf[3],
+                                const float pf[3], const float tint[3], void *out) {
+    attr_tex *t = tex_common(ctx, s, mat, material, v, out);
+    if (!t) return false;
+    memcpy(t->split.tint[0], tint, sizeof t->split.tint[0]);
+    push_split(ctx->queue, nf, pf, mat, t->split.d[0], t->split.s[0]);
+    return true;
+}
+
 /* Gouraud: the split light at each record vertex, with the vertex normal
  * (or the face normal without usable ones), evaluated at the source
  * vertices and, for a clipped record, interpolated as face_lit does. */
-static void tex_gouraud(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv, source *s,
-                        const illum_material *mat, bool back, const svert *const v[3], attr_tex *t) {
+static SETUP_COLD bool tex_gouraud(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv,
+                                   source *s, const illum_material *mat, uint32_t material, bool back,
+                                   const svert *const v[3], void *out) {
+    attr_tex *t = tex_common(ctx, s, mat, material, v, out);
+    if (!t) return false;
     const float flip = back ? -1.0f : 1.0f;
     const float *nf = s->vn_ok ? NULL : face_normal(s, xm);
     float nrm[3][3], pos[3][3];
@@ -237,7 +260,7 @@ static void tex_gouraud(setup_ctx *ctx, const xform_mesh *xm, const xform_verts 
     if (!s->clipped) {
         for (int j = 0; j < 3; j++)
             push_split(ctx->queue, nrm[v[j]->k], pos[v[j]->k], mat, t->split.d[j], t->split.s[j]);
-        return;
+        return true;
     }
     float d[3][3], sp[3][3];
     for (int k = 0; k < 3; k++) push_split(ctx->queue, nrm[k], pos[k], mat, d[k], sp[k]);
@@ -249,16 +272,22 @@ static void tex_gouraud(setup_ctx *ctx, const xform_mesh *xm, const xform_verts 
                 if (v[j]->b[i] > 0.0) sd += v[j]->b[i] * d[i][c], ss += v[j]->b[i] * sp[i][c];
             t->split.d[j][c] = (float)sd, t->split.s[j][c] = (float)ss;
         }
+    return true;
 }
 
 /* Phong: the view-space tangent at each record vertex (model-view, no
  * normalisation: the resolver normalises). */
-static void tex_phong(const xform_mesh *xm, const source *s, const svert *const v[3], attr_tex *t) {
-    t->phong.has_tan = s->tangents != NULL;
-    if (!s->tangents) return;
+static SETUP_COLD void tex_phong(const setup_ctx *ctx, const xform_mesh *xm, const source *s,
+                                 const illum_material *mat, uint32_t material, const svert *const v[3],
+                                 void *out) {
+    attr_tex *t = tex_common(ctx, s, mat, material, v, out);
+    if (!t) return;
+    const float *tangents = s->mesh->tangents;
+    t->phong.has_tan = tangents != NULL;
+    if (!tangents) return;
     for (int j = 0; j < 3; j++) {
         float m[4];
-        at_n(s->tangents, 4, s, v[j], m);
+        at_n(tangents, 4, s, v[j], m);
         for (int r = 0; r < 3; r++)
             t->phong.tan[j][r] = (float)(xm->mv[r] * m[0] + xm->mv[4 + r] * m[1] + xm->mv[8 + r] * m[2]);
         t->phong.tan[j][3] = m[3] < 0.0f ? -1.0f : 1.0f;
@@ -272,7 +301,6 @@ void setup_write_flat(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *x
     float flip = back ? -1.0f : 1.0f;
     attr_flat *a = out;
     record_inv_w(v, a->inv_w);
-    attr_tex *t = ctx->tex ? tex_common(ctx, s, mat, material, v, out) : NULL;
     float p[3][3], pf[3], nf[3];
     const float *n = face_normal(s, xm);
     for (int j = 0; j < 3; j++) {
@@ -290,11 +318,7 @@ void setup_write_flat(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *x
         for (int c = 0; c < 3; c++)
             mean[c] = (float)(((double)s->colors[3 * s->idx[0] + c] + s->colors[3 * s->idx[1] + c] +
                                s->colors[3 * s->idx[2] + c]) / 3.0);
-    if (t) { /* the material per pixel: the light once, split */
-        memcpy(t->split.tint[0], s->colors ? mean : white, sizeof mean);
-        push_split(ctx->queue, nf, pf, mat, t->split.d[0], t->split.s[0]);
-        return;
-    }
+    if (ctx->tex && tex_flat(ctx, s, mat, material, v, nf, pf, s->colors ? mean : white, out)) return;
     light_queue_push(ctx->queue, nf, pf, mat, s->colors ? mean : NULL, a->col);
 }
 
@@ -309,11 +333,7 @@ void setup_write_gouraud(setup_ctx *ctx, const xform_mesh *xm, const xform_verts
         position(xv, s, v[j], p);
         a->zv[j] = -p[2];
     }
-    attr_tex *t = ctx->tex ? tex_common(ctx, s, mat, material, v, out) : NULL;
-    if (t) {
-        tex_gouraud(ctx, xm, xv, s, mat, back, v, t);
-        return;
-    }
+    if (ctx->tex && tex_gouraud(ctx, xm, xv, s, mat, material, back, v, out)) return;
     if (s->vn_ok) {
         for (int j = 0; j < 3; j++) at3(xv->col[back], s, v[j], a->col[j]);
     } else {
@@ -353,8 +373,7 @@ void setup_write_phong(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *
             else memcpy(attr_tints(a)[j], white, sizeof white);
         }
     }
-    attr_tex *t = ctx->tex ? tex_common(ctx, s, mat, material, v, out) : NULL;
-    if (t) tex_phong(xm, s, v, t);
+    if (ctx->tex) tex_phong(ctx, xm, s, mat, material, v, out);
 }
 
 /* The first pixel centre at or after a fixed-point coordinate, clamped to
@@ -446,7 +465,7 @@ static void source_init(source *s, const scene_mesh *m, const xform_verts *xv, u
     const uint32_t *idx = &m->indices[3 * (size_t)t];
     for (int k = 0; k < 3; k++) s->idx[k] = idx[k], s->model[k] = &m->positions[3 * (size_t)idx[k]];
     s->colors = m->colors;
-    s->texcoords[0] = m->texcoords[0], s->texcoords[1] = m->texcoords[1], s->tangents = m->tangents;
+    s->mesh = m;
     s->clipped = false, s->nf_done = false;
     s->vn_ok = (xv->normal_ok[idx[0]] != 0) & (xv->normal_ok[idx[1]] != 0) & (xv->normal_ok[idx[2]] != 0);
 }
