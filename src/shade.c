@@ -30,6 +30,13 @@ static void record_normal(const attr_phong *a, double n[3]) {
 
 /* ---- Textured materials (SHADING.md §10) -------------------------------- */
 
+/* Out of line: the untextured resolvers stay as they were. */
+#if defined(__GNUC__) || defined(__clang__)
+#define SHADE_COLD __attribute__((noinline))
+#else
+#define SHADE_COLD
+#endif
+
 /* The record's attr_tex when its material is textured, else NULL. */
 static inline const attr_tex *textured(const shade_ctx *ctx, const void *a) {
     if (!ctx->tex) return NULL;
@@ -77,7 +84,7 @@ static void bend_normal(const attr_tex *t, const tex_material *tm, const float l
 
 /* Phong lanes [i0, i0 + k) of a textured record (already holding its
  * normals and positions): the material per pixel and the bent normal. */
-static void phong_textured(const shade_ctx *ctx, const attr_phong *ap, const attr_tex *t,
+static SHADE_COLD void phong_textured(const shade_ctx *ctx, const attr_phong *ap, const attr_tex *t,
                            const int64_t e[3], const int64_t de[3], light_queue *q, int i0, int k) {
     light_batch *b = &q->batch;
     const float(*tv)[3] = ctx->tints ? (const float(*)[3])attr_tints((void *)ap) : NULL;
@@ -352,14 +359,27 @@ static inline void resolve_flat(const attr_flat *a, const int64_t e[3], float rg
         }                                                                                          \
     } while (0)
 
+/* The runs of textured flat and Gouraud records. */
+static SHADE_COLD void run_flat_tex(const shade_ctx *ctx, const attr_tex *t, const void *a,
+                                    const int64_t e[3], const int64_t de[3], int n, float *rgba,
+                                    float *z) {
+    const attr_flat *f = a;
+    RUN(resolve_flat(a, e_, px, pz);
+        split_pixel(ctx, t, f->inv_w, e_, de, t->split.d[0], t->split.s[0], t->split.tint[0], px));
+}
+
+static SHADE_COLD void run_gouraud_tex(const shade_ctx *ctx, const attr_tex *t, const void *a,
+                                       const int64_t e[3], const int64_t de[3], bool ref, int n,
+                                       float *rgba, float *z) {
+    RUN(resolve_gouraud_tex(ctx, t, a, e_, de, ref, px, pz));
+}
+
 uint64_t shade_resolve_flat(const shade_ctx *ctx, light_queue *q, const void *a, const int64_t e[3],
                             const int64_t de[3], int n, float *rgba, float *z) {
     (void)q;
     const attr_tex *t = textured(ctx, a);
     if (t) {
-        const attr_flat *f = a;
-        RUN(resolve_flat(a, e_, px, pz);
-            split_pixel(ctx, t, f->inv_w, e_, de, t->split.d[0], t->split.s[0], t->split.tint[0], px));
+        run_flat_tex(ctx, t, a, e, de, n, rgba, z);
         return 0;
     }
     RUN(resolve_flat(a, e_, px, pz));
@@ -373,7 +393,7 @@ uint64_t shade_resolve_gouraud(const shade_ctx *ctx, light_queue *q, const void 
     (void)q;
     const attr_tex *tx = textured(ctx, a);
     if (tx) {
-        RUN(resolve_gouraud_tex(ctx, tx, a, e_, de, false, px, pz));
+        run_gouraud_tex(ctx, tx, a, e, de, false, n, rgba, z);
         return 0;
     }
     if (n < RUN_LANES / 2) {
@@ -409,7 +429,7 @@ uint64_t shade_resolve_gouraud_ref(const shade_ctx *ctx, light_queue *q, const v
     (void)q;
     const attr_tex *t = textured(ctx, a);
     if (t) {
-        RUN(resolve_gouraud_tex(ctx, t, a, e_, de, true, px, pz));
+        run_gouraud_tex(ctx, t, a, e, de, true, n, rgba, z);
         return 0;
     }
     RUN(resolve_gouraud_ref(a, e_, px, pz));
