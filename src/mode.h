@@ -13,6 +13,10 @@
  *   Gouraud    attr_gouraud          2              VERTEX: after transform
  *   Phong      attr_phong (+ tints)  0              PIXEL: resolve, once a visible pixel
  *   reference  the mode's            the mode's     the mode's; Phong in double
+ *
+ * A scene with textured materials adds an attr_tex to every record (setup.h,
+ * mode_attr_size); textured flat and Gouraud records are lit in setup,
+ * split (SHADING.md §10).
  */
 #ifndef ILLUM_MODE_H
 #define ILLUM_MODE_H

@@ -19,7 +19,9 @@
  * time on the renderer's ISA (setup_kernel.h); what they keep, one record
  * at a time, here.
  * Flat colours and the Gouraud colours of triangles without usable vertex
- * normals are queued to the lighting kernel here.
+ * normals are queued to the lighting kernel here, and, for a textured
+ * material, the split light of SHADING.md §10 (flat at P_f, Gouraud at
+ * each record vertex) with its uv planes (and Phong's tangents) in attr_tex.
  */
 #ifndef ILLUM_SETUP_H
 #define ILLUM_SETUP_H

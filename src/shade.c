@@ -84,8 +84,9 @@ static void bend_normal(const attr_tex *t, const tex_material *tm, const float l
 
 /* Phong lanes [i0, i0 + k) of a textured record (already holding its
  * normals and positions): the material per pixel and the bent normal. */
-static SHADE_COLD void phong_textured(const shade_ctx *ctx, const attr_phong *ap, const attr_tex *t,
-                           const int64_t e[3], const int64_t de[3], light_queue *q, int i0, int k) {
+static SHADE_COLD void phong_textured(const shade_ctx *ctx, const attr_phong *ap,
+                                      const attr_tex *t, const int64_t e[3], const int64_t de[3],
+                                      light_queue *q, int i0, int k) {
     light_batch *b = &q->batch;
     const float(*tv)[3] = ctx->tints ? (const float(*)[3])attr_tints((void *)ap) : NULL;
     for (int j = 0; j < k; j++) {

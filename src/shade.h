@@ -14,6 +14,12 @@
  *   A pixel that a later flush's record wins is resolved (and lit) again.
  * finish: the background, A = 0 and Z +inf where nothing was drawn.
  * The reference path does each interpolation and the lighting in double.
+ * A record of a textured material (attr_tex, setup.h) has its material
+ * made per pixel (texture.h) — Phong into the light queue's lanes, with
+ * the normal texture's bent normal; flat and Gouraud from the split light
+ * of SHADING.md §10 — out of line: untextured records run as before. The
+ * reference path samples textures as the fast one does (float), and
+ * lights in double.
  */
 #ifndef ILLUM_SHADE_H
 #define ILLUM_SHADE_H
