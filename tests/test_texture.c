@@ -404,6 +404,35 @@ static void test_bad_textures(void **state) {
     assert_string_equal(illum_filter_name(ILLUM_FILTER_LINEAR_MIPMAP_NEAREST), "linear-mipmap-nearest");
 }
 
+/* Hostile coordinates and derivatives: NaN, ±inf, huge, subnormal — every
+ * filter and wrap gives a texel mix (finite, within the texels' range),
+ * never an out-of-bounds read (ASan) or a trap. */
+static void test_hostile_inputs(void **state) {
+    (void)state;
+    uint8_t *px = random_rgba(7, 5);
+    const float bad[] = {NAN, INFINITY, -INFINITY, 3e38f, -3e38f, 1e-40f, -1e-40f, 0.0f, -0.0f,
+                         2147483648.0f, -2147483904.0f, 1073741824.0f};
+    const int nb = (int)(sizeof bad / sizeof *bad);
+    for (int f = ILLUM_FILTER_NEAREST; f < ILLUM_FILTER_COUNT; f++)
+        for (int w = ILLUM_WRAP_REPEAT; w < ILLUM_WRAP_COUNT; w++) {
+            illum_texture d = {.width = 7, .height = 5, .rgba = px,
+                               .sampler = {.wrap_s = w, .wrap_t = w, .min_filter = f}};
+            scene_texture t;
+            const char *why;
+            assert_int_equal(tex_create(&t, &d, &why), ILLUM_OK);
+            for (int i = 0; i < nb; i++)
+                for (int j = 0; j < nb; j++) {
+                    float dd[4] = {bad[i], bad[j], bad[j], bad[i]}, rgb[3];
+                    tex_sample(&t, bad[i], bad[j], tex_lambda(&t, dd), rgb);
+                    for (int c = 0; c < 3; c++) assert_true(rgb[c] >= 0.0f && rgb[c] <= 1.0f);
+                    tex_sample(&t, 0.3f, 0.6f, bad[i], rgb);
+                    for (int c = 0; c < 3; c++) assert_true(rgb[c] >= 0.0f && rgb[c] <= 1.0f);
+                }
+            tex_free(&t);
+        }
+    free(px);
+}
+
 /* ---- Renders ------------------------------------------------------------- */
 
 /* One frame of scene; the caller frees the returned RGBA copy. */
@@ -776,6 +805,7 @@ int main(void) {
         cmocka_unit_test(test_log2_and_lambda),
         cmocka_unit_test(test_uv_derivatives),
         cmocka_unit_test(test_bad_textures),
+        cmocka_unit_test(test_hostile_inputs),
         cmocka_unit_test(test_render_texels),
         cmocka_unit_test(test_untextured_bits),
         cmocka_unit_test(test_checker_grazing),
