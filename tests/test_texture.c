@@ -703,6 +703,50 @@ static void test_every_texture_every_mode(void **state) {
     illum_scene_destroy(s), illum_scene_destroy(flat_n);
 }
 
+/* SHADING.md §8 with textures: the same bits for 1 and 2 threads and on
+ * every ISA of a kernel family this CPU runs (unfused: scalar, SSE2;
+ * fused: AVX2, AVX-512, NEON — golden.txt's two families), every mode. */
+static void test_textured_same_bits(void **state) {
+    (void)state;
+    enum { W = 64, H = 48 };
+    illum_scene *s = textured_sphere(true);
+    const illum_isa isas[] = {ILLUM_ISA_SCALAR, ILLUM_ISA_SSE2, ILLUM_ISA_AVX2, ILLUM_ISA_AVX512,
+                              ILLUM_ISA_NEON};
+    const int family[] = {0, 0, 1, 1, 1};
+    int compared = 0;
+    for (int mode = ILLUM_SHADING_FLAT; mode < ILLUM_SHADING_COUNT; mode++) {
+        float *first[2] = {NULL, NULL};
+        for (size_t k = 0; k < sizeof isas / sizeof *isas; k++)
+            for (int threads = 1; threads <= 2; threads++) {
+                illum_renderer_desc d = {.width = W, .height = H, .shading = mode, .isa = isas[k],
+                                         .threads = threads};
+                illum_renderer *r;
+                assert_int_equal(illum_renderer_create(&d, &r), ILLUM_OK);
+                assert_int_equal(illum_render(r, s), ILLUM_OK);
+                illum_stats st;
+                illum_renderer_stats(r, &st);
+                illum_image img;
+                illum_renderer_image(r, &img);
+                float **f = &first[family[k]];
+                if (st.isa != isas[k]) {
+                    /* an ISA the CPU lacks falls back: not compared */
+                } else if (!*f) {
+                    *f = malloc(sizeof(float) * 4 * W * H);
+                    memcpy(*f, img.rgba, sizeof(float) * 4 * W * H);
+                } else {
+                    if (memcmp(*f, img.rgba, sizeof(float) * 4 * W * H) != 0)
+                        fail_msg("%s, %s, %d threads: not the bits of its family's first",
+                                 illum_shading_name(mode), illum_isa_name(isas[k]), threads);
+                    compared++;
+                }
+                illum_renderer_destroy(r);
+            }
+        free(first[0]), free(first[1]);
+    }
+    assert_true(compared >= 3); /* at least scalar: 2 threads, in each mode */
+    illum_scene_destroy(s);
+}
+
 /* The textured models of ../shared/scenes/ext (ILLUM_EXT_SCENES; skipped,
  * or failed with ILLUM_REQUIRE_EXT=1, when absent): each loads its
  * textures and renders in every mode with no NaN or infinity. */
@@ -811,6 +855,7 @@ int main(void) {
         cmocka_unit_test(test_checker_grazing),
         cmocka_unit_test(test_every_texture_every_mode),
         cmocka_unit_test(test_normal_map_formula),
+        cmocka_unit_test(test_textured_same_bits),
         cmocka_unit_test(test_ext_models),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
