@@ -30,9 +30,8 @@
 
 static uint64_t rng_state = 0x9e3779b97f4a7c15ull;
 
-static double rnd(void) { /* [0, 1) */
-    rng_state ^= rng_state << 13, rng_state ^= rng_state >> 7, rng_state ^= rng_state << 17;
-    return (double)(rng_state >> 11) / 9007199254740992.0;
+static double rnd(void) { /* [0, 1), support.h's generator */
+    return support_rand(&rng_state);
 }
 
 /* ---- The reference ------------------------------------------------------ */
