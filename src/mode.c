@@ -35,6 +35,8 @@ static const mode_row rows[ILLUM_SHADING_COUNT][2] = {
     },
 };
 
+_Static_assert(MODE_TEX_ATTR_SIZE == sizeof(attr_tex), "mode.h's size of attr_tex");
+
 const mode_row *mode_of(illum_shading s, bool reference) {
     assert(s > ILLUM_SHADING_DEFAULT && s < ILLUM_SHADING_COUNT);
     return &rows[s][reference];

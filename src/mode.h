@@ -13,6 +13,10 @@
  *   Gouraud    attr_gouraud          2              VERTEX: setup, once a vertex a record uses
  *   Phong      attr_phong (+ tints)  0              PIXEL: resolve, once a visible pixel
  *   reference  the mode's            the mode's     the mode's; Phong in double
+ *
+ * A scene with textured materials adds an attr_tex to every record (setup.h,
+ * mode_attr_size); textured flat and Gouraud records are lit in setup,
+ * split (SHADING.md §10).
  */
 #ifndef ILLUM_MODE_H
 #define ILLUM_MODE_H
@@ -70,8 +74,13 @@ static inline bool mode_tints(const mode_row *m, bool scene_has_colours) {
     return m->attr_tint_size > 0 && scene_has_colours;
 }
 
-static inline size_t mode_attr_size(const mode_row *m, bool tints) {
-    return m->attr_size + (tints ? m->attr_tint_size : 0);
+/* sizeof(attr_tex) (setup.h; checked in mode.c). */
+#define MODE_TEX_ATTR_SIZE 172
+
+/* A record's attributes: the mode's, its vertex colours (tints), then,
+ * when the scene has textured materials (tex), an attr_tex (setup.h). */
+static inline size_t mode_attr_size(const mode_row *m, bool tints, bool tex) {
+    return m->attr_size + (tints ? m->attr_tint_size : 0) + (tex ? MODE_TEX_ATTR_SIZE : 0);
 }
 
 #endif

@@ -80,7 +80,7 @@ static int band_end(const illum_renderer *r, int y0) {
  * pixels of them (raster.h: the rows are the walk's bounds). */
 static void keep_window(const illum_renderer *r, tri_arena *a, size_t first) {
     const int32_t y0 = r->band_lo * r->band_rows, y1 = band_end(r, (r->band_hi - 1) * r->band_rows);
-    const size_t stride = mode_attr_size(r->mode, r->tints);
+    const size_t stride = mode_attr_size(r->mode, r->tints, r->tex);
     size_t k = first;
     for (size_t i = first; i < a->count; i++) {
         tri t = a->tris[i];
@@ -110,7 +110,7 @@ static illum_result setup_chunk(illum_renderer *r, int w, chunk *c) {
         xm = &r->big[c->big].xm, v = &big;
     }
     double t1 = now_ms();
-    setup_ctx sc = {.view = &r->view, .mode = r->mode, .tints = r->tints,
+    setup_ctx sc = {.view = &r->view, .mode = r->mode, .tints = r->tints, .tex = r->tex,
                     .materials = r->scene->materials,
                     .queue = wk->queue, .alloc = &r->desc.allocator, .out = &wk->arena,
                     .isa = r->kernel.isa, .light_vertices = r->mode->light_at == MODE_LIGHT_VERTEX,
@@ -166,7 +166,7 @@ static void job_setup(void *arg, int w) {
 typedef void (*record_visit)(void *ctx, const tri *t, const void *attrs, uint32_t id);
 
 static void band_records(const illum_renderer *r, size_t b, record_visit visit, void *ctx) {
-    const size_t stride = mode_attr_size(r->mode, r->tints);
+    const size_t stride = mode_attr_size(r->mode, r->tints, r->tex);
     for (size_t c = 0; c < r->job_first; c++) {
         const chunk *ch = &r->chunks[c];
         const worker *owner = &r->workers[ch->worker];
@@ -326,8 +326,8 @@ static void finish_band(illum_renderer *r, worker *wk, int b, int y0, int y1) {
 static void job_bands(illum_renderer *r, int w, bool last) {
     worker *wk = &r->workers[w];
     shade_ctx sc = {.mode = r->mode, .resolve = shade_resolver(r->mode, r->kernel.isa),
-                    .tints = r->tints, .materials = r->scene->materials, .env = &r->env,
-                    .queue = wk->queue};
+                    .tints = r->tints, .tex = r->tex, .materials = r->scene->materials,
+                    .textures = r->scene->textures, .env = &r->env, .queue = wk->queue};
     tri_arena arenas[POOL_MAX_WORKERS];
     for (int k = 0; k < r->nworkers; k++) arenas[k] = r->workers[k].arena;
     sc.arenas = arenas;

@@ -14,6 +14,12 @@
  *   A pixel that a later flush's record wins is resolved (and lit) again.
  * finish: the background, A = 0 and Z +inf where nothing was drawn.
  * The reference path does each interpolation and the lighting in double.
+ * A record of a textured material (attr_tex, setup.h) has its material
+ * made per pixel (texture.h) — Phong into the light queue's lanes, with
+ * the normal texture's bent normal; flat and Gouraud from the split light
+ * of SHADING.md §10 — out of line: untextured records run as before. The
+ * reference path samples textures as the fast one does (float), and
+ * lights in double.
  */
 #ifndef ILLUM_SHADE_H
 #define ILLUM_SHADE_H
@@ -22,12 +28,15 @@
 #include "light_queue.h"
 #include "mode.h"
 #include "setup.h"
+#include "texture.h"
 
 typedef struct shade_ctx {
     const mode_row *mode;    /* the mode's row */
     mode_resolver resolve;   /* its resolver on the renderer's ISA (shade_resolver) */
     bool tints;              /* Phong records carry vertex colours (setup.h) */
+    bool tex;                /* records carry attr_tex (setup.h) */
     const illum_material *materials;
+    const scene_texture *textures; /* the scene's, with tex */
     const tri_arena *arenas; /* per worker, indexed by the record id's worker */
     const light_env *env;    /* reference Phong */
     light_queue *queue;      /* Phong: the worker's */

@@ -188,7 +188,7 @@ static void colour_runs_are_the_one_pixel_formulas(void **state) {
             de[k] = (int64_t)((support_rand(&rng) * 2.0 - 1.0) * 2e9);
         }
         const int n = 1 + (int)(support_rand(&rng) * (RUN_MAX - 1));
-        resolve(NULL, NULL, &a, e, de, n, rgba, z);
+        resolve(&(shade_ctx){0}, NULL, &a, e, de, n, rgba, z);
         for (int i = 0; i < n; i++) {
             const int64_t ei[3] = {e[0] + i * de[0], e[1] + i * de[1], e[2] + i * de[2]};
             float l[3], c[3];
@@ -221,8 +221,8 @@ static void flat_runs_are_the_record_colour(void **state) {
         }
         const int n = 1 + (int)(support_rand(&rng) * (RUN_MAX - 1));
         memset(rgba, 0, sizeof(float) * 4 * (size_t)n);
-        resolve(NULL, NULL, &a, e, de, n, rgba, NULL);
-        resolve(NULL, NULL, &a, e, de, n, other, z);
+        resolve(&(shade_ctx){0}, NULL, &a, e, de, n, rgba, NULL);
+        resolve(&(shade_ctx){0}, NULL, &a, e, de, n, other, z);
         for (int i = 0; i < n; i++) {
             const float want[4] = {a.col[0], a.col[1], a.col[2], 1.0f};
             assert_memory_equal(&rgba[4 * i], want, sizeof want);
