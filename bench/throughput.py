@@ -66,9 +66,11 @@ def run(cmd, env=None, pin=False):
     return text, ru.ru_maxrss / 1024.0
 
 
-def illum_row(scene, mode, spec, threads, frames, warmup, size):
+def illum_row(scene, mode, spec, threads, frames, warmup, size, textures=True):
     cmd = [ILLUM, "bench", scene, "--mode", mode, "--spec", spec, "--threads", str(threads),
            "--frames", str(frames), "--warmup", str(warmup), "--size", size]
+    if not textures:
+        cmd.append("--no-textures")
     out, _ = run(cmd, pin=threads == 1)
     row = json.loads(out.strip().splitlines()[-1])
     row["pinned"] = threads == 1
@@ -222,7 +224,8 @@ def peer(args):
         pairs = []
         for rep in range(args.repeats):
             log("[%d/%d] %s %s %d thread(s), pair %d" % (k + 1, len(combos), s, m, t, rep + 1))
-            a = illum_row(gltf, m, "phong", t, frames, warmup, args.size)
+            # the peer draws no texture (glpeer: no_images): illum neither, here
+            a = illum_row(gltf, m, "phong", t, frames, warmup, args.size, textures=False)
             b = peer_row(gltf, m, "phong", t, frames, warmup, args.size)
             pairs.append((a, b))
         ratios = [b["median_ms"] / a["median_ms"] for a, b in pairs]
@@ -239,7 +242,8 @@ def peer(args):
              (args.size, args.repeats, frames, warmup), "",
              "Machine: %s, %s CPUs; %s; %s. Ratio = llvmpipe ms / illum ms, the median of the pairs' ratios; "
              "one-thread rows pinned with taskset -c 0; LP_NUM_THREADS = illum's threads. Scenes: BENCH.md, "
-             "an empty one, %s." % (info["cpu"], info["cpus"], info["cflags"], info["date"], note), "",
+             "an empty one, %s; both untextured (illum bench --no-textures: the peer draws no texture)." %
+             (info["cpu"], info["cpus"], info["cflags"], info["date"], note), "",
              "| scene | mode | threads | illum ms | llvmpipe ms | ratio | ratios | fragments illum / llvmpipe | peak MiB illum / llvmpipe |",
              "|---|---|---:|---:|---:|---:|---|---|---|"]
     for r in rows:

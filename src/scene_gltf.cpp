@@ -1136,7 +1136,7 @@ uint32_t loader::texture(int tex, bool srgb) {
 illum_texture_ref loader::texture_ref(const tinygltf::TextureInfo &info, bool srgb, size_t material,
                                       const char *what) {
     illum_texture_ref r = {};
-    if (info.index < 0) return r;
+    if (info.index < 0 || opt_.no_textures) return r;
     int set = info.texCoord;
     auto tt = info.extensions.find("KHR_texture_transform");
     if (tt != info.extensions.end()) {

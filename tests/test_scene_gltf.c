@@ -1620,6 +1620,14 @@ static void check_model(const char *dir, const char *rel, void *index) {
         free(img);
     }
     illum_scene_destroy(s);
+    /* no_textures (what the llvmpipe peer draws): the same geometry, no texture */
+    o.no_textures = true;
+    assert_int_equal(illum_scene_load_gltf(path, &o, &s), ILLUM_OK);
+    illum_scene_info plain;
+    illum_scene_get_info(s, &plain);
+    assert_int_equal(plain.triangles, info.triangles);
+    assert_int_equal(plain.textures, 0);
+    illum_scene_destroy(s);
 }
 
 static void test_ext_models(void **state) {

@@ -764,6 +764,8 @@ typedef struct illum_gltf_options {
     uint32_t scene;  /* 0: the file's default scene (else scene 0); N: scene N − 1 */
     uint32_t camera; /* 0: the camera node of lowest index; N: camera node N − 1,
                         counting camera nodes of the scene in node order */
+    bool no_textures; /* the materials' factors alone: no image is decoded and
+                         no texture read (what the llvmpipe peer draws) */
     illum_logger logger;
 } illum_gltf_options;
 

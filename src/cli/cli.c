@@ -32,13 +32,14 @@ bool cli_ends_with(const char *s, const char *suffix) {
 }
 
 illum_scene *cli_load_scene(const char *name, unsigned scene_index, unsigned camera_index,
-                            bool verbose) {
+                            bool textures, bool verbose) {
     cli_log_state state = {.verbose = verbose};
     illum_logger log = cli_logger(&state);
     illum_scene *scene = NULL;
     illum_result r;
     if (cli_ends_with(name, ".gltf") || cli_ends_with(name, ".glb")) {
-        illum_gltf_options opt = {.scene = scene_index, .camera = camera_index, .logger = log};
+        illum_gltf_options opt = {.scene = scene_index, .camera = camera_index,
+                                  .no_textures = !textures, .logger = log};
         r = illum_scene_load_gltf(name, &opt, &scene);
     } else {
         if (scene_index || camera_index) {

@@ -9,10 +9,10 @@
 #include "illum/illum.h"
 
 /* Loads SCENE: a .gltf/.glb path, else a built-in name (spheres-S,
- * overdraw-L). scene_index / camera_index as illum_gltf_options. Prints
- * the error itself; returns NULL on failure. */
+ * overdraw-L). scene_index / camera_index as illum_gltf_options, textures
+ * false its no_textures. Prints the error itself; returns NULL on failure. */
 struct illum_scene *cli_load_scene(const char *scene, unsigned scene_index, unsigned camera_index,
-                                   bool verbose);
+                                   bool textures, bool verbose);
 
 /* The CLI's logger: "illum: error: …" on stderr, infos only when verbose;
  * its user pointer is a cli_log_state, which counts the errors printed so

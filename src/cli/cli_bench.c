@@ -23,6 +23,7 @@ static const char USAGE[] =
     "  --frames F                  timed frames (default 10)\n"
     "  --warmup K                  untimed frames first (default 2)\n"
     "  --precision exact|half|fast, --isa scalar|sse2|avx2|avx512|neon, --ssaa N\n"
+    "  --no-textures               glTF: the materials' factors alone, no texture\n"
     "\n"
     "Prints one JSON line: median_ms, min_ms, max_ms, mean_ms, frame_ms (every\n"
     "timed frame), first_frame_ms, load_ms (building the scene, not timed),\n"
@@ -52,6 +53,7 @@ int cli_bench(int argc, char **argv) {
     const char *name = NULL;
     illum_renderer_desc desc = {0};
     long frames = 10, warmup = 2;
+    bool textures = true;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         long n;
@@ -62,6 +64,10 @@ int cli_bench(int argc, char **argv) {
         if (a[0] != '-') {
             if (name) return bad("more than one scene given", a);
             name = a;
+            continue;
+        }
+        if (!strcmp(a, "--no-textures")) {
+            textures = false;
             continue;
         }
         if (!v) return bad("missing value for", a);
@@ -76,7 +82,7 @@ int cli_bench(int argc, char **argv) {
     if (!name) name = "spheres-64";
 
     double t0 = cli_now_ms();
-    illum_scene *scene = cli_load_scene(name, 0, 0, false);
+    illum_scene *scene = cli_load_scene(name, 0, 0, textures, false);
     if (!scene) return 1;
     double load_ms = cli_now_ms() - t0;
     cli_log_state state = {0};

@@ -31,7 +31,7 @@ typedef struct cli_render_opts {
     const char *scene, *out, *png;
     illum_renderer_desc desc;
     illum_output_options output;
-    bool auto_exposure, verbose, analytic, no_stream;
+    bool auto_exposure, verbose, analytic, no_stream, no_textures;
     long scene_index, camera_index, orbit; /* the indices + 1 (0: not given) */
     cli_camera_opts cam;
 } cli_render_opts;

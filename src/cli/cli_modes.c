@@ -173,7 +173,7 @@ int cli_modes(int argc, char **argv) {
         fprintf(stderr, "illum: error: %s: cannot create the folder (%s)\n", dir, strerror(errno));
         return 1;
     }
-    illum_scene *scene = cli_load_scene(name, 0, 0, false);
+    illum_scene *scene = cli_load_scene(name, 0, 0, true, false);
     if (!scene) return 1;
 
     cli_log_state state = {0};

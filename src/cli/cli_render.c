@@ -42,6 +42,7 @@ static const char RENDER_USAGE[] =
     "                              --exposure auto does) instead of streaming bands\n"
     "  --band-local                hold one band of planes at a time, the scene\n"
     "                              walked once a band (streamed output, no --ssaa)\n"
+    "  --no-textures               glTF: the materials' factors alone, no texture\n"
     "  --clamp                     clamp each channel to [0, 1] after exposure\n"
     "  --exposure EV|auto          multiply RGB by 2^EV (auto: 99th percentile to 1)\n"
     "  --precision exact|half|fast lighting kernel accuracy class (default half)\n"
@@ -182,6 +183,8 @@ int cli_render_option(int argc, char **argv, int *i, cli_render_opts *o) {
         o->no_stream = true;
     } else if (!strcmp(a, "--band-local")) {
         o->desc.band_local = true;
+    } else if (!strcmp(a, "--no-textures")) {
+        o->no_textures = true;
     } else if (a[0] == '-' && a[1] == '-') {
         /* every other option takes a value */
         if (!v) return bad("missing value for", a);
@@ -483,7 +486,7 @@ int cli_render(int argc, char **argv) {
         }
 
     illum_scene *scene = cli_load_scene(o.scene, (unsigned)o.scene_index, (unsigned)o.camera_index,
-                                        o.verbose);
+                                        !o.no_textures, o.verbose);
     if (!scene) return 1;
     {
         illum_renderer_desc d = o.desc;

@@ -238,7 +238,7 @@ int cli_info(int argc, char **argv) {
     /* The loader's notes (which scene of how many, which camera node of how
      * many) belong to what info shows: always on. */
     (void)verbose;
-    illum_scene *s = cli_load_scene(name, scene, camera, true);
+    illum_scene *s = cli_load_scene(name, scene, camera, true, true);
     if (!s) return 1;
     illum_scene_info info;
     illum_scene_get_info(s, &info);

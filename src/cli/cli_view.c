@@ -1133,7 +1133,7 @@ int cli_view(int argc, char **argv) {
     v.log = cli_logger(&v.log_state);
     v.log_state.verbose = v.opts.verbose;
     v.scene = cli_load_scene(v.opts.scene, (unsigned)v.opts.scene_index, (unsigned)v.opts.camera_index,
-                             v.opts.verbose);
+                             !v.opts.no_textures, v.opts.verbose);
     if (!v.scene) {
         free(v.ops);
         return 1;
