@@ -75,9 +75,13 @@ static inline span_vi span_step(const tri *t, float base, int64_t x, span_vi lan
     return pass;
 }
 
-/* The span [x0, x1) of a row w pixels wide: whole vectors, then the rest
- * as one vector whose lanes past x1 keep what they hold (when the vector
- * stays inside the row; else, and for a lone pixel, one by one). */
+/* The span [x0, x1) of a row w pixels wide: whole vectors, then — on the
+ * 8- and 16-lane walks, whose tails are long — the rest as one vector whose
+ * lanes past x1 keep what they hold (when the vector stays inside the
+ * row); else, and for a lone pixel, one by one. (The 4-lane walk keeps the
+ * one-by-one tail: built for a Cortex-M55, GCC 12's MVE code for the masked
+ * step gave other bits than the scalar tail — not understood, see the
+ * closing note of issue 16 — and four lanes gain little from it.) */
 static uint64_t span_depth(const tri *t, uint32_t id, float base, int64_t x0, int64_t x1, int64_t w,
                            float *depth, uint32_t *ids) {
     uint64_t passed = 0;
@@ -88,7 +92,7 @@ static uint64_t span_depth(const tri *t, uint32_t id, float base, int64_t x0, in
         const span_vi idv = (span_vi){0} + (int32_t)id, all = (span_vi){0} - 1;
         span_vi count = {0}; /* − the passes, lane by lane */
         for (; x + RK_LANES <= x1; x += RK_LANES) count += span_step(t, base, x, lane, idv, all, depth, ids);
-        if (x1 - x >= 2 && x + RK_LANES <= w) {
+        if (RK_LANES > 4 && x1 - x >= 2 && x + RK_LANES <= w) {
             count += span_step(t, base, x, lane, idv, index < (int32_t)(x1 - x), depth, ids);
             x = x1;
         }
