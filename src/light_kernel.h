@@ -306,12 +306,14 @@ LK_INLINE vf lk_pow(vf s, vf n, vm n0, int prec) {
  * (so whether the group ran the light at all — it skips it when no lane is
  * lit — changes no lane: a lane's bits never depend on its neighbours).
  * A reflection e that is exactly 0 adds exactly 0 even when the intensity
- * I overflowed to +inf (inf · 0 would be NaN: SHADING.md §8; a zero
- * reflectance channel under an overflowing light). A NaN e still gives
- * NaN: it came from a NaN input. */
+ * I overflowed to +inf, and an intensity that is exactly 0 (a light of
+ * intensity 0) adds exactly 0 even when e overflowed (k_d, k_s near
+ * FLT_MAX): inf · 0 would be NaN (SHADING.md §8; fuzz_render found the
+ * second). A NaN e or I still gives NaN: it came from a NaN input. */
 LK_INLINE vf lk_add_term(vm lit, vf I, vf e, vf c) {
-    vm zero_e = vf_eq(e, vf_set1(0.0f));
-    return vf_select(lit, vf_fmadd(vf_select(zero_e, e, I), e, c), c);
+    const vf zero = vf_set1(0.0f);
+    const vm zero_e = vf_eq(e, zero), zero_i = vf_eq(I, zero);
+    return vf_select(lit, vf_fmadd(vf_select(zero_e, e, I), vf_select(zero_i, I, e), c), c);
 }
 
 /* light_path of light.h */
