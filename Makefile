@@ -100,6 +100,8 @@ SRC_H    = $(wildcard src/*.h include/illum/*.h)
 $(SSE2_C:src/%.c=$(BUILD)/%.o):   ISAFLAGS = -msse2
 $(AVX2_C:src/%.c=$(BUILD)/%.o):   ISAFLAGS = -mavx2 -mfma
 $(AVX512_C:src/%.c=$(BUILD)/%.o): ISAFLAGS = -mavx512f -mavx2 -mfma
+# shade_avx2.c is shade.c compiled again.
+$(BUILD)/shade_avx2.o: src/shade.c
 $(BUILD)/exr.o:          EXTRA_CFLAGS = $(EXR_CFLAGS)
 $(BUILD)/exr_read.o:     EXTRA_CFLAGS = $(EXR_CFLAGS)
 $(BUILD)/png.o:          EXTRA_CFLAGS = $(PNG_CFLAGS)
@@ -598,6 +600,7 @@ CORE_RUN     ?=
 $(SSE2_C:src/%.c=$(CORE_BUILD)/%.o):   CORE_ISAFLAGS = -msse2
 $(AVX2_C:src/%.c=$(CORE_BUILD)/%.o):   CORE_ISAFLAGS = -mavx2 -mfma
 $(AVX512_C:src/%.c=$(CORE_BUILD)/%.o): CORE_ISAFLAGS = -mavx512f -mavx2 -mfma
+$(CORE_BUILD)/shade_avx2.o: src/shade.c
 
 $(CORE_BUILD)/%.o: src/%.c $(wildcard src/*.h include/illum/*.h)
 	@mkdir -p $(@D)

@@ -36,7 +36,6 @@
 #define ARENA_RECORDS (1u << 18) /* records a worker holds before a flush, by default */
 #define MAX_CHUNKS 2048          /* chunks between flushes */
 #define MAX_BANDS 128            /* bands are at least 16 rows, more on tall images */
-#define RESOLVE_BY_RECORD 256    /* box size (pixels) up to which a record resolves itself */
 #define MAX_SIZE 16384
 #define BIG_BATCH 64             /* big meshes whose vertices one pass transforms, at most */
 #define BIG_BATCH_SIZE 4         /* the shared planes hold this many of the largest big

@@ -186,6 +186,7 @@ typedef struct band_pass {
     uint64_t fragments;
     uint64_t lit; /* reference Phong: pixels lit in double at resolve */
     const shade_ctx *sc;
+    shade_record_fn resolve_record; /* shade_resolve_record on the kernel's ISA */
 } band_pass;
 
 static void raster_record(void *ctx, const tri *t, const void *attrs, uint32_t id) {
@@ -198,8 +199,8 @@ static void raster_record(void *ctx, const tri *t, const void *attrs, uint32_t i
  * what is left, shade_resolve takes row by row. */
 static void resolve_record(void *ctx, const tri *t, const void *attrs, uint32_t id) {
     band_pass *p = ctx;
-    if ((t->col1 - t->col0) * (t->row1 - t->row0) <= RESOLVE_BY_RECORD)
-        p->lit += shade_resolve_record(p->sc, p->fb, t, attrs, id, p->y0, p->y1);
+    if ((t->col1 - t->col0) * (t->row1 - t->row0) <= SHADE_RECORD_PIXELS)
+        p->lit += p->resolve_record(p->sc, p->fb, t, attrs, id, p->y0, p->y1);
 }
 
 /* Does any chunk set up since the last flush have a record in band b? */
@@ -221,7 +222,8 @@ static void keep_ids(illum_renderer *r, int b, int y0, int y1) {
 
 /* Band b of this flush: raster its records, then resolve and light them. */
 static void draw_band(illum_renderer *r, worker *wk, const shade_ctx *sc, int b, int y0, int y1) {
-    band_pass p = {.fb = &r->fb, .raster = raster_for(r->kernel.isa), .y0 = y0, .y1 = y1, .sc = sc};
+    band_pass p = {.fb = &r->fb, .raster = raster_for(r->kernel.isa), .y0 = y0, .y1 = y1, .sc = sc,
+                   .resolve_record = shade_record_resolver(r->kernel.isa)};
     double t0 = now_ms();
     const bool any = band_has_records(r, (size_t)b);
     if (any && !r->band_drawn[b]) {

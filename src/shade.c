@@ -16,6 +16,7 @@
 #define shade_background SHADE_CAT(shade_background, SHADE_ISA)
 #define shade_finish SHADE_CAT(shade_finish, SHADE_ISA)
 #define shade_resolver SHADE_CAT(shade_resolver, SHADE_ISA)
+#define shade_record_resolver SHADE_CAT(shade_record_resolver, SHADE_ISA)
 #endif
 
 #include "shade.h"
@@ -254,31 +255,71 @@ static inline void edges_v(const int64_t e[3], const int64_t de[3], run_vd ev[3]
     }
 }
 
-/* interp_weights lane by lane; ev steps on. */
-static inline void weights_v(run_vd ev[3], const run_vd step[3], const float inv_w[3], run_vf l[3]) {
+/* interp_weights lane by lane, from the edge functions ev. */
+static inline void weights_of(const run_vd ev[3], const float inv_w[3], run_vf l[3]) {
     run_vf w[3];
     for (int c = 0; c < 3; c++) w[c] = __builtin_convertvector(ev[c], run_vf) * inv_w[c];
     run_vf inv = 1.0f / (w[0] + w[1] + w[2]);
-    for (int c = 0; c < 3; c++) l[c] = w[c] * inv, ev[c] += step[c];
+    for (int c = 0; c < 3; c++) l[c] = w[c] * inv;
+}
+
+/* weights_of, and ev steps on. */
+static inline void weights_v(run_vd ev[3], const run_vd step[3], const float inv_w[3], run_vf l[3]) {
+    weights_of(ev, inv_w, l);
+    for (int c = 0; c < 3; c++) ev[c] += step[c];
+}
+
+/* The pixels of a small record that it won, gathered from its box
+ * (shade_resolve_record): their indices in the planes and their columns
+ * and rows (x | y << 16), RUN_LANES entries of padding so that a last
+ * partial vector reads within the arrays; and the record's edge functions
+ * as E_i = a_i·X + b_i·Y + c_i at the fixed-point centre (X, Y): every
+ * product and sum an integer below 2^50 (fixed.h), exact in double, so
+ * E_i is interp_edges' to the bit. */
+typedef struct points {
+    int n;
+    double a[3], b[3], c[3];
+    uint32_t at[SHADE_RECORD_PIXELS];
+    uint32_t xy[SHADE_RECORD_PIXELS + RUN_LANES];
+} points;
+
+/* Lanes i … i + RUN_LANES of a run (p NULL: weights from ev, stepped) or
+ * of points from + i (their edge functions from p's planes). */
+static inline void weights_next(const points *p, int i, run_vd ev[3], const run_vd step[3],
+                                const float inv_w[3], run_vf l[3]) {
+    if (!p) {
+        weights_v(ev, step, inv_w, l);
+        return;
+    }
+    run_vi xy;
+    memcpy(&xy, p->xy + i, sizeof xy);
+    const run_vd X = __builtin_convertvector(xy & 0xffff, run_vd) * (double)FIXED_ONE + FIXED_HALF;
+    const run_vd Y = __builtin_convertvector(xy >> 16, run_vd) * (double)FIXED_ONE + FIXED_HALF;
+    run_vd e[3];
+    for (int c = 0; c < 3; c++) e[c] = p->a[c] * X + p->b[c] * Y + p->c[c];
+    weights_of(e, inv_w, l);
 }
 
 /* phong_lanes' k pixels RUN_LANES at a time, the last vector perhaps partial
  * (its lanes past k are not stored), the view depth −p_z into z (unless
- * NULL). Returns false when some normal may have no length: a float
+ * NULL): a run's pixels from edge functions e stepping de, z[0 … k); or
+ * (p not NULL) points from … from + k, z at their indices. Returns false
+ * when some normal may have no length: a float
  * N · N in [1e-20, 1e30] makes usable_normal's double sum ≥ 1e-24 and
  * finite (float rounds it by far less than the margin, and a component
  * that underflowed only lowers it), so only lanes outside need the exact
  * test. */
-static bool phong_vectors(const attr_phong *a, const float (*tv)[3], const int64_t e[3],
-                          const int64_t de[3], light_batch *b, int i0, int k, float *z) {
+static inline bool phong_vectors(const attr_phong *a, const float (*tv)[3], const int64_t e[3],
+                                 const int64_t de[3], const points *p, int from, light_batch *b,
+                                 int i0, int k, float *z) {
     float *const nv[3] = {b->nx + i0, b->ny + i0, b->nz + i0};
     float *const pv[3] = {b->px + i0, b->py + i0, b->pz + i0};
     run_vd ev[3], step[3];
-    edges_v(e, de, ev, step);
+    if (!p) edges_v(e, de, ev, step);
     run_vi sure = (run_vi){0} - 1;
     for (int i = 0; i < k; i += RUN_LANES) {
         run_vf l[3], v[10];
-        weights_v(ev, step, a->inv_w, l);
+        weights_next(p, from + i, ev, step, a->inv_w, l);
         for (int c = 0; c < 3; c++) {
             v[c] = lerp_v(l, a->nrm, c), v[3 + c] = lerp_v(l, a->pos, c);
             if (tv) v[6 + c] = lerp_v(l, tv, c);
@@ -299,7 +340,9 @@ static bool phong_vectors(const attr_phong *a, const float (*tv)[3], const int64
                 memcpy(b->ka[c] + i0 + i, &ka, sizeof ka);
                 memcpy(b->kd[c] + i0 + i, &kd, sizeof kd);
             }
-            if (z) memcpy(z + i, &v[9], sizeof v[9]);
+            if (z && !p) memcpy(z + i, &v[9], sizeof v[9]);
+            if (z && p)
+                for (int j = 0; j < RUN_LANES; j++) z[p->at[from + i + j]] = v[9][j];
             continue;
         }
         for (int j = 0; j < m; j++) {
@@ -308,12 +351,25 @@ static bool phong_vectors(const attr_phong *a, const float (*tv)[3], const int64
                 nv[c][i + j] = v[c][j], pv[c][i + j] = v[3 + c][j];
                 if (tv) b->ka[c][i0 + i + j] *= v[6 + c][j], b->kd[c][i0 + i + j] *= v[6 + c][j];
             }
-            if (z) z[i + j] = v[9][j];
+            if (z) z[p ? p->at[from + i + j] : (uint32_t)(i + j)] = v[9][j];
         }
     }
     bool all = true;
     for (int j = 0; j < RUN_LANES; j++) all = all && sure[j];
     return all;
+}
+
+/* Lanes [i0, i0 + k) whose interpolated normal has no length: the
+ * record's plane normal instead (rare). */
+static void phong_fix_normals(const attr_phong *a, light_batch *b, int i0, int k) {
+    for (int i = i0; i < i0 + k; i++) {
+        const double x = b->nx[i], y = b->ny[i], zz = b->nz[i];
+        if (!usable_normal(x * x + y * y + zz * zz)) {
+            double nd[3];
+            record_normal(a, nd);
+            b->nx[i] = (float)nd[0], b->ny[i] = (float)nd[1], b->nz[i] = (float)nd[2];
+        }
+    }
 }
 
 /* Interpolates the k pixels of a run from edge functions e (stepping de)
@@ -323,7 +379,7 @@ static bool phong_vectors(const attr_phong *a, const float (*tv)[3], const int64
 static void phong_lanes(const attr_phong *a, bool tints, const int64_t e[3], const int64_t de[3],
                         light_batch *b, int i0, int k, float *z) {
     const float(*tv)[3] = tints ? (const float(*)[3])attr_tints((void *)a) : NULL;
-    if (k >= RUN_LANES / 2 && phong_vectors(a, tv, e, de, b, i0, k, z)) return;
+    if (k >= RUN_LANES / 2 && phong_vectors(a, tv, e, de, NULL, 0, b, i0, k, z)) return;
     if (k < RUN_LANES / 2) {
         for (int i = 0; i < k; i++) {
             const int64_t ei[3] = {e[0] + i * de[0], e[1] + i * de[1], e[2] + i * de[2]};
@@ -331,15 +387,7 @@ static void phong_lanes(const attr_phong *a, bool tints, const int64_t e[3], con
             if (z) z[i] = -b->pz[i0 + i];
         }
     }
-    for (int i = i0; i < i0 + k; i++) {
-        /* a normal without length: the record's plane normal (rare) */
-        const double x = b->nx[i], y = b->ny[i], zz = b->nz[i];
-        if (!usable_normal(x * x + y * y + zz * zz)) {
-            double nd[3];
-            record_normal(a, nd);
-            b->nx[i] = (float)nd[0], b->ny[i] = (float)nd[1], b->nz[i] = (float)nd[2];
-        }
-    }
+    phong_fix_normals(a, b, i0, k);
 }
 
 static inline void resolve_gouraud(const attr_gouraud *a, const int64_t e[3], float rgb[3], float *z) {
@@ -517,6 +565,91 @@ uint64_t shade_resolve_phong_ref(const shade_ctx *ctx, light_queue *q, const voi
 }
 #undef RUN
 
+/* ---- A small record's pixels together ------------------------------------ */
+
+/* The pixels of rows [r0, r1) of t's box that record id won, into p, and
+ * marked resolved. */
+static void gather_points(const tri *t, uint32_t id, int r0, int r1, fb *f, points *p) {
+    static const int from[3] = {1, 2, 0}, to[3] = {2, 0, 1}; /* the edge opposite vertex i */
+    for (int i = 0; i < 3; i++) {
+        const int64_t xa = t->x[from[i]], ya = t->y[from[i]], xb = t->x[to[i]], yb = t->y[to[i]];
+        p->a[i] = (double)-(yb - ya), p->b[i] = (double)(xb - xa);
+        p->c[i] = (double)((yb - ya) * xa - (xb - xa) * ya);
+    }
+    int n = 0;
+    for (int y = r0; y < r1; y++) {
+        const size_t row = fb_row(f, y);
+        const uint32_t *ids = f->id + row;
+        for (int x = t->col0; x < t->col1; x++) { /* written always, kept where won */
+            p->at[n] = (uint32_t)(row + (size_t)x);
+            p->xy[n] = (uint32_t)x | (uint32_t)y << 16;
+            n += ids[x] == id;
+        }
+    }
+    for (int i = n; i < n + RUN_LANES; i++) p->xy[i] = 0;
+    for (int i = 0; i < n; i++) f->id[p->at[i]] = FB_RESOLVED;
+    p->n = n;
+}
+
+/* Phong: the points into the light queue, as many lanes a time as it has
+ * room for, each lane's colour to its pixel. */
+static void phong_points(const shade_ctx *ctx, const attr_phong *a, const points *p, fb *f) {
+    light_queue *q = ctx->queue;
+    const illum_material *m = &ctx->materials[a->material];
+    const float(*tv)[3] = ctx->tints ? (const float(*)[3])attr_tints((void *)a) : NULL;
+    for (int done = 0, k; done < p->n; done += k) {
+        const int i0 = light_queue_lanes(q, m, ctx->tints, p->n - done, f->rgba, 0, &k);
+        for (int j = 0; j < k; j++) q->dst[i0 + j] = f->rgba + 4 * (size_t)p->at[done + j];
+        if (!phong_vectors(a, tv, NULL, NULL, p, done, &q->batch, i0, k, f->z))
+            phong_fix_normals(a, &q->batch, i0, k);
+        light_queue_commit(q, k);
+    }
+    for (int i = 0; i < p->n; i++) f->rgba[4 * (size_t)p->at[i] + 3] = 1.0f;
+}
+
+/* Gouraud: shade_resolve_gouraud's vectors at the points. */
+static void gouraud_points(const attr_gouraud *g, const points *p, fb *f) {
+    for (int i = 0; i < p->n; i += RUN_LANES) {
+        run_vf l[3], rgb[3];
+        weights_next(p, i, NULL, NULL, g->inv_w, l);
+        const run_vi pos[3] = {l[0] > 0.0f, l[1] > 0.0f, l[2] > 0.0f};
+        for (int c = 0; c < 3; c++) { /* the terms of weights > 0, as interp_colour */
+            const run_vf t0 = (run_vf)((run_vi)(l[0] * g->col[0][c]) & pos[0]);
+            const run_vf t1 = (run_vf)((run_vi)(l[1] * g->col[1][c]) & pos[1]);
+            const run_vf t2 = (run_vf)((run_vi)(l[2] * g->col[2][c]) & pos[2]);
+            rgb[c] = t0 + t1 + t2;
+        }
+        const run_vf zv = l[0] * g->zv[0] + l[1] * g->zv[1] + l[2] * g->zv[2];
+        float px[4 * RUN_LANES];
+        store_rgb1(rgb, px);
+        const int m = p->n - i < RUN_LANES ? p->n - i : RUN_LANES;
+        for (int j = 0; j < m; j++) {
+            const size_t at = p->at[i + j];
+            memcpy(f->rgba + 4 * at, px + 4 * j, 4 * sizeof(float));
+            if (f->z) f->z[at] = zv[j];
+        }
+    }
+}
+
+/* Flat: the record's colour at every point, Z as resolve_flat. */
+static void flat_points(const tri *t, const attr_flat *a, const points *p, fb *f) {
+    const float px[4] = {a->col[0], a->col[1], a->col[2], 1.0f};
+    for (int i = 0; i < p->n; i++) memcpy(f->rgba + 4 * (size_t)p->at[i], px, sizeof px);
+    for (int i = 0; f->z && i < p->n; i++) {
+        int64_t e[3];
+        interp_edges(t, (int)(p->xy[i] & 0xffff), (int)(p->xy[i] >> 16), e);
+        float rgb[3];
+        resolve_flat(a, e, rgb, f->z + p->at[i]);
+    }
+}
+
+/* Does the record resolve by points (an untextured record of flat,
+ * Gouraud or Phong on the fast path), or run by run? */
+static bool by_points(const shade_ctx *ctx, const tri *t, const void *a) {
+    return !ctx->by_runs && (t->col1 - t->col0) * (t->row1 - t->row0) <= SHADE_RECORD_PIXELS &&
+           (ctx->mode->light_at == MODE_LIGHT_FACE || !ctx->mode->reference) && !textured(ctx, a);
+}
+
 /* A run [x, x + n) of row `row` won by one record: its resolver, and the
  * pixels marked resolved. */
 static inline uint64_t resolve_run(const shade_ctx *ctx, fb *f, const void *a, const int64_t e[3],
@@ -530,6 +663,16 @@ uint64_t shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const v
                               uint32_t id, int y0, int y1) {
     uint64_t lit = 0;
     int r0 = t->row0 > y0 ? t->row0 : y0, r1 = t->row1 < y1 ? t->row1 : y1;
+    if (r0 < r1 && by_points(ctx, t, attrs)) {
+        points p;
+        gather_points(t, id, r0, r1, f, &p);
+        switch (ctx->mode->light_at) {
+        case MODE_LIGHT_FACE: flat_points(t, attrs, &p, f); break;
+        case MODE_LIGHT_VERTEX: gouraud_points(attrs, &p, f); break;
+        default: phong_points(ctx, attrs, &p, f); break;
+        }
+        return 0;
+    }
     int64_t de[3];
     interp_edge_steps(t, de);
     for (int y = r0; y < r1; y++) {
@@ -602,16 +745,31 @@ uint64_t shade_finish(fb *f, const float background[3], int y0, int y1) {
     return covered;
 }
 
-mode_resolver shade_resolver(const mode_row *m, illum_isa isa) {
 #if defined(__x86_64__) && !defined(LIGHT_NO_AVX2) && !defined(SHADE_ISA)
+#define SHADE_TWINS
+/* Does isa take the AVX2 twins? */
+static bool twins(illum_isa isa) {
     if (isa == ILLUM_ISA_DEFAULT) isa = light_isa_detect();
-    if ((isa == ILLUM_ISA_AVX2 || isa == ILLUM_ISA_AVX512) && light_isa_supported(isa)) {
+    return (isa == ILLUM_ISA_AVX2 || isa == ILLUM_ISA_AVX512) && light_isa_supported(isa);
+}
+#endif
+
+shade_record_fn shade_record_resolver(illum_isa isa) {
+#ifdef SHADE_TWINS
+    if (twins(isa)) return shade_resolve_record_avx2;
+#endif
+    (void)isa;
+    return shade_resolve_record;
+}
+
+mode_resolver shade_resolver(const mode_row *m, illum_isa isa) {
+#ifdef SHADE_TWINS
+    if (twins(isa)) {
         if (m->resolve == shade_resolve_flat) return shade_resolve_flat_avx2;
         if (m->resolve == shade_resolve_gouraud) return shade_resolve_gouraud_avx2;
         if (m->resolve == shade_resolve_phong) return shade_resolve_phong_avx2;
     }
-#else
-    (void)isa;
 #endif
+    (void)isa;
     return m->resolve;
 }

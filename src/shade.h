@@ -40,7 +40,12 @@ typedef struct shade_ctx {
     const tri_arena *arenas; /* per worker, indexed by the record id's worker */
     const light_env *env;    /* reference Phong */
     light_queue *queue;      /* Phong: the worker's */
+    bool by_runs;            /* small records run by run too, as shade_resolve's (tests) */
 } shade_ctx;
+
+/* Box size (pixels) up to which shade_resolve_record gathers the pixels a
+ * record won and resolves them together, not run by run. */
+#define SHADE_RECORD_PIXELS 256
 
 /* The resolvers of the mode rows (mode.h). */
 uint64_t shade_resolve_flat(const shade_ctx *ctx, light_queue *q, const void *a, const int64_t e[3],
@@ -82,6 +87,13 @@ uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1);
  * the image, so that records are read in order rather than at random. */
 uint64_t shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const void *attrs,
                               uint32_t id, int y0, int y1);
+uint64_t shade_resolve_record_avx2(const shade_ctx *ctx, fb *f, const tri *t, const void *attrs,
+                                   uint32_t id, int y0, int y1);
+
+/* shade_resolve_record on isa, as shade_resolver chooses. */
+typedef uint64_t (*shade_record_fn)(const shade_ctx *ctx, fb *f, const tri *t, const void *attrs,
+                                    uint32_t id, int y0, int y1);
+shade_record_fn shade_record_resolver(illum_isa isa);
 
 /* The frame's last pass over rows [y0, y1) of a band that something was
  * drawn in: the background (A = 0, Z +inf) where nothing is. Returns the

@@ -231,11 +231,94 @@ static void flat_runs_are_the_record_colour(void **state) {
     }
 }
 
+/* A small record resolves its pixels together (gathered from its box,
+ * edge functions from their own formula) with the bits a run-by-run
+ * resolve gives them, in every fast mode, on every resolver build, with Z
+ * and without: the pixels it won and only those (ids, colours, A, Z), and
+ * in Phong exactly the kernel's lanes. Vertices anywhere in the guard
+ * band, so the edge functions reach 2^49. */
+enum { FB_W = 15, FB_H = RUN_MAX / FB_W };
+
+typedef struct record_out {
+    uint32_t id[RUN_MAX];
+    float rgba[4 * RUN_MAX], z[RUN_MAX];
+    seen lanes[RUN_MAX];
+} record_out;
+
+static void resolve_once(const shade_ctx *ctx, shade_record_fn fn, const tri *t, const void *a,
+                         const uint32_t *ids, bool with_z, record_out *out) {
+    static float z[RUN_MAX];
+    fb f = {.width = FB_W, .height = FB_H, .id = out->id, .rgba = rgba, .z = with_z ? z : NULL};
+    memcpy(out->id, ids, sizeof out->id);
+    for (int i = 0; i < 4 * RUN_MAX; i++) rgba[i] = -1.0f;
+    for (int i = 0; i < RUN_MAX; i++) z[i] = -2.0f;
+    memset(lanes, 0, sizeof lanes);
+    if (ctx->queue) light_queue_init(ctx->queue, &(light_env){0}, record_lanes, false);
+    hooked = ctx->queue;
+    fn(ctx, &f, t, a, 7, 0, FB_H);
+    if (ctx->queue) light_queue_flush(ctx->queue);
+    memcpy(out->rgba, rgba, sizeof out->rgba);
+    memcpy(out->z, z, sizeof out->z);
+    memcpy(out->lanes, lanes, sizeof lanes);
+}
+
+static void records_resolve_as_runs_do(void **state) {
+    (void)state;
+    static const illum_material mat = {.ka = {0.1f, 0.2f, 0.3f}, .kd = {0.7f, 0.6f, 0.5f},
+                                       .ks = {0.5f, 0.5f, 0.5f}, .shininess = 20};
+    light_queue *q = aligned_alloc(64, (sizeof *q + 63) / 64 * 64);
+    static record_out by_points, by_runs;
+    uint64_t rng = 0x9a7e5ull;
+    long won = 0;
+    for (int trial = 0; trial < 3000; trial++) {
+        const illum_shading modes[3] = {ILLUM_SHADING_FLAT, ILLUM_SHADING_GOURAUD, ILLUM_SHADING_PHONG};
+        const mode_row *row = mode_of(modes[trial % 3], false);
+        const illum_isa isa = trial / 3 % 2 ? ILLUM_ISA_AVX2 : ILLUM_ISA_SCALAR;
+        const bool with_z = trial / 6 % 2, tints = trial / 12 % 2;
+        tri t = {0};
+        for (int v = 0; v < 3; v++) { /* anywhere in the guard band, or near the planes */
+            const double span = trial % 4 == 0 ? (double)(1 << 23) : 40.0 * FIXED_ONE;
+            t.x[v] = (int32_t)((support_rand(&rng) * 2.0 - 1.0) * span);
+            t.y[v] = (int32_t)((support_rand(&rng) * 2.0 - 1.0) * span);
+        }
+        t.col0 = (int32_t)(support_rand(&rng) * FB_W), t.row0 = (int32_t)(support_rand(&rng) * FB_H);
+        t.col1 = t.col0 + 1 + (int32_t)(support_rand(&rng) * (FB_W - t.col0));
+        t.row1 = t.row0 + 1 + (int32_t)(support_rand(&rng) * (FB_H - t.row0));
+        _Alignas(16) unsigned char buf[sizeof(attr_phong) + 9 * sizeof(float)];
+        if (row->light_at == MODE_LIGHT_PIXEL) {
+            random_attrs(&rng, trial / 24 % 6, buf);
+        } else {
+            float *f = (float *)buf; /* inv_w, then colours and Z at random */
+            for (int k = 0; k < (int)(sizeof buf / sizeof *f); k++)
+                f[k] = (float)(0.01 + support_rand(&rng));
+        }
+        uint32_t ids[RUN_MAX];
+        for (int i = 0; i < RUN_MAX; i++) { /* won, lost to another, or empty */
+            const double u = support_rand(&rng);
+            ids[i] = u < 0.6 ? 7u : u < 0.8 ? 3u : FB_EMPTY;
+        }
+        shade_ctx ctx = {.mode = row, .resolve = shade_resolver(row, isa), .tints = tints,
+                         .materials = &mat, .queue = row->light_at == MODE_LIGHT_PIXEL ? q : NULL};
+        resolve_once(&ctx, shade_record_resolver(isa), &t, buf, ids, with_z, &by_points);
+        ctx.by_runs = true;
+        resolve_once(&ctx, shade_record_resolver(isa), &t, buf, ids, with_z, &by_runs);
+        assert_memory_equal(by_points.id, by_runs.id, sizeof by_runs.id);
+        assert_memory_equal(by_points.rgba, by_runs.rgba, sizeof by_runs.rgba);
+        assert_memory_equal(by_points.z, by_runs.z, sizeof by_runs.z);
+        assert_memory_equal(by_points.lanes, by_runs.lanes, sizeof by_runs.lanes);
+        for (int i = 0; i < RUN_MAX; i++) won += by_runs.id[i] == FB_RESOLVED;
+    }
+    print_message("%ld pixels won by records\n", won);
+    assert_true(won > 20000);
+    free(q);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(phong_runs_are_the_one_pixel_formulas),
         cmocka_unit_test(colour_runs_are_the_one_pixel_formulas),
         cmocka_unit_test(flat_runs_are_the_record_colour),
+        cmocka_unit_test(records_resolve_as_runs_do),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
