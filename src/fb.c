@@ -29,14 +29,16 @@ void fb_free(fb *f, const illum_allocator *a) {
     memset(f, 0, sizeof *f);
 }
 
-void fb_clear_visibility(fb *f, int y0, int y1) {
-    size_t i0 = fb_row(f, y0), n = (size_t)(y1 - y0) * (size_t)f->width;
-    memset(f->depth + i0, 0, n * sizeof(float));
-    memset(f->id + i0, 0xff, n * sizeof(uint32_t));
+void fb_clear_visibility(fb *f, int y0, int y1, int x0, int x1) {
+    for (int y = y0; y < y1; y++) {
+        const size_t i0 = fb_row(f, y) + (size_t)x0, n = (size_t)(x1 - x0);
+        memset(f->depth + i0, 0, n * sizeof(float));
+        memset(f->id + i0, 0xff, n * sizeof(uint32_t));
+    }
 }
 
 void fb_clear_rows(fb *f, int y0, int y1) {
-    fb_clear_visibility(f, y0, y1);
+    fb_clear_visibility(f, y0, y1, 0, f->width);
     size_t i0 = fb_row(f, y0), n = (size_t)(y1 - y0) * (size_t)f->width;
     memset(f->rgba + 4 * i0, 0, 4 * n * sizeof(float));
     if (f->z)

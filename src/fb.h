@@ -45,8 +45,8 @@ typedef struct fb_layout {
 illum_result fb_init(fb *f, int width, int height, const fb_layout *l, const illum_allocator *a);
 void fb_free(fb *f, const illum_allocator *a);
 
-/* Empties rows [y0, y1) of the visibility buffer. */
-void fb_clear_visibility(fb *f, int y0, int y1);
+/* Empties columns [x0, x1) of rows [y0, y1) of the visibility buffer. */
+void fb_clear_visibility(fb *f, int y0, int y1, int x0, int x1);
 
 /* Empties rows [y0, y1) of the output planes too (a failed frame). */
 void fb_clear_rows(fb *f, int y0, int y1);

@@ -131,10 +131,18 @@ struct illum_renderer {
     int big_count, big_done;
     size_t big_vertices;
     atomic_size_t next;
-    /* Per band: its visibility was cleared this frame (something is drawn
-     * in it); its output rows hold the background already (the last frame
-     * drew nothing there either), so an empty band costs nothing. */
+    /* Per band: something is drawn in it this frame; its output rows hold
+     * the background already (the last frame drew nothing there either),
+     * so an empty band costs nothing. */
     bool band_drawn[MAX_BANDS], band_bg[MAX_BANDS];
+    /* Per band, a bit a tile of 2^tile_shift columns of the planes (at
+     * most 64 tiles a row): used, its visibility cleared this frame (a
+     * record's box reaches it), and only those tiles are resolved and
+     * finished; coloured, its colour planes may hold something other than
+     * the background (from the last frame, or not written yet), so that a
+     * tile neither drawn now nor coloured costs nothing. */
+    uint64_t band_used[MAX_BANDS], band_coloured[MAX_BANDS];
+    int tile_shift;
     /* The bands this frame's flushes draw: all, or (band_local) the one
      * whose rows the planes hold; setup keeps records touching them. */
     int band_lo, band_hi;

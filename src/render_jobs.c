@@ -180,6 +180,8 @@ static void band_records(const illum_renderer *r, size_t b, record_visit visit, 
 }
 
 typedef struct band_pass {
+    const illum_renderer *r;
+    uint64_t *used; /* the band's used tiles (render_frame.h) */
     fb *fb;
     raster_fn raster; /* the walk on the kernel's ISA */
     int y0, y1;
@@ -189,9 +191,43 @@ typedef struct band_pass {
     shade_record_fn resolve_record; /* shade_resolve_record on the kernel's ISA */
 } band_pass;
 
+/* ---- Tiles (render_frame.h: band_used, band_coloured) ---- */
+
+static int tile_count(const illum_renderer *r) { return ((r->w - 1) >> r->tile_shift) + 1; }
+
+/* The first column of tile k (k = tile_count: the width). */
+static int tile_x(const illum_renderer *r, int k) {
+    const int x = k << r->tile_shift;
+    return x < r->w ? x : r->w;
+}
+
+/* The tiles columns [c0, c1) reach (c0 < c1). */
+static uint64_t tiles_of(const illum_renderer *r, int c0, int c1) {
+    return (~0ull >> (63 - ((c1 - 1) >> r->tile_shift))) & (~0ull << (c0 >> r->tile_shift));
+}
+
+/* The next run of tiles of mask from tile *k on, as columns [*x0, *x1);
+ * false when there is none. */
+static bool next_run(const illum_renderer *r, uint64_t mask, int *k, int *x0, int *x1) {
+    const int n = tile_count(r);
+    while (*k < n && !(mask >> *k & 1)) ++*k;
+    if (*k >= n) return false;
+    *x0 = tile_x(r, *k);
+    while (*k < n && (mask >> *k & 1)) ++*k;
+    *x1 = tile_x(r, *k);
+    return true;
+}
+
+/* A record's tiles are cleared before it is walked, the first time one is
+ * reached this frame. */
 static void raster_record(void *ctx, const tri *t, const void *attrs, uint32_t id) {
     band_pass *p = ctx;
     (void)attrs;
+    if (t->col0 >= t->col1) return;
+    const uint64_t fresh = tiles_of(p->r, t->col0, t->col1) & ~*p->used;
+    for (int k = 0, x0, x1; next_run(p->r, fresh, &k, &x0, &x1);)
+        fb_clear_visibility(p->fb, p->y0, p->y1, x0, x1);
+    *p->used |= fresh;
     p->fragments += p->raster(t, id, p->y0, p->y1, p->fb);
 }
 
@@ -216,18 +252,22 @@ static bool band_has_records(const illum_renderer *r, size_t b) {
 /* For tests (render_keep_ids): band b's record ids before resolve. */
 static void keep_ids(illum_renderer *r, int b, int y0, int y1) {
     size_t i0 = (size_t)y0 * (size_t)r->w, n = (size_t)(y1 - y0) * (size_t)r->w;
-    if (r->band_drawn[b]) memcpy(r->ids + i0, r->fb.id + fb_row(&r->fb, y0), sizeof(uint32_t) * n);
-    else memset(r->ids + i0, 0xff, sizeof(uint32_t) * n); /* FB_EMPTY */
+    memset(r->ids + i0, 0xff, sizeof(uint32_t) * n); /* FB_EMPTY */
+    if (!r->band_drawn[b]) return;
+    for (int k = 0, x0, x1; next_run(r, r->band_used[b], &k, &x0, &x1);)
+        for (int y = y0; y < y1; y++)
+            memcpy(r->ids + (size_t)y * (size_t)r->w + (size_t)x0, r->fb.id + fb_row(&r->fb, y) + x0,
+                   sizeof(uint32_t) * (size_t)(x1 - x0));
 }
 
 /* Band b of this flush: raster its records, then resolve and light them. */
 static void draw_band(illum_renderer *r, worker *wk, const shade_ctx *sc, int b, int y0, int y1) {
-    band_pass p = {.fb = &r->fb, .raster = raster_for(r->kernel.isa), .y0 = y0, .y1 = y1, .sc = sc,
-                   .resolve_record = shade_record_resolver(r->kernel.isa)};
+    band_pass p = {.r = r, .used = &r->band_used[b], .fb = &r->fb, .raster = raster_for(r->kernel.isa),
+                   .y0 = y0, .y1 = y1, .sc = sc, .resolve_record = shade_record_resolver(r->kernel.isa)};
     double t0 = now_ms();
     const bool any = band_has_records(r, (size_t)b);
     if (any && !r->band_drawn[b]) {
-        fb_clear_visibility(&r->fb, y0, y1);
+        r->band_used[b] = 0; /* its tiles cleared as records reach them */
         r->band_drawn[b] = true;
         r->band_bg[b] = false;
     }
@@ -237,7 +277,8 @@ static void draw_band(illum_renderer *r, worker *wk, const shade_ctx *sc, int b,
     if (any) {
         const uint64_t before = wk->queue->evaluated;
         band_records(r, (size_t)b, resolve_record, &p);
-        p.lit += shade_resolve(sc, &r->fb, y0, y1);
+        for (int k = 0, x0, x1; next_run(r, r->band_used[b], &k, &x0, &x1);)
+            p.lit += shade_resolve(sc, &r->fb, y0, y1, x0, x1);
         light_queue_flush(wk->queue);
         wk->lit += p.lit + (wk->queue->evaluated - before);
     }
@@ -292,7 +333,23 @@ static void finish_band(illum_renderer *r, worker *wk, int b, int y0, int y1) {
     const size_t pixels = (size_t)(p1 - p0) * W;
     const float *pix, *pz;
     if (r->band_drawn[b]) {
-        uint64_t covered = shade_finish(&r->fb, d->background, y0, y1);
+        /* used tiles finished, the other coloured ones made background */
+        uint64_t covered = 0, coloured = 0;
+        for (int k = 0; k < tile_count(r); k++) {
+            const int x0 = tile_x(r, k), x1 = tile_x(r, k + 1);
+            if (r->band_used[b] >> k & 1) {
+                const uint64_t c = shade_finish(&r->fb, d->background, y0, y1, x0, x1);
+                covered += c;
+                coloured |= (uint64_t)(c > 0) << k;
+            } else if (r->band_coloured[b] >> k & 1) {
+                for (int y = y0; y < y1; y++) {
+                    const size_t i = fb_row(&r->fb, y) + (size_t)x0;
+                    shade_background(d->background, r->fb.rgba + 4 * i, r->fb.z ? r->fb.z + i : NULL,
+                                     (size_t)(x1 - x0));
+                }
+            }
+        }
+        r->band_coloured[b] = d->band_local ? ~0ull : coloured; /* band_local: the next band's rows */
         wk->covered += covered;
         wk->bands_empty += covered == 0;
         pix = r->fb.rgba + 4 * row0, pz = r->fb.z ? r->fb.z + row0 : NULL;
@@ -314,6 +371,7 @@ static void finish_band(illum_renderer *r, worker *wk, int b, int y0, int y1) {
                 render_background(r, rgba, z, pixels);
                 r->band_bg[b] = !d->band_local; /* its planes hold the next band's rows */
             }
+            if (r->n == 1 && !d->band_local) r->band_coloured[b] = 0; /* rgba: the planes' rows */
             pix = rgba, pz = z;
         }
     }

@@ -299,6 +299,7 @@ static bool worker_init(illum_renderer *r, const plan *p, worker *wk) {
 void render_clear_image(illum_renderer *r) {
     fb_clear_rows(&r->fb, r->fb.y0, r->fb.y0 + r->fb.height);
     memset(r->band_bg, 0, sizeof r->band_bg);
+    memset(r->band_coloured, 0xff, sizeof r->band_coloured);
     size_t pixels = (size_t)r->desc.width * (size_t)r->desc.height;
     if (r->out_rgba) memset(r->out_rgba, 0, pixels * 4 * sizeof(float));
     for (size_t i = 0; r->out_z && i < pixels; i++) r->out_z[i] = INFINITY;
@@ -328,6 +329,7 @@ illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_render
     r->n = d.ssaa, r->w = d.width * d.ssaa, r->h = d.height * d.ssaa;
     r->sz = sizes_of(&d);
     r->band_rows = r->sz.band_rows;
+    for (r->tile_shift = 6; (r->w - 1) >> r->tile_shift >= 64;) r->tile_shift++;
     r->nbands = r->sz.nbands;
     r->flush_records = r->sz.arena * (size_t)d.threads;
     r->job_chunks = r->sz.job_chunks;

@@ -694,20 +694,20 @@ uint64_t shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const v
     return lit;
 }
 
-uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1) {
+uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1, int x0, int x1) {
     const size_t stride = mode_attr_size(ctx->mode, ctx->tints, ctx->tex);
     uint64_t lit = 0;
     for (int y = y0; y < y1; y++) {
         const size_t row = fb_row(f, y);
         const uint32_t *ids = f->id + row;
-        for (int x = 0; x < f->width;) {
+        for (int x = x0; x < x1;) {
             uint32_t id = ids[x];
             if (id >= FB_RESOLVED) {
                 x++;
                 continue;
             }
             int end = x + 1;
-            while (end < f->width && ids[end] == id) end++;
+            while (end < x1 && ids[end] == id) end++;
             const tri_arena *ar = &ctx->arenas[id >> RECORD_INDEX_BITS];
             const size_t k = id & RECORD_MAX;
             const tri *t = &ar->tris[k];
@@ -729,18 +729,20 @@ void shade_background(const float background[3], float *rgba, float *z, size_t n
     for (size_t i = 0; z && i < n; i++) z[i] = INFINITY;
 }
 
-uint64_t shade_finish(fb *f, const float background[3], int y0, int y1) {
-    const size_t i0 = fb_row(f, y0), i1 = fb_row(f, y1);
+uint64_t shade_finish(fb *f, const float background[3], int y0, int y1, int x0, int x1) {
     uint64_t covered = 0;
-    for (size_t i = i0; i < i1;) {
-        if (f->id[i] == FB_RESOLVED) {
-            covered++, i++;
-            continue;
+    for (int y = y0; y < y1; y++) {
+        const size_t i1 = fb_row(f, y) + (size_t)x1;
+        for (size_t i = fb_row(f, y) + (size_t)x0; i < i1;) {
+            if (f->id[i] == FB_RESOLVED) {
+                covered++, i++;
+                continue;
+            }
+            size_t end = i + 1;
+            while (end < i1 && f->id[end] != FB_RESOLVED) end++;
+            shade_background(background, f->rgba + 4 * i, f->z ? f->z + i : NULL, end - i);
+            i = end;
         }
-        size_t end = i + 1;
-        while (end < i1 && f->id[end] != FB_RESOLVED) end++;
-        shade_background(background, f->rgba + 4 * i, f->z ? f->z + i : NULL, end - i);
-        i = end;
     }
     return covered;
 }

@@ -77,10 +77,11 @@ uint64_t shade_resolve_phong_avx2(const shade_ctx *ctx, light_queue *q, const vo
  * CPU runs AVX2; DEFAULT: the best): what shade_ctx.resolve holds. */
 mode_resolver shade_resolver(const mode_row *m, illum_isa isa);
 
-/* Resolves rows [y0, y1): each pixel whose id names a record. Returns the
+/* Resolves columns [x0, x1) of rows [y0, y1): each pixel whose id names a
+ * record (a record's pixels all inside the columns). Returns the
  * pixels the reference Phong lighting ran for (0 on the other paths).
  * Phong's colours are complete once ctx->queue is flushed. */
-uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1);
+uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1, int x0, int x1);
 
 /* Resolves the pixels of rows [y0, y1) that record id (t, its attributes)
  * won: the same work as shade_resolve, walking the record's box instead of
@@ -95,10 +96,10 @@ typedef uint64_t (*shade_record_fn)(const shade_ctx *ctx, fb *f, const tri *t, c
                                     uint32_t id, int y0, int y1);
 shade_record_fn shade_record_resolver(illum_isa isa);
 
-/* The frame's last pass over rows [y0, y1) of a band that something was
- * drawn in: the background (A = 0, Z +inf) where nothing is. Returns the
- * covered pixels. */
-uint64_t shade_finish(fb *f, const float background[3], int y0, int y1);
+/* The frame's last pass over columns [x0, x1) of rows [y0, y1) of a band
+ * that something was drawn in: the background (A = 0, Z +inf) where
+ * nothing is. Returns the covered pixels. */
+uint64_t shade_finish(fb *f, const float background[3], int y0, int y1, int x0, int x1);
 
 /* n pixels of background: rgba (A = 0) and, unless NULL, z (+inf). */
 void shade_background(const float background[3], float *rgba, float *z, size_t n);

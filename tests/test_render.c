@@ -954,6 +954,53 @@ static void empty_bands_across_frames(void **state) {
     illum_scene_destroy(big);
 }
 
+/* A sphere moving across the image, frame after frame: each frame has the
+ * bits a fresh renderer gives it, whichever tiles (64 columns) the last
+ * frame drew in and this one does not (they must go back to background),
+ * with and without SSAA, band output and band_local. */
+static void tiles_across_frames(void **state) {
+    (void)state;
+    enum { FRAMES = 7 };
+    const float xs[FRAMES] = {-4.0f, 4.0f, 0.0f, -4.0f, 40.0f, 4.0f, -1.5f}; /* 40: off the image */
+    illum_scene *seq[FRAMES];
+    for (int f = 0; f < FRAMES; f++) {
+        const float move[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, xs[f], 0.5f * (f % 3) - 0.5f, 0, 1};
+        seq[f] = support_sphere_scene(24, &MAT, move, 12.0, 0);
+    }
+    for (int cfg = 0; cfg < 5; cfg++) {
+        const bool bands = cfg & 1, local = cfg == 4;
+        illum_renderer_desc d = {.width = W, .height = H, .depth = true, .threads = 2,
+                                 .ssaa = cfg & 2 ? 2 : 1, .band_local = local,
+                                 .background = {0.25f, 0.5f, 0.125f}};
+        collected c = {.rgba = calloc(W * H * 4, sizeof(float)), .depth = calloc(W * H, sizeof(float)),
+                       .width = W};
+        if (bands || local) d.band_fn = collect_band, d.band_user = &c;
+        illum_renderer *r;
+        assert_int_equal(illum_renderer_create(&d, &r), ILLUM_OK);
+        for (int f = 0; f < FRAMES; f++) {
+            assert_int_equal(illum_render(r, seq[f]), ILLUM_OK);
+            illum_renderer_desc fresh_d = d;
+            collected fc = {.rgba = calloc(W * H * 4, sizeof(float)),
+                            .depth = calloc(W * H, sizeof(float)), .width = W};
+            if (d.band_fn) fresh_d.band_user = &fc;
+            illum_renderer *fresh;
+            assert_int_equal(illum_renderer_create(&fresh_d, &fresh), ILLUM_OK);
+            assert_int_equal(illum_render(fresh, seq[f]), ILLUM_OK);
+            illum_image a, b;
+            illum_renderer_image(r, &a);
+            illum_renderer_image(fresh, &b);
+            if (d.band_fn) a.rgba = c.rgba, a.depth = c.depth, b.rgba = fc.rgba, b.depth = fc.depth;
+            assert_memory_equal(a.rgba, b.rgba, sizeof(float) * 4 * W * H);
+            assert_memory_equal(a.depth, b.depth, sizeof(float) * W * H);
+            illum_renderer_destroy(fresh);
+            free(fc.rgba), free(fc.depth);
+        }
+        illum_renderer_destroy(r);
+        free(c.rgba), free(c.depth);
+    }
+    for (int f = 0; f < FRAMES; f++) illum_scene_destroy(seq[f]);
+}
+
 /* Each thread's stage times and idle time add up to the same wall time,
  * and the work shows where it was done. */
 static void thread_times_add_up(void **state) {
@@ -1118,6 +1165,7 @@ int main(void) {
         cmocka_unit_test(stats_lit_where_lit),
         cmocka_unit_test(stats_kernel_work_skipped),
         cmocka_unit_test(empty_bands_across_frames),
+        cmocka_unit_test(tiles_across_frames),
         cmocka_unit_test(thread_times_add_up),
         cmocka_unit_test(big_mesh_batches_are_one_mesh),
         cmocka_unit_test(gouraud_lights_each_used_vertex_once),
