@@ -206,15 +206,26 @@ static uint64_t tiles_of(const illum_renderer *r, int c0, int c1) {
     return (~0ull >> (63 - ((c1 - 1) >> r->tile_shift))) & (~0ull << (c0 >> r->tile_shift));
 }
 
+/* The lowest set bit of m ≠ 0. */
+static int lowest_bit(uint64_t m) {
+#if defined(__GNUC__) || defined(__clang__)
+    return __builtin_ctzll(m);
+#else
+    int n = 0;
+    for (; !(m & 1u); m >>= 1) n++;
+    return n;
+#endif
+}
+
 /* The next run of tiles of mask from tile *k on, as columns [*x0, *x1);
  * false when there is none. */
 static bool next_run(const illum_renderer *r, uint64_t mask, int *k, int *x0, int *x1) {
-    const int n = tile_count(r);
-    while (*k < n && !(mask >> *k & 1)) ++*k;
-    if (*k >= n) return false;
-    *x0 = tile_x(r, *k);
-    while (*k < n && (mask >> *k & 1)) ++*k;
-    *x1 = tile_x(r, *k);
+    const uint64_t rest = *k < 64 ? mask >> *k : 0;
+    if (!rest) return false;
+    const int lo = *k + lowest_bit(rest);
+    const uint64_t gap = ~(mask >> lo); /* its lowest bit: the end of the run */
+    *k = gap ? lo + lowest_bit(gap) : 64;
+    *x0 = tile_x(r, lo), *x1 = tile_x(r, *k);
     return true;
 }
 
@@ -225,9 +236,11 @@ static void raster_record(void *ctx, const tri *t, const void *attrs, uint32_t i
     (void)attrs;
     if (t->col0 >= t->col1) return;
     const uint64_t fresh = tiles_of(p->r, t->col0, t->col1) & ~*p->used;
-    for (int k = 0, x0, x1; next_run(p->r, fresh, &k, &x0, &x1);)
-        fb_clear_visibility(p->fb, p->y0, p->y1, x0, x1);
-    *p->used |= fresh;
+    if (fresh) {
+        for (int k = 0, x0, x1; next_run(p->r, fresh, &k, &x0, &x1);)
+            fb_clear_visibility(p->fb, p->y0, p->y1, x0, x1);
+        *p->used |= fresh;
+    }
     p->fragments += p->raster(t, id, p->y0, p->y1, p->fb);
 }
 
