@@ -193,9 +193,7 @@ typedef struct band_pass {
 
 /* ---- Tiles (render_frame.h: band_used, band_coloured) ---- */
 
-static int tile_count(const illum_renderer *r) { return ((r->w - 1) >> r->tile_shift) + 1; }
-
-/* The first column of tile k (k = tile_count: the width). */
+/* The first column of tile k (past the last tile: the width). */
 static int tile_x(const illum_renderer *r, int k) {
     const int x = k << r->tile_shift;
     return x < r->w ? x : r->w;
@@ -347,22 +345,17 @@ static void finish_band(illum_renderer *r, worker *wk, int b, int y0, int y1) {
     const float *pix, *pz;
     if (r->band_drawn[b]) {
         /* used tiles finished, the other coloured ones made background */
-        uint64_t covered = 0, coloured = 0;
-        for (int k = 0; k < tile_count(r); k++) {
-            const int x0 = tile_x(r, k), x1 = tile_x(r, k + 1);
-            if (r->band_used[b] >> k & 1) {
-                const uint64_t c = shade_finish(&r->fb, d->background, y0, y1, x0, x1);
-                covered += c;
-                coloured |= (uint64_t)(c > 0) << k;
-            } else if (r->band_coloured[b] >> k & 1) {
-                for (int y = y0; y < y1; y++) {
-                    const size_t i = fb_row(&r->fb, y) + (size_t)x0;
-                    shade_background(d->background, r->fb.rgba + 4 * i, r->fb.z ? r->fb.z + i : NULL,
-                                     (size_t)(x1 - x0));
-                }
+        const uint64_t used = r->band_used[b];
+        uint64_t covered = 0;
+        for (int k = 0, x0, x1; next_run(r, used, &k, &x0, &x1);)
+            covered += shade_finish(&r->fb, d->background, y0, y1, x0, x1);
+        for (int k = 0, x0, x1; next_run(r, r->band_coloured[b] & ~used, &k, &x0, &x1);)
+            for (int y = y0; y < y1; y++) {
+                const size_t i = fb_row(&r->fb, y) + (size_t)x0;
+                shade_background(d->background, r->fb.rgba + 4 * i, r->fb.z ? r->fb.z + i : NULL,
+                                 (size_t)(x1 - x0));
             }
-        }
-        r->band_coloured[b] = d->band_local ? ~0ull : coloured; /* band_local: the next band's rows */
+        r->band_coloured[b] = d->band_local ? ~0ull : used; /* band_local: the next band's rows */
         wk->covered += covered;
         wk->bands_empty += covered == 0;
         pix = r->fb.rgba + 4 * row0, pz = r->fb.z ? r->fb.z + row0 : NULL;

@@ -56,6 +56,14 @@ static void record_normal(const attr_phong *a, double n[3]) {
 #define SHADE_COLD
 #endif
 
+/* Inlined at every call (GCC otherwise keeps one copy of a function called
+ * twice, a call a pixel). */
+#if defined(__GNUC__) || defined(__clang__)
+#define SHADE_INLINE static inline __attribute__((always_inline))
+#else
+#define SHADE_INLINE static inline
+#endif
+
 /* The record's attr_tex when its material is textured, else NULL. */
 static inline const attr_tex *textured(const shade_ctx *ctx, const void *a) {
     if (!ctx->tex) return NULL;
@@ -229,7 +237,7 @@ static inline run_vf lerp_v(const run_vf l[3], const float a[3][3], int c) {
 
 /* One lane of phong_lanes the one-pixel way (interp.h), with the same bits:
  * cheaper for the runs of one or two pixels that small records make. */
-static void phong_lane(const attr_phong *a, const float (*tv)[3], const int64_t e[3], light_batch *b,
+SHADE_INLINE void phong_lane(const attr_phong *a, const float (*tv)[3], const int64_t e[3], light_batch *b,
                        int i) {
     float l[3], n[3], p[3];
     interp_weights(e, a->inv_w, l);
@@ -361,7 +369,7 @@ static inline bool phong_vectors(const attr_phong *a, const float (*tv)[3], cons
 
 /* Lanes [i0, i0 + k) whose interpolated normal has no length: the
  * record's plane normal instead (rare). */
-static void phong_fix_normals(const attr_phong *a, light_batch *b, int i0, int k) {
+SHADE_INLINE void phong_fix_normals(const attr_phong *a, light_batch *b, int i0, int k) {
     for (int i = i0; i < i0 + k; i++) {
         const double x = b->nx[i], y = b->ny[i], zz = b->nz[i];
         if (!usable_normal(x * x + y * y + zz * zz)) {
@@ -591,6 +599,13 @@ static void gather_points(const tri *t, uint32_t id, int r0, int r1, fb *f, poin
     p->n = n;
 }
 
+/* The edge functions at point i, as interp_edges gives them. */
+static inline void point_edges(const points *p, int i, int64_t e[3]) {
+    const double X = (double)(p->xy[i] & 0xffff) * FIXED_ONE + FIXED_HALF;
+    const double Y = (double)(p->xy[i] >> 16) * FIXED_ONE + FIXED_HALF;
+    for (int c = 0; c < 3; c++) e[c] = (int64_t)(p->a[c] * X + p->b[c] * Y + p->c[c]);
+}
+
 /* Phong: the points into the light queue, as many lanes a time as it has
  * room for, each lane's colour to its pixel. */
 static void phong_points(const shade_ctx *ctx, const attr_phong *a, const points *p, fb *f) {
@@ -600,15 +615,35 @@ static void phong_points(const shade_ctx *ctx, const attr_phong *a, const points
     for (int done = 0, k; done < p->n; done += k) {
         const int i0 = light_queue_lanes(q, m, ctx->tints, p->n - done, f->rgba, 0, &k);
         for (int j = 0; j < k; j++) q->dst[i0 + j] = f->rgba + 4 * (size_t)p->at[done + j];
-        if (!phong_vectors(a, tv, NULL, NULL, p, done, &q->batch, i0, k, f->z))
+        if (k < RUN_LANES / 2) { /* the one-pixel way, as phong_lanes */
+            for (int j = 0; j < k; j++) {
+                int64_t e[3];
+                point_edges(p, done + j, e);
+                phong_lane(a, tv, e, &q->batch, i0 + j);
+                if (f->z) f->z[p->at[done + j]] = -q->batch.pz[i0 + j];
+            }
             phong_fix_normals(a, &q->batch, i0, k);
+        } else if (!phong_vectors(a, tv, NULL, NULL, p, done, &q->batch, i0, k, f->z)) {
+            phong_fix_normals(a, &q->batch, i0, k);
+        }
         light_queue_commit(q, k);
     }
     for (int i = 0; i < p->n; i++) f->rgba[4 * (size_t)p->at[i] + 3] = 1.0f;
 }
 
-/* Gouraud: shade_resolve_gouraud's vectors at the points. */
+/* Gouraud: shade_resolve_gouraud's vectors at the points (one point the
+ * one-pixel way). */
 static void gouraud_points(const attr_gouraud *g, const points *p, fb *f) {
+    if (p->n < RUN_LANES / 2) {
+        for (int i = 0; i < p->n; i++) {
+            int64_t e[3];
+            point_edges(p, i, e);
+            float *px = f->rgba + 4 * (size_t)p->at[i];
+            resolve_gouraud(g, e, px, f->z ? f->z + p->at[i] : NULL);
+            px[3] = 1.0f;
+        }
+        return;
+    }
     for (int i = 0; i < p->n; i += RUN_LANES) {
         run_vf l[3], rgb[3];
         weights_next(p, i, NULL, NULL, g->inv_w, l);
@@ -632,12 +667,12 @@ static void gouraud_points(const attr_gouraud *g, const points *p, fb *f) {
 }
 
 /* Flat: the record's colour at every point, Z as resolve_flat. */
-static void flat_points(const tri *t, const attr_flat *a, const points *p, fb *f) {
+static void flat_points(const attr_flat *a, const points *p, fb *f) {
     const float px[4] = {a->col[0], a->col[1], a->col[2], 1.0f};
     for (int i = 0; i < p->n; i++) memcpy(f->rgba + 4 * (size_t)p->at[i], px, sizeof px);
     for (int i = 0; f->z && i < p->n; i++) {
         int64_t e[3];
-        interp_edges(t, (int)(p->xy[i] & 0xffff), (int)(p->xy[i] >> 16), e);
+        point_edges(p, i, e);
         float rgb[3];
         resolve_flat(a, e, rgb, f->z + p->at[i]);
     }
@@ -646,8 +681,22 @@ static void flat_points(const tri *t, const attr_flat *a, const points *p, fb *f
 /* Does the record resolve by points (an untextured record of flat,
  * Gouraud or Phong on the fast path), or run by run? */
 static bool by_points(const shade_ctx *ctx, const tri *t, const void *a) {
-    return !ctx->by_runs && (t->col1 - t->col0) * (t->row1 - t->row0) <= SHADE_RECORD_PIXELS &&
+    const int box = (t->col1 - t->col0) * (t->row1 - t->row0);
+    return !ctx->by_runs && box > 8 && box <= SHADE_RECORD_PIXELS &&
            (ctx->mode->light_at == MODE_LIGHT_FACE || !ctx->mode->reference) && !textured(ctx, a);
+}
+
+/* Are the eight ids from ids on all id? Are none of them a record's
+ * (all FB_RESOLVED or FB_EMPTY)? (A vector compare each.) */
+static inline bool all_id8(const uint32_t *ids, uint32_t id) {
+    uint32_t differ = 0;
+    for (int j = 0; j < 8; j++) differ |= ids[j] ^ id;
+    return differ == 0;
+}
+static inline bool none_to_resolve8(const uint32_t *ids) {
+    uint32_t all = FB_RESOLVED;
+    for (int j = 0; j < 8; j++) all &= ids[j]; /* FB_RESOLVED & FB_EMPTY = FB_RESOLVED */
+    return all == FB_RESOLVED;
 }
 
 /* A run [x, x + n) of row `row` won by one record: its resolver, and the
@@ -667,7 +716,7 @@ uint64_t shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const v
         points p;
         gather_points(t, id, r0, r1, f, &p);
         switch (ctx->mode->light_at) {
-        case MODE_LIGHT_FACE: flat_points(t, attrs, &p, f); break;
+        case MODE_LIGHT_FACE: flat_points(attrs, &p, f); break;
         case MODE_LIGHT_VERTEX: gouraud_points(attrs, &p, f); break;
         default: phong_points(ctx, attrs, &p, f); break;
         }
@@ -704,9 +753,11 @@ uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1, int x0, int 
             uint32_t id = ids[x];
             if (id >= FB_RESOLVED) {
                 x++;
+                while (x + 8 <= x1 && none_to_resolve8(ids + x)) x += 8;
                 continue;
             }
             int end = x + 1;
+            while (end + 8 <= x1 && all_id8(ids + end, id)) end += 8;
             while (end < x1 && ids[end] == id) end++;
             const tri_arena *ar = &ctx->arenas[id >> RECORD_INDEX_BITS];
             const size_t k = id & RECORD_MAX;
@@ -734,8 +785,11 @@ uint64_t shade_finish(fb *f, const float background[3], int y0, int y1, int x0, 
     for (int y = y0; y < y1; y++) {
         const size_t i1 = fb_row(f, y) + (size_t)x1;
         for (size_t i = fb_row(f, y) + (size_t)x0; i < i1;) {
-            if (f->id[i] == FB_RESOLVED) {
-                covered++, i++;
+            if (f->id[i] == FB_RESOLVED) { /* eight at a time while all are */
+                size_t k = i + 1;
+                while (k + 8 <= i1 && all_id8(f->id + k, FB_RESOLVED)) k += 8;
+                while (k < i1 && f->id[k] == FB_RESOLVED) k++;
+                covered += k - i, i = k;
                 continue;
             }
             size_t end = i + 1;
