@@ -226,7 +226,11 @@ static void resolve_phong_ref(const shade_ctx *ctx, const attr_phong *a, const i
  * code gives it. The edge functions are carried in double: they are
  * integers below 2^50 (fixed.h), exact there, and (float)E rounds them as
  * the int64 conversion does. */
+#ifdef SHADE_ISA
+#define RUN_LANES 8 /* AVX2: the floats of a vector in one register, its doubles in two */
+#else
 #define RUN_LANES 4
+#endif
 typedef float run_vf __attribute__((vector_size(4 * RUN_LANES)));
 typedef double run_vd __attribute__((vector_size(8 * RUN_LANES)));
 typedef int32_t run_vi __attribute__((vector_size(4 * RUN_LANES)));
@@ -255,8 +259,8 @@ SHADE_INLINE void phong_lane(const attr_phong *a, const float (*tv)[3], const in
 /* The edge functions of a run's first RUN_LANES pixels, and their step to
  * the next RUN_LANES, in double (exact: integers below 2^50). */
 static inline void edges_v(const int64_t e[3], const int64_t de[3], run_vd ev[3], run_vd step[3]) {
-    const run_vd lane = {0, 1, 2, 3};
-    _Static_assert(RUN_LANES == 4, "lane holds RUN_LANES indices");
+    run_vd lane;
+    for (int j = 0; j < RUN_LANES; j++) lane[j] = j;
     for (int c = 0; c < 3; c++) {
         ev[c] = (double)e[c] + lane * (double)de[c];
         step[c] = (run_vd){0} + (double)RUN_LANES * (double)de[c];
@@ -467,27 +471,36 @@ uint64_t shade_resolve_flat(const shade_ctx *ctx, light_queue *q, const void *a,
     return 0;
 }
 
-/* Four pixels' R, G, B (a vector each) into RGBA pixels with A = 1: a
- * 4 × 4 transpose in registers, one store a pixel. */
-static inline void store_rgb1(const run_vf rgb[3], float *rgba) {
-    _Static_assert(RUN_LANES == 4, "a 4 x 4 transpose");
+/* RUN_LANES pixels' R, G, B (a vector each) into RGBA pixels with A = 1:
+ * 4 × 4 transposes in registers, one store a pixel. */
+typedef float quad_vf __attribute__((vector_size(16)));
+
+static inline void store_rgb1_quad(quad_vf r, quad_vf g, quad_vf b, float *rgba) {
 #if defined(__clang__) || (defined(__GNUC__) && __GNUC__ >= 12)
-    const run_vf one = {1.0f, 1.0f, 1.0f, 1.0f};
-    const run_vf rg_lo = __builtin_shufflevector(rgb[0], rgb[1], 0, 4, 1, 5);
-    const run_vf b1_lo = __builtin_shufflevector(rgb[2], one, 0, 4, 1, 5);
-    const run_vf rg_hi = __builtin_shufflevector(rgb[0], rgb[1], 2, 6, 3, 7);
-    const run_vf b1_hi = __builtin_shufflevector(rgb[2], one, 2, 6, 3, 7);
-    const run_vf px[4] = {__builtin_shufflevector(rg_lo, b1_lo, 0, 1, 4, 5),
-                          __builtin_shufflevector(rg_lo, b1_lo, 2, 3, 6, 7),
-                          __builtin_shufflevector(rg_hi, b1_hi, 0, 1, 4, 5),
-                          __builtin_shufflevector(rg_hi, b1_hi, 2, 3, 6, 7)};
+    const quad_vf one = {1.0f, 1.0f, 1.0f, 1.0f};
+    const quad_vf rg_lo = __builtin_shufflevector(r, g, 0, 4, 1, 5);
+    const quad_vf b1_lo = __builtin_shufflevector(b, one, 0, 4, 1, 5);
+    const quad_vf rg_hi = __builtin_shufflevector(r, g, 2, 6, 3, 7);
+    const quad_vf b1_hi = __builtin_shufflevector(b, one, 2, 6, 3, 7);
+    const quad_vf px[4] = {__builtin_shufflevector(rg_lo, b1_lo, 0, 1, 4, 5),
+                           __builtin_shufflevector(rg_lo, b1_lo, 2, 3, 6, 7),
+                           __builtin_shufflevector(rg_hi, b1_hi, 0, 1, 4, 5),
+                           __builtin_shufflevector(rg_hi, b1_hi, 2, 3, 6, 7)};
     memcpy(rgba, px, sizeof px);
 #else
-    for (int j = 0; j < RUN_LANES; j++) {
+    for (int j = 0; j < 4; j++) {
         float *px = rgba + 4 * j;
-        px[0] = rgb[0][j], px[1] = rgb[1][j], px[2] = rgb[2][j], px[3] = 1.0f;
+        px[0] = r[j], px[1] = g[j], px[2] = b[j], px[3] = 1.0f;
     }
 #endif
+}
+
+static inline void store_rgb1(const run_vf rgb[3], float *rgba) {
+    for (int q = 0; q < RUN_LANES / 4; q++) {
+        quad_vf c[3];
+        for (int k = 0; k < 3; k++) memcpy(&c[k], (const float *)&rgb[k] + 4 * q, sizeof c[k]);
+        store_rgb1_quad(c[0], c[1], c[2], rgba + 16 * q);
+    }
 }
 
 /* Gouraud: interp_colour and the Z of resolve_gouraud, RUN_LANES pixels a
