@@ -5,7 +5,8 @@
  *
  *   visibility  depth (reversed-Z d of the nearest fragment) and id (its
  *               record, or FB_RESOLVED once its colour is in rgba), written
- *               by raster band by band;
+ *               by raster band by band — cleared, and read, only in the
+ *               columns a band's records reach (render_jobs.c's tiles);
  *   colour      rgba (A = coverage), written by resolve (which lights and
  *               interpolates straight into it) and, where nothing is drawn,
  *               by the frame's finish; the view-space depth z (NULL unless

@@ -8,14 +8,19 @@
  *   flush     band by band, chunks in draw order → visibility buffer, then
  *             resolve: interpolation and (Phong) lighting of each visible
  *             pixel straight into the colour plane, while the band is in
- *             cache; a band no record touches is not visited;
+ *             cache (a small record's pixels together, the others run by
+ *             run); a band no record touches is not visited, and within a
+ *             band only the tiles of 64 columns that records reach are
+ *             cleared (as they are first reached) and resolved;
  *             … setup and flush repeat whenever an arena fills, so memory
  *             does not grow with the scene (llvmpipe flushes its bins
  *             alike) …
  *   finish    in the last flush, band by band: the background where nothing
  *             is drawn; the band goes to the image or to the band callback
  *             (SSAA: downsampled first). An empty band whose output rows
- *             hold the background from the last frame costs nothing.
+ *             hold the background from the last frame costs nothing, and
+ *             so does a tile of a drawn band that neither this frame nor
+ *             the last drew in.
  */
 #include "render_frame.h"
 #include "raster.h"
