@@ -679,6 +679,21 @@ static void gouraud_points(const attr_gouraud *g, const points *p, fb *f) {
     }
 }
 
+/* Flat without Z: the record's colour where it won columns [x0, x1) of
+ * rows [r0, r1), in one pass over them. */
+static void flat_box(const attr_flat *a, uint32_t id, int x0, int x1, int r0, int r1, fb *f) {
+    const float px[4] = {a->col[0], a->col[1], a->col[2], 1.0f};
+    for (int y = r0; y < r1; y++) {
+        const size_t row = fb_row(f, y);
+        uint32_t *ids = f->id + row;
+        for (int x = x0; x < x1; x++)
+            if (ids[x] == id) {
+                ids[x] = FB_RESOLVED;
+                memcpy(f->rgba + 4 * (row + (size_t)x), px, sizeof px);
+            }
+    }
+}
+
 /* Flat: the record's colour at every point, Z as resolve_flat. */
 static void flat_points(const attr_flat *a, const points *p, fb *f) {
     const float px[4] = {a->col[0], a->col[1], a->col[2], 1.0f};
@@ -725,6 +740,11 @@ uint64_t shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const v
                               uint32_t id, int y0, int y1) {
     uint64_t lit = 0;
     int r0 = t->row0 > y0 ? t->row0 : y0, r1 = t->row1 < y1 ? t->row1 : y1;
+    if (r0 < r1 && !ctx->by_runs && ctx->mode->light_at == MODE_LIGHT_FACE && !f->z &&
+        !textured(ctx, attrs)) {
+        flat_box(attrs, id, t->col0, t->col1, r0, r1, f); /* no Z: the colour alone */
+        return 0;
+    }
     if (r0 < r1 && by_points(ctx, t, attrs)) {
         points p;
         gather_points(t, id, r0, r1, f, &p);
