@@ -707,7 +707,8 @@ static void flat_points(const attr_flat *a, const points *p, fb *f) {
 }
 
 /* Does the record resolve by points (an untextured record of flat,
- * Gouraud or Phong on the fast path), or run by run? */
+ * Gouraud or Phong on the fast path, whose box holds more than the few
+ * pixels that runs of one or two resolve as cheaply), or run by run? */
 static bool by_points(const shade_ctx *ctx, const tri *t, const void *a) {
     const int box = (t->col1 - t->col0) * (t->row1 - t->row0);
     return !ctx->by_runs && box > 8 && box <= SHADE_RECORD_PIXELS &&
