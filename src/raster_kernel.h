@@ -157,44 +157,9 @@ uint64_t RK_NAME(raster_tri)(const tri *t, uint32_t id, int y0, int y1, fb *f) {
     return passed;
 }
 
-#if RK_LANES > 4
-/* raster_small for a box at most RK_LANES wide, a row a step: each lane's
- * edge functions (int64, as the one-pixel loop steps them) and, where all
- * three are negative, span_step's depth test; the lanes past the box are
- * masked and keep what they hold. The 8- and 16-lane walks only, as the
- * span's masked tail (see span_depth). */
-typedef int64_t span_vl __attribute__((vector_size(8 * RK_LANES)));
-
-static uint64_t raster_small_rows(const tri *t, uint32_t id, int r0, int r1, fb *f, edge_fns *ef) {
-    span_vl step[3];
-    span_vi lane, index;
-    for (int k = 0; k < RK_LANES; k++) lane[k] = k * FIXED_ONE, index[k] = k;
-    for (int c = 0; c < 3; c++)
-        for (int k = 0; k < RK_LANES; k++) step[c][k] = k * ef->dx[c];
-    const span_vi idv = (span_vi){0} + (int32_t)id, live = index < (int32_t)(t->col1 - t->col0);
-    span_vi count = {0};
-    for (int y = t->row0; y < r1; y++) {
-        const span_vl e0 = ef->e[0] + step[0], e1 = ef->e[1] + step[1], e2 = ef->e[2] + step[2];
-        ef->e[0] += ef->dy[0], ef->e[1] += ef->dy[1], ef->e[2] += ef->dy[2];
-        if (y < r0) continue;
-        const span_vi inside = __builtin_convertvector((e0 & e1 & e2) < 0, span_vi) & live;
-        float base = t->z0 + t->zdy * ((float)(row_centre(y) - t->y[0]) * (1.0f / FIXED_ONE));
-        count += span_step(t, base, t->col0, lane, idv, inside, f->depth + fb_row(f, y),
-                           f->id + fb_row(f, y));
-    }
-    uint64_t passed = 0;
-    for (int k = 0; k < RK_LANES; k++) passed += (uint64_t)-(int64_t)count[k];
-    return passed;
-}
-#endif
-
 static uint64_t raster_small(const tri *t, uint32_t id, int r0, int r1, fb *f) {
     edge_fns ef;
     edge_fns_init(t, &ef);
-#if RK_LANES > 4
-    if (t->col1 - t->col0 >= 2 && t->col1 - t->col0 <= RK_LANES && t->col0 + RK_LANES <= f->width)
-        return raster_small_rows(t, id, r0, r1, f, &ef);
-#endif
     uint64_t passed = 0;
     for (int y = t->row0; y < r1; y++) {
         int64_t e0 = ef.e[0], e1 = ef.e[1], e2 = ef.e[2];
