@@ -375,6 +375,8 @@ static inline bool phong_vectors(const attr_phong *a, const float (*tv)[3], cons
  * record's plane normal instead (rare). */
 SHADE_INLINE void phong_fix_normals(const attr_phong *a, light_batch *b, int i0, int k) {
     for (int i = i0; i < i0 + k; i++) {
+        const float f2 = b->nx[i] * b->nx[i] + b->ny[i] * b->ny[i] + b->nz[i] * b->nz[i];
+        if (f2 >= 1e-20f && f2 <= 1e30f) continue; /* usable for sure (phong_vectors) */
         const double x = b->nx[i], y = b->ny[i], zz = b->nz[i];
         if (!usable_normal(x * x + y * y + zz * zz)) {
             double nd[3];
