@@ -505,6 +505,19 @@ static inline void store_rgb1(const run_vf rgb[3], float *rgba) {
     }
 }
 
+/* interp_colour at the weights l of a vector into rgb (the terms of
+ * weights > 0 only); returns resolve_gouraud's Z. */
+static inline run_vf gouraud_vector(const attr_gouraud *g, const run_vf l[3], run_vf rgb[3]) {
+    const run_vi pos[3] = {l[0] > 0.0f, l[1] > 0.0f, l[2] > 0.0f};
+    for (int c = 0; c < 3; c++) {
+        const run_vf t0 = (run_vf)((run_vi)(l[0] * g->col[0][c]) & pos[0]);
+        const run_vf t1 = (run_vf)((run_vi)(l[1] * g->col[1][c]) & pos[1]);
+        const run_vf t2 = (run_vf)((run_vi)(l[2] * g->col[2][c]) & pos[2]);
+        rgb[c] = t0 + t1 + t2;
+    }
+    return l[0] * g->zv[0] + l[1] * g->zv[1] + l[2] * g->zv[2];
+}
+
 /* Gouraud: interp_colour and the Z of resolve_gouraud, RUN_LANES pixels a
  * vector (runs of one pixel the one-pixel way). */
 uint64_t shade_resolve_gouraud(const shade_ctx *ctx, light_queue *q, const void *a,
@@ -525,14 +538,7 @@ uint64_t shade_resolve_gouraud(const shade_ctx *ctx, light_queue *q, const void 
     for (int i = 0; i < n; i += RUN_LANES) {
         run_vf l[3], rgb[3];
         weights_v(ev, step, g->inv_w, l);
-        const run_vi pos[3] = {l[0] > 0.0f, l[1] > 0.0f, l[2] > 0.0f};
-        for (int c = 0; c < 3; c++) { /* the terms of weights > 0, as interp_colour */
-            const run_vf t0 = (run_vf)((run_vi)(l[0] * g->col[0][c]) & pos[0]);
-            const run_vf t1 = (run_vf)((run_vi)(l[1] * g->col[1][c]) & pos[1]);
-            const run_vf t2 = (run_vf)((run_vi)(l[2] * g->col[2][c]) & pos[2]);
-            rgb[c] = t0 + t1 + t2;
-        }
-        const run_vf zv = l[0] * g->zv[0] + l[1] * g->zv[1] + l[2] * g->zv[2];
+        const run_vf zv = gouraud_vector(g, l, rgb);
         const int m = n - i < RUN_LANES ? n - i : RUN_LANES;
         if (m == RUN_LANES) {
             store_rgb1(rgb, rgba + 4 * i);
@@ -662,14 +668,7 @@ static void gouraud_points(const attr_gouraud *g, const points *p, fb *f) {
     for (int i = 0; i < p->n; i += RUN_LANES) {
         run_vf l[3], rgb[3];
         weights_next(p, i, NULL, NULL, g->inv_w, l);
-        const run_vi pos[3] = {l[0] > 0.0f, l[1] > 0.0f, l[2] > 0.0f};
-        for (int c = 0; c < 3; c++) { /* the terms of weights > 0, as interp_colour */
-            const run_vf t0 = (run_vf)((run_vi)(l[0] * g->col[0][c]) & pos[0]);
-            const run_vf t1 = (run_vf)((run_vi)(l[1] * g->col[1][c]) & pos[1]);
-            const run_vf t2 = (run_vf)((run_vi)(l[2] * g->col[2][c]) & pos[2]);
-            rgb[c] = t0 + t1 + t2;
-        }
-        const run_vf zv = l[0] * g->zv[0] + l[1] * g->zv[1] + l[2] * g->zv[2];
+        const run_vf zv = gouraud_vector(g, l, rgb);
         float px[4 * RUN_LANES];
         store_rgb1(rgb, px);
         const int m = p->n - i < RUN_LANES ? p->n - i : RUN_LANES;

@@ -889,6 +889,31 @@ static void band_local_is_the_frame(void **state) {
     for (int k = 0; k < 3; k++) illum_scene_destroy(scenes[k]);
 }
 
+/* r's last image of scene s (through the band callback into c, when d has
+ * one) equals a fresh renderer's of the same descriptor. */
+static void assert_image_is_fresh(const illum_renderer_desc *d, const illum_renderer *r,
+                                  const collected *c, const illum_scene *s) {
+    illum_renderer_desc fresh_d = *d;
+    fresh_d.allocator = (illum_allocator){0};
+    collected fc = {.rgba = calloc(W * H * 4, sizeof(float)), .depth = calloc(W * H, sizeof(float)),
+                    .width = W};
+    if (d->band_fn) fresh_d.band_user = &fc;
+    illum_renderer *fresh;
+    assert_int_equal(illum_renderer_create(&fresh_d, &fresh), ILLUM_OK);
+    assert_int_equal(illum_render(fresh, s), ILLUM_OK);
+    illum_image a, b;
+    illum_renderer_image(r, &a);
+    illum_renderer_image(fresh, &b);
+    if (d->band_fn) {
+        assert_null(a.rgba);
+        a.rgba = c->rgba, a.depth = c->depth, b.rgba = fc.rgba, b.depth = fc.depth;
+    }
+    assert_memory_equal(a.rgba, b.rgba, sizeof(float) * 4 * W * H);
+    assert_memory_equal(a.depth, b.depth, sizeof(float) * W * H);
+    illum_renderer_destroy(fresh);
+    free(fc.rgba), free(fc.depth);
+}
+
 /* A band nothing is drawn in is not visited, and one whose output already
  * holds the background from the last frame is not written: frame after
  * frame — a small sphere leaving most bands empty, an empty scene, a
@@ -921,29 +946,11 @@ static void empty_bands_across_frames(void **state) {
                 refuse = false;
             }
             assert_int_equal(illum_render(r, seq[f]), ILLUM_OK);
-            illum_renderer_desc fresh_d = d;
-            fresh_d.allocator = (illum_allocator){0};
-            collected fc = {.rgba = calloc(W * H * 4, sizeof(float)),
-                            .depth = calloc(W * H, sizeof(float)), .width = W};
-            if (bands) fresh_d.band_user = &fc;
-            illum_renderer *fresh;
-            assert_int_equal(illum_renderer_create(&fresh_d, &fresh), ILLUM_OK);
-            assert_int_equal(illum_render(fresh, seq[f]), ILLUM_OK);
-            illum_image a, b;
-            illum_renderer_image(r, &a);
-            illum_renderer_image(fresh, &b);
-            if (bands) {
-                assert_null(a.rgba);
-                a.rgba = c.rgba, a.depth = c.depth, b.rgba = fc.rgba, b.depth = fc.depth;
-            }
-            assert_memory_equal(a.rgba, b.rgba, sizeof(float) * 4 * W * H);
-            assert_memory_equal(a.depth, b.depth, sizeof(float) * W * H);
+            assert_image_is_fresh(&d, r, &c, seq[f]);
             illum_stats st;
             illum_renderer_stats(r, &st);
             if (seq[f] == empty) assert_int_equal(st.bands_empty, st.bands);
             if (seq[f] == sphere) assert_true(st.bands_empty > 0 && st.bands_empty < st.bands);
-            illum_renderer_destroy(fresh);
-            free(fc.rgba), free(fc.depth);
         }
         illum_renderer_destroy(r);
         free(c.rgba), free(c.depth);
@@ -979,21 +986,7 @@ static void tiles_across_frames(void **state) {
         assert_int_equal(illum_renderer_create(&d, &r), ILLUM_OK);
         for (int f = 0; f < FRAMES; f++) {
             assert_int_equal(illum_render(r, seq[f]), ILLUM_OK);
-            illum_renderer_desc fresh_d = d;
-            collected fc = {.rgba = calloc(W * H * 4, sizeof(float)),
-                            .depth = calloc(W * H, sizeof(float)), .width = W};
-            if (d.band_fn) fresh_d.band_user = &fc;
-            illum_renderer *fresh;
-            assert_int_equal(illum_renderer_create(&fresh_d, &fresh), ILLUM_OK);
-            assert_int_equal(illum_render(fresh, seq[f]), ILLUM_OK);
-            illum_image a, b;
-            illum_renderer_image(r, &a);
-            illum_renderer_image(fresh, &b);
-            if (d.band_fn) a.rgba = c.rgba, a.depth = c.depth, b.rgba = fc.rgba, b.depth = fc.depth;
-            assert_memory_equal(a.rgba, b.rgba, sizeof(float) * 4 * W * H);
-            assert_memory_equal(a.depth, b.depth, sizeof(float) * W * H);
-            illum_renderer_destroy(fresh);
-            free(fc.rgba), free(fc.depth);
+            assert_image_is_fresh(&d, r, &c, seq[f]);
         }
         illum_renderer_destroy(r);
         free(c.rgba), free(c.depth);
