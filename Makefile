@@ -190,17 +190,20 @@ test: deps
 	@$(MAKE) --no-print-directory test-helium
 
 # The small scalar kernel (ILLUM_SMALL: one run-time body, light_kernel.h)
-# in the full library, ahead of libillum.a's light_scalar.o: test_light
-# compares it bit for bit with SSE2 (the same unfused family) and against
-# the reference, test_golden with golden.txt — the same bits as the
-# specialised variants. Part of test-cortexm (the core that ships it).
+# and the small resolvers (shade.c: one pixel at a time, no vectors) in the
+# full library, ahead of libillum.a's light_scalar.o and shade.o: test_light
+# compares the kernel bit for bit with SSE2 (the same unfused family) and
+# against the reference, test_golden the scalar frames with golden.txt —
+# the same bits as the specialised variants. Part of test-cortexm (the core
+# that ships it).
 SMALL_TESTS = $(BUILD)/small/test_light $(BUILD)/small/test_golden
-$(BUILD)/small/light_scalar.o: src/light_scalar.c $(SRC_H)
+SMALL_OBJS  = $(BUILD)/small/light_scalar.o $(BUILD)/small/shade.o
+$(SMALL_OBJS): $(BUILD)/small/%.o: src/%.c $(SRC_H)
 	@mkdir -p $(@D)
 	$(CC) $(CPPFLAGS) $(CFLAGS) -DILLUM_SMALL $(SANFLAGS) -c -o $@ $<
-$(BUILD)/small/test_%: tests/test_%.c $(BUILD)/small/light_scalar.o $(TEST_SUPPORT) $(BUILD)/libillum.a
+$(BUILD)/small/test_%: tests/test_%.c $(SMALL_OBJS) $(TEST_SUPPORT) $(BUILD)/libillum.a
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(EXR_CFLAGS) $(SANFLAGS) $(shell pkg-config --cflags cmocka) \
-	    -o $@ $< $(TEST_SUPPORT) $(BUILD)/small/light_scalar.o $(BUILD)/libillum.a \
+	    -o $@ $< $(TEST_SUPPORT) $(SMALL_OBJS) $(BUILD)/libillum.a \
 	    $(shell pkg-config --libs cmocka) $(LIBS) -lstdc++
 .PHONY: test-small
 test-small: $(SMALL_TESTS)
@@ -565,6 +568,7 @@ CORE_CC      ?= $(CC)
 CORE_TOOLS   ?=
 CORE_BUILD   ?= build/core
 CORE_THREADS ?= 1
+CORE_FEATURES ?=
 CORE_OPT     ?= -O2
 CORE_ARCH    := $(shell $(CORE_CC) -dumpmachine 2>/dev/null | cut -d- -f1)
 ifeq ($(CORE_ARCH),aarch64)
@@ -586,7 +590,8 @@ endif
 CORE_OBJS    = $(CORE_C:src/%.c=$(CORE_BUILD)/%.o)
 CORE_LIB     = $(CORE_BUILD)/libillum-core.a
 CORE_CFLAGS  = -std=c11 $(CORE_OPT) -g $(WARN) -D_POSIX_C_SOURCE=200809L $(FPFLAGS) \
-               -DILLUM_THREADS=$(CORE_THREADS) $(CORE_KERNELS) $(if $(CORE_SMALL),-DILLUM_SMALL)
+               -DILLUM_THREADS=$(CORE_THREADS) $(CORE_KERNELS) $(if $(CORE_SMALL),-DILLUM_SMALL) \
+               $(CORE_FEATURES)
 # pthreads for the threaded variant only (glibc ≥ 2.34 has them in libc,
 # older ones need the flag).
 CORE_LIBS    = -lm $(if $(filter 0,$(CORE_THREADS)),,-lpthread)
@@ -756,7 +761,11 @@ CM_CC       = arm-none-eabi-gcc $(CM_MFLAGS) -ffunction-sections -fdata-sections
 # CM_SMALL (default 1; empty: the specialised kernel variants) is the
 # CORE_SMALL of the Cortex-M core, and of the x86-64 scalar one of core-size.
 CM_SMALL   ?= 1
-CM_CORE     = CORE_CC="$(CM_CC)" CORE_TOOLS=arm-none-eabi- CORE_THREADS=0 CORE_SMALL=$(CM_SMALL)
+# CM_FEATURES: what the Cortex-M core leaves out (include/illum/illum.h,
+# "Build options"); main.c checks that asking for it is ILLUM_UNSUPPORTED.
+CM_FEATURES ?= -DILLUM_NO_TEXTURES -DILLUM_NO_REFERENCE
+CM_CORE     = CORE_CC="$(CM_CC)" CORE_TOOLS=arm-none-eabi- CORE_THREADS=0 CORE_SMALL=$(CM_SMALL) \
+              CORE_FEATURES="$(CM_FEATURES)"
 CM_PROG     = tests/cortexm/main.c
 CM_QEMU     = qemu-system-arm -M mps2-an386 -cpu cortex-m4 -nographic -monitor none \
               -serial none -semihosting -kernel

@@ -10,6 +10,20 @@
 
 #include <stdarg.h>
 
+/* The features an embedded build can leave out (include/illum/illum.h,
+ * "Build options"): 1 when built in. What is left out is ILLUM_UNSUPPORTED
+ * when asked for, and its code is dead (these are constants). */
+#ifdef ILLUM_NO_TEXTURES
+#define ILLUM_WITH_TEXTURES 0
+#else
+#define ILLUM_WITH_TEXTURES 1
+#endif
+#ifdef ILLUM_NO_REFERENCE
+#define ILLUM_WITH_REFERENCE 0
+#else
+#define ILLUM_WITH_REFERENCE 1
+#endif
+
 #define ILLUM_ALIGN 64
 #define ILLUM_PI 3.14159265358979323846
 

@@ -50,7 +50,7 @@ void light_queue_push(light_queue *q, const float n[3], const float p[3],
                       const illum_material *m, const float *tint, float *dst) {
     static const float white[3] = {1.0f, 1.0f, 1.0f};
     if (!tint) tint = white;
-    if (q->reference) {
+    if (ILLUM_WITH_REFERENCE && q->reference) {
         light_point_d pt = {.n = {n[0], n[1], n[2]}, .p = {p[0], p[1], p[2]},
                             .shininess = m->shininess};
         for (int c = 0; c < 3; c++) {

@@ -9,6 +9,14 @@
 
 #define TINTS (3 * 3 * sizeof(float)) /* a colour at each vertex (attr_tints) */
 
+/* Without the reference path (ILLUM_NO_REFERENCE) its rows are the fast
+ * ones': illum_renderer_create refuses it, and nothing links its resolvers. */
+#if ILLUM_WITH_REFERENCE
+#define REF(resolve) resolve
+#else
+#define REF(resolve) NULL
+#endif
+
 static const mode_row rows[ILLUM_SHADING_COUNT][2] = {
     [ILLUM_SHADING_FLAT] = {
         {.name = "flat", .attr_size = sizeof(attr_flat),
@@ -23,7 +31,7 @@ static const mode_row rows[ILLUM_SHADING_COUNT][2] = {
          .resolve = shade_resolve_gouraud},
         {.name = "Gouraud (reference)", .attr_size = sizeof(attr_gouraud),
          .vertex_colour_planes = XFORM_COLOUR_PLANES, .light_at = MODE_LIGHT_VERTEX, .reference = true,
-         .write = setup_write_gouraud, .resolve = shade_resolve_gouraud_ref},
+         .write = setup_write_gouraud, .resolve = REF(shade_resolve_gouraud_ref)},
     },
     [ILLUM_SHADING_PHONG] = {
         {.name = "Phong", .attr_size = sizeof(attr_phong), .attr_tint_size = TINTS,
@@ -31,7 +39,7 @@ static const mode_row rows[ILLUM_SHADING_COUNT][2] = {
          .resolve = shade_resolve_phong},
         {.name = "Phong (reference)", .attr_size = sizeof(attr_phong), .attr_tint_size = TINTS,
          .light_at = MODE_LIGHT_RESOLVE, .reference = true,
-         .write = setup_write_phong, .resolve = shade_resolve_phong_ref},
+         .write = setup_write_phong, .resolve = REF(shade_resolve_phong_ref)},
     },
 };
 
@@ -39,5 +47,5 @@ _Static_assert(MODE_TEX_ATTR_SIZE == sizeof(attr_tex), "mode.h's size of attr_te
 
 const mode_row *mode_of(illum_shading s, bool reference) {
     assert(s > ILLUM_SHADING_DEFAULT && s < ILLUM_SHADING_COUNT);
-    return &rows[s][reference];
+    return &rows[s][ILLUM_WITH_REFERENCE && reference];
 }

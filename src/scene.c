@@ -39,7 +39,7 @@ void illum_scene_destroy(illum_scene *s) {
         free(s->meshes[i].tangents);
         free(s->meshes[i].indices);
     }
-    for (size_t i = 0; i < s->texture_count; i++) tex_free(&s->textures[i]);
+    for (size_t i = 0; ILLUM_WITH_TEXTURES && i < s->texture_count; i++) tex_free(&s->textures[i]);
     free(s->textures);
     free(s->meshes);
     free(s->materials);
@@ -60,6 +60,10 @@ static bool reserve(void **ptr, size_t *cap, size_t count, size_t elem) {
 
 illum_result illum_scene_add_texture(illum_scene *s, const illum_texture *t, uint32_t *index) {
     assert(s && t);
+    if (!ILLUM_WITH_TEXTURES) {
+        illum_log(&s->logger, ILLUM_LOG_ERROR, "texture: not in this build (ILLUM_NO_TEXTURES)");
+        return ILLUM_UNSUPPORTED;
+    }
     if (s->texture_count >= UINT32_MAX - 1) return ILLUM_TOO_LARGE;
     if (!reserve((void **)&s->textures, &s->texture_cap, s->texture_count, sizeof *s->textures))
         return ILLUM_OUT_OF_MEMORY;
@@ -242,6 +246,7 @@ bool scene_has_colors(const illum_scene *s) {
 }
 
 bool scene_has_textures(const illum_scene *s) {
+    if (!ILLUM_WITH_TEXTURES) return false; /* no texture was added */
     for (size_t i = 0; i < s->material_count; i++)
         if (tex_material_textured(&s->materials[i])) return true;
     return false;

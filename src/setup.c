@@ -318,7 +318,9 @@ void setup_write_flat(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *x
         for (int c = 0; c < 3; c++)
             mean[c] = (float)(((double)s->colors[3 * s->idx[0] + c] + s->colors[3 * s->idx[1] + c] +
                                s->colors[3 * s->idx[2] + c]) / 3.0);
-    if (ctx->tex && tex_flat(ctx, s, mat, material, v, nf, pf, s->colors ? mean : white, out)) return;
+    if (ILLUM_WITH_TEXTURES && ctx->tex &&
+        tex_flat(ctx, s, mat, material, v, nf, pf, s->colors ? mean : white, out))
+        return;
     light_queue_push(ctx->queue, nf, pf, mat, s->colors ? mean : NULL, a->col);
 }
 
@@ -333,7 +335,7 @@ void setup_write_gouraud(setup_ctx *ctx, const xform_mesh *xm, const xform_verts
         position(xv, s, v[j], p);
         a->zv[j] = -p[2];
     }
-    if (ctx->tex && tex_gouraud(ctx, xm, xv, s, mat, material, back, v, out)) return;
+    if (ILLUM_WITH_TEXTURES && ctx->tex && tex_gouraud(ctx, xm, xv, s, mat, material, back, v, out)) return;
     if (s->vn_ok) {
         for (int j = 0; j < 3; j++) at3(xv->col[back], s, v[j], a->col[j]);
     } else {
@@ -373,7 +375,7 @@ void setup_write_phong(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *
             else memcpy(attr_tints(a)[j], white, sizeof white);
         }
     }
-    if (ctx->tex) tex_phong(ctx, xm, s, mat, material, v, out);
+    if (ILLUM_WITH_TEXTURES && ctx->tex) tex_phong(ctx, xm, s, mat, material, v, out);
 }
 
 /* The first pixel centre at or after a fixed-point coordinate, clamped to

@@ -57,7 +57,7 @@ static void record_normal(const attr_phong *a, double n[3]) {
 
 /* The record's attr_tex when its material is textured, else NULL. */
 static inline const attr_tex *textured(const shade_ctx *ctx, const void *a) {
-    if (!ctx->tex) return NULL;
+    if (!ILLUM_WITH_TEXTURES || !ctx->tex) return NULL;
     const attr_tex *t = attr_tex_at(a, mode_attr_size(ctx->mode, ctx->tints, false));
     return t->material == ATTR_UNTEXTURED ? NULL : t;
 }
@@ -218,6 +218,13 @@ static void resolve_phong_ref(const shade_ctx *ctx, const attr_phong *a, const i
  * integers below 2^50 (fixed.h), exact there, and (float)E rounds them as
  * the int64 conversion does. */
 #define RUN_LANES 4
+/* The small build (ILLUM_SMALL, issue 16) leaves the vectors out: every
+ * pixel the one-pixel way, the same bits in less code. */
+#ifdef ILLUM_SMALL
+#define SHADE_SMALL 1
+#else
+#define SHADE_SMALL 0
+#endif
 typedef float run_vf __attribute__((vector_size(4 * RUN_LANES)));
 typedef double run_vd __attribute__((vector_size(8 * RUN_LANES)));
 typedef int32_t run_vi __attribute__((vector_size(4 * RUN_LANES)));
@@ -323,8 +330,8 @@ static bool phong_vectors(const attr_phong *a, const float (*tv)[3], const int64
 static void phong_lanes(const attr_phong *a, bool tints, const int64_t e[3], const int64_t de[3],
                         light_batch *b, int i0, int k, float *z) {
     const float(*tv)[3] = tints ? (const float(*)[3])attr_tints((void *)a) : NULL;
-    if (k >= RUN_LANES / 2 && phong_vectors(a, tv, e, de, b, i0, k, z)) return;
-    if (k < RUN_LANES / 2) {
+    if (!SHADE_SMALL && k >= RUN_LANES / 2 && phong_vectors(a, tv, e, de, b, i0, k, z)) return;
+    if (SHADE_SMALL || k < RUN_LANES / 2) {
         for (int i = 0; i < k; i++) {
             const int64_t ei[3] = {e[0] + i * de[0], e[1] + i * de[1], e[2] + i * de[2]};
             phong_lane(a, tv, ei, b, i0 + i);
@@ -444,7 +451,7 @@ uint64_t shade_resolve_gouraud(const shade_ctx *ctx, light_queue *q, const void 
         run_gouraud_tex(ctx, tx, a, e, de, false, n, rgba, z);
         return 0;
     }
-    if (n < RUN_LANES / 2) {
+    if (SHADE_SMALL || n < RUN_LANES / 2) {
         RUN(resolve_gouraud(a, e_, px, pz));
         return 0;
     }
