@@ -566,6 +566,8 @@ CORE_FORMATS = src/exr.c src/exr_read.c src/png.c $(wildcard src/scene_gltf*.c)
 
 CORE_CC      ?= $(CC)
 CORE_TOOLS   ?=
+# (gcc-ar for LTO objects, whose symbols plain ar's index leaves out)
+CORE_AR      ?= $(CORE_TOOLS)ar
 CORE_BUILD   ?= build/core
 CORE_THREADS ?= 1
 CORE_FEATURES ?=
@@ -604,13 +606,21 @@ $(SSE2_C:src/%.c=$(CORE_BUILD)/%.o):   CORE_ISAFLAGS = -msse2
 $(AVX2_C:src/%.c=$(CORE_BUILD)/%.o):   CORE_ISAFLAGS = -mavx2 -mfma
 $(AVX512_C:src/%.c=$(CORE_BUILD)/%.o): CORE_ISAFLAGS = -mavx512f -mavx2 -mfma
 
-$(CORE_BUILD)/%.o: src/%.c $(wildcard src/*.h include/illum/*.h)
+# A variant's folder rebuilds when its compiler or flags change (CORE_OPT,
+# CORE_FEATURES, ...): the objects depend on a file that holds them.
+.PHONY: FORCE
+FORCE:
+$(CORE_BUILD)/flags: FORCE
+	@mkdir -p $(@D)
+	@echo '$(CORE_CC) $(CORE_CFLAGS)' | cmp -s - $@ || echo '$(CORE_CC) $(CORE_CFLAGS)' > $@
+
+$(CORE_BUILD)/%.o: src/%.c $(wildcard src/*.h include/illum/*.h) $(CORE_BUILD)/flags
 	@mkdir -p $(@D)
 	$(CORE_CC) $(CPPFLAGS) $(CORE_CFLAGS) $(CORE_ISAFLAGS) -c -o $@ $<
 
 $(CORE_LIB): $(CORE_OBJS)
 	@rm -f $@
-	$(CORE_TOOLS)ar rcs $@ $^
+	$(CORE_AR) rcs $@ $^
 
 # What the archive may reference: no OpenEXR, libpng, tinygltf or C++
 # symbol (nm), no pthread_* without threads, and every object links into a
@@ -762,9 +772,17 @@ CM_CC       = arm-none-eabi-gcc $(CM_MFLAGS) -ffunction-sections -fdata-sections
 # CORE_SMALL of the Cortex-M core, and of the x86-64 scalar one of core-size.
 CM_SMALL   ?= 1
 # CM_FEATURES: what the Cortex-M core leaves out (include/illum/illum.h,
-# "Build options"); main.c checks that asking for it is ILLUM_UNSUPPORTED.
-CM_FEATURES ?= -DILLUM_NO_TEXTURES -DILLUM_NO_REFERENCE
-CM_CORE     = CORE_CC="$(CM_CC)" CORE_TOOLS=arm-none-eabi- CORE_THREADS=0 CORE_SMALL=$(CM_SMALL) \
+# "Build options"; main.c checks that asking for it is ILLUM_UNSUPPORTED),
+# and NDEBUG, a release build's (no assertions).
+CM_FEATURES ?= -DILLUM_NO_TEXTURES -DILLUM_NO_REFERENCE -DILLUM_NO_MESSAGES -DNDEBUG
+# The core as an embedded program builds it: -Os, link-time optimisation.
+# Fat objects (-ffat-lto-objects: the IR and the code), so that the archive
+# links with -flto (test-cortexm, core-size's figure) and without it
+# (core-size's by-object table).
+CM_LTO      = -flto=auto -ffat-lto-objects
+CM_OPT     ?= -Os
+CM_CORE     = CORE_CC="$(CM_CC) $(CM_LTO)" CORE_AR=arm-none-eabi-gcc-ar CORE_OPT="$(CM_OPT)" \
+              CORE_TOOLS=arm-none-eabi- CORE_THREADS=0 CORE_SMALL=$(CM_SMALL) \
               CORE_FEATURES="$(CM_FEATURES)"
 CM_PROG     = tests/cortexm/main.c
 CM_QEMU     = qemu-system-arm -M mps2-an386 -cpu cortex-m4 -nographic -monitor none \
@@ -820,7 +838,7 @@ test-cortexm: cortexm-deps $(CM_INC)/cglm test-small cortexm-host
 	@$(MAKE) --no-print-directory $(CM_CORE) CORE_BUILD=$(CM_BUILD)/core \
 	    $(CM_BUILD)/core/libillum-core.a
 	$(call cm_symbols,$(CM_BUILD)/core/libillum-core.a)
-	$(CM_CC) -std=c11 -O2 -g $(WARN) -Werror $(FPFLAGS) -Iinclude -Isrc --specs=rdimon.specs \
+	$(CM_CC) $(CM_LTO) -std=c11 -Os -g $(WARN) -Werror $(FPFLAGS) $(CM_FEATURES) -Iinclude -Isrc --specs=rdimon.specs \
 	    -Ltests/cortexm -T tests/cortexm/link.ld -Wl,--gc-sections -o $(CM_BUILD)/illum-cortexm.elf \
 	    $(CM_PROG) tests/cortexm/startup.c $(CM_BUILD)/core/libillum-core.a -lm
 	$(call cm_run,$(CM_QEMU),$(CM_BUILD),Cortex-M4F)
@@ -863,9 +881,15 @@ test-helium: cortexm-deps $(CM_INC)/cglm cortexm-host
 # of it at -Os with --gc-sections (the linker map, tests/cortexm/map_size.py):
 # the figure an embedded program pays for the pipeline, the kernel and the
 # RGB565 output, which fails the target when over CORE_SIZE_LIMIT (0: none).
+# With CORE_SIZE_LTO (CORE_CC makes fat LTO objects), by object from a plain
+# link and the figure from the whole program linked with -flto, as an
+# embedded program is built: the LTO partitions, which hold the core and
+# size.c's main (CORE_SIZE_PLATFORM, the start-up code, is compiled without).
 CM_SIZE_MAX = 40960
 CORE_SIZE_LIMIT ?= $(CM_SIZE_MAX)
 CORE_SIZE_LDFLAGS ?=
+CORE_SIZE_PLATFORM ?=
+CORE_SIZE_OBJS = $(CORE_BUILD)/size.o $(if $(CORE_SIZE_PLATFORM),$(CORE_BUILD)/size-platform.o)
 CORE_SIZE_AWK = function kib(b) { return sprintf("%.1f KiB", b / 1024) } \
     NR == 1 { next } \
     $$NF == "(TOTALS)" { t = $$1 + $$2; next } \
@@ -881,14 +905,23 @@ CORE_SIZE_AWK = function kib(b) { return sprintf("%.1f KiB", b / 1024) } \
 .PHONY: core-size-linked
 core-size-linked: $(CORE_LIB)
 	@$(CORE_TOOLS)size -t $(CORE_LIB) | awk -v name="$(CORE_NAME)" '$(CORE_SIZE_AWK)'
-	@$(CORE_CC) -std=c11 -Os $(WARN) -Werror $(FPFLAGS) -Iinclude $(CORE_SIZE_LDFLAGS) \
-	    -Wl,--gc-sections -Wl,-Map=$(CORE_BUILD)/size.map -o $(CORE_BUILD)/size \
-	    tests/cortexm/size.c $(CORE_LIB) -lm
-	@python3 tests/cortexm/map_size.py $(CORE_BUILD)/size.map libillum-core.a $(CORE_SIZE_LIMIT)
+	@$(CORE_CC) -std=c11 -Os $(WARN) -Werror $(FPFLAGS) -Iinclude -c -o $(CORE_BUILD)/size.o \
+	    tests/cortexm/size.c
+	$(if $(CORE_SIZE_PLATFORM),@$(CORE_CC) -fno-lto -std=c11 -Os $(WARN) -Werror \
+	    -c -o $(CORE_BUILD)/size-platform.o $(CORE_SIZE_PLATFORM))
+	@$(CORE_CC) -fno-lto -Os $(CORE_SIZE_LDFLAGS) -Wl,--gc-sections -Wl,-Map=$(CORE_BUILD)/size.map \
+	    -o $(CORE_BUILD)/size $(CORE_SIZE_OBJS) $(CORE_LIB) -lm
+	@if [ -n "$(CORE_SIZE_LTO)" ]; then $(CORE_CC) -Os $(FPFLAGS) $(CORE_SIZE_LDFLAGS) \
+	    -Wl,--gc-sections -Wl,-Map=$(CORE_BUILD)/size-lto.map -o $(CORE_BUILD)/size-lto \
+	    $(CORE_SIZE_OBJS) $(CORE_LIB) -lm; fi
+	@python3 tests/cortexm/map_size.py $(CORE_BUILD)/size.map libillum-core.a $(CORE_SIZE_LIMIT) \
+	    $(if $(CORE_SIZE_LTO),$(CORE_BUILD)/size-lto.map)
 
-# The Cortex-M4F core at -Os (Thumb-2), CM_SMALL as test-cortexm builds it.
+# The Cortex-M4F core (Thumb-2) as test-cortexm builds and runs it: the same
+# folder, -Os, LTO, CM_SMALL and CM_FEATURES.
 core-size-cortexm: cortexm-deps $(CM_INC)/cglm
-	@$(MAKE) --no-print-directory core-size-linked $(CM_CORE) CORE_OPT=-Os \
+	@$(MAKE) --no-print-directory core-size-linked $(CM_CORE) CORE_SIZE_LTO=1 \
 	    CORE_NAME="Cortex-M4F (Thumb-2, scalar kernel$(if $(CM_SMALL),, specialised))" \
-	    CORE_BUILD=$(CM_BUILD)/core-size$(if $(CM_SMALL),,-specialised) \
-	    CORE_SIZE_LDFLAGS="--specs=rdimon.specs -Ltests/cortexm -T tests/cortexm/link.ld tests/cortexm/startup.c"
+	    CORE_BUILD=$(CM_BUILD)/core$(if $(CM_SMALL),,-specialised) \
+	    CORE_SIZE_PLATFORM=tests/cortexm/startup.c \
+	    CORE_SIZE_LDFLAGS="--specs=rdimon.specs -Ltests/cortexm -T tests/cortexm/link.ld"

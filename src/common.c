@@ -17,6 +17,7 @@ const char *illum_result_str(illum_result result) {
     return messages[result];
 }
 
+#ifndef ILLUM_NO_MESSAGES
 void illum_log(const illum_logger *logger, illum_log_level level, const char *fmt, ...) {
     if (!logger || !logger->fn) return;
     char line[1024];
@@ -26,6 +27,7 @@ void illum_log(const illum_logger *logger, illum_log_level level, const char *fm
     va_end(ap);
     logger->fn(logger->user, level, line);
 }
+#endif
 
 void *illum_alloc(const illum_allocator *a, size_t size) {
     if (size == 0) size = 1;

@@ -12,7 +12,8 @@
 
 /* The features an embedded build can leave out (include/illum/illum.h,
  * "Build options"): 1 when built in. What is left out is ILLUM_UNSUPPORTED
- * when asked for, and its code is dead (these are constants). */
+ * when asked for, and its code is dead (these are constants). The third,
+ * ILLUM_NO_MESSAGES, is below at illum_log. */
 #ifdef ILLUM_NO_TEXTURES
 #define ILLUM_WITH_TEXTURES 0
 #else
@@ -36,6 +37,17 @@
 /* Formats one line and hands it to logger->fn; does nothing without one. */
 void illum_log(const illum_logger *logger, illum_log_level level, const char *fmt, ...)
     ILLUM_PRINTF(3, 4);
+#ifdef ILLUM_NO_MESSAGES
+/* No text: the calls vanish, arguments unevaluated (only sizeof sees them,
+ * so the format is still checked); illum_log_format is never defined. */
+int illum_log_format(const char *fmt, ...) ILLUM_PRINTF(1, 2);
+#define illum_log(logger, level, ...) \
+    ((void)(logger), (void)(level), (void)sizeof(illum_log_format(__VA_ARGS__)))
+/* A name that is only ever printed (a memory block's, render.h): "". */
+#define ILLUM_TEXT(s) ""
+#else
+#define ILLUM_TEXT(s) s
+#endif
 
 /* 64-byte aligned memory through the hooks (or the C library). */
 void *illum_alloc(const illum_allocator *a, size_t size);

@@ -19,25 +19,25 @@
 
 static const mode_row rows[ILLUM_SHADING_COUNT][2] = {
     [ILLUM_SHADING_FLAT] = {
-        {.name = "flat", .attr_size = sizeof(attr_flat),
+        {.attr_size = sizeof(attr_flat),
          .light_at = MODE_LIGHT_FACE, .write = setup_write_flat, .resolve = shade_resolve_flat},
-        {.name = "flat (reference)", .attr_size = sizeof(attr_flat),
+        {.attr_size = sizeof(attr_flat),
          .light_at = MODE_LIGHT_FACE, .reference = true, .write = setup_write_flat,
          .resolve = shade_resolve_flat},
     },
     [ILLUM_SHADING_GOURAUD] = {
-        {.name = "Gouraud", .attr_size = sizeof(attr_gouraud),
+        {.attr_size = sizeof(attr_gouraud),
          .vertex_colour_planes = XFORM_COLOUR_PLANES, .light_at = MODE_LIGHT_VERTEX, .write = setup_write_gouraud,
          .resolve = shade_resolve_gouraud},
-        {.name = "Gouraud (reference)", .attr_size = sizeof(attr_gouraud),
+        {.attr_size = sizeof(attr_gouraud),
          .vertex_colour_planes = XFORM_COLOUR_PLANES, .light_at = MODE_LIGHT_VERTEX, .reference = true,
          .write = setup_write_gouraud, .resolve = REF(shade_resolve_gouraud_ref)},
     },
     [ILLUM_SHADING_PHONG] = {
-        {.name = "Phong", .attr_size = sizeof(attr_phong), .attr_tint_size = TINTS,
+        {.attr_size = sizeof(attr_phong), .attr_tint_size = TINTS,
          .light_at = MODE_LIGHT_PIXEL, .write = setup_write_phong,
          .resolve = shade_resolve_phong},
-        {.name = "Phong (reference)", .attr_size = sizeof(attr_phong), .attr_tint_size = TINTS,
+        {.attr_size = sizeof(attr_phong), .attr_tint_size = TINTS,
          .light_at = MODE_LIGHT_RESOLVE, .reference = true,
          .write = setup_write_phong, .resolve = REF(shade_resolve_phong_ref)},
     },

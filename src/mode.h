@@ -56,7 +56,6 @@ typedef uint64_t (*mode_resolver)(const struct shade_ctx *ctx, struct light_queu
                                   float *z);
 
 typedef struct mode_row {
-    const char *name;
     size_t attr_size;          /* bytes of a record's attributes */
     size_t attr_tint_size;     /* and with vertex colours (0: the mode lights them in setup) */
     int vertex_colour_planes;  /* xform_verts' colour planes after transform (xform.h) */

@@ -28,7 +28,7 @@ const tri *render_record_by_id(const illum_renderer *r, uint32_t id);
  * allocation (any order). Returns the number of blocks; writes at most cap.
  * 0 for an invalid desc. */
 typedef struct render_block {
-    const char *name;
+    const char *name; /* "" in a build with ILLUM_NO_MESSAGES */
     size_t bytes;
 } render_block;
 size_t render_plan_blocks(const illum_renderer_desc *desc, const illum_scene *scene,

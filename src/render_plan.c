@@ -120,7 +120,7 @@ static size_t shared_vertices(const sizes *z, const illum_scene *s) {
 
 /* Names, owners, lifetimes and footprint terms; the sizes follow in
  * render_plan(). */
-#define ROW(id, nm, own, lf, tm) [id] = {.name = nm, .owner = PLAN_OWNER_##own, .life = PLAN_LIFE_##lf, .term = PLAN_TERM_##tm}
+#define ROW(id, nm, own, lf, tm) [id] = {.name = ILLUM_TEXT(nm), .owner = PLAN_OWNER_##own, .life = PLAN_LIFE_##lf, .term = PLAN_TERM_##tm}
 static const plan_row rows[PLAN_COUNT] = {
     ROW(PLAN_RENDERER, "renderer", RENDERER, CREATE, FIXED),
     ROW(PLAN_POOL, "worker pool", RENDERER, CREATE, FIXED),

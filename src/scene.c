@@ -172,13 +172,16 @@ illum_result illum_scene_add_mesh(illum_scene *s, const illum_mesh *m) {
     mesh.positions = copy(m->positions, vbytes);
     mesh.normals = m->normals ? copy(m->normals, vbytes) : NULL;
     mesh.colors = m->colors ? copy(m->colors, vbytes) : NULL;
-    for (int k = 0; k < 2; k++)
+    /* (what only textured materials read: not kept without textures) */
+    for (int k = 0; k < 2 && ILLUM_WITH_TEXTURES; k++)
         mesh.texcoords[k] = m->texcoords[k] ? copy(m->texcoords[k], vbytes / 3 * 2) : NULL;
-    mesh.tangents = m->tangents ? copy(m->tangents, vbytes / 3 * 4) : NULL;
+    if (ILLUM_WITH_TEXTURES) mesh.tangents = m->tangents ? copy(m->tangents, vbytes / 3 * 4) : NULL;
     mesh.indices = malloc(index_count * sizeof(uint32_t) + 1);
     if (!mesh.positions || (m->normals && !mesh.normals) || (m->colors && !mesh.colors) ||
-        (m->texcoords[0] && !mesh.texcoords[0]) || (m->texcoords[1] && !mesh.texcoords[1]) ||
-        (m->tangents && !mesh.tangents) || !mesh.indices) {
+        (ILLUM_WITH_TEXTURES && ((m->texcoords[0] && !mesh.texcoords[0]) ||
+                                 (m->texcoords[1] && !mesh.texcoords[1]) ||
+                                 (m->tangents && !mesh.tangents))) ||
+        !mesh.indices) {
         free(mesh.positions);
         free(mesh.normals);
         free(mesh.colors);

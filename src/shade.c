@@ -408,7 +408,7 @@ uint64_t shade_resolve_flat(const shade_ctx *ctx, light_queue *q, const void *a,
         run_flat_tex(ctx, t, a, e, de, n, rgba, z);
         return 0;
     }
-    if (z) {
+    if (SHADE_SMALL || z) {
         RUN(resolve_flat(a, e_, px, pz));
         return 0;
     }

@@ -19,6 +19,11 @@
  * The frames through the public API (include/illum/illum.h) alone, with
  * the kernel CORTEXM_ISA: scalar, or MVE for the Cortex-M55 of
  * `make test-helium` (the same bits: light_mve.c is unfused).
+ *
+ * First, what the build leaves out (illum.h, "Build options": the
+ * Cortex-M core has ILLUM_NO_TEXTURES, ILLUM_NO_REFERENCE and
+ * ILLUM_NO_MESSAGES, this program is compiled with the same): asked for,
+ * ILLUM_UNSUPPORTED, and no message; what it has, ILLUM_OK and messages.
  */
 #include "illum/illum.h"
 
@@ -59,6 +64,58 @@ static void print_hash(uint64_t h) {
 static int check(illum_result r, const char *what) {
     if (r != ILLUM_OK) printf("FAIL %s: %s\n", what, illum_result_str(r));
     return r == ILLUM_OK;
+}
+
+static void count_message(void *user, illum_log_level level, const char *message) {
+    (void)level, (void)message;
+    ++*(int *)user;
+}
+
+/* The build options' line: fails (false, a FAIL line) unless a texture and
+ * a reference renderer are what the options say, and a bad renderer
+ * descriptor (width −1) is ILLUM_INVALID_ARGUMENT with one message or,
+ * ILLUM_NO_MESSAGES, none. */
+static bool options_line(void) {
+#ifdef ILLUM_NO_TEXTURES
+    const illum_result texture_want = ILLUM_UNSUPPORTED;
+#else
+    const illum_result texture_want = ILLUM_OK;
+#endif
+#ifdef ILLUM_NO_REFERENCE
+    const illum_result reference_want = ILLUM_UNSUPPORTED;
+#else
+    const illum_result reference_want = ILLUM_OK;
+#endif
+#ifdef ILLUM_NO_MESSAGES
+    const int messages_want = 0;
+#else
+    const int messages_want = 1;
+#endif
+    int messages = 0;
+    const illum_logger log = {.fn = count_message, .user = &messages};
+    static const uint8_t texel[4] = {255, 128, 0, 255};
+    illum_scene *s;
+    if (!check(illum_scene_create(&(illum_scene_desc){.logger = log}, &s), "scene")) return false;
+    const illum_result texture = illum_scene_add_texture(s, &(illum_texture){.width = 1, .height = 1,
+                                                                              .rgba = texel}, NULL);
+    illum_scene_destroy(s);
+    illum_renderer *r = NULL;
+    const illum_result reference = illum_renderer_create(
+        &(illum_renderer_desc){.width = 8, .height = 8, .threads = 1, .reference = true}, &r);
+    illum_renderer_destroy(r);
+    messages = 0;
+    const illum_result bad = illum_renderer_create(
+        &(illum_renderer_desc){.width = -1, .height = 8, .threads = 1, .logger = log}, &r);
+    const bool ok = texture == texture_want && reference == reference_want &&
+                    bad == ILLUM_INVALID_ARGUMENT && r == NULL && messages == messages_want;
+    if (!ok)
+        printf("FAIL build options: texture %s, reference %s, width -1 %s with %d messages\n",
+               illum_result_str(texture), illum_result_str(reference), illum_result_str(bad),
+               messages);
+    printf("# build options: textures %s, reference path %s, messages %s\n",
+           texture == ILLUM_OK ? "built in" : "left out", reference == ILLUM_OK ? "built in" : "left out",
+           messages ? "built in" : "left out");
+    return ok;
 }
 
 /* A floor of FLOOR_N × FLOOR_N quads at y = 0, x and z in [−2, 2], with a
@@ -236,7 +293,7 @@ static unsigned long ms_since(clock_t t0) {
 int main(void) {
     static uint16_t fb[W * H]; /* the display's framebuffer */
     illum_scene *scenes[2] = {NULL, NULL};
-    int ok = check(illum_scene_generate("spheres-8", &(illum_scene_desc){0}, &scenes[0]),
+    int ok = options_line() && check(illum_scene_generate("spheres-8", &(illum_scene_desc){0}, &scenes[0]),
                    "spheres-8") &&
              (scenes[1] = spot_scene()) != NULL;
     uint64_t last[2] = {0, 0}; /* the frame before's hashes */

@@ -66,7 +66,9 @@ size_t cortexm_heap_used(void) {
     return (size_t)(brk_max - __heap_start__);
 }
 
-void *_sbrk(ptrdiff_t incr) {
+/* What newlib calls is kept (used) through link-time optimisation, which
+ * decides before newlib's members that call it are pulled in. */
+__attribute__((used)) void *_sbrk(ptrdiff_t incr) {
     if (incr > __heap_end__ - brk || incr < __heap_start__ - brk) {
         errno = ENOMEM;
         return (void *)-1;
@@ -77,7 +79,7 @@ void *_sbrk(ptrdiff_t incr) {
     return old;
 }
 
-int clock_gettime(clockid_t id, struct timespec *ts) {
+__attribute__((used)) int clock_gettime(clockid_t id, struct timespec *ts) {
     (void)id;
     clock_t c = clock();
     ts->tv_sec = (time_t)(c / CLOCKS_PER_SEC);
@@ -85,7 +87,7 @@ int clock_gettime(clockid_t id, struct timespec *ts) {
     return 0;
 }
 
-int posix_memalign(void **out, size_t align, size_t size) {
+__attribute__((used)) int posix_memalign(void **out, size_t align, size_t size) {
     void *p = memalign(align, size);
     if (!p) return ENOMEM;
     *out = p;
