@@ -189,15 +189,16 @@ test: deps
 	@$(MAKE) --no-print-directory test-cortexm
 	@$(MAKE) --no-print-directory test-helium
 
-# The small scalar kernel (ILLUM_SMALL: one run-time body, light_kernel.h)
-# and the small resolvers (shade.c: one pixel at a time, no vectors) in the
-# full library, ahead of libillum.a's light_scalar.o and shade.o: test_light
-# compares the kernel bit for bit with SSE2 (the same unfused family) and
-# against the reference, test_golden the scalar frames with golden.txt —
-# the same bits as the specialised variants. Part of test-cortexm (the core
-# that ships it).
+# The small build (ILLUM_SMALL) in the full library, its objects ahead of
+# libillum.a's: the scalar kernel (one run-time body, light_kernel.h), the
+# resolvers and the scalar walk (one pixel at a time, no vectors: shade.c,
+# raster_kernel.h), setup (one copy of record and of the cull: setup.c,
+# setup_kernel.h). test_light compares the kernel bit for bit with SSE2
+# (the same unfused family) and against the reference, test_golden the
+# scalar frames with golden.txt — the same bits as the fast build's. Part
+# of test-cortexm (the core that ships it).
 SMALL_TESTS = $(BUILD)/small/test_light $(BUILD)/small/test_golden
-SMALL_OBJS  = $(BUILD)/small/light_scalar.o $(BUILD)/small/shade.o
+SMALL_OBJS  = $(patsubst %,$(BUILD)/small/%.o,light_scalar shade raster setup setup_scalar)
 $(SMALL_OBJS): $(BUILD)/small/%.o: src/%.c $(SRC_H)
 	@mkdir -p $(@D)
 	$(CC) $(CPPFLAGS) $(CFLAGS) -DILLUM_SMALL $(SANFLAGS) -c -o $@ $<
@@ -838,7 +839,11 @@ test-cortexm: cortexm-deps $(CM_INC)/cglm test-small cortexm-host
 	@$(MAKE) --no-print-directory $(CM_CORE) CORE_BUILD=$(CM_BUILD)/core \
 	    $(CM_BUILD)/core/libillum-core.a
 	$(call cm_symbols,$(CM_BUILD)/core/libillum-core.a)
-	$(CM_CC) $(CM_LTO) -std=c11 -Os -g $(WARN) -Werror $(FPFLAGS) $(CM_FEATURES) -Iinclude -Isrc --specs=rdimon.specs \
+	@# (-Wno-maybe-uninitialized: LTO runs that analysis again over the core,
+	@# where it sees false positives the core's own compile does not — the
+	@# lanes setup_kernel.h's cull reads only where it stored them)
+	$(CM_CC) $(CM_LTO) -std=c11 -Os -g $(WARN) -Werror -Wno-maybe-uninitialized $(FPFLAGS) \
+	    $(CM_FEATURES) -Iinclude -Isrc --specs=rdimon.specs \
 	    -Ltests/cortexm -T tests/cortexm/link.ld -Wl,--gc-sections -o $(CM_BUILD)/illum-cortexm.elf \
 	    $(CM_PROG) tests/cortexm/startup.c $(CM_BUILD)/core/libillum-core.a -lm
 	$(call cm_run,$(CM_QEMU),$(CM_BUILD),Cortex-M4F)

@@ -81,12 +81,18 @@ static inline span_vi span_step(const tri *t, float base, int64_t x, span_vi lan
  * row); else, and for a lone pixel, one by one. (The 4-lane walk keeps the
  * one-by-one tail: built for a Cortex-M55, GCC 12's MVE code for the masked
  * step gave other bits than the scalar tail — not understood, see the
- * closing note of issue 16 — and four lanes gain little from it.) */
+ * closing note of issue 16 — and four lanes gain little from it.) The
+ * small build (ILLUM_SMALL) walks pixel by pixel alone: the same bits. */
+#ifdef ILLUM_SMALL
+#define RK_VECTORS 0
+#else
+#define RK_VECTORS 1
+#endif
 static uint64_t span_depth(const tri *t, uint32_t id, float base, int64_t x0, int64_t x1, int64_t w,
                            float *depth, uint32_t *ids) {
     uint64_t passed = 0;
     int64_t x = x0;
-    if (x1 - x0 >= 2) {
+    if (RK_VECTORS && x1 - x0 >= 2) {
         span_vi lane, index;
         for (int k = 0; k < RK_LANES; k++) lane[k] = k * FIXED_ONE, index[k] = k;
         const span_vi idv = (span_vi){0} + (int32_t)id, all = (span_vi){0} - 1;

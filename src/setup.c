@@ -392,8 +392,11 @@ static int32_t centre_at(int32_t v, int n) {
  * centre_tested), its depth plane set up, then written with its
  * attributes. Inlined in both callers: the compiler then keeps the vertex
  * pointers in registers (an array of them, stored and reloaded as one
- * vector, stalls store-to-load forwarding). */
-#if defined(__GNUC__) || defined(__clang__)
+ * vector, stalls store-to-load forwarding). The small build (ILLUM_SMALL)
+ * keeps one copy. */
+#if defined(ILLUM_SMALL) && (defined(__GNUC__) || defined(__clang__))
+__attribute__((noinline))
+#elif defined(__GNUC__) || defined(__clang__)
 __attribute__((always_inline))
 #endif
 static inline illum_result record(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv, source *s,

@@ -207,13 +207,20 @@ _Static_assert(SK_BLOCK % VI_LANES == 0, "whole steps a block");
 #else
 #define SK_INLINE static inline
 #endif
+/* The cull: inlined in each of its three calls, or (the small build,
+ * ILLUM_SMALL) one copy that tests clear at run time. */
+#if defined(ILLUM_SMALL) && (defined(__GNUC__) || defined(__clang__))
+#define SK_CULL static __attribute__((noinline, noclone))
+#else
+#define SK_CULL SK_INLINE
+#endif
 
 /* The cull of triangles [block, block_end): what is kept into items (its
  * count into *nitems), what is not counted into counts. clear: every
  * vertex the block uses has the outcode 0 — a constant in each of the two
  * copies the caller makes, so that the copy for clear blocks gathers no
  * outcodes and carries no masks of them. */
-SK_INLINE void sk_cull_block(const scene_mesh *m, const xform_verts *xv, uint32_t block,
+SK_CULL void sk_cull_block(const scene_mesh *m, const xform_verts *xv, uint32_t block,
                              uint32_t block_end, bool single, int W, int H, bool clear,
                              setup_item *items, int *nitems_out, sk_counts *counts) {
     int nitems = 0;
