@@ -187,6 +187,7 @@ test: deps
 	@$(MAKE) --no-print-directory test-neon
 	@$(MAKE) --no-print-directory test-core-aarch64
 	@$(MAKE) --no-print-directory test-cortexm
+	@$(MAKE) --no-print-directory core-size
 	@$(MAKE) --no-print-directory test-helium
 
 # The small build (ILLUM_SMALL) in the full library, its objects ahead of
@@ -721,7 +722,8 @@ core-size: core-deps
 	    CORE_OPT=-Os CORE_CC=$(CORE_SIZE_ARM_CC) CORE_TOOLS=$(CORE_SIZE_ARM_TOOLS)
 	@$(MAKE) --no-print-directory core-size-linked CORE_NAME="x86-64, scalar kernel only" \
 	    CORE_BUILD=build/core-size-x86_64-scalar$(if $(CM_SMALL),-small) CORE_OPT=-Os \
-	    CORE_SCALAR=1 CORE_SMALL=$(CM_SMALL) CORE_THREADS=0 CORE_TOOLS=$(CORE_SIZE_X86_TOOLS) \
+	    CORE_SCALAR=1 CORE_SMALL=$(CM_SMALL) CORE_FEATURES="$(CM_FEATURES)" CORE_THREADS=0 \
+	    CORE_TOOLS=$(CORE_SIZE_X86_TOOLS) \
 	    CORE_CC="$(CORE_SIZE_X86_CC) -ffunction-sections -fdata-sections" CORE_SIZE_LIMIT=0
 	@$(MAKE) --no-print-directory core-size-cortexm
 
@@ -747,7 +749,7 @@ core-size-one: $(CORE_LIB)
 #
 #   make test-cortexm       the core cross-built for a Cortex-M4F (gcc-arm-none-eabi,
 #                           newlib; ILLUM_THREADS=0, the scalar kernel alone,
-#                           CORE_SMALL=1) and
+#                           CORE_SMALL=1, CM_FEATURES; -Os, LTO) and
 #                           linked with tests/cortexm/ (vector table, FPU enable,
 #                           linker script, semihosting) into
 #                           $(CM_BUILD)/illum-cortexm.elf, run under qemu-system-arm
@@ -755,10 +757,10 @@ core-size-one: $(CORE_LIB)
 #                           scalar-only host core, run with and without the subnormal
 #                           flush; fails unless all three print the same hash lines
 #                           (SHADING.md §8). Part of make test; installs its packages.
-#   make core-size-cortexm  text + data of that core at -Os (Thumb-2) as
-#                           tests/cortexm/size.c links it, by object; fails over
-#                           the 40 KiB of issue 16 (part of make core-size; not of
-#                           make test while it fails)
+#   make core-size-cortexm  text + data of that core (Thumb-2) as tests/cortexm/size.c
+#                           links it with -flto, and by object without; fails over
+#                           the 40 KiB of issue 16 (part of make core-size, which
+#                           is part of make test)
 CM_PACKAGES = gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
 CM_BUILD   ?= build/cortexm
 CM_MFLAGS   = -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
@@ -839,10 +841,7 @@ test-cortexm: cortexm-deps $(CM_INC)/cglm test-small cortexm-host
 	@$(MAKE) --no-print-directory $(CM_CORE) CORE_BUILD=$(CM_BUILD)/core \
 	    $(CM_BUILD)/core/libillum-core.a
 	$(call cm_symbols,$(CM_BUILD)/core/libillum-core.a)
-	@# (-Wno-maybe-uninitialized: LTO runs that analysis again over the core,
-	@# where it sees false positives the core's own compile does not — the
-	@# lanes setup_kernel.h's cull reads only where it stored them)
-	$(CM_CC) $(CM_LTO) -std=c11 -Os -g $(WARN) -Werror -Wno-maybe-uninitialized $(FPFLAGS) \
+	$(CM_CC) $(CM_LTO) -std=c11 -Os -g $(WARN) -Werror $(FPFLAGS) \
 	    $(CM_FEATURES) -Iinclude -Isrc --specs=rdimon.specs \
 	    -Ltests/cortexm -T tests/cortexm/link.ld -Wl,--gc-sections -o $(CM_BUILD)/illum-cortexm.elf \
 	    $(CM_PROG) tests/cortexm/startup.c $(CM_BUILD)/core/libillum-core.a -lm

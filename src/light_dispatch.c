@@ -139,9 +139,14 @@ void light_kernel_select(illum_isa isa, illum_precision precision, const light_e
     out->fn = pick(isa, precision, path, env->blinn, ambient);
     out->isa = isa;
     out->precision = precision;
+#ifdef ILLUM_NO_MESSAGES
+    (void)ndir, (void)npoint, (void)nspot;
+    out->variant[0] = '\0'; /* printable only: no text in this build (common.h) */
+#else
     static const char *const path_names[LIGHT_PATH_COUNT] = {"dir", "point", "any"};
     snprintf(out->variant, sizeof out->variant, "%s/%s/%ddir+%dpoint+%dspot/%s/%s-path%s",
              illum_isa_name(isa), illum_precision_name(precision), ndir, npoint, nspot,
              illum_specular_name(env->blinn ? ILLUM_SPECULAR_BLINN : ILLUM_SPECULAR_PHONG),
              path_names[path], ambient ? "" : "/no-ambient");
+#endif
 }

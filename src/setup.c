@@ -395,13 +395,15 @@ static int32_t centre_at(int32_t v, int n) {
  * vector, stalls store-to-load forwarding). The small build (ILLUM_SMALL)
  * keeps one copy. */
 #if defined(ILLUM_SMALL) && (defined(__GNUC__) || defined(__clang__))
-__attribute__((noinline))
+#define SETUP_RECORD static __attribute__((noinline))
 #elif defined(__GNUC__) || defined(__clang__)
-__attribute__((always_inline))
+#define SETUP_RECORD static inline __attribute__((always_inline))
+#else
+#define SETUP_RECORD static inline
 #endif
-static inline illum_result record(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv, source *s,
-                                  const illum_material *mat, uint32_t material, const svert *const v[3],
-                                  bool back, const int32_t box[4], bool centre_tested) {
+SETUP_RECORD illum_result record(setup_ctx *ctx, const xform_mesh *xm, const xform_verts *xv, source *s,
+                                 const illum_material *mat, uint32_t material, const svert *const v[3],
+                                 bool back, const int32_t box[4], bool centre_tested) {
     /* Built in place, in the arena's next slot (or, when the arena is
      * full, aside: a culled record is counted whether it would fit or not). */
     tri_arena *a = ctx->out;

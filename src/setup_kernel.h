@@ -249,6 +249,9 @@ SK_CULL void sk_cull_block(const scene_mesh *m, const xform_verts *xv, uint32_t 
 
         vm back = vm_none(), empty = vm_none(), keep = vm_none();
         int32_t lane_box[4][VI_LANES], lane_rot[VI_LANES] = {0}; /* read only where stored (-O1 cannot tell) */
+#ifdef ILLUM_SMALL
+        memset(lane_box, 0, sizeof lane_box); /* nor can -Os the one copy of the small build */
+#endif
         unsigned cw_bits = 0;
         if (vm_bits(fast)) {
             const vi X0 = vi_gather(xv->sx, p), X1 = vi_gather(xv->sx, p + 1);

@@ -45,6 +45,24 @@
  * Threads: separate objects may be used from separate threads. A scene may
  * be rendered by several renderers at once (rendering only reads it); one
  * renderer is used by one thread at a time.
+ *
+ * Build options: macros for compiling the core (the sources in src/) for
+ * a small device; libillum.a and libillum-core.a are built with none, the
+ * Cortex-M core of make test-cortexm with all five (and NDEBUG, so the
+ * NULL checks above are off there). None changes an image's bits.
+ *   ILLUM_THREADS=0     no threads: one worker, the caller (src/pool.h).
+ *   ILLUM_SMALL         the code for a microcontroller: one run-time body
+ *                       of the lighting kernel instead of its variants,
+ *                       resolve and raster one pixel at a time, setup's
+ *                       routines once each — smaller and slower.
+ *   ILLUM_NO_TEXTURES   no textures: illum_scene_add_texture is
+ *                       ILLUM_UNSUPPORTED (so no material can name one)
+ *                       and a mesh's texcoords and tangents are not kept.
+ *   ILLUM_NO_REFERENCE  no double-precision reference path:
+ *                       illum_renderer_create with desc.reference is
+ *                       ILLUM_UNSUPPORTED.
+ *   ILLUM_NO_MESSAGES   no text: loggers are never called (results are
+ *                       unchanged), illum_stats.kernel is "".
  */
 #ifndef ILLUM_ILLUM_H
 #define ILLUM_ILLUM_H
@@ -313,7 +331,8 @@ illum_result illum_scene_add_mesh(illum_scene *scene, const illum_mesh *mesh);
  * be NULL. Add textures before the materials that name them: a material
  * naming a texture not added, or a texcoord other than 0 and 1, is
  * ILLUM_INVALID_ARGUMENT. So is a size out of range, rgba NULL, an enum out
- * of range or a mipmap filter as mag_filter. */
+ * of range or a mipmap filter as mag_filter. ILLUM_UNSUPPORTED in a build
+ * with ILLUM_NO_TEXTURES ("Build options"). */
 illum_result illum_scene_add_texture(illum_scene *scene, const illum_texture *texture,
                                      uint32_t *index);
 illum_result illum_scene_add_light(illum_scene *scene, const illum_light *light);
@@ -428,7 +447,8 @@ typedef struct illum_renderer_desc {
     illum_specular specular;
     illum_precision precision;
     illum_isa isa;
-    bool reference;        /* double-precision reference path (slow; tests) */
+    bool reference;        /* double-precision reference path (slow; tests;
+                              ILLUM_UNSUPPORTED with ILLUM_NO_REFERENCE) */
     bool depth;            /* keep the Z plane (view-space depth) */
     int threads;           /* worker threads, 1 … 32; 0: the number of online CPUs */
     illum_logger logger;
@@ -471,6 +491,7 @@ typedef struct illum_renderer_desc {
 void illum_renderer_desc_defaults(illum_renderer_desc *desc);
 
 /* ILLUM_INVALID_ARGUMENT for a size out of range or an unknown enum value,
+ * ILLUM_UNSUPPORTED for the reference path in a build without it,
  * ILLUM_OUT_OF_MEMORY. desc may be NULL (every default). */
 illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_renderer **out);
 void illum_renderer_destroy(illum_renderer *renderer);
