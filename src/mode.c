@@ -9,8 +9,9 @@
 
 #define TINTS (3 * 3 * sizeof(float)) /* a colour at each vertex (attr_tints) */
 
-/* Without the reference path (ILLUM_NO_REFERENCE) its rows are the fast
- * ones': illum_renderer_create refuses it, and nothing links its resolvers. */
+/* Without the reference path (ILLUM_NO_REFERENCE) mode_of never returns
+ * its rows (illum_renderer_create refuses it), which then name no resolver:
+ * nothing links them. */
 #if ILLUM_WITH_REFERENCE
 #define REF(resolve) resolve
 #else

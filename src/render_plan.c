@@ -311,7 +311,8 @@ illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_render
     illum_renderer_desc_defaults(&d);
     if (!desc_valid(&d, &d.logger)) return ILLUM_INVALID_ARGUMENT;
     if (!ILLUM_WITH_REFERENCE && d.reference) {
-        illum_log(&d.logger, ILLUM_LOG_ERROR, "renderer: no reference path in this build (ILLUM_NO_REFERENCE)");
+        illum_log(&d.logger, ILLUM_LOG_ERROR,
+                  "renderer: no reference path in this build (ILLUM_NO_REFERENCE)");
         return ILLUM_UNSUPPORTED;
     }
     illum_footprint fp;

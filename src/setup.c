@@ -335,7 +335,8 @@ void setup_write_gouraud(setup_ctx *ctx, const xform_mesh *xm, const xform_verts
         position(xv, s, v[j], p);
         a->zv[j] = -p[2];
     }
-    if (ILLUM_WITH_TEXTURES && ctx->tex && tex_gouraud(ctx, xm, xv, s, mat, material, back, v, out)) return;
+    if (ILLUM_WITH_TEXTURES && ctx->tex && tex_gouraud(ctx, xm, xv, s, mat, material, back, v, out))
+        return;
     if (s->vn_ok) {
         for (int j = 0; j < 3; j++) at3(xv->col[back], s, v[j], a->col[j]);
     } else {

@@ -101,7 +101,9 @@ static bool options_line(void) {
     illum_scene_destroy(s);
     illum_renderer *r = NULL;
     const illum_result reference = illum_renderer_create(
-        &(illum_renderer_desc){.width = 8, .height = 8, .threads = 1, .reference = true}, &r);
+        &(illum_renderer_desc){.width = 8, .height = 8, .threads = 1, .arena_records = 1024,
+                               .reference = true},
+        &r);
     illum_renderer_destroy(r);
     messages = 0;
     const illum_result bad = illum_renderer_create(
