@@ -189,20 +189,25 @@ test: deps
 	@$(MAKE) --no-print-directory test-neon
 	@$(MAKE) --no-print-directory test-core-aarch64
 	@$(MAKE) --no-print-directory test-cortexm
+	@$(MAKE) --no-print-directory core-size
 	@$(MAKE) --no-print-directory test-helium
 
-# The small scalar kernel (ILLUM_SMALL: one run-time body, light_kernel.h)
-# in the full library, ahead of libillum.a's light_scalar.o: test_light
-# compares it bit for bit with SSE2 (the same unfused family) and against
-# the reference, test_golden with golden.txt — the same bits as the
-# specialised variants. Part of test-cortexm (the core that ships it).
+# The small build (ILLUM_SMALL) in the full library, its objects ahead of
+# libillum.a's: the scalar kernel (one run-time body, light_kernel.h), the
+# resolvers and the scalar walk (one pixel at a time, no vectors: shade.c,
+# raster_kernel.h), setup (one copy of record and of the cull: setup.c,
+# setup_kernel.h). test_light compares the kernel bit for bit with SSE2
+# (the same unfused family) and against the reference, test_golden the
+# scalar frames with golden.txt — the same bits as the fast build's. Part
+# of test-cortexm (the core that ships it).
 SMALL_TESTS = $(BUILD)/small/test_light $(BUILD)/small/test_golden
-$(BUILD)/small/light_scalar.o: src/light_scalar.c $(SRC_H)
+SMALL_OBJS  = $(patsubst %,$(BUILD)/small/%.o,light_scalar shade raster setup setup_scalar)
+$(SMALL_OBJS): $(BUILD)/small/%.o: src/%.c $(SRC_H)
 	@mkdir -p $(@D)
 	$(CC) $(CPPFLAGS) $(CFLAGS) -DILLUM_SMALL $(SANFLAGS) -c -o $@ $<
-$(BUILD)/small/test_%: tests/test_%.c $(BUILD)/small/light_scalar.o $(TEST_SUPPORT) $(BUILD)/libillum.a
+$(BUILD)/small/test_%: tests/test_%.c $(SMALL_OBJS) $(TEST_SUPPORT) $(BUILD)/libillum.a
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(EXR_CFLAGS) $(SANFLAGS) $(shell pkg-config --cflags cmocka) \
-	    -o $@ $< $(TEST_SUPPORT) $(BUILD)/small/light_scalar.o $(BUILD)/libillum.a \
+	    -o $@ $< $(TEST_SUPPORT) $(SMALL_OBJS) $(BUILD)/libillum.a \
 	    $(shell pkg-config --libs cmocka) $(LIBS) -lstdc++
 .PHONY: test-small
 test-small: $(SMALL_TESTS)
@@ -565,8 +570,11 @@ CORE_FORMATS = src/exr.c src/exr_read.c src/png.c $(wildcard src/scene_gltf*.c)
 
 CORE_CC      ?= $(CC)
 CORE_TOOLS   ?=
+# (gcc-ar for LTO objects, whose symbols plain ar's index leaves out)
+CORE_AR      ?= $(CORE_TOOLS)ar
 CORE_BUILD   ?= build/core
 CORE_THREADS ?= 1
+CORE_FEATURES ?=
 CORE_OPT     ?= -O2
 CORE_ARCH    := $(shell $(CORE_CC) -dumpmachine 2>/dev/null | cut -d- -f1)
 ifeq ($(CORE_ARCH),aarch64)
@@ -588,7 +596,8 @@ endif
 CORE_OBJS    = $(CORE_C:src/%.c=$(CORE_BUILD)/%.o)
 CORE_LIB     = $(CORE_BUILD)/libillum-core.a
 CORE_CFLAGS  = -std=c11 $(CORE_OPT) -g $(WARN) -D_POSIX_C_SOURCE=200809L $(FPFLAGS) \
-               -DILLUM_THREADS=$(CORE_THREADS) $(CORE_KERNELS) $(if $(CORE_SMALL),-DILLUM_SMALL)
+               -DILLUM_THREADS=$(CORE_THREADS) $(CORE_KERNELS) $(if $(CORE_SMALL),-DILLUM_SMALL) \
+               $(CORE_FEATURES)
 # pthreads for the threaded variant only (glibc ≥ 2.34 has them in libc,
 # older ones need the flag).
 CORE_LIBS    = -lm $(if $(filter 0,$(CORE_THREADS)),,-lpthread)
@@ -602,13 +611,21 @@ $(AVX2_C:src/%.c=$(CORE_BUILD)/%.o):   CORE_ISAFLAGS = -mavx2 -mfma
 $(AVX512_C:src/%.c=$(CORE_BUILD)/%.o): CORE_ISAFLAGS = -mavx512f -mavx2 -mfma
 $(CORE_BUILD)/shade_avx2.o: src/shade.c
 
-$(CORE_BUILD)/%.o: src/%.c $(wildcard src/*.h include/illum/*.h)
+# A variant's folder rebuilds when its compiler or flags change (CORE_OPT,
+# CORE_FEATURES, ...): the objects depend on a file that holds them.
+.PHONY: FORCE
+FORCE:
+$(CORE_BUILD)/flags: FORCE
+	@mkdir -p $(@D)
+	@echo '$(CORE_CC) $(CORE_CFLAGS)' | cmp -s - $@ || echo '$(CORE_CC) $(CORE_CFLAGS)' > $@
+
+$(CORE_BUILD)/%.o: src/%.c $(wildcard src/*.h include/illum/*.h) $(CORE_BUILD)/flags
 	@mkdir -p $(@D)
 	$(CORE_CC) $(CPPFLAGS) $(CORE_CFLAGS) $(CORE_ISAFLAGS) -c -o $@ $<
 
 $(CORE_LIB): $(CORE_OBJS)
 	@rm -f $@
-	$(CORE_TOOLS)ar rcs $@ $^
+	$(CORE_AR) rcs $@ $^
 
 # What the archive may reference: no OpenEXR, libpng, tinygltf or C++
 # symbol (nm), no pthread_* without threads, and every object links into a
@@ -708,7 +725,8 @@ core-size: core-deps
 	    CORE_OPT=-Os CORE_CC=$(CORE_SIZE_ARM_CC) CORE_TOOLS=$(CORE_SIZE_ARM_TOOLS)
 	@$(MAKE) --no-print-directory core-size-linked CORE_NAME="x86-64, scalar kernel only" \
 	    CORE_BUILD=build/core-size-x86_64-scalar$(if $(CM_SMALL),-small) CORE_OPT=-Os \
-	    CORE_SCALAR=1 CORE_SMALL=$(CM_SMALL) CORE_THREADS=0 CORE_TOOLS=$(CORE_SIZE_X86_TOOLS) \
+	    CORE_SCALAR=1 CORE_SMALL=$(CM_SMALL) CORE_FEATURES="$(CM_FEATURES)" CORE_THREADS=0 \
+	    CORE_TOOLS=$(CORE_SIZE_X86_TOOLS) \
 	    CORE_CC="$(CORE_SIZE_X86_CC) -ffunction-sections -fdata-sections" CORE_SIZE_LIMIT=0
 	@$(MAKE) --no-print-directory core-size-cortexm
 
@@ -734,7 +752,7 @@ core-size-one: $(CORE_LIB)
 #
 #   make test-cortexm       the core cross-built for a Cortex-M4F (gcc-arm-none-eabi,
 #                           newlib; ILLUM_THREADS=0, the scalar kernel alone,
-#                           CORE_SMALL=1) and
+#                           CORE_SMALL=1, CM_FEATURES; -Os, LTO) and
 #                           linked with tests/cortexm/ (vector table, FPU enable,
 #                           linker script, semihosting) into
 #                           $(CM_BUILD)/illum-cortexm.elf, run under qemu-system-arm
@@ -742,10 +760,10 @@ core-size-one: $(CORE_LIB)
 #                           scalar-only host core, run with and without the subnormal
 #                           flush; fails unless all three print the same hash lines
 #                           (SHADING.md §8). Part of make test; installs its packages.
-#   make core-size-cortexm  text + data of that core at -Os (Thumb-2) as
-#                           tests/cortexm/size.c links it, by object; fails over
-#                           the 40 KiB of issue 16 (part of make core-size; not of
-#                           make test while it fails)
+#   make core-size-cortexm  text + data of that core (Thumb-2) as tests/cortexm/size.c
+#                           links it with -flto, and by object without; fails over
+#                           the 40 KiB of issue 16 (part of make core-size, which
+#                           is part of make test)
 CM_PACKAGES = gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
 CM_BUILD   ?= build/cortexm
 CM_MFLAGS   = -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
@@ -759,7 +777,19 @@ CM_CC       = arm-none-eabi-gcc $(CM_MFLAGS) -ffunction-sections -fdata-sections
 # CM_SMALL (default 1; empty: the specialised kernel variants) is the
 # CORE_SMALL of the Cortex-M core, and of the x86-64 scalar one of core-size.
 CM_SMALL   ?= 1
-CM_CORE     = CORE_CC="$(CM_CC)" CORE_TOOLS=arm-none-eabi- CORE_THREADS=0 CORE_SMALL=$(CM_SMALL)
+# CM_FEATURES: what the Cortex-M core leaves out (include/illum/illum.h,
+# "Build options"; main.c checks that asking for it is ILLUM_UNSUPPORTED),
+# and NDEBUG, a release build's (no assertions).
+CM_FEATURES ?= -DILLUM_NO_TEXTURES -DILLUM_NO_REFERENCE -DILLUM_NO_MESSAGES -DNDEBUG
+# The core as an embedded program builds it: -Os, link-time optimisation.
+# Fat objects (-ffat-lto-objects: the IR and the code), so that the archive
+# links with -flto (test-cortexm, core-size's figure) and without it
+# (core-size's by-object table).
+CM_LTO      = -flto=auto -ffat-lto-objects
+CM_OPT     ?= -Os
+CM_CORE     = CORE_CC="$(CM_CC) $(CM_LTO)" CORE_AR=arm-none-eabi-gcc-ar CORE_OPT="$(CM_OPT)" \
+              CORE_TOOLS=arm-none-eabi- CORE_THREADS=0 CORE_SMALL=$(CM_SMALL) \
+              CORE_FEATURES="$(CM_FEATURES)"
 CM_PROG     = tests/cortexm/main.c
 CM_QEMU     = qemu-system-arm -M mps2-an386 -cpu cortex-m4 -nographic -monitor none \
               -serial none -semihosting -kernel
@@ -814,7 +844,8 @@ test-cortexm: cortexm-deps $(CM_INC)/cglm test-small cortexm-host
 	@$(MAKE) --no-print-directory $(CM_CORE) CORE_BUILD=$(CM_BUILD)/core \
 	    $(CM_BUILD)/core/libillum-core.a
 	$(call cm_symbols,$(CM_BUILD)/core/libillum-core.a)
-	$(CM_CC) -std=c11 -O2 -g $(WARN) -Werror $(FPFLAGS) -Iinclude -Isrc --specs=rdimon.specs \
+	$(CM_CC) $(CM_LTO) -std=c11 -Os -g $(WARN) -Werror $(FPFLAGS) \
+	    $(CM_FEATURES) -Iinclude -Isrc --specs=rdimon.specs \
 	    -Ltests/cortexm -T tests/cortexm/link.ld -Wl,--gc-sections -o $(CM_BUILD)/illum-cortexm.elf \
 	    $(CM_PROG) tests/cortexm/startup.c $(CM_BUILD)/core/libillum-core.a -lm
 	$(call cm_run,$(CM_QEMU),$(CM_BUILD),Cortex-M4F)
@@ -857,9 +888,15 @@ test-helium: cortexm-deps $(CM_INC)/cglm cortexm-host
 # of it at -Os with --gc-sections (the linker map, tests/cortexm/map_size.py):
 # the figure an embedded program pays for the pipeline, the kernel and the
 # RGB565 output, which fails the target when over CORE_SIZE_LIMIT (0: none).
+# With CORE_SIZE_LTO (CORE_CC makes fat LTO objects), by object from a plain
+# link and the figure from the whole program linked with -flto, as an
+# embedded program is built: the LTO partitions, which hold the core and
+# size.c's main (CORE_SIZE_PLATFORM, the start-up code, is compiled without).
 CM_SIZE_MAX = 40960
 CORE_SIZE_LIMIT ?= $(CM_SIZE_MAX)
 CORE_SIZE_LDFLAGS ?=
+CORE_SIZE_PLATFORM ?=
+CORE_SIZE_OBJS = $(CORE_BUILD)/size.o $(if $(CORE_SIZE_PLATFORM),$(CORE_BUILD)/size-platform.o)
 CORE_SIZE_AWK = function kib(b) { return sprintf("%.1f KiB", b / 1024) } \
     NR == 1 { next } \
     $$NF == "(TOTALS)" { t = $$1 + $$2; next } \
@@ -875,14 +912,23 @@ CORE_SIZE_AWK = function kib(b) { return sprintf("%.1f KiB", b / 1024) } \
 .PHONY: core-size-linked
 core-size-linked: $(CORE_LIB)
 	@$(CORE_TOOLS)size -t $(CORE_LIB) | awk -v name="$(CORE_NAME)" '$(CORE_SIZE_AWK)'
-	@$(CORE_CC) -std=c11 -Os $(WARN) -Werror $(FPFLAGS) -Iinclude $(CORE_SIZE_LDFLAGS) \
-	    -Wl,--gc-sections -Wl,-Map=$(CORE_BUILD)/size.map -o $(CORE_BUILD)/size \
-	    tests/cortexm/size.c $(CORE_LIB) -lm
-	@python3 tests/cortexm/map_size.py $(CORE_BUILD)/size.map libillum-core.a $(CORE_SIZE_LIMIT)
+	@$(CORE_CC) -std=c11 -Os $(WARN) -Werror $(FPFLAGS) -Iinclude -c -o $(CORE_BUILD)/size.o \
+	    tests/cortexm/size.c
+	$(if $(CORE_SIZE_PLATFORM),@$(CORE_CC) -fno-lto -std=c11 -Os $(WARN) -Werror \
+	    -c -o $(CORE_BUILD)/size-platform.o $(CORE_SIZE_PLATFORM))
+	@$(CORE_CC) -fno-lto -Os $(CORE_SIZE_LDFLAGS) -Wl,--gc-sections -Wl,-Map=$(CORE_BUILD)/size.map \
+	    -o $(CORE_BUILD)/size $(CORE_SIZE_OBJS) $(CORE_LIB) -lm
+	@if [ -n "$(CORE_SIZE_LTO)" ]; then $(CORE_CC) -Os $(FPFLAGS) $(CORE_SIZE_LDFLAGS) \
+	    -Wl,--gc-sections -Wl,-Map=$(CORE_BUILD)/size-lto.map -o $(CORE_BUILD)/size-lto \
+	    $(CORE_SIZE_OBJS) $(CORE_LIB) -lm; fi
+	@python3 tests/cortexm/map_size.py $(CORE_BUILD)/size.map libillum-core.a $(CORE_SIZE_LIMIT) \
+	    $(if $(CORE_SIZE_LTO),$(CORE_BUILD)/size-lto.map)
 
-# The Cortex-M4F core at -Os (Thumb-2), CM_SMALL as test-cortexm builds it.
+# The Cortex-M4F core (Thumb-2) as test-cortexm builds and runs it: the same
+# folder, -Os, LTO, CM_SMALL and CM_FEATURES.
 core-size-cortexm: cortexm-deps $(CM_INC)/cglm
-	@$(MAKE) --no-print-directory core-size-linked $(CM_CORE) CORE_OPT=-Os \
+	@$(MAKE) --no-print-directory core-size-linked $(CM_CORE) CORE_SIZE_LTO=1 \
 	    CORE_NAME="Cortex-M4F (Thumb-2, scalar kernel$(if $(CM_SMALL),, specialised))" \
-	    CORE_BUILD=$(CM_BUILD)/core-size$(if $(CM_SMALL),,-specialised) \
-	    CORE_SIZE_LDFLAGS="--specs=rdimon.specs -Ltests/cortexm -T tests/cortexm/link.ld tests/cortexm/startup.c"
+	    CORE_BUILD=$(CM_BUILD)/core$(if $(CM_SMALL),,-specialised) \
+	    CORE_SIZE_PLATFORM=tests/cortexm/startup.c \
+	    CORE_SIZE_LDFLAGS="--specs=rdimon.specs -Ltests/cortexm -T tests/cortexm/link.ld"

@@ -209,10 +209,15 @@ void illum_renderer_stats(const illum_renderer *r, illum_stats *stats) {
 /* ---- For tests (render.h) ----------------------------------------------- */
 
 illum_result render_keep_ids(illum_renderer *r) {
+#ifdef ILLUM_SMALL
+    (void)r;
+    return ILLUM_UNSUPPORTED; /* the small build keeps no ids (render_jobs.c) */
+#else
     if (!r->ids)
         r->ids = illum_alloc(&r->desc.allocator,
                              sizeof(uint32_t) * (size_t)r->w * (size_t)r->h);
     return r->ids ? ILLUM_OK : ILLUM_OUT_OF_MEMORY;
+#endif
 }
 
 void render_set_flush(illum_renderer *r, size_t records, size_t job_chunks) {

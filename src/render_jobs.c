@@ -198,6 +198,7 @@ typedef struct band_pass {
 
 /* ---- Tiles (render_frame.h: band_used, band_coloured) ---- */
 
+#ifndef ILLUM_SMALL
 /* The first column of tile k (past the last tile: the width). */
 static int tile_x(const illum_renderer *r, int k) {
     const int x = k << r->tile_shift;
@@ -231,6 +232,22 @@ static bool next_run(const illum_renderer *r, uint64_t mask, int *k, int *x0, in
     *x0 = tile_x(r, lo), *x1 = tile_x(r, *k);
     return true;
 }
+#define TILED 1
+#else
+/* The small build (issue 16): one tile the whole width, in less code (a
+ * drawn band's one tile is used, so no tile is ever coloured and unused). */
+#define TILED 0
+static uint64_t tiles_of(const illum_renderer *r, int c0, int c1) {
+    (void)r, (void)c0, (void)c1;
+    return 1;
+}
+
+static bool next_run(const illum_renderer *r, uint64_t mask, int *k, int *x0, int *x1) {
+    if (*k || !(mask & 1)) return false;
+    *k = 1, *x0 = 0, *x1 = r->w;
+    return true;
+}
+#endif
 
 /* A record's tiles are cleared before it is walked, the first time one is
  * reached this frame. */
@@ -265,6 +282,7 @@ static bool band_has_records(const illum_renderer *r, size_t b) {
     return false;
 }
 
+#ifndef ILLUM_SMALL /* render_keep_ids: not in the small build */
 /* For tests (render_keep_ids): band b's record ids before resolve. */
 static void keep_ids(illum_renderer *r, int b, int y0, int y1) {
     size_t i0 = (size_t)y0 * (size_t)r->w, n = (size_t)(y1 - y0) * (size_t)r->w;
@@ -275,6 +293,7 @@ static void keep_ids(illum_renderer *r, int b, int y0, int y1) {
             memcpy(r->ids + (size_t)y * (size_t)r->w + (size_t)x0, r->fb.id + fb_row(&r->fb, y) + x0,
                    sizeof(uint32_t) * (size_t)(x1 - x0));
 }
+#endif
 
 /* Band b of this flush: raster its records, then resolve and light them. */
 static void draw_band(illum_renderer *r, worker *wk, const shade_ctx *sc, int b, int y0, int y1) {
@@ -289,7 +308,9 @@ static void draw_band(illum_renderer *r, worker *wk, const shade_ctx *sc, int b,
     }
     if (any) band_records(r, (size_t)b, raster_record, &p);
     double t1 = now_ms();
+#ifndef ILLUM_SMALL
     if (r->ids) keep_ids(r, b, y0, y1);
+#endif
     if (any) {
         const uint64_t before = wk->queue->evaluated;
         band_records(r, (size_t)b, resolve_record, &p);
@@ -354,13 +375,13 @@ static void finish_band(illum_renderer *r, worker *wk, int b, int y0, int y1) {
         uint64_t covered = 0;
         for (int k = 0, x0, x1; next_run(r, used, &k, &x0, &x1);)
             covered += shade_finish(&r->fb, d->background, y0, y1, x0, x1);
-        for (int k = 0, x0, x1; next_run(r, r->band_coloured[b] & ~used, &k, &x0, &x1);)
+        for (int k = 0, x0, x1; TILED && next_run(r, r->band_coloured[b] & ~used, &k, &x0, &x1);)
             for (int y = y0; y < y1; y++) {
                 const size_t i = fb_row(&r->fb, y) + (size_t)x0;
                 shade_background(d->background, r->fb.rgba + 4 * i, r->fb.z ? r->fb.z + i : NULL,
                                  (size_t)(x1 - x0));
             }
-        r->band_coloured[b] = d->band_local ? ~0ull : used; /* band_local: the next band's rows */
+        if (TILED) r->band_coloured[b] = d->band_local ? ~0ull : used; /* band_local: the next band's rows */
         wk->covered += covered;
         wk->bands_empty += covered == 0;
         pix = r->fb.rgba + 4 * row0, pz = r->fb.z ? r->fb.z + row0 : NULL;
@@ -382,7 +403,7 @@ static void finish_band(illum_renderer *r, worker *wk, int b, int y0, int y1) {
                 render_background(r, rgba, z, pixels);
                 r->band_bg[b] = !d->band_local; /* its planes hold the next band's rows */
             }
-            if (r->n == 1 && !d->band_local) r->band_coloured[b] = 0; /* rgba: the planes' rows */
+            if (TILED && r->n == 1 && !d->band_local) r->band_coloured[b] = 0; /* rgba: the planes' rows */
             pix = rgba, pz = z;
         }
     }

@@ -120,7 +120,7 @@ static size_t shared_vertices(const sizes *z, const illum_scene *s) {
 
 /* Names, owners, lifetimes and footprint terms; the sizes follow in
  * render_plan(). */
-#define ROW(id, nm, own, lf, tm) [id] = {.name = nm, .owner = PLAN_OWNER_##own, .life = PLAN_LIFE_##lf, .term = PLAN_TERM_##tm}
+#define ROW(id, nm, own, lf, tm) [id] = {.name = ILLUM_TEXT(nm), .owner = PLAN_OWNER_##own, .life = PLAN_LIFE_##lf, .term = PLAN_TERM_##tm}
 static const plan_row rows[PLAN_COUNT] = {
     ROW(PLAN_RENDERER, "renderer", RENDERER, CREATE, FIXED),
     ROW(PLAN_POOL, "worker pool", RENDERER, CREATE, FIXED),
@@ -311,6 +311,11 @@ illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_render
     illum_renderer_desc d = desc ? *desc : (illum_renderer_desc){0};
     illum_renderer_desc_defaults(&d);
     if (!desc_valid(&d, &d.logger)) return ILLUM_INVALID_ARGUMENT;
+    if (!ILLUM_WITH_REFERENCE && d.reference) {
+        illum_log(&d.logger, ILLUM_LOG_ERROR,
+                  "renderer: no reference path in this build (ILLUM_NO_REFERENCE)");
+        return ILLUM_UNSUPPORTED;
+    }
     illum_footprint fp;
     footprint(&d, d.threads, NULL, &fp);
     if (d.memory_budget && fp.total > d.memory_budget) {

@@ -39,7 +39,7 @@ void illum_scene_destroy(illum_scene *s) {
         free(s->meshes[i].tangents);
         free(s->meshes[i].indices);
     }
-    for (size_t i = 0; i < s->texture_count; i++) tex_free(&s->textures[i]);
+    for (size_t i = 0; ILLUM_WITH_TEXTURES && i < s->texture_count; i++) tex_free(&s->textures[i]);
     free(s->textures);
     free(s->meshes);
     free(s->materials);
@@ -60,6 +60,10 @@ static bool reserve(void **ptr, size_t *cap, size_t count, size_t elem) {
 
 illum_result illum_scene_add_texture(illum_scene *s, const illum_texture *t, uint32_t *index) {
     assert(s && t);
+    if (!ILLUM_WITH_TEXTURES) {
+        illum_log(&s->logger, ILLUM_LOG_ERROR, "texture: not in this build (ILLUM_NO_TEXTURES)");
+        return ILLUM_UNSUPPORTED;
+    }
     if (s->texture_count >= UINT32_MAX - 1) return ILLUM_TOO_LARGE;
     if (!reserve((void **)&s->textures, &s->texture_cap, s->texture_count, sizeof *s->textures))
         return ILLUM_OUT_OF_MEMORY;
@@ -168,13 +172,16 @@ illum_result illum_scene_add_mesh(illum_scene *s, const illum_mesh *m) {
     mesh.positions = copy(m->positions, vbytes);
     mesh.normals = m->normals ? copy(m->normals, vbytes) : NULL;
     mesh.colors = m->colors ? copy(m->colors, vbytes) : NULL;
-    for (int k = 0; k < 2; k++)
+    /* (what only textured materials read: not kept without textures) */
+    for (int k = 0; k < 2 && ILLUM_WITH_TEXTURES; k++)
         mesh.texcoords[k] = m->texcoords[k] ? copy(m->texcoords[k], vbytes / 3 * 2) : NULL;
-    mesh.tangents = m->tangents ? copy(m->tangents, vbytes / 3 * 4) : NULL;
+    if (ILLUM_WITH_TEXTURES) mesh.tangents = m->tangents ? copy(m->tangents, vbytes / 3 * 4) : NULL;
     mesh.indices = malloc(index_count * sizeof(uint32_t) + 1);
     if (!mesh.positions || (m->normals && !mesh.normals) || (m->colors && !mesh.colors) ||
-        (m->texcoords[0] && !mesh.texcoords[0]) || (m->texcoords[1] && !mesh.texcoords[1]) ||
-        (m->tangents && !mesh.tangents) || !mesh.indices) {
+        (ILLUM_WITH_TEXTURES && ((m->texcoords[0] && !mesh.texcoords[0]) ||
+                                 (m->texcoords[1] && !mesh.texcoords[1]) ||
+                                 (m->tangents && !mesh.tangents))) ||
+        !mesh.indices) {
         free(mesh.positions);
         free(mesh.normals);
         free(mesh.colors);
@@ -242,6 +249,7 @@ bool scene_has_colors(const illum_scene *s) {
 }
 
 bool scene_has_textures(const illum_scene *s) {
+    if (!ILLUM_WITH_TEXTURES) return false; /* no texture was added */
     for (size_t i = 0; i < s->material_count; i++)
         if (tex_material_textured(&s->materials[i])) return true;
     return false;

@@ -66,7 +66,7 @@ static void record_normal(const attr_phong *a, double n[3]) {
 
 /* The record's attr_tex when its material is textured, else NULL. */
 static inline const attr_tex *textured(const shade_ctx *ctx, const void *a) {
-    if (!ctx->tex) return NULL;
+    if (!ILLUM_WITH_TEXTURES || !ctx->tex) return NULL;
     const attr_tex *t = attr_tex_at(a, mode_attr_size(ctx->mode, ctx->tints, false));
     return t->material == ATTR_UNTEXTURED ? NULL : t;
 }
@@ -231,6 +231,14 @@ static void resolve_phong_ref(const shade_ctx *ctx, const attr_phong *a, const i
 #else
 #define RUN_LANES 4
 #endif
+/* The small build (ILLUM_SMALL, issue 16) leaves the vectors out: every
+ * pixel the one-pixel way, the same bits in less code (and no record's
+ * pixels gathered: run by run). */
+#ifdef ILLUM_SMALL
+#define SHADE_SMALL 1
+#else
+#define SHADE_SMALL 0
+#endif
 typedef float run_vf __attribute__((vector_size(4 * RUN_LANES)));
 typedef double run_vd __attribute__((vector_size(8 * RUN_LANES)));
 typedef int32_t run_vi __attribute__((vector_size(4 * RUN_LANES)));
@@ -393,8 +401,9 @@ SHADE_INLINE void phong_fix_normals(const attr_phong *a, light_batch *b, int i0,
 static void phong_lanes(const attr_phong *a, bool tints, const int64_t e[3], const int64_t de[3],
                         light_batch *b, int i0, int k, float *z) {
     const float(*tv)[3] = tints ? (const float(*)[3])attr_tints((void *)a) : NULL;
-    if (k >= RUN_LANES / 2 && phong_vectors(a, tv, e, de, NULL, 0, b, i0, k, z)) return;
-    if (k < RUN_LANES / 2) {
+    if (!SHADE_SMALL && k >= RUN_LANES / 2 && phong_vectors(a, tv, e, de, NULL, 0, b, i0, k, z))
+        return;
+    if (SHADE_SMALL || k < RUN_LANES / 2) {
         for (int i = 0; i < k; i++) {
             const int64_t ei[3] = {e[0] + i * de[0], e[1] + i * de[1], e[2] + i * de[2]};
             phong_lane(a, tv, ei, b, i0 + i);
@@ -463,7 +472,7 @@ uint64_t shade_resolve_flat(const shade_ctx *ctx, light_queue *q, const void *a,
         run_flat_tex(ctx, t, a, e, de, n, rgba, z);
         return 0;
     }
-    if (z) {
+    if (SHADE_SMALL || z) {
         RUN(resolve_flat(a, e_, px, pz));
         return 0;
     }
@@ -528,7 +537,7 @@ uint64_t shade_resolve_gouraud(const shade_ctx *ctx, light_queue *q, const void 
         run_gouraud_tex(ctx, tx, a, e, de, false, n, rgba, z);
         return 0;
     }
-    if (n < RUN_LANES / 2) {
+    if (SHADE_SMALL || n < RUN_LANES / 2) {
         RUN(resolve_gouraud(a, e_, px, pz));
         return 0;
     }
@@ -712,7 +721,7 @@ static void flat_points(const attr_flat *a, const points *p, fb *f) {
  * pixels that runs of one or two resolve as cheaply), or run by run? */
 static bool by_points(const shade_ctx *ctx, const tri *t, const void *a) {
     const int box = (t->col1 - t->col0) * (t->row1 - t->row0);
-    return !ctx->by_runs && box > 8 && box <= SHADE_RECORD_PIXELS &&
+    return !SHADE_SMALL && !ctx->by_runs && box > 8 && box <= SHADE_RECORD_PIXELS &&
            (ctx->mode->light_at == MODE_LIGHT_FACE || !ctx->mode->reference) && !textured(ctx, a);
 }
 
@@ -742,7 +751,7 @@ uint64_t shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const v
                               uint32_t id, int y0, int y1) {
     uint64_t lit = 0;
     int r0 = t->row0 > y0 ? t->row0 : y0, r1 = t->row1 < y1 ? t->row1 : y1;
-    if (r0 < r1 && !ctx->by_runs && ctx->mode->light_at == MODE_LIGHT_FACE && !f->z &&
+    if (!SHADE_SMALL && r0 < r1 && !ctx->by_runs && ctx->mode->light_at == MODE_LIGHT_FACE && !f->z &&
         !textured(ctx, attrs)) {
         flat_box(attrs, id, t->col0, t->col1, r0, r1, f); /* no Z: the colour alone */
         return 0;
@@ -788,11 +797,11 @@ uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1, int x0, int 
             uint32_t id = ids[x];
             if (id >= FB_RESOLVED) {
                 x++;
-                while (x + 8 <= x1 && none_to_resolve8(ids + x)) x += 8;
+                while (!SHADE_SMALL && x + 8 <= x1 && none_to_resolve8(ids + x)) x += 8;
                 continue;
             }
             int end = x + 1;
-            while (end + 8 <= x1 && all_id8(ids + end, id)) end += 8;
+            while (!SHADE_SMALL && end + 8 <= x1 && all_id8(ids + end, id)) end += 8;
             while (end < x1 && ids[end] == id) end++;
             const tri_arena *ar = &ctx->arenas[id >> RECORD_INDEX_BITS];
             const size_t k = id & RECORD_MAX;
@@ -822,7 +831,7 @@ uint64_t shade_finish(fb *f, const float background[3], int y0, int y1, int x0, 
         for (size_t i = fb_row(f, y) + (size_t)x0; i < i1;) {
             if (f->id[i] == FB_RESOLVED) { /* eight at a time while all are */
                 size_t k = i + 1;
-                while (k + 8 <= i1 && all_id8(f->id + k, FB_RESOLVED)) k += 8;
+                while (!SHADE_SMALL && k + 8 <= i1 && all_id8(f->id + k, FB_RESOLVED)) k += 8;
                 while (k < i1 && f->id[k] == FB_RESOLVED) k++;
                 covered += k - i, i = k;
                 continue;
