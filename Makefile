@@ -100,6 +100,8 @@ SRC_H    = $(wildcard src/*.h include/illum/*.h)
 $(SSE2_C:src/%.c=$(BUILD)/%.o):   ISAFLAGS = -msse2
 $(AVX2_C:src/%.c=$(BUILD)/%.o):   ISAFLAGS = -mavx2 -mfma
 $(AVX512_C:src/%.c=$(BUILD)/%.o): ISAFLAGS = -mavx512f -mavx2 -mfma
+# shade_avx2.c and shade_avx512.c are shade.c built again.
+$(BUILD)/shade_avx2.o $(BUILD)/shade_avx512.o: src/shade.c
 $(BUILD)/exr.o:          EXTRA_CFLAGS = $(EXR_CFLAGS)
 $(BUILD)/exr_read.o:     EXTRA_CFLAGS = $(EXR_CFLAGS)
 $(BUILD)/png.o:          EXTRA_CFLAGS = $(PNG_CFLAGS)

@@ -16,6 +16,8 @@
 #define shade_background SHADE_CAT(shade_background, SHADE_ISA)
 #define shade_finish SHADE_CAT(shade_finish, SHADE_ISA)
 #define shade_resolver SHADE_CAT(shade_resolver, SHADE_ISA)
+#define shade_tex_sample SHADE_CAT(shade_tex_sample, SHADE_ISA)
+#define shade_tex_material SHADE_CAT(shade_tex_material, SHADE_ISA)
 #endif
 
 #include "shade.h"
@@ -24,6 +26,10 @@
 
 #include <math.h>
 #include <string.h>
+
+#if defined(SHADE_TWINS) && !defined(SHADE_ISA)
+_Thread_local void (*shade_pending)(void);
+#endif
 
 static bool usable_normal(double len2) {
     return len2 >= 1e-24 && isfinite(len2);
@@ -100,6 +106,7 @@ static void bend_normal(const attr_tex *t, const tex_material *tm, const float l
     for (int c = 0; c < 3; c++) n[c] = out[c];
 }
 
+#ifndef SHADE_ISA /* the twins run texture_kernel.h's lanes instead */
 /* Phong lanes [i0, i0 + k) of a textured record (already holding its
  * normals and positions): the material per pixel and the bent normal. */
 static SHADE_COLD void phong_textured(const shade_ctx *ctx, const attr_phong *ap,
@@ -128,6 +135,7 @@ static SHADE_COLD void phong_textured(const shade_ctx *ctx, const attr_phong *ap
         }
     }
 }
+#endif
 
 /* k · x, exactly 0 when k is 0 (SHADING.md §8: an overflowed factor
  * makes no NaN through a zero reflectance). */
@@ -378,7 +386,8 @@ static inline void resolve_flat(const attr_flat *a, const int64_t e[3], float rg
         }                                                                                          \
     } while (0)
 
-/* The runs of textured flat and Gouraud records. */
+/* The runs of textured flat and Gouraud records (the twins: split_run_v). */
+#ifndef SHADE_ISA
 static SHADE_COLD void run_flat_tex(const shade_ctx *ctx, const attr_tex *t, const void *a,
                                     const int64_t e[3], const int64_t de[3], int n, float *rgba,
                                     float *z) {
@@ -386,6 +395,7 @@ static SHADE_COLD void run_flat_tex(const shade_ctx *ctx, const attr_tex *t, con
     RUN(resolve_flat(a, e_, px, pz);
         split_pixel(ctx, t, f->inv_w, e_, de, t->split.d[0], t->split.s[0], t->split.tint[0], px));
 }
+#endif
 
 static SHADE_COLD void run_gouraud_tex(const shade_ctx *ctx, const attr_tex *t, const void *a,
                                        const int64_t e[3], const int64_t de[3], bool ref, int n,
@@ -393,12 +403,285 @@ static SHADE_COLD void run_gouraud_tex(const shade_ctx *ctx, const attr_tex *t, 
     RUN(resolve_gouraud_tex(ctx, t, a, e_, de, ref, px, pz));
 }
 
+#ifdef SHADE_ISA
+/* ---- Textured records, TEX_LANES pixels a step (texture_kernel.h) ------- */
+
+#include "texture_kernel.h"
+
+/* Runs are short (FlightHelmet at 1920 × 1080: half of Phong's runs are
+ * one pixel), so a run's textured pixels are staged — their uv sets,
+ * tint, tangent and split light, computed as the one-pixel code does —
+ * and sampled later, TEX_LANES of one material at a time, across runs and
+ * records: before the light queue flushes (Phong's lanes must hold their
+ * material by then), when the stage is full, and at the end of
+ * shade_resolve (shade_pending). */
+enum { STAGE = LIGHT_BATCH, STAGE_PAD = STAGE + TEX_LANES };
+typedef struct tex_stage {
+    int n;
+    const shade_ctx *ctx;
+    uint32_t material[STAGE];
+    int32_t has_tan[STAGE];   /* Phong: −1 where the record has TANGENT */
+    int lane[STAGE];          /* Phong: the queue's lane */
+    float *dst[STAGE];        /* flat, Gouraud: the pixel */
+    _Alignas(64) float uv[2][6][STAGE_PAD];
+    _Alignas(64) float tint[3][STAGE_PAD];
+    _Alignas(64) float tan[4][STAGE_PAD];     /* Phong: the interpolated T */
+    _Alignas(64) float light[2][3][STAGE_PAD]; /* flat, Gouraud: Σ D, Σ S */
+} tex_stage;
+
+static _Thread_local tex_stage stage;
+
+/* n ≤ TEX_LANES floats to and from a vector (the lanes past n untouched). */
+static inline void tv_store(float *dst, tex_vf v, int n) {
+    if (n == TEX_LANES) {
+        memcpy(dst, &v, sizeof v);
+        return;
+    }
+    for (int k = 0; k < n; k++) dst[k] = v[k];
+}
+
+static inline tex_vf tv_load(const float *src, int n) {
+    tex_vf v = {0};
+    if (n == TEX_LANES) memcpy(&v, src, sizeof v);
+    else
+        for (int k = 0; k < n; k++) v[k] = src[k];
+    return v;
+}
+
+/* term, lane by lane. */
+static inline tex_vf term_v(tex_vf k, tex_vf x) {
+    return tv_sel(k == 0.0f, (tex_vf){0}, k * x);
+}
+
+/* bend_normal, lane by lane, T the interpolated tangent; only the lanes of
+ * has_tan. */
+static void bend_normal_v(const tex_material_v *tm, const tex_vf T[4], tex_vi has_tan, tex_vf n[3]) {
+    const tex_vf ln = tv_sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    const tex_vf lt = tv_sqrt(T[0] * T[0] + T[1] * T[1] + T[2] * T[2]);
+    tex_vi ok = has_tan & (ln > 0.0f) & (lt > 0.0f) & (ln <= FLT_MAX) & (lt <= FLT_MAX);
+    tex_vf N[3], U[3], B[3], out[3];
+    const tex_vf rn = 1.0f / ln, rt = 1.0f / lt, zero = {0};
+    for (int c = 0; c < 3; c++) N[c] = n[c] * rn, U[c] = T[c] * rt;
+    const tex_vf w = tv_sel(T[3] < 0.0f, zero - 1.0f, zero + 1.0f);
+    B[0] = w * (N[1] * U[2] - N[2] * U[1]);
+    B[1] = w * (N[2] * U[0] - N[0] * U[2]);
+    B[2] = w * (N[0] * U[1] - N[1] * U[0]);
+    for (int c = 0; c < 3; c++) out[c] = U[c] * tm->nmap[0] + B[c] * tm->nmap[1] + N[c] * tm->nmap[2];
+    const tex_vf lo = out[0] * out[0] + out[1] * out[1] + out[2] * out[2];
+    ok &= (lo > 0.0f) & (lo <= FLT_MAX);
+    for (int c = 0; c < 3; c++) n[c] = tv_sel(ok, out[c], n[c]);
+}
+
+/* Staged lanes [i, i + m) of one material: sampled, and their results
+ * where they go. */
+static void stage_finish_lanes(const shade_ctx *ctx, int i, int m) {
+    tex_stage *s = &stage;
+    const illum_material *mat = &ctx->materials[s->material[i]];
+    const bool phong = ctx->mode->light_at == MODE_LIGHT_PIXEL;
+    tex_vf uv[2][6], tint[3];
+    for (int k = 0; k < 2; k++)
+        for (int c = 0; c < 6; c++) memcpy(&uv[k][c], s->uv[k][c] + i, sizeof uv[k][c]);
+    for (int c = 0; c < 3; c++) memcpy(&tint[c], s->tint[c] + i, sizeof tint[c]);
+    tex_material_v tm;
+    tv_material(ctx->textures, mat, (const tex_vf(*)[6])uv, !phong || ctx->tints ? tint : NULL, &tm);
+    if (!phong) {
+        const float *ia = ctx->env->ambient;
+        const tex_vf zero = {0};
+        tex_vf rgb[3];
+        for (int c = 0; c < 3; c++) {
+            tex_vf d, sp;
+            memcpy(&d, s->light[0][c] + i, sizeof d), memcpy(&sp, s->light[1][c] + i, sizeof sp);
+            rgb[c] = term_v(tm.ka[c], zero + ia[c]) + term_v(tm.kd[c], d) + term_v(tm.ks[c], sp) +
+                     tm.emissive[c];
+        }
+        for (int k = 0; k < m; k++) {
+            float *px = s->dst[i + k];
+            px[0] = rgb[0][k], px[1] = rgb[1][k], px[2] = rgb[2][k];
+        }
+        return;
+    }
+    light_queue *q = ctx->queue;
+    light_batch *b = &q->batch;
+    for (int k = 0; k < m; k++) {
+        const int j = s->lane[i + k];
+        for (int c = 0; c < 3; c++) {
+            b->ka[c][j] = tm.ka[c][k], b->kd[c][j] = tm.kd[c][k], b->ks[c][j] = tm.ks[c][k];
+            q->emissive[j][c] = tm.emissive[c][k];
+        }
+        b->shininess[j] = tm.shininess[k];
+        q->any_emissive |= tm.emissive[0][k] != 0.0f || tm.emissive[1][k] != 0.0f ||
+                           tm.emissive[2][k] != 0.0f;
+    }
+    if (!tm.bent) return;
+    tex_vf n[3] = {{0}}, T[4];
+    tex_vi has_tan;
+    memcpy(&has_tan, s->has_tan + i, sizeof has_tan);
+    for (int c = 0; c < 4; c++) memcpy(&T[c], s->tan[c] + i, sizeof T[c]);
+    for (int k = 0; k < m; k++) {
+        const int j = s->lane[i + k];
+        n[0][k] = b->nx[j], n[1][k] = b->ny[j], n[2][k] = b->nz[j];
+    }
+    bend_normal_v(&tm, T, has_tan, n);
+    for (int k = 0; k < m; k++) {
+        const int j = s->lane[i + k];
+        b->nx[j] = n[0][k], b->ny[j] = n[1][k], b->nz[j] = n[2][k];
+    }
+}
+
+/* Every staged lane, TEX_LANES (or up to a change of material) at a time. */
+static void stage_finish(void) {
+    tex_stage *s = &stage;
+    for (int i = 0; i < s->n;) {
+        int m = 1;
+        while (m < TEX_LANES && i + m < s->n && s->material[i + m] == s->material[i]) m++;
+        stage_finish_lanes(s->ctx, i, m);
+        i += m;
+    }
+    s->n = 0;
+    shade_pending = NULL;
+}
+
+/* Room for n more lanes of ctx's (what is staged for another context is
+ * finished first). */
+static void stage_room(const shade_ctx *ctx, int n) {
+    if (stage.n && (stage.ctx != ctx || stage.n + n > STAGE)) stage_finish();
+    stage.ctx = ctx;
+    shade_pending = stage_finish;
+}
+
+/* Stages the k pixels of a textured record's run from e (stepping de),
+ * TEX_LANES a step: the weights (interp_weights), tex_uv's uv sets, the
+ * vertex colour (Phong: interp3 when tinted; flat, Gouraud: the split
+ * light and tint, interp_colour's terms of weights > 0, flat its
+ * record's), the tangent (Phong); lane i0 + j of the queue, or pixel
+ * rgba + 4 j. */
+static void stage_run(const shade_ctx *ctx, const attr_tex *t, const void *a, const int64_t e[3],
+                      const int64_t de[3], int k, int i0, float *rgba) {
+    const int kind = ctx->mode->light_at == MODE_LIGHT_PIXEL ? 0 : (ctx->mode->light_at == MODE_LIGHT_FACE ? 1 : 2);
+    const float *inv_w = a; /* every attr_* starts with inv_w[3] */
+    const float(*tv)[3] = kind == 0 && ctx->tints ? (const float(*)[3])attr_tints((void *)a) : NULL;
+    const bool set1 = tex_material_set1(&ctx->materials[t->material]);
+    tex_vd lane, ev[3];
+    float gx[3], gy[3];
+    for (int j = 0; j < TEX_LANES; j++) lane[j] = j;
+    for (int c = 0; c < 3; c++) {
+        ev[c] = (double)e[c] + lane * (double)de[c];
+        gx[c] = (float)de[c] * inv_w[c], gy[c] = t->dey[c] * inv_w[c];
+    }
+    const tex_vf zero = {0};
+    for (int j = 0; j < k; j += TEX_LANES) {
+        const int m = k - j < TEX_LANES ? k - j : TEX_LANES;
+        stage_room(ctx, m);
+        tex_stage *s = &stage;
+        const int at = s->n;
+        tex_weights_v p;
+        tv_weights(ev, inv_w, &p);
+        for (int c = 0; c < 3; c++) ev[c] += (double)TEX_LANES * (double)de[c];
+        tex_vf uv[6];
+        for (int set = 0; set < (set1 ? 2 : 1); set++) {
+            tv_uv(&p, gx, gy, t->uv[set], uv);
+            for (int c = 0; c < 6; c++) tv_store(s->uv[set][c] + at, uv[c], m);
+        }
+        if (kind == 0) {
+            if (tv)
+                for (int c = 0; c < 3; c++)
+                    tv_store(s->tint[c] + at, p.l[0] * tv[0][c] + p.l[1] * tv[1][c] + p.l[2] * tv[2][c], m);
+            for (int c = 0; c < 4 && t->phong.has_tan; c++)
+                tv_store(s->tan[c] + at,
+                         p.l[0] * t->phong.tan[0][c] + p.l[1] * t->phong.tan[1][c] + p.l[2] * t->phong.tan[2][c], m);
+            for (int q = 0; q < m; q++) s->lane[at + q] = i0 + j + q, s->has_tan[at + q] = -t->phong.has_tan;
+        } else {
+            const float(*split[3])[3] = {t->split.d, t->split.s, t->split.tint};
+            float *out[3][3] = {{s->light[0][0], s->light[0][1], s->light[0][2]},
+                                {s->light[1][0], s->light[1][1], s->light[1][2]},
+                                {s->tint[0], s->tint[1], s->tint[2]}};
+            const tex_vi pos[3] = {p.l[0] > 0.0f, p.l[1] > 0.0f, p.l[2] > 0.0f};
+            for (int v = 0; v < 3; v++)
+                for (int c = 0; c < 3; c++)
+                    tv_store(out[v][c] + at,
+                             kind == 1 ? zero + split[v][0][c]
+                                       : tv_sel(pos[0], p.l[0] * split[v][0][c], zero) +
+                                             tv_sel(pos[1], p.l[1] * split[v][1][c], zero) +
+                                             tv_sel(pos[2], p.l[2] * split[v][2][c], zero),
+                             m);
+            for (int q = 0; q < m; q++) s->dst[at + q] = rgba + 4 * (j + q);
+        }
+        for (int q = 0; q < m; q++) s->material[at + q] = t->material;
+        s->n += m;
+    }
+}
+
+/* Textured flat and Gouraud runs: Z now (resolve_flat's, or Gouraud's
+ * l · zv), A = 1, the colour staged. */
+static SHADE_COLD void split_run_v(const shade_ctx *ctx, const attr_tex *t, const void *a, bool gouraud,
+                                   const int64_t e[3], const int64_t de[3], int n, float *rgba,
+                                   float *z) {
+    for (int k = 0; k < n; k++) {
+        const int64_t ek[3] = {e[0] + k * de[0], e[1] + k * de[1], e[2] + k * de[2]};
+        if (z && gouraud) {
+            const attr_gouraud *g = a;
+            float l[3];
+            interp_weights(ek, g->inv_w, l);
+            z[k] = l[0] * g->zv[0] + l[1] * g->zv[1] + l[2] * g->zv[2];
+        } else if (z) {
+            float unused[3];
+            resolve_flat(a, ek, unused, z + k);
+        }
+        rgba[4 * k + 3] = 1.0f;
+    }
+    stage_run(ctx, t, a, e, de, n, 0, rgba);
+}
+
+void shade_tex_sample(const scene_texture *t, const float *u, const float *v, const float *lambda,
+                      int n, float (*rgb)[3]) {
+    for (int i = 0; i < n; i += TEX_LANES) {
+        const int m = n - i < TEX_LANES ? n - i : TEX_LANES;
+        tex_vf c[3];
+        tv_sample(t, tv_load(u + i, m), tv_load(v + i, m), tv_load(lambda + i, m), c);
+        for (int k = 0; k < m; k++)
+            for (int ch = 0; ch < 3; ch++) rgb[i + k][ch] = c[ch][k];
+    }
+}
+
+void shade_tex_material(const scene_texture *textures, const illum_material *m,
+                        const float (*uv)[2][6], const float (*tint)[3], int n, tex_material *out) {
+    for (int i = 0; i < n; i += TEX_LANES) {
+        const int lanes = n - i < TEX_LANES ? n - i : TEX_LANES;
+        tex_vf uvv[2][6] = {{{0}}}, tv[3] = {{0}};
+        for (int k = 0; k < lanes; k++)
+            for (int c = 0; c < 3; c++) {
+                for (int s = 0; s < 2; s++) uvv[s][c][k] = uv[i + k][s][c], uvv[s][c + 3][k] = uv[i + k][s][c + 3];
+                if (tint) tv[c][k] = tint[i + k][c];
+            }
+        tex_material_v tm;
+        tv_material(textures, m, (const tex_vf(*)[6])uvv, tint ? tv : NULL, &tm);
+        for (int k = 0; k < lanes; k++) {
+            tex_material *o = &out[i + k];
+            for (int c = 0; c < 3; c++) {
+                o->ka[c] = tm.ka[c][k], o->kd[c] = tm.kd[c][k], o->ks[c] = tm.ks[c][k];
+                o->emissive[c] = tm.emissive[c][k];
+                o->nmap[c] = tm.bent ? tm.nmap[c][k] : 0.0f;
+            }
+            o->shininess = tm.shininess[k];
+            o->bent = tm.bent;
+        }
+    }
+}
+#endif
+
 uint64_t shade_resolve_flat(const shade_ctx *ctx, light_queue *q, const void *a, const int64_t e[3],
                             const int64_t de[3], int n, float *rgba, float *z) {
     (void)q;
     const attr_tex *t = textured(ctx, a);
+#ifdef SHADE_UNTEXTURED_AVX2 /* untextured records: the AVX2 twin, unchanged */
+    if (!t) return shade_resolve_flat_avx2(ctx, q, a, e, de, n, rgba, z);
+#endif
     if (t) {
+#ifdef SHADE_ISA
+        split_run_v(ctx, t, a, false, e, de, n, rgba, z);
+#else
         run_flat_tex(ctx, t, a, e, de, n, rgba, z);
+#endif
         return 0;
     }
     if (z) {
@@ -440,8 +723,15 @@ uint64_t shade_resolve_gouraud(const shade_ctx *ctx, light_queue *q, const void 
                                const int64_t e[3], const int64_t de[3], int n, float *rgba, float *z) {
     (void)q;
     const attr_tex *tx = textured(ctx, a);
+#ifdef SHADE_UNTEXTURED_AVX2
+    if (!tx) return shade_resolve_gouraud_avx2(ctx, q, a, e, de, n, rgba, z);
+#endif
     if (tx) {
+#ifdef SHADE_ISA
+        split_run_v(ctx, tx, a, true, e, de, n, rgba, z);
+#else
         run_gouraud_tex(ctx, tx, a, e, de, false, n, rgba, z);
+#endif
         return 0;
     }
     if (n < RUN_LANES / 2) {
@@ -495,12 +785,22 @@ uint64_t shade_resolve_phong(const shade_ctx *ctx, light_queue *q, const void *a
     const attr_phong *ap = a;
     const illum_material *m = &ctx->materials[ap->material];
     const attr_tex *t = textured(ctx, a);
+#ifdef SHADE_UNTEXTURED_AVX2
+    if (!t) return shade_resolve_phong_avx2(ctx, q, a, e, de, n, rgba, z);
+#endif
     int64_t ek[3] = {e[0], e[1], e[2]};
     for (int done = 0, k; done < n; done += k) {
         /* textured lanes are rewritten: not the queue's untinted material */
         int i0 = light_queue_lanes(q, m, ctx->tints || t, n - done, rgba + 4 * done, 4, &k);
         phong_lanes(ap, ctx->tints, ek, de, &q->batch, i0, k, z ? z + done : NULL);
+#ifdef SHADE_ISA
+        if (t) stage_run(ctx, t, a, ek, de, k, i0, NULL);
+#else
         if (t) phong_textured(ctx, ap, t, ek, de, q, i0, k);
+#endif
+#ifdef SHADE_TWINS /* the lanes staged must hold their material when the queue flushes */
+        if (ctx->tex && shade_pending && q->n + k == LIGHT_BATCH) shade_pending();
+#endif
         light_queue_commit(q, k);
         for (int i = done; i < done + k; i++) rgba[4 * i + 3] = 1.0f;
         for (int c = 0; c < 3; c++) ek[c] += (int64_t)k * de[c];
@@ -551,7 +851,8 @@ uint64_t shade_resolve_record(const shade_ctx *ctx, fb *f, const tri *t, const v
     return lit;
 }
 
-uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1) {
+/* shade_resolve but for the lanes staged. */
+static uint64_t resolve_rows(const shade_ctx *ctx, fb *f, int y0, int y1) {
     const size_t stride = mode_attr_size(ctx->mode, ctx->tints, ctx->tex);
     uint64_t lit = 0;
     for (int y = y0; y < y1; y++) {
@@ -575,6 +876,14 @@ uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1) {
             x = end;
         }
     }
+    return lit;
+}
+
+uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1) {
+    const uint64_t lit = resolve_rows(ctx, f, y0, y1);
+#ifdef SHADE_TWINS
+    if (shade_pending) shade_pending();
+#endif
     return lit;
 }
 
@@ -605,6 +914,13 @@ uint64_t shade_finish(fb *f, const float background[3], int y0, int y1) {
 mode_resolver shade_resolver(const mode_row *m, illum_isa isa) {
 #if defined(__x86_64__) && !defined(LIGHT_NO_AVX2) && !defined(SHADE_ISA)
     if (isa == ILLUM_ISA_DEFAULT) isa = light_isa_detect();
+#ifndef LIGHT_NO_AVX512
+    if (isa == ILLUM_ISA_AVX512 && light_isa_supported(isa)) {
+        if (m->resolve == shade_resolve_flat) return shade_resolve_flat_avx512;
+        if (m->resolve == shade_resolve_gouraud) return shade_resolve_gouraud_avx512;
+        if (m->resolve == shade_resolve_phong) return shade_resolve_phong_avx512;
+    }
+#endif
     if ((isa == ILLUM_ISA_AVX2 || isa == ILLUM_ISA_AVX512) && light_isa_supported(isa)) {
         if (m->resolve == shade_resolve_flat) return shade_resolve_flat_avx2;
         if (m->resolve == shade_resolve_gouraud) return shade_resolve_gouraud_avx2;

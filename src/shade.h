@@ -68,6 +68,44 @@ uint64_t shade_resolve_phong_avx2(const shade_ctx *ctx, light_queue *q, const vo
                                   const int64_t e[3], const int64_t de[3], int n, float *rgba,
                                   float *z);
 
+/* The AVX-512 twins (shade_avx512.c, -mavx512f): textured records 16
+ * pixels a step, untextured ones handed to the AVX2 twins. */
+uint64_t shade_resolve_flat_avx512(const shade_ctx *ctx, light_queue *q, const void *a,
+                                   const int64_t e[3], const int64_t de[3], int n, float *rgba,
+                                   float *z);
+uint64_t shade_resolve_gouraud_avx512(const shade_ctx *ctx, light_queue *q, const void *a,
+                                      const int64_t e[3], const int64_t de[3], int n, float *rgba,
+                                      float *z);
+uint64_t shade_resolve_phong_avx512(const shade_ctx *ctx, light_queue *q, const void *a,
+                                    const int64_t e[3], const int64_t de[3], int n, float *rgba,
+                                    float *z);
+
+/* The twins' textured sampling (texture_kernel.h) for tests/test_texture.c,
+ * n values a call, each the counterpart of a texture.c call:
+ * tex_sample(t, u[i], v[i], lambda[i], rgb[i]), and
+ * tex_material_at(textures, m, uv[i], tint ? tint[i] : NULL, out[i]). */
+void shade_tex_sample_avx2(const scene_texture *t, const float *u, const float *v,
+                           const float *lambda, int n, float (*rgb)[3]);
+void shade_tex_material_avx2(const scene_texture *textures, const illum_material *m,
+                             const float (*uv)[2][6], const float (*tint)[3], int n,
+                             tex_material *out);
+void shade_tex_sample_avx512(const scene_texture *t, const float *u, const float *v,
+                             const float *lambda, int n, float (*rgb)[3]);
+void shade_tex_material_avx512(const scene_texture *textures, const illum_material *m,
+                               const float (*uv)[2][6], const float (*tint)[3], int n,
+                               tex_material *out);
+
+#if defined(__x86_64__) && !defined(LIGHT_NO_AVX2)
+#define SHADE_TWINS 1
+/* The twins stage textured pixels and sample them in vectors across runs
+ * (shade.c): what completes those staged on this thread, or NULL. A twin
+ * calls it before its light queue flushes, and shade_resolve at its end —
+ * so the pixels that shade_resolve_record resolves are complete once the
+ * band's shade_resolve has run (render_jobs.c's draw_band: records, then
+ * rows, then the flush). */
+extern _Thread_local void (*shade_pending)(void);
+#endif
+
 /* Mode m's resolver on isa (its AVX2 twin where the build has it and the
  * CPU runs AVX2; DEFAULT: the best): what shade_ctx.resolve holds. */
 mode_resolver shade_resolver(const mode_row *m, illum_isa isa);

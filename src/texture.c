@@ -112,17 +112,6 @@ void tex_free(scene_texture *t) {
     memset(t, 0, sizeof *t);
 }
 
-/* The linear RGB of texel (i, j) of level l (indices inside it). */
-static inline void fetch(const scene_texture *t, int l, int i, int j, float rgb[3]) {
-    if (l == 0) {
-        const uint8_t *p = t->texels + 4 * ((size_t)j * (size_t)t->w[0] + (size_t)i);
-        rgb[0] = t->decode[p[0]], rgb[1] = t->decode[p[1]], rgb[2] = t->decode[p[2]];
-        return;
-    }
-    const float *p = t->mips + t->mip_off[l] + 3 * ((size_t)j * (size_t)t->w[l] + (size_t)i);
-    rgb[0] = p[0], rgb[1] = p[1], rgb[2] = p[2];
-}
-
 illum_result tex_create(scene_texture *t, const illum_texture *d, const char **why) {
     memset(t, 0, sizeof *t);
     illum_sampler s = d->sampler;
@@ -175,8 +164,8 @@ illum_result tex_create(scene_texture *t, const illum_texture *d, const char **w
                 const int i0 = 2 * i < pw ? 2 * i : pw - 1, i1 = 2 * i + 1 < pw ? 2 * i + 1 : pw - 1;
                 const int j0 = 2 * j < ph ? 2 * j : ph - 1, j1 = 2 * j + 1 < ph ? 2 * j + 1 : ph - 1;
                 float a[3], b[3], c[3], e[3];
-                fetch(t, l - 1, i0, j0, a), fetch(t, l - 1, i1, j0, b);
-                fetch(t, l - 1, i0, j1, c), fetch(t, l - 1, i1, j1, e);
+                tex_fetch(t, l - 1, i0, j0, a), tex_fetch(t, l - 1, i1, j0, b);
+                tex_fetch(t, l - 1, i0, j1, c), tex_fetch(t, l - 1, i1, j1, e);
                 for (int k = 0; k < 3; k++)
                     out[3 * ((size_t)j * (size_t)t->w[l] + (size_t)i) + k] =
                         (float)((((double)a[k] + b[k]) + ((double)c[k] + e[k])) * 0.25);
@@ -255,7 +244,7 @@ static void sample_level(const scene_texture *t, int l, bool linear, float u, fl
     const illum_wrap ws = t->sampler.wrap_s, wt = t->sampler.wrap_t;
     const float x = clamp_coord(u * (float)w), y = clamp_coord(v * (float)h);
     if (!linear) {
-        fetch(t, l, wrap(floor_i(x), w, ws), wrap(floor_i(y), h, wt), rgb);
+        tex_fetch(t, l, wrap(floor_i(x), w, ws), wrap(floor_i(y), h, wt), rgb);
         return;
     }
     const float a = x - 0.5f, b = y - 0.5f;
@@ -264,8 +253,8 @@ static void sample_level(const scene_texture *t, int l, bool linear, float u, fl
     const int i0 = wrap(i, w, ws), i1 = wrap(i + 1, w, ws);
     const int j0 = wrap(j, h, wt), j1 = wrap(j + 1, h, wt);
     float t00[3], t10[3], t01[3], t11[3];
-    fetch(t, l, i0, j0, t00), fetch(t, l, i1, j0, t10);
-    fetch(t, l, i0, j1, t01), fetch(t, l, i1, j1, t11);
+    tex_fetch(t, l, i0, j0, t00), tex_fetch(t, l, i1, j0, t10);
+    tex_fetch(t, l, i0, j1, t01), tex_fetch(t, l, i1, j1, t11);
     const float ra = 1.0f - al, rb = 1.0f - be;
     for (int k = 0; k < 3; k++)
         rgb[k] = rb * (ra * t00[k] + al * t10[k]) + be * (ra * t01[k] + al * t11[k]);

@@ -48,6 +48,17 @@ typedef struct scene_texture {
     size_t mip_off[TEX_MAX_LEVELS]; /* level l's first float in mips (l ≥ 1) */
 } scene_texture;
 
+/* The linear RGB of texel (i, j) of level l (indices inside it). */
+static inline void tex_fetch(const scene_texture *t, int l, int i, int j, float rgb[3]) {
+    if (l == 0) {
+        const uint8_t *p = t->texels + 4 * ((size_t)j * (size_t)t->w[0] + (size_t)i);
+        rgb[0] = t->decode[p[0]], rgb[1] = t->decode[p[1]], rgb[2] = t->decode[p[2]];
+        return;
+    }
+    const float *p = t->mips + t->mip_off[l] + 3 * ((size_t)j * (size_t)t->w[l] + (size_t)i);
+    rgb[0] = p[0], rgb[1] = p[1], rgb[2] = p[2];
+}
+
 /* The decode tables of level 0 (sRGB: the exact curve of IEC 61966-2-1,
  * rounded to float; linear: c / 255 rounded to float). */
 const float *tex_decode_table(bool srgb);
