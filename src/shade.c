@@ -420,7 +420,7 @@ typedef struct tex_stage {
     int n;
     const shade_ctx *ctx;
     uint32_t material[STAGE];
-    int32_t has_tan[STAGE];   /* Phong: −1 where the record has TANGENT */
+    int32_t has_tan[STAGE_PAD];/* Phong: −1 where the record has TANGENT */
     int lane[STAGE];          /* Phong: the queue's lane */
     float *dst[STAGE];        /* flat, Gouraud: the pixel */
     _Alignas(64) float uv[2][6][STAGE_PAD];
