@@ -208,10 +208,12 @@ static void make_materials(illum_material m[MATERIALS]) {
     /* emission and normal only, on TEXCOORD_1 */
     m[4].emissive_texture = (illum_texture_ref){.texture = 6, .texcoord = 1};
     m[4].normal_texture = (illum_texture_ref){.texture = 3, .scale = 0.7f};
-    /* every texture on TEXCOORD_1 */
+    /* every texture on TEXCOORD_1 but occlusion: the metal-roughness
+     * texture on TEXCOORD_0 (not the same sample) */
     m[5] = m[1];
     m[5].base_color_texture.texcoord = m[5].metallic_roughness_texture.texcoord = 1;
-    m[5].occlusion_texture.texcoord = m[5].emissive_texture.texcoord = 1;
+    m[5].emissive_texture.texcoord = 1;
+    m[5].occlusion_texture = (illum_texture_ref){.texture = 2, .scale = 0.6f};
 }
 
 /* A derivative: from magnification to far minification, now and then 0
