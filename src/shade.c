@@ -557,7 +557,8 @@ static void stage_room(const shade_ctx *ctx, int n) {
  * rgba + 4 j. */
 static void stage_run(const shade_ctx *ctx, const attr_tex *t, const void *a, const int64_t e[3],
                       const int64_t de[3], int k, int i0, float *rgba) {
-    const int kind = ctx->mode->light_at == MODE_LIGHT_PIXEL ? 0 : (ctx->mode->light_at == MODE_LIGHT_FACE ? 1 : 2);
+    const mode_light lit = ctx->mode->light_at;
+    const int kind = lit == MODE_LIGHT_PIXEL ? 0 : (lit == MODE_LIGHT_FACE ? 1 : 2); /* Phong, flat, Gouraud */
     const float *inv_w = a; /* every attr_* starts with inv_w[3] */
     const float(*tv)[3] = kind == 0 && ctx->tints ? (const float(*)[3])attr_tints((void *)a) : NULL;
     const bool set1 = tex_material_set1(&ctx->materials[t->material]);
@@ -586,9 +587,9 @@ static void stage_run(const shade_ctx *ctx, const attr_tex *t, const void *a, co
             if (tv)
                 for (int c = 0; c < 3; c++)
                     tv_store(s->tint[c] + at, p.l[0] * tv[0][c] + p.l[1] * tv[1][c] + p.l[2] * tv[2][c], m);
+            const float(*tan)[4] = t->phong.tan;
             for (int c = 0; c < 4 && t->phong.has_tan; c++)
-                tv_store(s->tan[c] + at,
-                         p.l[0] * t->phong.tan[0][c] + p.l[1] * t->phong.tan[1][c] + p.l[2] * t->phong.tan[2][c], m);
+                tv_store(s->tan[c] + at, p.l[0] * tan[0][c] + p.l[1] * tan[1][c] + p.l[2] * tan[2][c], m);
             for (int q = 0; q < m; q++) s->lane[at + q] = i0 + j + q, s->has_tan[at + q] = -t->phong.has_tan;
         } else {
             const float(*split[3])[3] = {t->split.d, t->split.s, t->split.tint};
@@ -650,7 +651,8 @@ void shade_tex_material(const scene_texture *textures, const illum_material *m,
         tex_vf uvv[2][6] = {{{0}}}, tv[3] = {{0}};
         for (int k = 0; k < lanes; k++)
             for (int c = 0; c < 3; c++) {
-                for (int s = 0; s < 2; s++) uvv[s][c][k] = uv[i + k][s][c], uvv[s][c + 3][k] = uv[i + k][s][c + 3];
+                for (int s = 0; s < 2; s++)
+                    uvv[s][c][k] = uv[i + k][s][c], uvv[s][c + 3][k] = uv[i + k][s][c + 3];
                 if (tint) tv[c][k] = tint[i + k][c];
             }
         tex_material_v tm;

@@ -6,7 +6,7 @@
  * Every lane does texture.c's float operations in texture.c's order (no
  * FMA: -ffp-contract=off; sqrt correctly rounded; no estimates), so each
  * pixel has the bits the one-pixel code gives it (SHADING.md §8;
- * tests/test_texture.c compares the two bit for bit). Where texture.c
+ * tests/test_texture_simd.c compares the two bit for bit). Where texture.c
  * branches on a value, the lanes compute every side that some lane takes
  * and select; the integer steps (⌊x⌋, wrap, the level) give the same
  * integers by other means:

@@ -71,7 +71,10 @@ static uint8_t *random_rgba(int w, int h) {
 static bool twin_runs(int k) {
     static bool said[TWINS];
     const bool ok = light_isa_supported(twins[k].isa);
-    if (!ok && !said[k]) print_message("%s: not on this CPU, skipped\n", illum_isa_name(twins[k].isa)), said[k] = true;
+    if (!ok && !said[k]) {
+        print_message("%s: not on this CPU, skipped\n", illum_isa_name(twins[k].isa));
+        said[k] = true;
+    }
     return ok;
 }
 
@@ -156,7 +159,9 @@ static void test_sample_lanes(void **state) {
         free(px);
     }
     for (int k = 0; k < TWINS; k++)
-        if (compared[k]) print_message("%s: %ld samples, the scalar bits\n", illum_isa_name(twins[k].isa), compared[k]);
+        if (compared[k])
+            print_message("%s: %ld samples, the scalar bits\n", illum_isa_name(twins[k].isa),
+                          compared[k]);
     assert_true(compared[0] > 0 || !light_isa_supported(ILLUM_ISA_AVX2));
 }
 
@@ -408,7 +413,8 @@ static void test_resolver_runs(void **state) {
         const int offset = rndi(64);
         resolve_runs(&base, row->resolve, q, offset, recs, which, (const int64_t(*)[3])e,
                      (const int64_t(*)[3])de, len, runs);
-        memcpy(want_lanes, lanes, sizeof lanes), memcpy(want_rgba, rgba, sizeof rgba), memcpy(want_z, zbuf, sizeof zbuf);
+        memcpy(want_lanes, lanes, sizeof lanes), memcpy(want_rgba, rgba, sizeof rgba);
+        memcpy(want_z, zbuf, sizeof zbuf);
         for (int k = 0; k < TWINS; k++) {
             if (!twin_runs(k)) continue;
             const mode_resolver twin = shade_resolver(row, twins[k].isa);
@@ -416,7 +422,8 @@ static void test_resolver_runs(void **state) {
             resolve_runs(&base, twin, q, offset, recs, which, (const int64_t(*)[3])e, (const int64_t(*)[3])de, len,
                          runs);
             for (int i = 0; i < total; i++) {
-                if (memcmp(&lanes[i], &want_lanes[i], sizeof lanes[i]) || memcmp(rgba + 4 * i, want_rgba + 4 * i, 16) ||
+                if (memcmp(&lanes[i], &want_lanes[i], sizeof lanes[i]) ||
+                    memcmp(rgba + 4 * i, want_rgba + 4 * i, 16) ||
                     memcmp(&zbuf[i], &want_z[i], sizeof zbuf[i]))
                     fail_msg("%s, %s%s, trial %d, pixel %d of %d: kd %a ks %a n %a N (%a %a %a) rgb (%a %a %a) "
                              "z %a; baseline kd %a ks %a n %a N (%a %a %a) rgb (%a %a %a) z %a",
@@ -432,7 +439,9 @@ static void test_resolver_runs(void **state) {
         }
     }
     for (int k = 0; k < TWINS; k++)
-        if (compared[k]) print_message("%s: %ld resolved pixels, the baseline's bits\n", illum_isa_name(twins[k].isa), compared[k]);
+        if (compared[k])
+            print_message("%s: %ld resolved pixels, the baseline's bits\n",
+                          illum_isa_name(twins[k].isa), compared[k]);
     free(q);
     for (int k = 0; k < TEXTURES; k++) tex_free(&tex[k]);
 }
@@ -467,8 +476,10 @@ static illum_scene *textured_grid(void) {
     const int sizes[5][2] = {{64, 64}, {37, 19}, {16, 8}, {128, 3}, {9, 9}};
     const illum_sampler smp[5] = {{0},
                                   {.wrap_s = ILLUM_WRAP_MIRRORED_REPEAT, .wrap_t = ILLUM_WRAP_CLAMP},
-                                  {.min_filter = ILLUM_FILTER_LINEAR_MIPMAP_NEAREST, .mag_filter = ILLUM_FILTER_NEAREST},
-                                  {.wrap_t = ILLUM_WRAP_MIRRORED_REPEAT, .min_filter = ILLUM_FILTER_NEAREST_MIPMAP_LINEAR},
+                                  {.min_filter = ILLUM_FILTER_LINEAR_MIPMAP_NEAREST,
+                                   .mag_filter = ILLUM_FILTER_NEAREST},
+                                  {.wrap_t = ILLUM_WRAP_MIRRORED_REPEAT,
+                                   .min_filter = ILLUM_FILTER_NEAREST_MIPMAP_LINEAR},
                                   {.wrap_s = ILLUM_WRAP_CLAMP}};
     for (int k = 0; k < 5; k++) {
         uint8_t *px = random_rgba(sizes[k][0], sizes[k][1]);
