@@ -601,6 +601,7 @@ $(SSE2_C:src/%.c=$(CORE_BUILD)/%.o):   CORE_ISAFLAGS = -msse2
 $(AVX2_C:src/%.c=$(CORE_BUILD)/%.o):   CORE_ISAFLAGS = -mavx2 -mfma
 $(AVX512_C:src/%.c=$(CORE_BUILD)/%.o): CORE_ISAFLAGS = -mavx512f -mavx2 -mfma
 
+$(CORE_BUILD)/shade_avx2.o: src/shade.c
 $(CORE_BUILD)/%.o: src/%.c $(wildcard src/*.h include/illum/*.h)
 	@mkdir -p $(@D)
 	$(CORE_CC) $(CPPFLAGS) $(CORE_CFLAGS) $(CORE_ISAFLAGS) -c -o $@ $<

@@ -800,7 +800,7 @@ uint64_t shade_resolve_phong(const shade_ctx *ctx, light_queue *q, const void *a
 #else
         if (t) phong_textured(ctx, ap, t, ek, de, q, i0, k);
 #endif
-#ifdef SHADE_TWINS /* the lanes staged must hold their material when the queue flushes */
+#ifdef SHADE_ISA /* the lanes staged must hold their material when the queue flushes */
         if (ctx->tex && shade_pending && q->n + k == LIGHT_BATCH) shade_pending();
 #endif
         light_queue_commit(q, k);
