@@ -100,8 +100,8 @@ SRC_H    = $(wildcard src/*.h include/illum/*.h)
 $(SSE2_C:src/%.c=$(BUILD)/%.o):   ISAFLAGS = -msse2
 $(AVX2_C:src/%.c=$(BUILD)/%.o):   ISAFLAGS = -mavx2 -mfma
 $(AVX512_C:src/%.c=$(BUILD)/%.o): ISAFLAGS = -mavx512f -mavx2 -mfma
-# shade_avx2.c is shade.c compiled again.
-$(BUILD)/shade_avx2.o: src/shade.c
+# shade_avx2.c and shade_avx512.c are shade.c built again.
+$(BUILD)/shade_avx2.o $(BUILD)/shade_avx512.o: src/shade.c
 $(BUILD)/exr.o:          EXTRA_CFLAGS = $(EXR_CFLAGS)
 $(BUILD)/exr_read.o:     EXTRA_CFLAGS = $(EXR_CFLAGS)
 $(BUILD)/png.o:          EXTRA_CFLAGS = $(PNG_CFLAGS)
@@ -609,7 +609,7 @@ CORE_RUN     ?=
 $(SSE2_C:src/%.c=$(CORE_BUILD)/%.o):   CORE_ISAFLAGS = -msse2
 $(AVX2_C:src/%.c=$(CORE_BUILD)/%.o):   CORE_ISAFLAGS = -mavx2 -mfma
 $(AVX512_C:src/%.c=$(CORE_BUILD)/%.o): CORE_ISAFLAGS = -mavx512f -mavx2 -mfma
-$(CORE_BUILD)/shade_avx2.o: src/shade.c
+$(CORE_BUILD)/shade_avx2.o $(CORE_BUILD)/shade_avx512.o: src/shade.c
 
 # A variant's folder rebuilds when its compiler or flags change (CORE_OPT,
 # CORE_FEATURES, ...): the objects depend on a file that holds them.
