@@ -3,10 +3,13 @@
  */
 #include "light_queue.h"
 
+#include "fb.h"
+
 #include <string.h>
 
 void light_queue_init(light_queue *q, const light_env *env, light_batch_fn fn, bool reference) {
-    q->n = 0;
+    q->n = q->spans = 0;
+    q->stream = false;
     q->any_emissive = false;
     q->same = NULL;
     q->same_end = 0;
@@ -27,23 +30,78 @@ static void pad_lanes(light_batch *b, int n) {
         for (int i = n; i < end; i++) planes[k][i] = planes[k][n - 1];
 }
 
+#ifndef ILLUM_SMALL
+/* Lanes [i, i + k) of the batch's colours to the RGBA pixels rgba, A = 1. */
+static void store_rgba(const light_batch *b, int i, int k, float *rgba, bool stream) {
+    const fb_lines l = fb_stream_lines(rgba, (size_t)k, stream);
+    int j = 0;
+    for (; j < (int)l.from; j++) /* up to the first whole line */
+        fb_put(rgba + 4 * j, (fb_quad){b->out[0][i + j], b->out[1][i + j], b->out[2][i + j], 1.0f}, false);
+    for (; j + 4 <= k; j += 4) {
+        fb_quad c[3];
+        for (int ch = 0; ch < 3; ch++) memcpy(&c[ch], b->out[ch] + i + j, sizeof c[ch]);
+        fb_store_rgb1_quad(c[0], c[1], c[2], rgba + 4 * j, j < (int)l.to);
+    }
+    for (; j < k; j++)
+        fb_put(rgba + 4 * j, (fb_quad){b->out[0][i + j], b->out[1][i + j], b->out[2][i + j], 1.0f}, false);
+}
+#endif
+
 void light_queue_flush(light_queue *q) {
     if (q->n == 0) return;
-    pad_lanes(&q->batch, q->n);
-    unsigned ran = q->fn(q->env, &q->batch, q->n);
+    light_batch *b = &q->batch;
+    pad_lanes(b, q->n);
+    unsigned ran = q->fn(q->env, b, q->n);
     q->batches++;
     q->batches_specular += (ran & LIGHT_RAN_SPECULAR) != 0;
     q->batches_spot += (ran & LIGHT_RAN_SPOT) != 0;
-    for (int i = 0; i < q->n; i++)
-        for (int c = 0; c < 3; c++) q->dst[i][c] = q->batch.out[c][i];
     if (q->any_emissive) {
         for (int i = 0; i < q->n; i++)
-            for (int c = 0; c < 3; c++) q->dst[i][c] += q->emissive[i][c];
+            for (int c = 0; c < 3; c++) b->out[c][i] += q->emissive[i][c];
         q->batches_emissive++;
     }
+#ifdef ILLUM_SMALL /* every lane its own destination (light_queue_lanes) */
+    for (int i = 0; i < q->n; i++)
+        for (int c = 0; c < 3; c++) q->dst[i][c] = b->out[c][i];
+#else
+    for (int s = 0; s < q->spans; s++) {
+        const int i0 = q->span[s].lane, i1 = s + 1 < q->spans ? q->span[s + 1].lane : q->n;
+        if (q->span[s].rgba) {
+            store_rgba(b, i0, i1 - i0, q->span[s].rgba, q->stream);
+            continue;
+        }
+        for (int i = i0; i < i1; i++)
+            for (int c = 0; c < 3; c++) q->dst[i][c] = b->out[c][i];
+    }
+#endif
     q->any_emissive = false;
     q->evaluated += (uint64_t)q->n;
-    q->n = 0;
+    q->n = q->spans = 0;
+}
+
+/* Lanes from i on go where rgba says (light_queue_lanes), unless the last
+ * span already takes them: its pixels run on into rgba, or both are
+ * NULL. */
+static void span_from(light_queue *q, int i, float *rgba) {
+#ifdef ILLUM_SMALL
+    (void)q, (void)i, (void)rgba;
+    return;
+#endif
+    if (q->spans) {
+        const struct light_span *s = &q->span[q->spans - 1];
+        if (s->rgba ? rgba == s->rgba + 4 * (i - s->lane) : !rgba) return;
+    }
+    q->span[q->spans].lane = i, q->span[q->spans].rgba = rgba;
+    q->spans++;
+}
+
+float *light_queue_dst(const light_queue *q, int i) {
+#ifdef ILLUM_SMALL
+    return q->dst[i];
+#endif
+    int s = q->spans - 1;
+    while (q->span[s].lane > i) s--;
+    return q->span[s].rgba ? q->span[s].rgba + 4 * (i - q->span[s].lane) : q->dst[i];
 }
 
 void light_queue_push(light_queue *q, const float n[3], const float p[3],
@@ -78,12 +136,12 @@ void light_queue_push(light_queue *q, const float n[3], const float p[3],
     }
     q->any_emissive |= m->emissive[0] != 0.0f || m->emissive[1] != 0.0f || m->emissive[2] != 0.0f;
     b->shininess[i] = m->shininess;
+    span_from(q, i, NULL);
     q->dst[i] = dst;
     if (++q->n == LIGHT_BATCH) light_queue_flush(q);
 }
 
-int light_queue_lanes(light_queue *q, const illum_material *m, bool tinted, int n, float *dst,
-                      size_t stride, int *k) {
+int light_queue_lanes(light_queue *q, const illum_material *m, bool tinted, int n, float *rgba, int *k) {
     light_batch *b = &q->batch;
     const int i0 = q->n, end = n < LIGHT_BATCH - i0 ? i0 + n : LIGHT_BATCH;
     /* pad_lanes copies lane n − 1 past n: a prefix of one material stays one */
@@ -106,7 +164,11 @@ int light_queue_lanes(light_queue *q, const illum_material *m, bool tinted, int 
             q->same_end = i0;
         }
     }
-    for (int i = i0; i < end; i++) q->dst[i] = dst + (size_t)(i - i0) * stride;
+#ifdef ILLUM_SMALL /* each lane's pixel now, and its A */
+    for (int i = i0; rgba && i < end; i++) q->dst[i] = rgba + 4 * (i - i0), rgba[4 * (i - i0) + 3] = 1.0f;
+#else
+    span_from(q, i0, rgba);
+#endif
     q->any_emissive |= m->emissive[0] != 0.0f || m->emissive[1] != 0.0f || m->emissive[2] != 0.0f;
     *k = end - i0;
     return i0;

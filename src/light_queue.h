@@ -16,6 +16,16 @@ typedef struct light_queue {
     light_batch batch;
     float emissive[LIGHT_BATCH][3]; /* added after the kernel (SHADING.md §9) */
     bool any_emissive;
+    /* Where the colours go (light_queue_dst): lanes [span[s].lane, the next
+     * span's lane or n) to consecutive RGBA pixels from span[s].rgba on,
+     * with A = 1 — a run's pixels, stored four at a time — or, where
+     * span[s].rgba is NULL, each lane i to its own dst[i] (3 floats). */
+    struct light_span {
+        int lane;
+        float *rgba;
+    } span[LIGHT_BATCH];
+    int spans;
+    bool stream; /* the RGBA pixels with streaming stores (fb.h) */
     float *dst[LIGHT_BATCH];
     int n;
     /* Lanes [0, same_end) hold material same's k_a, k_d, k_s, shininess and
@@ -46,16 +56,18 @@ void light_queue_push(light_queue *q, const float n[3], const float p[3],
 
 /* Points of one material straight into the batch (not on the reference
  * path): light_queue_lanes takes the next k lanes, k = min(n, the room
- * left), sets their material m and destinations (lane i's colour goes to
- * dst + i · stride) and returns the first, i0; the caller writes each
- * lane's normal and position into q->batch (and, when tinted, multiplies
- * the lane's k_a and k_d by its vertex colour, as light_queue_push does),
- * then light_queue_commit(q, k) queues them. The same lanes, bit for bit,
- * as k calls of light_queue_push. Destinations that are not a stride apart
- * the caller sets itself, in q->dst[i0 … i0 + k). */
-int light_queue_lanes(light_queue *q, const illum_material *m, bool tinted, int n, float *dst,
-                      size_t stride, int *k);
+ * left), sets their material m and returns the first, i0; the caller
+ * writes each lane's normal and position into q->batch (and, when tinted,
+ * multiplies the lane's k_a and k_d by its vertex colour, as
+ * light_queue_push does), then light_queue_commit(q, k) queues them. The
+ * same lanes, bit for bit, as k calls of light_queue_push. Their colours
+ * go to the RGBA pixels rgba[0 … 4k), A = 1 with them; or, rgba NULL, to
+ * the destinations the caller sets in q->dst[i0 … i0 + k). */
+int light_queue_lanes(light_queue *q, const illum_material *m, bool tinted, int n, float *rgba, int *k);
 void light_queue_commit(light_queue *q, int k);
+
+/* Where lane i's colour goes (lane i < n): its R, G, B. */
+float *light_queue_dst(const light_queue *q, int i);
 
 void light_queue_flush(light_queue *q);
 

@@ -220,6 +220,10 @@ illum_result render_keep_ids(illum_renderer *r) {
 #endif
 }
 
+void render_set_stream(illum_renderer *r, bool on) {
+    r->stream = on && FB_STREAM;
+}
+
 void render_set_flush(illum_renderer *r, size_t records, size_t job_chunks) {
     r->flush_records = records;
     r->job_chunks = job_chunks;

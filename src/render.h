@@ -13,6 +13,10 @@
 illum_result render_keep_ids(illum_renderer *r);
 const uint32_t *render_ids(const illum_renderer *r);
 
+/* Streaming stores for the colour plane on or off (where there are any,
+ * fb.h), whatever its size: to test that they change no pixel. */
+void render_set_stream(illum_renderer *r, bool on);
+
 /* Flush (raster and resolve) when this many records are pending after a
  * setup job of job_chunks chunks, instead of FLUSH_RECORDS and JOB_CHUNKS:
  * to test that flushing changes no pixel. */

@@ -36,6 +36,7 @@
 #define ARENA_RECORDS (1u << 18) /* records a worker holds before a flush, by default */
 #define MAX_CHUNKS 2048          /* chunks between flushes */
 #define MAX_BANDS 128            /* bands are at least 16 rows, more on tall images */
+#define STREAM_BYTES (8u << 20)  /* a colour plane this big is streamed (stream below) */
 #define MAX_SIZE 16384
 #define BIG_BATCH 64             /* big meshes whose vertices one pass transforms, at most */
 #define BIG_BATCH_SIZE 4         /* the shared planes hold this many of the largest big
@@ -66,6 +67,12 @@ typedef struct worker {
     uint32_t *offs;      /* per chunk: nbands + 1 offsets into bins */
     size_t offs_count;
     float *band_out;     /* one band's pixels (band output with SSAA) */
+#ifndef ILLUM_SMALL
+    /* The visibility (depth, then id) of the band it draws, which stays in
+     * cache from raster to finish (render_jobs.c's band_planes); NULL with
+     * band_local, whose planes are one band's already. */
+    void *band_vis;
+#endif
     setup_stats setup;
     uint64_t fragments, covered, bands_empty;
     uint64_t lit;          /* Phong: pixels (samples) lit, at finish or, reference, at resolve */
@@ -109,6 +116,10 @@ struct illum_renderer {
     light_kernel kernel;
     illum_stats stats;
     uint32_t *ids;       /* render_keep_ids: record ids before resolve */
+    /* Resolve and finish write the colour plane with streaming stores
+     * (fb.h): it is the frame's own (no SSAA, no band output) and at least
+     * STREAM_BYTES, more than a cache keeps (render_set_stream in tests). */
+    bool stream;
     size_t flush_records, job_chunks; /* FLUSH/JOB sizes, smaller in tests */
     /* the bounding sphere of scene bounds_id in state bounds_version (0: none) */
     unsigned bounds_id, bounds_version;
@@ -164,6 +175,9 @@ typedef enum plan_id {
     PLAN_CHUNKS, PLAN_OUT_RGBA, PLAN_OUT_Z, PLAN_BG_RGBA, PLAN_BG_Z, PLAN_WORKERS,
     /* create, each worker's */
     PLAN_QUEUE, PLAN_TRIS, PLAN_ATTRS, PLAN_BINS, PLAN_OFFS, PLAN_BAND_OUT,
+#ifndef ILLUM_SMALL /* the small build draws in the frame's planes */
+    PLAN_BAND_VIS,
+#endif
     PLAN_VERTS_FLOAT, PLAN_VERTS_COLOUR, PLAN_VERTS_INT, PLAN_VERTS_BYTE,
     /* reserve: what a scene adds */
     PLAN_SHARED_FLOAT, PLAN_SHARED_COLOUR, PLAN_SHARED_INT, PLAN_SHARED_BYTE,
@@ -220,7 +234,7 @@ void render_clear_image(illum_renderer *r);
 /* n pixels of background, as the finished image has it where nothing is
  * drawn (SSAA: the mean of samples of background), into rgba and z (+inf;
  * unless NULL). */
-void render_background(const illum_renderer *r, float *rgba, float *z, size_t n);
+void render_background(const illum_renderer *r, float *rgba, float *z, size_t n, bool stream);
 /* Adds big mesh i (matrices xm) to the batch, setting up what is queued
  * first when the batch is full; then queues its chunks. */
 illum_result render_queue_big(illum_renderer *r, uint32_t i, const xform_mesh *xm);

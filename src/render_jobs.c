@@ -284,23 +284,62 @@ static bool band_has_records(const illum_renderer *r, size_t b) {
 
 #ifndef ILLUM_SMALL /* render_keep_ids: not in the small build */
 /* For tests (render_keep_ids): band b's record ids before resolve. */
-static void keep_ids(illum_renderer *r, int b, int y0, int y1) {
+static void keep_ids(illum_renderer *r, const fb *f, int b, int y0, int y1) {
     size_t i0 = (size_t)y0 * (size_t)r->w, n = (size_t)(y1 - y0) * (size_t)r->w;
     memset(r->ids + i0, 0xff, sizeof(uint32_t) * n); /* FB_EMPTY */
     if (!r->band_drawn[b]) return;
     for (int k = 0, x0, x1; next_run(r, r->band_used[b], &k, &x0, &x1);)
         for (int y = y0; y < y1; y++)
-            memcpy(r->ids + (size_t)y * (size_t)r->w + (size_t)x0, r->fb.id + fb_row(&r->fb, y) + x0,
+            memcpy(r->ids + (size_t)y * (size_t)r->w + (size_t)x0, f->id + fb_row(f, y) + x0,
                    sizeof(uint32_t) * (size_t)(x1 - x0));
 }
 #endif
 
-/* Band b of this flush: raster its records, then resolve and light them. */
-static void draw_band(illum_renderer *r, worker *wk, const shade_ctx *sc, int b, int y0, int y1) {
-    band_pass p = {.r = r, .used = &r->band_used[b], .fb = &r->fb, .raster = raster_for(r->kernel.isa),
+/* r->stream, known false where there are no streaming stores (fb.h). */
+#define STREAM(r) (FB_STREAM && (r)->stream)
+
+/* The planes rows [y0, y1) of the frame are drawn in: the frame's colour
+ * and Z, with the worker's own visibility of a band (band_vis) where it has
+ * one — kept in cache from raster to finish instead of streaming a
+ * frame-sized depth and id through memory. */
+static fb *band_planes(illum_renderer *r, const worker *wk, int y0, int y1, fb *own) {
+#ifdef ILLUM_SMALL /* the frame's */
+    (void)wk, (void)y0, (void)y1, (void)own;
+    return &r->fb;
+#else
+    if (!wk->band_vis) return &r->fb;
+    const size_t row = fb_row(&r->fb, y0), n = (size_t)r->w * (size_t)r->band_rows;
+    *own = r->fb;
+    own->height = y1 - y0, own->y0 = y0;
+    own->depth = wk->band_vis, own->id = (uint32_t *)(own->depth + n);
+    own->rgba += 4 * row;
+    if (own->z) own->z += row;
+    return own;
+#endif
+}
+
+/* The visibility of the used tiles of rows [y0, y1), from one set of planes
+ * to another: a band's own planes hold a band between the flushes of a
+ * frame in the frame's. */
+static void move_visibility(const illum_renderer *r, uint64_t used, fb *to, const fb *from, int y0, int y1) {
+    for (int k = 0, x0, x1; next_run(r, used, &k, &x0, &x1);)
+        for (int y = y0; y < y1; y++) {
+            const size_t i = fb_row(to, y) + (size_t)x0, j = fb_row(from, y) + (size_t)x0, n = (size_t)(x1 - x0);
+            memcpy(to->depth + i, from->depth + j, n * sizeof(float));
+            memcpy(to->id + i, from->id + j, n * sizeof(uint32_t));
+        }
+}
+
+/* Band b of this flush in the planes f (band_planes): raster its records,
+ * then resolve and light them. */
+static void draw_band(illum_renderer *r, worker *wk, const shade_ctx *sc, fb *f, bool last, int b, int y0,
+                      int y1) {
+    band_pass p = {.r = r, .used = &r->band_used[b], .fb = f, .raster = raster_for(r->kernel.isa),
                    .y0 = y0, .y1 = y1, .sc = sc, .resolve_record = shade_record_resolver(r->kernel.isa)};
     double t0 = now_ms();
-    const bool any = band_has_records(r, (size_t)b);
+    const bool any = band_has_records(r, (size_t)b), own = TILED && f->depth != r->fb.depth;
+    if (own && r->band_drawn[b] && (any || last)) /* drawn by an earlier flush */
+        move_visibility(r, r->band_used[b], f, &r->fb, y0, y1);
     if (any && !r->band_drawn[b]) {
         r->band_used[b] = 0; /* its tiles cleared as records reach them */
         r->band_drawn[b] = true;
@@ -309,15 +348,16 @@ static void draw_band(illum_renderer *r, worker *wk, const shade_ctx *sc, int b,
     if (any) band_records(r, (size_t)b, raster_record, &p);
     double t1 = now_ms();
 #ifndef ILLUM_SMALL
-    if (r->ids) keep_ids(r, b, y0, y1);
+    if (r->ids) keep_ids(r, f, b, y0, y1);
 #endif
     if (any) {
         const uint64_t before = wk->queue->evaluated;
         band_records(r, (size_t)b, resolve_record, &p);
         for (int k = 0, x0, x1; next_run(r, r->band_used[b], &k, &x0, &x1);)
-            p.lit += shade_resolve(sc, &r->fb, y0, y1, x0, x1);
+            p.lit += shade_resolve(sc, f, y0, y1, x0, x1);
         light_queue_flush(wk->queue);
         wk->lit += p.lit + (wk->queue->evaluated - before);
+        if (own && !last) move_visibility(r, r->band_used[b], &r->fb, f, y0, y1);
     }
     wk->fragments += p.fragments;
     wk->t_raster += t1 - t0;
@@ -350,7 +390,7 @@ static void downsample(const illum_renderer *r, int y0, int y1, const float *sam
 
 /* Downsample's mean of n × n samples of background, so that an empty band
  * of an SSAA image has the bits a drawn band's background has. */
-void render_background(const illum_renderer *r, float *rgba, float *z, size_t n) {
+void render_background(const illum_renderer *r, float *rgba, float *z, size_t n, bool stream) {
     const float *bg = r->desc.background, inv = 1.0f / (float)(r->n * r->n);
     float px[3]; /* A: the mean of zeros, 0 */
     for (int c = 0; c < 3; c++) {
@@ -358,12 +398,13 @@ void render_background(const illum_renderer *r, float *rgba, float *z, size_t n)
         for (int k = 0; k < r->n * r->n; k++) sum += bg[c];
         px[c] = r->n > 1 ? sum * inv : sum;
     }
-    shade_background(px, rgba, z, n);
+    shade_background(px, rgba, z, n, stream);
 }
 
-/* The end of band b in the last flush: the background where nothing is
- * drawn, SSAA's downsampling, the band callback. */
-static void finish_band(illum_renderer *r, worker *wk, int b, int y0, int y1) {
+/* The end of band b in the last flush (drawn in the planes f): the
+ * background where nothing is drawn, SSAA's downsampling, the band
+ * callback. */
+static void finish_band(illum_renderer *r, worker *wk, fb *f, int b, int y0, int y1) {
     const illum_renderer_desc *d = &r->desc;
     const size_t W = (size_t)d->width, row0 = fb_row(&r->fb, y0);
     const int p0 = y0 / r->n, p1 = y1 / r->n; /* the band's pixels: rows [p0, p1) */
@@ -374,12 +415,12 @@ static void finish_band(illum_renderer *r, worker *wk, int b, int y0, int y1) {
         const uint64_t used = r->band_used[b];
         uint64_t covered = 0;
         for (int k = 0, x0, x1; next_run(r, used, &k, &x0, &x1);)
-            covered += shade_finish(&r->fb, d->background, y0, y1, x0, x1);
+            covered += shade_finish(f, d->background, y0, y1, x0, x1, STREAM(r));
         for (int k = 0, x0, x1; TILED && next_run(r, r->band_coloured[b] & ~used, &k, &x0, &x1);)
             for (int y = y0; y < y1; y++) {
                 const size_t i = fb_row(&r->fb, y) + (size_t)x0;
                 shade_background(d->background, r->fb.rgba + 4 * i, r->fb.z ? r->fb.z + i : NULL,
-                                 (size_t)(x1 - x0));
+                                 (size_t)(x1 - x0), STREAM(r));
             }
         if (TILED) r->band_coloured[b] = d->band_local ? ~0ull : used; /* band_local: the next band's rows */
         wk->covered += covered;
@@ -400,7 +441,7 @@ static void finish_band(illum_renderer *r, worker *wk, int b, int y0, int y1) {
             float *z = r->n > 1 ? r->out_z : r->fb.z;
             if (z) z += r->n > 1 ? (size_t)p0 * W : row0;
             if (!r->band_bg[b]) {
-                render_background(r, rgba, z, pixels);
+                render_background(r, rgba, z, pixels, STREAM(r));
                 r->band_bg[b] = !d->band_local; /* its planes hold the next band's rows */
             }
             if (TILED && r->n == 1 && !d->band_local) r->band_coloured[b] = 0; /* rgba: the planes' rows */
@@ -419,7 +460,9 @@ static void job_bands(illum_renderer *r, int w, bool last) {
     worker *wk = &r->workers[w];
     shade_ctx sc = {.mode = r->mode, .resolve = shade_resolver(r->mode, r->kernel.isa),
                     .tints = r->tints, .tex = r->tex, .materials = r->scene->materials,
-                    .textures = r->scene->textures, .env = &r->env, .queue = wk->queue};
+                    .textures = r->scene->textures, .env = &r->env, .queue = wk->queue,
+                    .stream = STREAM(r)};
+    wk->queue->stream = STREAM(r);
     tri_arena arenas[POOL_MAX_WORKERS];
     for (int k = 0; k < r->nworkers; k++) arenas[k] = r->workers[k].arena;
     sc.arenas = arenas;
@@ -427,13 +470,15 @@ static void job_bands(illum_renderer *r, int w, bool last) {
         size_t b = (size_t)r->band_lo + atomic_fetch_add(&r->next, 1);
         if (b >= (size_t)r->band_hi) break;
         int y0 = (int)b * r->band_rows, y1 = band_end(r, y0);
-        draw_band(r, wk, &sc, (int)b, y0, y1);
+        fb own, *f = band_planes(r, wk, y0, y1, &own);
+        draw_band(r, wk, &sc, f, last, (int)b, y0, y1);
         if (last) {
             double t0 = now_ms();
-            finish_band(r, wk, (int)b, y0, y1);
+            finish_band(r, wk, f, (int)b, y0, y1);
             wk->t_finish += now_ms() - t0;
         }
     }
+    fb_stream_fence(); /* the bands' pixels, before another thread reads them */
 }
 
 static void job_flush(void *arg, int w) { job_bands(arg, w, false); }

@@ -140,6 +140,9 @@ static const plan_row rows[PLAN_COUNT] = {
     ROW(PLAN_BINS, "bins", WORKER, CREATE, RECORD),
     ROW(PLAN_OFFS, "bin offsets", WORKER, CREATE, FIXED),
     ROW(PLAN_BAND_OUT, "band colour (pixels)", WORKER, CREATE, FIXED),
+#ifndef ILLUM_SMALL
+    ROW(PLAN_BAND_VIS, "band visibility (samples)", WORKER, CREATE, FIXED),
+#endif
     ROW(PLAN_VERTS_FLOAT, "small mesh vertices: float planes", WORKER, CREATE, FIXED),
     ROW(PLAN_VERTS_COLOUR, "small mesh vertices: colour planes", WORKER, CREATE, FIXED),
     ROW(PLAN_VERTS_INT, "small mesh vertices: int planes", WORKER, CREATE, FIXED),
@@ -204,6 +207,9 @@ void render_plan(const illum_renderer_desc *d, int nworkers, const illum_scene *
     size(p, PLAN_BINS, z.bins, sizeof(uint32_t), 1);
     size(p, PLAN_OFFS, z.max_chunks * (size_t)(z.nbands + 1), sizeof(uint32_t), 1);
     size(p, PLAN_BAND_OUT, (size_t)z.band_rows / n * W, 4 * sizeof(float), bands && ssaa);
+#ifndef ILLUM_SMALL
+    size(p, PLAN_BAND_VIS, (size_t)z.band_rows * n * W, sizeof(float) + sizeof(uint32_t), !d->band_local);
+#endif
     vertex_planes(p, PLAN_VERTS_FLOAT, z.small_verts, colours);
     vertex_planes(p, PLAN_SHARED_FLOAT, p->vertices, colours);
     size(p, PLAN_LIGHTS, lights, sizeof(light_src), 1);
@@ -288,7 +294,12 @@ static bool worker_init(illum_renderer *r, const plan *p, worker *wk) {
     wk->bins.index = take(p, PLAN_BINS, a);
     wk->offs = take(p, PLAN_OFFS, a);
     wk->band_out = take(p, PLAN_BAND_OUT, a);
-    return got(p, PLAN_QUEUE, wk->queue) && got(p, PLAN_TRIS, wk->arena.tris) &&
+    bool ok = true;
+#ifndef ILLUM_SMALL
+    wk->band_vis = take(p, PLAN_BAND_VIS, a);
+    ok = got(p, PLAN_BAND_VIS, wk->band_vis);
+#endif
+    return ok && got(p, PLAN_QUEUE, wk->queue) && got(p, PLAN_TRIS, wk->arena.tris) &&
            got(p, PLAN_ATTRS, wk->arena.attrs) && got(p, PLAN_BINS, wk->bins.index) &&
            got(p, PLAN_OFFS, wk->offs) &&
            got(p, PLAN_BAND_OUT, wk->band_out) &&
@@ -335,6 +346,8 @@ illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_render
     r->sz = sizes_of(&d);
     r->band_rows = r->sz.band_rows;
     for (r->tile_shift = 6; (r->w - 1) >> r->tile_shift >= 64;) r->tile_shift++;
+    r->stream = FB_STREAM && r->n == 1 && !d.band_fn && !d.band_local &&
+                (size_t)r->w * (size_t)r->h * 4 * sizeof(float) >= STREAM_BYTES;
     r->nbands = r->sz.nbands;
     r->flush_records = r->sz.arena * (size_t)d.threads;
     r->job_chunks = r->sz.job_chunks;
@@ -359,7 +372,7 @@ illum_result illum_renderer_create(const illum_renderer_desc *desc, illum_render
         return ILLUM_OUT_OF_MEMORY;
     }
     render_clear_image(r);
-    if (r->bg_rgba) render_background(r, r->bg_rgba, r->bg_z, p.row[PLAN_BG_RGBA].units);
+    if (r->bg_rgba) render_background(r, r->bg_rgba, r->bg_z, p.row[PLAN_BG_RGBA].units, false);
     *out = r;
     return ILLUM_OK;
 }
@@ -376,6 +389,9 @@ void illum_renderer_destroy(illum_renderer *r) {
         illum_free(&a, wk->bins.index);
         illum_free(&a, wk->offs);
         illum_free(&a, wk->band_out);
+#ifndef ILLUM_SMALL
+        illum_free(&a, wk->band_vis);
+#endif
     }
     illum_free(&a, r->out_rgba);
     illum_free(&a, r->out_z);

@@ -564,7 +564,7 @@ static void light_claimed(setup_ctx *ctx, const xform_verts *xv, const illum_mat
             continue;
         }
         int k;
-        const int i0 = light_queue_lanes(q, mat, colors != NULL, n - c, xv->col[0], 0, &k);
+        const int i0 = light_queue_lanes(q, mat, colors != NULL, n - c, NULL, &k);
         for (int j = 0; j < k; j++) {
             const uint32_t sj = claimed[c + j] >> 31, v = claimed[c + j] & 0x7fffffffu, l = (uint32_t)(i0 + j);
             const float fj = sj ? -1.0f : 1.0f;

@@ -762,40 +762,18 @@ uint64_t shade_resolve_flat(const shade_ctx *ctx, light_queue *q, const void *a,
         return 0;
     }
     const attr_flat *f = a; /* one colour: one 16-byte store a pixel */
-    const float px[4] = {f->col[0], f->col[1], f->col[2], 1.0f};
-    for (int k = 0; k < n; k++) memcpy(rgba + 4 * k, px, sizeof px);
+    fb_fill(rgba, (size_t)n, (fb_quad){f->col[0], f->col[1], f->col[2], 1.0f}, ctx->stream);
     return 0;
 }
 
-/* RUN_LANES pixels' R, G, B (a vector each) into RGBA pixels with A = 1:
- * 4 × 4 transposes in registers, one store a pixel. */
-typedef float quad_vf __attribute__((vector_size(16)));
-
-static inline void store_rgb1_quad(quad_vf r, quad_vf g, quad_vf b, float *rgba) {
-#if defined(__clang__) || (defined(__GNUC__) && __GNUC__ >= 12)
-    const quad_vf one = {1.0f, 1.0f, 1.0f, 1.0f};
-    const quad_vf rg_lo = __builtin_shufflevector(r, g, 0, 4, 1, 5);
-    const quad_vf b1_lo = __builtin_shufflevector(b, one, 0, 4, 1, 5);
-    const quad_vf rg_hi = __builtin_shufflevector(r, g, 2, 6, 3, 7);
-    const quad_vf b1_hi = __builtin_shufflevector(b, one, 2, 6, 3, 7);
-    const quad_vf px[4] = {__builtin_shufflevector(rg_lo, b1_lo, 0, 1, 4, 5),
-                           __builtin_shufflevector(rg_lo, b1_lo, 2, 3, 6, 7),
-                           __builtin_shufflevector(rg_hi, b1_hi, 0, 1, 4, 5),
-                           __builtin_shufflevector(rg_hi, b1_hi, 2, 3, 6, 7)};
-    memcpy(rgba, px, sizeof px);
-#else
-    for (int j = 0; j < 4; j++) {
-        float *px = rgba + 4 * j;
-        px[0] = r[j], px[1] = g[j], px[2] = b[j], px[3] = 1.0f;
-    }
-#endif
-}
-
-static inline void store_rgb1(const run_vf rgb[3], float *rgba) {
+/* RUN_LANES pixels' R, G, B (a vector each) into RGBA pixels with A = 1. */
+/* RUN_LANES pixels from rgba on := R, G, B, A = 1; streamed, four a line,
+ * as far as the first nt of them (fb_stream_lines). */
+static inline void store_rgb1(const run_vf rgb[3], float *rgba, int nt) {
     for (int q = 0; q < RUN_LANES / 4; q++) {
-        quad_vf c[3];
+        fb_quad c[3];
         for (int k = 0; k < 3; k++) memcpy(&c[k], (const float *)&rgb[k] + 4 * q, sizeof c[k]);
-        store_rgb1_quad(c[0], c[1], c[2], rgba + 16 * q);
+        fb_store_rgb1_quad(c[0], c[1], c[2], rgba + 16 * q, 4 * q + 4 <= nt);
     }
 }
 
@@ -834,21 +812,23 @@ uint64_t shade_resolve_gouraud(const shade_ctx *ctx, light_queue *q, const void 
         return 0;
     }
     const attr_gouraud *g = a;
+    /* streamed: a first vector up to the first whole line, the others from it */
+    const fb_lines lines = fb_stream_lines(rgba, (size_t)n, ctx->stream);
     run_vd ev[3], step[3];
     edges_v(e, de, ev, step);
-    for (int i = 0; i < n; i += RUN_LANES) {
+    for (int i = 0, m; i < n; i += m) {
+        m = i == 0 && lines.from ? (int)lines.from : n - i < RUN_LANES ? n - i : RUN_LANES;
         run_vf l[3], rgb[3];
-        weights_v(ev, step, g->inv_w, l);
+        weights_of(ev, g->inv_w, l);
+        for (int c = 0; c < 3; c++) ev[c] += (double)m * (double)de[c]; /* exact, as step */
         const run_vf zv = gouraud_vector(g, l, rgb);
-        const int m = n - i < RUN_LANES ? n - i : RUN_LANES;
         if (m == RUN_LANES) {
-            store_rgb1(rgb, rgba + 4 * i);
+            store_rgb1(rgb, rgba + 4 * i, (int)lines.to - i);
             if (z) memcpy(z + i, &zv, sizeof zv);
             continue;
         }
         for (int j = 0; j < m; j++) {
-            float *px = rgba + 4 * (i + j);
-            px[0] = rgb[0][j], px[1] = rgb[1][j], px[2] = rgb[2][j], px[3] = 1.0f;
+            fb_put(rgba + 4 * (i + j), (fb_quad){rgb[0][j], rgb[1][j], rgb[2][j], 1.0f}, false);
             if (z) z[i + j] = zv[j];
         }
     }
@@ -891,7 +871,7 @@ uint64_t shade_resolve_phong(const shade_ctx *ctx, light_queue *q, const void *a
     int64_t ek[3] = {e[0], e[1], e[2]};
     for (int done = 0, k; done < n; done += k) {
         /* textured lanes are rewritten: not the queue's untinted material */
-        int i0 = light_queue_lanes(q, m, ctx->tints || t, n - done, rgba + 4 * done, 4, &k);
+        int i0 = light_queue_lanes(q, m, ctx->tints || t, n - done, rgba + 4 * done, &k);
         phong_lanes(ap, ctx->tints, ek, de, &q->batch, i0, k, z ? z + done : NULL);
 #ifdef SHADE_ISA
         if (t) stage_run(ctx, t, a, ek, de, k, i0, NULL);
@@ -899,7 +879,6 @@ uint64_t shade_resolve_phong(const shade_ctx *ctx, light_queue *q, const void *a
         if (t) phong_textured(ctx, ap, t, ek, de, q, i0, k);
 #endif
         commit_lanes(ctx, q, k);
-        for (int i = done; i < done + k; i++) rgba[4 * i + 3] = 1.0f;
         for (int c = 0; c < 3; c++) ek[c] += (int64_t)k * de[c];
     }
     return 0;
@@ -954,7 +933,7 @@ static void phong_points(const shade_ctx *ctx, const attr_phong *a, const points
     const illum_material *m = &ctx->materials[a->material];
     const float(*tv)[3] = ctx->tints ? (const float(*)[3])attr_tints((void *)a) : NULL;
     for (int done = 0, k; done < p->n; done += k) {
-        const int i0 = light_queue_lanes(q, m, ctx->tints, p->n - done, f->rgba, 0, &k);
+        const int i0 = light_queue_lanes(q, m, ctx->tints, p->n - done, NULL, &k);
         for (int j = 0; j < k; j++) q->dst[i0 + j] = f->rgba + 4 * (size_t)p->at[done + j];
         if (k < RUN_LANES / 2) { /* the one-pixel way, as phong_lanes */
             for (int j = 0; j < k; j++) {
@@ -990,7 +969,7 @@ static void gouraud_points(const attr_gouraud *g, const points *p, fb *f) {
         weights_next(p, i, NULL, NULL, g->inv_w, l);
         const run_vf zv = gouraud_vector(g, l, rgb);
         float px[4 * RUN_LANES];
-        store_rgb1(rgb, px);
+        store_rgb1(rgb, px, 0);
         const int m = p->n - i < RUN_LANES ? p->n - i : RUN_LANES;
         for (int j = 0; j < m; j++) {
             const size_t at = p->at[i + j];
@@ -1136,15 +1115,12 @@ uint64_t shade_resolve(const shade_ctx *ctx, fb *f, int y0, int y1, int x0, int 
     return lit;
 }
 
-void shade_background(const float background[3], float *rgba, float *z, size_t n) {
-    for (size_t i = 0; i < n; i++) {
-        float *out = rgba + 4 * i;
-        out[0] = background[0], out[1] = background[1], out[2] = background[2], out[3] = 0.0f;
-    }
+void shade_background(const float background[3], float *rgba, float *z, size_t n, bool stream) {
+    fb_fill(rgba, n, (fb_quad){background[0], background[1], background[2], 0.0f}, stream);
     for (size_t i = 0; z && i < n; i++) z[i] = INFINITY;
 }
 
-uint64_t shade_finish(fb *f, const float background[3], int y0, int y1, int x0, int x1) {
+uint64_t shade_finish(fb *f, const float background[3], int y0, int y1, int x0, int x1, bool stream) {
     uint64_t covered = 0;
     for (int y = y0; y < y1; y++) {
         const size_t i1 = fb_row(f, y) + (size_t)x1;
@@ -1158,7 +1134,7 @@ uint64_t shade_finish(fb *f, const float background[3], int y0, int y1, int x0, 
             }
             size_t end = i + 1;
             while (end < i1 && f->id[end] != FB_RESOLVED) end++;
-            shade_background(background, f->rgba + 4 * i, f->z ? f->z + i : NULL, end - i);
+            shade_background(background, f->rgba + 4 * i, f->z ? f->z + i : NULL, end - i, stream);
             i = end;
         }
     }

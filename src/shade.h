@@ -41,6 +41,7 @@ typedef struct shade_ctx {
     const light_env *env;    /* reference Phong */
     light_queue *queue;      /* Phong: the worker's */
     bool by_runs;            /* small records run by run too, as shade_resolve's (tests) */
+    bool stream;             /* runs write rgba with streaming stores (fb.h; the queue's own flag) */
 } shade_ctx;
 
 /* Box size (pixels) up to which shade_resolve_record gathers the pixels a
@@ -136,10 +137,12 @@ shade_record_fn shade_record_resolver(illum_isa isa);
 
 /* The frame's last pass over columns [x0, x1) of rows [y0, y1) of a band
  * that something was drawn in: the background (A = 0, Z +inf) where
- * nothing is. Returns the covered pixels. */
-uint64_t shade_finish(fb *f, const float background[3], int y0, int y1, int x0, int x1);
+ * nothing is (streamed where the lines allow, fb.h). Returns the covered
+ * pixels. */
+uint64_t shade_finish(fb *f, const float background[3], int y0, int y1, int x0, int x1, bool stream);
 
-/* n pixels of background: rgba (A = 0) and, unless NULL, z (+inf). */
-void shade_background(const float background[3], float *rgba, float *z, size_t n);
+/* n pixels of background: rgba (A = 0; streaming stores where the lines
+ * allow) and, unless NULL, z (+inf). */
+void shade_background(const float background[3], float *rgba, float *z, size_t n, bool stream);
 
 #endif

@@ -9,6 +9,7 @@
 #include "fb.h"
 #include "light.h"
 #include "render.h"
+#include "render_frame.h"
 #include "scene.h"
 #include "support.h"
 
@@ -889,6 +890,58 @@ static void band_local_is_the_frame(void **state) {
     for (int k = 0; k < 3; k++) illum_scene_destroy(scenes[k]);
 }
 
+/* Streaming stores of the colour plane (fb.h) give the same image, bit for
+ * bit: in every mode, with and without Z, on 1 and 2 threads, for small
+ * records and full-screen layers, on a width whose rows begin anywhere in
+ * a cache line. And the renderer streams only a frame-sized colour plane
+ * larger than STREAM_BYTES (no band output, no SSAA), where there are
+ * streaming stores at all. */
+static void streaming_stores_change_nothing(void **state) {
+    (void)state;
+    enum { SW = 203, SH = 97 };
+    const char *names[] = {"spheres-12", "overdraw-2"};
+    for (int k = 0; k < 2; k++) {
+        illum_scene *s;
+        assert_int_equal(illum_scene_generate(names[k], NULL, &s), ILLUM_OK);
+        for (int mode = ILLUM_SHADING_FLAT; mode <= ILLUM_SHADING_PHONG; mode++)
+            for (int cfg = 0; cfg < 4; cfg++) {
+                illum_renderer_desc d = {.width = SW, .height = SH, .depth = cfg & 1,
+                                         .shading = (illum_shading)mode, .threads = cfg & 2 ? 2 : 1};
+                illum_renderer *base = support_render(s, &d), *r;
+                assert_false(base->stream);
+                assert_int_equal(illum_renderer_create(&d, &r), ILLUM_OK);
+                render_set_stream(r, true);
+                assert_true(r->stream == FB_STREAM);
+                for (int frame = 0; frame < 2; frame++) { /* the second over the first's planes */
+                    assert_int_equal(illum_render(r, s), ILLUM_OK);
+                    illum_image a, b;
+                    illum_renderer_image(base, &a);
+                    illum_renderer_image(r, &b);
+                    assert_memory_equal(a.rgba, b.rgba, sizeof(float) * 4 * SW * SH);
+                    if (d.depth) assert_memory_equal(a.depth, b.depth, sizeof(float) * SW * SH);
+                }
+                illum_renderer_destroy(r);
+                illum_renderer_destroy(base);
+            }
+        illum_scene_destroy(s);
+    }
+    const struct {
+        int width, height, ssaa;
+        bool bands, stream;
+    } when[] = {{1920, 1080, 1, false, FB_STREAM}, {1920, 1080, 1, true, false},
+                {1920, 1080, 2, false, false}, {640, 480, 1, false, false}};
+    for (size_t k = 0; k < sizeof when / sizeof *when; k++) {
+        illum_renderer_desc d = {.width = when[k].width, .height = when[k].height, .ssaa = when[k].ssaa,
+                                 .threads = 1};
+        collected c = {0};
+        if (when[k].bands) d.band_fn = collect_band, d.band_user = &c;
+        illum_renderer *r;
+        assert_int_equal(illum_renderer_create(&d, &r), ILLUM_OK);
+        assert_true(r->stream == when[k].stream);
+        illum_renderer_destroy(r);
+    }
+}
+
 /* r's last image of scene s (through the band callback into c, when d has
  * one) equals a fresh renderer's of the same descriptor. */
 static void assert_image_is_fresh(const illum_renderer_desc *d, const illum_renderer *r,
@@ -1151,6 +1204,7 @@ int main(void) {
         cmocka_unit_test(gouraud_matches_reference_at_vertices),
         cmocka_unit_test(flat_constant_per_triangle),
         cmocka_unit_test(threads_and_flushes_change_nothing),
+        cmocka_unit_test(streaming_stores_change_nothing),
         cmocka_unit_test(ssaa_is_the_box_filter_of_a_larger_render),
         cmocka_unit_test(rerender_matches_separate_scenes),
         cmocka_unit_test(emission_and_vertex_colours),

@@ -301,7 +301,7 @@ static unsigned record_lanes(const light_env *env, light_batch *b, int n) {
     (void)env;
     for (int i = 0; i < n; i++) {
         b->out[0][i] = b->out[1][i] = b->out[2][i] = 0.0f;
-        const float *dst = hooked->dst[i];
+        const float *dst = light_queue_dst(hooked, i);
         if (dst < rgba || dst >= rgba + 4 * RUN_MAX) continue;
         seen *s = &lanes[(dst - rgba) / 4];
         s->n[0] = b->nx[i], s->n[1] = b->ny[i], s->n[2] = b->nz[i];
