@@ -270,7 +270,10 @@ def solve3(m, v):
 
 def fit(args):
     """ms ≈ a · triangles + b · covered pixels + c, per mode and thread count,
-    over the rows of the last report (Phong specular)."""
+    over the rows of the last report (Phong specular). Least squares of the
+    relative residuals (each row weighted by 1 / ms²): the rows span 0.01 to
+    hundreds of ms and their noise is a fraction of their time, so that an
+    unweighted fit would be the few slowest rows' alone and c their error."""
     name = "peer" if args.source == "peer" else "throughput"
     path = os.path.join(OUT, name + ".jsonl")
     if not os.path.exists(path):
@@ -280,8 +283,9 @@ def fit(args):
     if name == "peer":  # illum's own runs of each row, their median
         rows = [dict(r["illum"][0], median_ms=r["illum_ms"], scene=r["scene"]) for r in rows]
     lines = ["# Frame time against the work (from %s)" % os.path.relpath(path, ROOT), "",
-             "ms = a · triangles + b · covered pixels + c, least squares over every scene of the report "
-             "(Phong specular); a in ns a triangle, b in ns a covered pixel, c in ms.", "",
+             "ms = a · triangles + b · covered pixels + c, least squares of the relative residuals (each "
+             "row weighted by 1 / ms²) over every scene of the report (Phong specular); a in ns a "
+             "triangle, b in ns a covered pixel, c in ms.", "",
              "| mode | threads | a ns/triangle | b ns/pixel | c ms | scenes | worst residual |",
              "|---|---:|---:|---:|---:|---:|---|"]
     for m in MODES:
@@ -291,13 +295,15 @@ def fit(args):
             if len(pts) < 3:
                 continue
             xs = [(p[0], p[1], 1.0) for p in pts]
-            ata = [[sum(x[i] * x[j] for x in xs) for j in range(3)] for i in range(3)]
-            atb = [sum(x[i] * p[2] for x, p in zip(xs, pts)) for i in range(3)]
+            w = [1.0 / max(p[2], 1e-3) ** 2 for p in pts]
+            ata = [[sum(wk * x[i] * x[j] for wk, x in zip(w, xs)) for j in range(3)] for i in range(3)]
+            atb = [sum(wk * x[i] * p[2] for wk, x, p in zip(w, xs, pts)) for i in range(3)]
             a, b, c = solve3(ata, atb)
-            res = [(p[2] - (a * p[0] + b * p[1] + c), p[3]) for p in pts]
-            worst = max(res, key=lambda r: abs(r[0]))
-            lines.append("| %s | %d | %.2f | %.2f | %.2f | %d | %+.1f ms (%s) |" %
-                         (m, t, a * 1e6, b * 1e6, c, len(pts), worst[0], worst[1]))
+            res = [(p[2] - (a * p[0] + b * p[1] + c), p[2], p[3]) for p in pts]
+            worst = max(res, key=lambda r: abs(r[0]) / max(r[1], 1e-3))
+            lines.append("| %s | %d | %.2f | %.2f | %.3f | %d | %+.0f %% (%+.1f ms, %s) |" %
+                         (m, t, a * 1e6, b * 1e6, c, len(pts), 100 * worst[0] / max(worst[1], 1e-3),
+                          worst[0], worst[2]))
     write("fit", [], "\n".join(lines) + "\n")
     return 0
 
