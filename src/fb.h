@@ -6,7 +6,11 @@
  *   visibility  depth (reversed-Z d of the nearest fragment) and id (its
  *               record, or FB_RESOLVED once its colour is in rgba), written
  *               by raster band by band — cleared, and read, only in the
- *               columns a band's records reach (render_jobs.c's tiles);
+ *               columns a band's records reach (render_jobs.c's tiles). A
+ *               band is drawn in its worker's own visibility planes of a
+ *               band, which an fb with y0 at the band's first row
+ *               describes (render_jobs.c's band_planes); the frame's hold
+ *               a band only between the flushes of a frame;
  *   colour      rgba (A = coverage), written by resolve (which lights and
  *               interpolates straight into it) and, where nothing is drawn,
  *               by the frame's finish; the view-space depth z (NULL unless

@@ -83,25 +83,26 @@ void light_queue_flush(light_queue *q) {
  * span already takes them: its pixels run on into rgba, or both are
  * NULL. */
 static void span_from(light_queue *q, int i, float *rgba) {
-#ifdef ILLUM_SMALL
+#ifdef ILLUM_SMALL /* a pointer a lane */
     (void)q, (void)i, (void)rgba;
-    return;
-#endif
+#else
     if (q->spans) {
         const struct light_span *s = &q->span[q->spans - 1];
         if (s->rgba ? rgba == s->rgba + 4 * (i - s->lane) : !rgba) return;
     }
     q->span[q->spans].lane = i, q->span[q->spans].rgba = rgba;
     q->spans++;
+#endif
 }
 
 float *light_queue_dst(const light_queue *q, int i) {
 #ifdef ILLUM_SMALL
     return q->dst[i];
-#endif
+#else
     int s = q->spans - 1;
     while (q->span[s].lane > i) s--;
     return q->span[s].rgba ? q->span[s].rgba + 4 * (i - q->span[s].lane) : q->dst[i];
+#endif
 }
 
 void light_queue_push(light_queue *q, const float n[3], const float p[3],

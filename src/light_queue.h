@@ -19,7 +19,10 @@ typedef struct light_queue {
     /* Where the colours go (light_queue_dst): lanes [span[s].lane, the next
      * span's lane or n) to consecutive RGBA pixels from span[s].rgba on,
      * with A = 1 — a run's pixels, stored four at a time — or, where
-     * span[s].rgba is NULL, each lane i to its own dst[i] (3 floats). */
+     * span[s].rgba is NULL, each lane i to its own dst[i] (3 floats). The
+     * small build (ILLUM_SMALL) fills no spans: every lane its dst[i]
+     * (the same layout: make test-small links small objects with the
+     * library's). */
     struct light_span {
         int lane;
         float *rgba;

@@ -5,13 +5,16 @@
  *   setup     chunks of triangles in draw order → records in each worker's
  *             fixed arena, binned to bands of rows (flat: face lighting;
  *             Gouraud: the vertices the records use);
- *   flush     band by band, chunks in draw order → visibility buffer, then
- *             resolve: interpolation and (Phong) lighting of each visible
- *             pixel straight into the colour plane, while the band is in
- *             cache (a small record's pixels together, the others run by
- *             run); a band no record touches is not visited, and within a
- *             band only the tiles of 64 columns that records reach are
- *             cleared (as they are first reached) and resolved;
+ *   flush     band by band, chunks in draw order → the worker's own
+ *             visibility planes of a band (in cache from raster to finish),
+ *             then resolve: interpolation and (Phong) lighting of each
+ *             visible pixel straight into the colour plane (a small
+ *             record's pixels together, the others run by run; the frame's
+ *             plane with streaming stores, fb.h); a band no record touches
+ *             is not visited, and within a band only the tiles of 64
+ *             columns that records reach are cleared (as they are first
+ *             reached) and resolved; between the flushes of a frame a
+ *             band's visibility waits in the frame's planes;
  *             … setup and flush repeat whenever an arena fills, so memory
  *             does not grow with the scene (llvmpipe flushes its bins
  *             alike) …
