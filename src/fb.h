@@ -7,10 +7,10 @@
  *               record, or FB_RESOLVED once its colour is in rgba), written
  *               by raster band by band — cleared, and read, only in the
  *               columns a band's records reach (render_jobs.c's tiles). A
- *               band is drawn in its worker's own visibility planes of a
- *               band, which an fb with y0 at the band's first row
- *               describes (render_jobs.c's band_planes); the frame's hold
- *               a band only between the flushes of a frame;
+ *               band drawn in one flush is drawn in its worker's own
+ *               visibility planes of a band, which an fb with y0 at the
+ *               band's first row describes (render_jobs.c's band_planes);
+ *               one drawn in several flushes of a frame, in the frame's;
  *   colour      rgba (A = coverage), written by resolve (which lights and
  *               interpolates straight into it) and, where nothing is drawn,
  *               by the frame's finish; the view-space depth z (NULL unless

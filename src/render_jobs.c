@@ -13,8 +13,8 @@
  *             plane with streaming stores, fb.h); a band no record touches
  *             is not visited, and within a band only the tiles of 64
  *             columns that records reach are cleared (as they are first
- *             reached) and resolved; between the flushes of a frame a
- *             band's visibility waits in the frame's planes;
+ *             reached) and resolved; a band drawn in more than one flush
+ *             of a frame keeps its visibility in the frame's planes;
  *             … setup and flush repeat whenever an arena fills, so memory
  *             does not grow with the scene (llvmpipe flushes its bins
  *             alike) …
@@ -301,16 +301,17 @@ static void keep_ids(illum_renderer *r, const fb *f, int b, int y0, int y1) {
 /* r->stream, known false where there are no streaming stores (fb.h). */
 #define STREAM(r) (FB_STREAM && (r)->stream)
 
-/* The planes rows [y0, y1) of the frame are drawn in: the frame's colour
- * and Z, with the worker's own visibility of a band (band_vis) where it has
- * one — kept in cache from raster to finish instead of streaming a
- * frame-sized depth and id through memory. */
-static fb *band_planes(illum_renderer *r, const worker *wk, int y0, int y1, fb *own) {
+/* The planes band b (rows [y0, y1)) is drawn in: the frame's colour and Z,
+ * with the worker's own visibility of a band (band_vis) — kept in cache
+ * from raster to finish instead of streaming a frame-sized depth and id
+ * through memory — when the band is drawn in one flush, the frame's last;
+ * else the frame's visibility, which holds a band from flush to flush. */
+static fb *band_planes(illum_renderer *r, const worker *wk, bool last, int b, int y0, int y1, fb *own) {
 #ifdef ILLUM_SMALL /* the frame's */
-    (void)wk, (void)y0, (void)y1, (void)own;
+    (void)wk, (void)last, (void)b, (void)y0, (void)y1, (void)own;
     return &r->fb;
 #else
-    if (!wk->band_vis) return &r->fb;
+    if (!wk->band_vis || !last || r->band_drawn[b]) return &r->fb;
     const size_t row = fb_row(&r->fb, y0), n = (size_t)r->w * (size_t)r->band_rows;
     *own = r->fb;
     own->height = y1 - y0, own->y0 = y0;
@@ -321,28 +322,13 @@ static fb *band_planes(illum_renderer *r, const worker *wk, int y0, int y1, fb *
 #endif
 }
 
-/* The visibility of the used tiles of rows [y0, y1), from one set of planes
- * to another: a band's own planes hold a band between the flushes of a
- * frame in the frame's. */
-static void move_visibility(const illum_renderer *r, uint64_t used, fb *to, const fb *from, int y0, int y1) {
-    for (int k = 0, x0, x1; next_run(r, used, &k, &x0, &x1);)
-        for (int y = y0; y < y1; y++) {
-            const size_t i = fb_row(to, y) + (size_t)x0, j = fb_row(from, y) + (size_t)x0, n = (size_t)(x1 - x0);
-            memcpy(to->depth + i, from->depth + j, n * sizeof(float));
-            memcpy(to->id + i, from->id + j, n * sizeof(uint32_t));
-        }
-}
-
 /* Band b of this flush in the planes f (band_planes): raster its records,
  * then resolve and light them. */
-static void draw_band(illum_renderer *r, worker *wk, const shade_ctx *sc, fb *f, bool last, int b, int y0,
-                      int y1) {
+static void draw_band(illum_renderer *r, worker *wk, const shade_ctx *sc, fb *f, int b, int y0, int y1) {
     band_pass p = {.r = r, .used = &r->band_used[b], .fb = f, .raster = raster_for(r->kernel.isa),
                    .y0 = y0, .y1 = y1, .sc = sc, .resolve_record = shade_record_resolver(r->kernel.isa)};
     double t0 = now_ms();
-    const bool any = band_has_records(r, (size_t)b), own = TILED && f->depth != r->fb.depth;
-    if (own && r->band_drawn[b] && (any || last)) /* drawn by an earlier flush */
-        move_visibility(r, r->band_used[b], f, &r->fb, y0, y1);
+    const bool any = band_has_records(r, (size_t)b);
     if (any && !r->band_drawn[b]) {
         r->band_used[b] = 0; /* its tiles cleared as records reach them */
         r->band_drawn[b] = true;
@@ -360,7 +346,6 @@ static void draw_band(illum_renderer *r, worker *wk, const shade_ctx *sc, fb *f,
             p.lit += shade_resolve(sc, f, y0, y1, x0, x1);
         light_queue_flush(wk->queue);
         wk->lit += p.lit + (wk->queue->evaluated - before);
-        if (own && !last) move_visibility(r, r->band_used[b], &r->fb, f, y0, y1);
     }
     wk->fragments += p.fragments;
     wk->t_raster += t1 - t0;
@@ -473,8 +458,8 @@ static void job_bands(illum_renderer *r, int w, bool last) {
         size_t b = (size_t)r->band_lo + atomic_fetch_add(&r->next, 1);
         if (b >= (size_t)r->band_hi) break;
         int y0 = (int)b * r->band_rows, y1 = band_end(r, y0);
-        fb own, *f = band_planes(r, wk, y0, y1, &own);
-        draw_band(r, wk, &sc, f, last, (int)b, y0, y1);
+        fb own, *f = band_planes(r, wk, last, (int)b, y0, y1, &own);
+        draw_band(r, wk, &sc, f, (int)b, y0, y1);
         if (last) {
             double t0 = now_ms();
             finish_band(r, wk, f, (int)b, y0, y1);
