@@ -766,7 +766,6 @@ uint64_t shade_resolve_flat(const shade_ctx *ctx, light_queue *q, const void *a,
     return 0;
 }
 
-/* RUN_LANES pixels' R, G, B (a vector each) into RGBA pixels with A = 1. */
 /* RUN_LANES pixels from rgba on := R, G, B, A = 1; streamed, four a line,
  * as far as the first nt of them (fb_stream_lines). */
 static inline void store_rgb1(const run_vf rgb[3], float *rgba, int nt) {
