@@ -200,7 +200,7 @@ test: deps
 # (the same unfused family) and against the reference, test_golden the
 # scalar frames with golden.txt — the same bits as the fast build's. Part
 # of test-cortexm (the core that ships it).
-SMALL_TESTS = $(BUILD)/small/test_light $(BUILD)/small/test_golden
+SMALL_TESTS = $(BUILD)/small/test_light $(BUILD)/small/test_golden $(BUILD)/small/test_raster
 SMALL_OBJS  = $(patsubst %,$(BUILD)/small/%.o,light_scalar shade raster setup setup_scalar)
 $(SMALL_OBJS): $(BUILD)/small/%.o: src/%.c $(SRC_H)
 	@mkdir -p $(@D)

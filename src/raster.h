@@ -33,8 +33,9 @@ raster_fn raster_for(illum_isa isa);
 uint64_t raster_tri_avx2(const tri *t, uint32_t id, int y0, int y1, fb *f);
 uint64_t raster_tri_avx512(const tri *t, uint32_t id, int y0, int y1, fb *f);
 
-/* Small records (a box of at most RASTER_SMALL pixels) are not walked:
- * each pixel centre of the box is tested against the three edge functions
+/* Small records (a box of at most RASTER_SMALL pixels; the vector walks
+ * take boxes of up to 64, raster_kernel.h) are not walked: each pixel
+ * centre of the box is tested against the three edge functions
  * E(a→b, p) = (xb − xa)(py − ya) − (yb − ya)(px − xa), which are negative
  * inside. The tie rule is the walk's: an edge going down the image is a left
  * edge (E ≤ 0 covers), one going up a right edge (E < 0), a horizontal one

@@ -8,6 +8,9 @@
  * The including file defines RK_LANES and RK_NAME(name) (name, or
  * name ## _isa) and includes raster_common.h first.
  */
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
 
 /* An edge a → b (ya < yb) walked down the rows: col = ⌈num / den⌉ with
  * num = (xa − ½)(yb − ya) + (xb − xa)(yc − ya), den = (yb − ya) in pixels
@@ -149,12 +152,25 @@ static int tri_parts(const tri *t, int y0, int y1, part p[2]) {
     return 2;
 }
 
-static uint64_t raster_small(const tri *t, uint32_t id, int r0, int r1, fb *f);
+/* A record whose box has at most RK_BOX pixel centres is not walked: its
+ * centres are tested against the edge functions of raster.h's small
+ * records (the two ways cover the same pixels and give the same depths) —
+ * RK_LANES centres a vector op, or one by one in a box of at most RK_TINY
+ * (where the vectors' set-up costs more than they save) and in the small
+ * build, whose boxes are raster.h's RASTER_SMALL. */
+#if RK_VECTORS
+#define RK_BOX 64
+#define RK_TINY 4
+#else
+#define RK_BOX RASTER_SMALL
+#endif
+
+static uint64_t raster_box(const tri *t, uint32_t id, int r0, int r1, fb *f);
 
 uint64_t RK_NAME(raster_tri)(const tri *t, uint32_t id, int y0, int y1, fb *f) {
-    if (raster_is_small(t)) {
+    if ((t->row1 - t->row0) * (t->col1 - t->col0) <= RK_BOX) {
         int r0 = max_int(t->row0, y0), r1 = min_int(t->row1, y1);
-        return r0 < r1 ? raster_small(t, id, r0, r1, f) : 0;
+        return r0 < r1 ? raster_box(t, id, r0, r1, f) : 0;
     }
     part p[2];
     uint64_t passed = 0;
@@ -163,10 +179,77 @@ uint64_t RK_NAME(raster_tri)(const tri *t, uint32_t id, int y0, int y1, fb *f) {
     return passed;
 }
 
-static uint64_t raster_small(const tri *t, uint32_t id, int r0, int r1, fb *f) {
+#if RK_VECTORS
+/* k / c = (k · ⌈2¹⁶ / c⌉) >> 16 for k < 64 and c ≤ 64: the error, below
+ * 64 / 2¹⁶, never reaches the next multiple of c, at least 1 / 64 away. */
+#define RK_RECIP(c) ((65536 + (c) - 1) / (c))
+#define RK_RECIP8(c) RK_RECIP(c), RK_RECIP(c + 1), RK_RECIP(c + 2), RK_RECIP(c + 3), \
+    RK_RECIP(c + 4), RK_RECIP(c + 5), RK_RECIP(c + 6), RK_RECIP(c + 7)
+static const int32_t box_recip[RK_BOX + 1] = {0, RK_RECIP8(1), RK_RECIP8(9), RK_RECIP8(17),
+    RK_RECIP8(25), RK_RECIP8(33), RK_RECIP8(41), RK_RECIP8(49), RK_RECIP8(57)};
+
+/* The sign bits of the lanes of m, lane k's at 2^k. */
+static inline uint64_t lane_signs(span_vi m) {
+#if RK_LANES == 16 && defined(__AVX512F__)
+    return (uint64_t)_mm512_cmplt_epi32_mask((__m512i)m, _mm512_setzero_si512());
+#elif RK_LANES == 8 && defined(__AVX2__)
+    return (uint64_t)_mm256_movemask_ps((__m256)m);
+#elif RK_LANES == 4 && defined(__SSE2__)
+    return (uint64_t)_mm_movemask_ps((__m128)m);
+#else
+    uint64_t bits = 0;
+    for (int k = 0; k < RK_LANES; k++) bits |= (uint64_t)(m[k] < 0) << k;
+    return bits;
+#endif
+}
+
+/* The centres of a box that its record covers, as bits: bit k is the
+ * centre k % cols along and k / cols down from (col0, row0), in the rows
+ * [r0, r1). Each lane evaluates the three edge functions of ef at its
+ * centre, e + col · dx + row · dy, in int32: a box of at most RK_BOX
+ * centres puts the record within RK_BOX + 1 pixels each way, so every
+ * |ex|, |ey| and centre-to-vertex offset of edge_fns_init is below
+ * 65 · FIXED_ONE < 2¹⁵, its products below 2²⁸·¹, and col · dx and
+ * row · dy (a lane past the box included) below 2²⁸ — the int64 values
+ * of the one-by-one test exactly. */
+_Static_assert(RK_BOX <= 64 && FIXED_ONE == 256, "the int32 range above; the bits of a uint64_t");
+static uint64_t box_covered(const tri *t, const edge_fns *ef, int r0, int r1) {
+    const int32_t n = (t->col1 - t->col0) * (t->row1 - t->row0);
+    const span_vi zero = {0}, cols = zero + (t->col1 - t->col0);
+    const span_vi recip = zero + box_recip[t->col1 - t->col0];
+    const span_vi lo = zero + (r0 - t->row0), hi = zero + (r1 - t->row0);
+    span_vi e[3], dx[3], dy[3], k;
+    for (int j = 0; j < 3; j++)
+        e[j] = zero + (int32_t)ef->e[j], dx[j] = zero + (int32_t)ef->dx[j], dy[j] = zero + (int32_t)ef->dy[j];
+    for (int j = 0; j < RK_LANES; j++) k[j] = j;
+    uint64_t bits = 0;
+    for (int c = 0; c < n; c += RK_LANES, k += RK_LANES) { /* lanes past n: rows ≥ r1 */
+        const span_vi row = (k * recip) >> 16, col = k - row * cols;
+        span_vi in = (row >= lo) & (row < hi);
+        for (int j = 0; j < 3; j++) in &= e[j] + col * dx[j] + row * dy[j];
+        bits |= lane_signs(in) << c;
+    }
+    return bits;
+}
+#endif
+
+static uint64_t raster_box(const tri *t, uint32_t id, int r0, int r1, fb *f) {
+    uint64_t passed = 0;
+    const int cols = t->col1 - t->col0;
     edge_fns ef;
     edge_fns_init(t, &ef);
-    uint64_t passed = 0;
+#if RK_VECTORS
+    if (cols * (t->row1 - t->row0) > RK_TINY) {
+        for (uint64_t bits = box_covered(t, &ef, r0, r1); bits; bits &= bits - 1) {
+            const int k = __builtin_ctzll(bits), dy = (k * box_recip[cols]) >> 16;
+            const int y = t->row0 + dy, x = t->col0 + k - dy * cols;
+            float base = t->z0 + t->zdy * ((float)(row_centre(y) - t->y[0]) * (1.0f / FIXED_ONE));
+            const size_t row = fb_row(f, y);
+            passed += depth_test(depth_at(t, base, x), x, id, f->depth + row, f->id + row);
+        }
+        return passed;
+    }
+#endif
     for (int y = t->row0; y < r1; y++) {
         int64_t e0 = ef.e[0], e1 = ef.e[1], e2 = ef.e[2];
         ef.e[0] += ef.dy[0], ef.e[1] += ef.dy[1], ef.e[2] += ef.dy[2];
@@ -174,7 +257,7 @@ static uint64_t raster_small(const tri *t, uint32_t id, int r0, int r1, fb *f) {
         float base = t->z0 + t->zdy * ((float)(row_centre(y) - t->y[0]) * (1.0f / FIXED_ONE));
         float *depth = f->depth + fb_row(f, y);
         uint32_t *ids = f->id + fb_row(f, y);
-        for (int x = t->col0; x < t->col1; x++, e0 += ef.dx[0], e1 += ef.dx[1], e2 += ef.dx[2]) {
+        for (int x = t->col0; x < t->col0 + cols; x++, e0 += ef.dx[0], e1 += ef.dx[1], e2 += ef.dx[2]) {
             if ((e0 & e1 & e2) < 0) /* all negative: inside */
                 passed += depth_test(depth_at(t, base, x), x, id, depth, ids);
         }

@@ -237,14 +237,20 @@ static void near_plane_and_w0_crossings(void **state) {
  * depth and id planes and the fragments counted, for the records of a
  * sphere seen close (long spans, every tail length) and far (small
  * records) and random screen-sized triangles drawn over each other
- * (depth tests both ways), rasterised band by band in bands of odd sizes. */
+ * (depth tests both ways), rasterised band by band in bands of odd sizes.
+ * Records of every box size the walks tell apart are there: up to
+ * RASTER_SMALL centres (the small build's box test), up to 64 (the vector
+ * walks' box test; the small build walks their spans) and more. Under
+ * make test-small, raster_tri is the small build's one-pixel walk, so the
+ * vector walks' box test meets the spans it replaces. */
 static void isa_walks_match(void **state) {
     (void)state;
     enum { RW = 347, RH = 203 };
     uint64_t rng = 99;
-    illum_scene *scenes[3];
+    illum_scene *scenes[4];
     scenes[0] = support_sphere_scene(24, &MAT, NULL, 1.6, 0);
     scenes[1] = support_sphere_scene(24, &MAT, NULL, 12.0, 1);
+    scenes[3] = support_sphere_scene(24, &MAT, NULL, 3.0, 2);
     assert_int_equal(illum_scene_create(NULL, &scenes[2]), ILLUM_OK);
     float pos[3 * 3 * 40];
     for (int i = 0; i < 3 * 40; i++) {
@@ -260,10 +266,15 @@ static void isa_walks_match(void **state) {
     fb want, got;
     assert_int_equal(fb_init(&want, RW, RH, &(fb_layout){.z = false}, NULL), ILLUM_OK);
     assert_int_equal(fb_init(&got, RW, RH, &(fb_layout){.z = false}, NULL), ILLUM_OK);
-    int ran = 0;
-    for (int k = 0; k < 3; k++) {
+    int ran = 0, boxes[3] = {0};
+    for (int k = 0; k < 4; k++) {
         illum_renderer *r = render_flat(scenes[k], RW, RH);
         assert_true(render_record_count(r) > 10);
+        for (size_t i = 0; i < render_record_count(r); i++) {
+            const tri *t = render_record(r, i);
+            const int box = (t->row1 - t->row0) * (t->col1 - t->col0);
+            boxes[box <= RASTER_SMALL ? 0 : box <= 64 ? 1 : 2]++;
+        }
         fb_clear_rows(&want, 0, RH);
         uint64_t want_n = 0;
         for (size_t i = 0; i < render_record_count(r); i++)
@@ -284,6 +295,9 @@ static void isa_walks_match(void **state) {
         illum_renderer_destroy(r);
         illum_scene_destroy(scenes[k]);
     }
+    print_message("records with boxes of up to 16, 17 to 64 and more centres: %d, %d, %d\n", boxes[0],
+                  boxes[1], boxes[2]);
+    for (int k = 0; k < 3; k++) assert_true(boxes[k] >= 40);
     print_message("%d walks other than raster_tri's checked (%s)\n", ran,
                   ran ? "AVX2 or AVX-512 here" : "none on this CPU or build");
     fb_free(&want, NULL);
