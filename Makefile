@@ -430,7 +430,7 @@ modes-board: all
 
 # ---- Benchmarks -------------------------------------------------------------
 
-.PHONY: bench bench-quick bench-fit bench-peer print-cflags
+.PHONY: bench bench-quick bench-fit bench-peer bench-scaling print-cflags
 # The throughput report of BENCH.md: build/bench/throughput.{jsonl,md}.
 bench: all
 	python3 bench/throughput.py report
@@ -443,6 +443,10 @@ bench-quick: all
 FIT_SOURCE ?= report
 bench-fit:
 	python3 bench/throughput.py fit --source $(FIT_SOURCE)
+
+# One thread and two in turn (A B, 3 pairs a row): build/bench/scaling.{jsonl,md}.
+bench-scaling: all
+	python3 bench/throughput.py scaling
 
 # illum and the llvmpipe peer in turn (A B, 3 pairs a row): build/bench/peer.{jsonl,md}.
 PEER_PACKAGES = libegl-dev libgl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri libstb-dev util-linux

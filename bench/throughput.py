@@ -6,6 +6,10 @@ llvmpipe peer. Standard library only.
                                          mode x specular model x 1 and 2 threads
   bench/throughput.py peer [--quick]     illum and glpeer in turn, A B A B, the
                                          median of the pairs' ratios per row
+  bench/throughput.py scaling [--quick]  two threads against one: each BENCH
+                                         scene x mode, 1 and 2 threads in turn,
+                                         A B A B; the median of the pairs'
+                                         ratios and the ratio of the minima
   bench/throughput.py fit [--source peer] a, b, c of ms = a·triangles + b·covered
                                          pixels + c, least squares over the
                                          rows of the report (or of bench-peer),
@@ -255,6 +259,52 @@ def peer(args):
     return 0
 
 
+def scaling(args):
+    """1-thread ms / 2-thread ms of every BENCH scene and mode (Phong
+    specular), the two runs of a pair one after the other, as make bench
+    runs them (one thread pinned with taskset -c 0). Two figures a row: the
+    median of the pairs' ratios of median frames, and the ratio of the
+    fastest frames of all pairs. Another tenant of a shared host only ever
+    adds time to a frame, and not to every frame alike: the minima are the
+    frames it left alone, so the two figures apart say the host was busy."""
+    scenes = ["spheres-16", "spheres-64", "overdraw-8"] if args.quick else SCENES
+    frames, warmup = (5, 1) if args.quick else (10, 2)
+    rows = []
+    combos = [(s, m) for s in scenes for m in MODES]
+    for k, (s, m) in enumerate(combos):
+        pairs = []
+        for rep in range(args.repeats):
+            log("[%d/%d] %s %s, pair %d" % (k + 1, len(combos), s, m, rep + 1))
+            pairs.append(tuple(illum_row(s, m, "phong", t, frames, warmup, args.size) for t in (1, 2)))
+        ratios = [a["median_ms"] / b["median_ms"] for a, b in pairs]
+        min1 = min(a["min_ms"] for a, _ in pairs)
+        min2 = min(b["min_ms"] for _, b in pairs)
+        rows.append({"scene": s, "mode": m, "spec": "phong",
+                     "ms_1": statistics.median(a["median_ms"] for a, _ in pairs),
+                     "ms_2": statistics.median(b["median_ms"] for _, b in pairs),
+                     "ratio": statistics.median(ratios), "ratios": ratios,
+                     "min_1": min1, "min_2": min2, "min_ratio": min1 / min2,
+                     "one": [a for a, _ in pairs], "two": [b for _, b in pairs]})
+    info = machine()
+    lines = ["# illum on two threads against one (%s, phong specular, %d pairs a row, %d frames after %d "
+             "warm-up)" % (args.size, args.repeats, frames, warmup), "",
+             "Machine: %s, %s CPUs; %s; %s. Ratio = 1-thread ms / 2-thread ms: the median of the pairs' "
+             "ratios of median frames, and the ratio of the fastest frames; one thread pinned with "
+             "taskset -c 0." % (info["cpu"], info["cpus"], info["cflags"], info["date"]), "",
+             "| scene | mode | 1 thread ms | 2 threads ms | ratio | ratios | fastest 1 / 2 ms | ratio of fastest |",
+             "|---|---|---:|---:|---:|---|---|---:|"]
+    for r in rows:
+        lines.append("| %s | %s | %.1f | %.1f | **%.2f** | %s | %.1f / %.1f | **%.2f** |" %
+                     (r["scene"], r["mode"], r["ms_1"], r["ms_2"], r["ratio"],
+                      " ".join("%.2f" % x for x in r["ratios"]), r["min_1"], r["min_2"], r["min_ratio"]))
+    goal = 1.85  # issue 14's
+    lines += ["", "Rows at %.2fx or more: %d of %d by the median ratio, %d of %d by the fastest frames." %
+              (goal, sum(r["ratio"] >= goal for r in rows), len(rows),
+               sum(r["min_ratio"] >= goal for r in rows), len(rows))]
+    write("scaling", rows, "\n".join(lines) + "\n")
+    return 0
+
+
 def solve3(m, v):
     """x with m x = v for a 3 x 3 m (Gaussian elimination, partial pivoting)."""
     a = [row[:] + [v[i]] for i, row in enumerate(m)]
@@ -310,17 +360,17 @@ def fit(args):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("what", choices=["report", "peer", "fit"])
+    ap.add_argument("what", choices=["report", "peer", "scaling", "fit"])
     ap.add_argument("--quick", action="store_true", help="fewer scenes and frames")
     ap.add_argument("--size", default="1920x1080")
-    ap.add_argument("--repeats", type=int, default=3, help="A B pairs per row (peer)")
+    ap.add_argument("--repeats", type=int, default=3, help="A B pairs per row (peer, scaling)")
     ap.add_argument("--source", choices=["report", "peer"], default="report",
                     help="fit: the rows of make bench (report) or of make bench-peer (peer)")
     args = ap.parse_args()
     if not os.path.exists(ILLUM):
         log("build/illum is missing: run make first")
         return 1
-    return {"report": report, "peer": peer, "fit": fit}[args.what](args) or 0
+    return {"report": report, "peer": peer, "scaling": scaling, "fit": fit}[args.what](args) or 0
 
 
 if __name__ == "__main__":
