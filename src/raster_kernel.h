@@ -234,11 +234,11 @@ static uint64_t box_covered(const tri *t, const edge_fns *ef, int r0, int r1) {
 #endif
 
 static uint64_t raster_box(const tri *t, uint32_t id, int r0, int r1, fb *f) {
-    uint64_t passed = 0;
-    const int cols = t->col1 - t->col0;
     edge_fns ef;
     edge_fns_init(t, &ef);
+    uint64_t passed = 0;
 #if RK_VECTORS
+    const int cols = t->col1 - t->col0;
     if (cols * (t->row1 - t->row0) > RK_TINY) {
         for (uint64_t bits = box_covered(t, &ef, r0, r1); bits; bits &= bits - 1) {
             const int k = __builtin_ctzll(bits), dy = (k * box_recip[cols]) >> 16;
@@ -257,7 +257,7 @@ static uint64_t raster_box(const tri *t, uint32_t id, int r0, int r1, fb *f) {
         float base = t->z0 + t->zdy * ((float)(row_centre(y) - t->y[0]) * (1.0f / FIXED_ONE));
         float *depth = f->depth + fb_row(f, y);
         uint32_t *ids = f->id + fb_row(f, y);
-        for (int x = t->col0; x < t->col0 + cols; x++, e0 += ef.dx[0], e1 += ef.dx[1], e2 += ef.dx[2]) {
+        for (int x = t->col0; x < t->col1; x++, e0 += ef.dx[0], e1 += ef.dx[1], e2 += ef.dx[2]) {
             if ((e0 & e1 & e2) < 0) /* all negative: inside */
                 passed += depth_test(depth_at(t, base, x), x, id, depth, ids);
         }
