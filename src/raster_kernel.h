@@ -159,7 +159,7 @@ static int tri_parts(const tri *t, int y0, int y1, part p[2]) {
  * (where the vectors' set-up costs more than they save) and in the small
  * build, whose boxes are raster.h's RASTER_SMALL. */
 #if RK_VECTORS
-#define RK_BOX 64
+#define RK_BOX RASTER_BOX
 #define RK_TINY 4
 #else
 #define RK_BOX RASTER_SMALL
@@ -212,7 +212,7 @@ static inline uint64_t lane_signs(span_vi m) {
  * 65 · FIXED_ONE < 2¹⁵, its products below 2²⁸·¹, and col · dx and
  * row · dy (a lane past the box included) below 2²⁸ — the int64 values
  * of the one-by-one test exactly. */
-_Static_assert(RK_BOX <= 64 && FIXED_ONE == 256, "the int32 range above; the bits of a uint64_t");
+_Static_assert(RK_BOX == 64 && FIXED_ONE == 256, "box_recip, the int32 range above, the bits of a uint64_t");
 static uint64_t box_covered(const tri *t, const edge_fns *ef, int r0, int r1) {
     const int32_t n = (t->col1 - t->col0) * (t->row1 - t->row0);
     const span_vi zero = {0}, cols = zero + (t->col1 - t->col0);

@@ -239,8 +239,8 @@ static void near_plane_and_w0_crossings(void **state) {
  * records) and random screen-sized triangles drawn over each other
  * (depth tests both ways), rasterised band by band in bands of odd sizes.
  * Records of every box size the walks tell apart are there: up to
- * RASTER_SMALL centres (the small build's box test), up to 64 (the vector
- * walks' box test; the small build walks their spans) and more. Under
+ * RASTER_SMALL centres (the small build's box test), up to RASTER_BOX
+ * (the vector walks'; the small build walks their spans) and more. Under
  * make test-small, raster_tri is the small build's one-pixel walk, so the
  * vector walks' box test meets the spans it replaces. */
 static void isa_walks_match(void **state) {
@@ -273,7 +273,7 @@ static void isa_walks_match(void **state) {
         for (size_t i = 0; i < render_record_count(r); i++) {
             const tri *t = render_record(r, i);
             const int box = (t->row1 - t->row0) * (t->col1 - t->col0);
-            boxes[box <= RASTER_SMALL ? 0 : box <= 64 ? 1 : 2]++;
+            boxes[box <= RASTER_SMALL ? 0 : box <= RASTER_BOX ? 1 : 2]++;
         }
         fb_clear_rows(&want, 0, RH);
         uint64_t want_n = 0;
@@ -295,8 +295,8 @@ static void isa_walks_match(void **state) {
         illum_renderer_destroy(r);
         illum_scene_destroy(scenes[k]);
     }
-    print_message("records with boxes of up to 16, 17 to 64 and more centres: %d, %d, %d\n", boxes[0],
-                  boxes[1], boxes[2]);
+    print_message("records with boxes of up to %d, up to %d and more centres: %d, %d, %d\n", RASTER_SMALL,
+                  RASTER_BOX, boxes[0], boxes[1], boxes[2]);
     for (int k = 0; k < 3; k++) assert_true(boxes[k] >= 40);
     print_message("%d walks other than raster_tri's checked (%s)\n", ran,
                   ran ? "AVX2 or AVX-512 here" : "none on this CPU or build");
