@@ -152,40 +152,50 @@ static int tri_parts(const tri *t, int y0, int y1, part p[2]) {
     return 2;
 }
 
-/* A record whose box has at most RK_BOX pixel centres is not walked: its
- * centres are tested against the edge functions of raster.h's small
- * records (the two ways cover the same pixels and give the same depths) —
- * RK_LANES centres a vector op, or one by one in a box of at most RK_TINY
- * (where the vectors' set-up costs more than they save) and in the small
- * build, whose boxes are raster.h's RASTER_SMALL. */
-#if RK_VECTORS
-#define RK_BOX RASTER_BOX
-#define RK_TINY 4
-#else
-#define RK_BOX RASTER_SMALL
-#endif
-
-static uint64_t raster_box(const tri *t, uint32_t id, int r0, int r1, fb *f);
-
-uint64_t RK_NAME(raster_tri)(const tri *t, uint32_t id, int y0, int y1, fb *f) {
-    if ((t->row1 - t->row0) * (t->col1 - t->col0) <= RK_BOX) {
-        int r0 = max_int(t->row0, y0), r1 = min_int(t->row1, y1);
-        return r0 < r1 ? raster_box(t, id, r0, r1, f) : 0;
-    }
-    part p[2];
+/* A record whose box has at most RASTER_SMALL pixel centres is not walked:
+ * its centres are tested against the edge functions of raster.h's small
+ * records (the two ways cover the same pixels and give the same depths),
+ * one by one. The vector walks test boxes of more than RK_TINY and up to
+ * RASTER_BOX centres RK_LANES centres a vector op, in int32, when the
+ * record lies within RASTER_BOX + 1 pixels each way (box_exact) — the
+ * box alone does not say so when the image's edges cut it. */
+static uint64_t raster_box(const tri *t, uint32_t id, int r0, int r1, fb *f) {
+    edge_fns ef;
+    edge_fns_init(t, &ef);
     uint64_t passed = 0;
-    for (int k = 0, n = tri_parts(t, y0, y1, p); k < n; k++)
-        passed += span_rows(t, id, p[k].a, p[k].b, p[k].c, p[k].d, p[k].r0, p[k].r1, f);
+    for (int y = t->row0; y < r1; y++) {
+        int64_t e0 = ef.e[0], e1 = ef.e[1], e2 = ef.e[2];
+        ef.e[0] += ef.dy[0], ef.e[1] += ef.dy[1], ef.e[2] += ef.dy[2];
+        if (y < r0) continue;
+        float base = t->z0 + t->zdy * ((float)(row_centre(y) - t->y[0]) * (1.0f / FIXED_ONE));
+        float *depth = f->depth + fb_row(f, y);
+        uint32_t *ids = f->id + fb_row(f, y);
+        for (int x = t->col0; x < t->col1; x++, e0 += ef.dx[0], e1 += ef.dx[1], e2 += ef.dx[2]) {
+            if ((e0 & e1 & e2) < 0) /* all negative: inside */
+                passed += depth_test(depth_at(t, base, x), x, id, depth, ids);
+        }
+    }
     return passed;
 }
 
 #if RK_VECTORS
+#define RK_TINY 4 /* where the vectors' set-up costs more than they save */
+
+/* Are the record's vertices within RASTER_BOX + 1 pixels of each other,
+ * in x and in y? */
+static inline bool box_exact(const tri *t) {
+    const int32_t lim = (RASTER_BOX + 1) * FIXED_ONE;
+    const int32_t x0 = min_int(min_int(t->x[0], t->x[1]), t->x[2]), x1 = max_int(max_int(t->x[0], t->x[1]), t->x[2]);
+    const int32_t y0 = min_int(min_int(t->y[0], t->y[1]), t->y[2]), y1 = max_int(max_int(t->y[0], t->y[1]), t->y[2]);
+    return x1 - x0 <= lim && y1 - y0 <= lim; /* |x| < 2²³ (fixed.h): no overflow */
+}
+
 /* k / c = (k · ⌈2¹⁶ / c⌉) >> 16 for k < 64 and c ≤ 64: the error, below
  * 64 / 2¹⁶, never reaches the next multiple of c, at least 1 / 64 away. */
 #define RK_RECIP(c) ((65536 + (c) - 1) / (c))
 #define RK_RECIP8(c) RK_RECIP(c), RK_RECIP(c + 1), RK_RECIP(c + 2), RK_RECIP(c + 3), \
     RK_RECIP(c + 4), RK_RECIP(c + 5), RK_RECIP(c + 6), RK_RECIP(c + 7)
-static const int32_t box_recip[RK_BOX + 1] = {0, RK_RECIP8(1), RK_RECIP8(9), RK_RECIP8(17),
+static const int32_t box_recip[RASTER_BOX + 1] = {0, RK_RECIP8(1), RK_RECIP8(9), RK_RECIP8(17),
     RK_RECIP8(25), RK_RECIP8(33), RK_RECIP8(41), RK_RECIP8(49), RK_RECIP8(57)};
 
 /* The sign bits of the lanes of m, lane k's at 2^k. */
@@ -206,13 +216,13 @@ static inline uint64_t lane_signs(span_vi m) {
 /* The centres of a box that its record covers, as bits: bit k is the
  * centre k % cols along and k / cols down from (col0, row0), in the rows
  * [r0, r1). Each lane evaluates the three edge functions of ef at its
- * centre, e + col · dx + row · dy, in int32: a box of at most RK_BOX
- * centres puts the record within RK_BOX + 1 pixels each way, so every
- * |ex|, |ey| and centre-to-vertex offset of edge_fns_init is below
- * 65 · FIXED_ONE < 2¹⁵, its products below 2²⁸·¹, and col · dx and
- * row · dy (a lane past the box included) below 2²⁸ — the int64 values
- * of the one-by-one test exactly. */
-_Static_assert(RK_BOX == 64 && FIXED_ONE == 256, "box_recip, the int32 range above, the bits of a uint64_t");
+ * centre, e + col · dx + row · dy, in int32. With box_exact, every |ex|
+ * and |ey| of edge_fns_init is at most 65 · FIXED_ONE < 2¹⁵, and so is
+ * every centre-to-vertex offset of the box (its centres lie between the
+ * vertices), 129 · FIXED_ONE < 2¹⁶ for a lane past the box; so every
+ * product is below 2²⁹·¹, every sum below 2³⁰·¹ — the int64 values of
+ * the one-by-one test exactly. */
+_Static_assert(RASTER_BOX == 64 && FIXED_ONE == 256, "box_recip, the int32 range above, the bits of a uint64_t");
 static uint64_t box_covered(const tri *t, const edge_fns *ef, int r0, int r1) {
     const int32_t n = (t->col1 - t->col0) * (t->row1 - t->row0);
     const span_vi zero = {0}, cols = zero + (t->col1 - t->col0);
@@ -231,36 +241,42 @@ static uint64_t box_covered(const tri *t, const edge_fns *ef, int r0, int r1) {
     }
     return bits;
 }
-#endif
 
-static uint64_t raster_box(const tri *t, uint32_t id, int r0, int r1, fb *f) {
+/* raster_box's test, the centres a vector at a time. */
+static uint64_t raster_lanes(const tri *t, uint32_t id, int r0, int r1, fb *f) {
     edge_fns ef;
     edge_fns_init(t, &ef);
     uint64_t passed = 0;
-#if RK_VECTORS
     const int cols = t->col1 - t->col0;
-    if (cols * (t->row1 - t->row0) > RK_TINY) {
-        for (uint64_t bits = box_covered(t, &ef, r0, r1); bits; bits &= bits - 1) {
-            const int k = __builtin_ctzll(bits), dy = (k * box_recip[cols]) >> 16;
-            const int y = t->row0 + dy, x = t->col0 + k - dy * cols;
-            float base = t->z0 + t->zdy * ((float)(row_centre(y) - t->y[0]) * (1.0f / FIXED_ONE));
-            const size_t row = fb_row(f, y);
-            passed += depth_test(depth_at(t, base, x), x, id, f->depth + row, f->id + row);
-        }
-        return passed;
-    }
-#endif
-    for (int y = t->row0; y < r1; y++) {
-        int64_t e0 = ef.e[0], e1 = ef.e[1], e2 = ef.e[2];
-        ef.e[0] += ef.dy[0], ef.e[1] += ef.dy[1], ef.e[2] += ef.dy[2];
-        if (y < r0) continue;
+    for (uint64_t bits = box_covered(t, &ef, r0, r1); bits; bits &= bits - 1) {
+        const int k = __builtin_ctzll(bits), dy = (k * box_recip[cols]) >> 16;
+        const int y = t->row0 + dy, x = t->col0 + k - dy * cols;
         float base = t->z0 + t->zdy * ((float)(row_centre(y) - t->y[0]) * (1.0f / FIXED_ONE));
-        float *depth = f->depth + fb_row(f, y);
-        uint32_t *ids = f->id + fb_row(f, y);
-        for (int x = t->col0; x < t->col1; x++, e0 += ef.dx[0], e1 += ef.dx[1], e2 += ef.dx[2]) {
-            if ((e0 & e1 & e2) < 0) /* all negative: inside */
-                passed += depth_test(depth_at(t, base, x), x, id, depth, ids);
-        }
+        const size_t row = fb_row(f, y);
+        passed += depth_test(depth_at(t, base, x), x, id, f->depth + row, f->id + row);
     }
+    return passed;
+}
+#endif
+
+uint64_t RK_NAME(raster_tri)(const tri *t, uint32_t id, int y0, int y1, fb *f) {
+    const int box = (t->row1 - t->row0) * (t->col1 - t->col0);
+#if RK_VECTORS
+    const bool lanes = box > RK_TINY && box <= RASTER_BOX && box_exact(t);
+#else
+    const bool lanes = false;
+#endif
+    if (lanes || box <= RASTER_SMALL) {
+        int r0 = max_int(t->row0, y0), r1 = min_int(t->row1, y1);
+        if (r0 >= r1) return 0;
+#if RK_VECTORS
+        if (lanes) return raster_lanes(t, id, r0, r1, f);
+#endif
+        return raster_box(t, id, r0, r1, f);
+    }
+    part p[2];
+    uint64_t passed = 0;
+    for (int k = 0, n = tri_parts(t, y0, y1, p); k < n; k++)
+        passed += span_rows(t, id, p[k].a, p[k].b, p[k].c, p[k].d, p[k].r0, p[k].r1, f);
     return passed;
 }

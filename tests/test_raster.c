@@ -233,6 +233,46 @@ static void near_plane_and_w0_crossings(void **state) {
     }
 }
 
+/* Triangles of two vertices far beyond a corner of a w × h image (up to
+ * 3000 pixels out) and one just inside it (1 to 6 pixels in): records
+ * whose box of pixel centres is small because the image's edges cut it,
+ * their vertices far apart. A camera at the origin looking down −Z, 90°
+ * vertical field of view; double-sided. */
+static illum_scene *corner_scene(int w, int h, uint64_t *rng) {
+    illum_scene *s;
+    assert_int_equal(illum_scene_create(NULL, &s), ILLUM_OK);
+    enum { N = 48 };
+    static float pos[3 * 3 * N];
+    const double aspect = (double)w / h;
+    for (int i = 0; i < N; i++) {
+        const int cx = i % 2, cy = i / 2 % 2; /* the corner */
+        const double z = -(1.0 + 2.0 * support_rand(rng));
+        for (int v = 0; v < 3; v++) {
+            const double in = 1.0 + 5.0 * support_rand(rng), out = -(20.0 + 3000.0 * support_rand(rng));
+            double px = v == 0 ? in : v == 1 ? out : in + 40.0 * support_rand(rng) - 20.0;
+            double py = v == 0 ? in + support_rand(rng) : v == 1 ? in + 40.0 * support_rand(rng) - 20.0 : out;
+            if (cx) px = w - px;
+            if (cy) py = h - py;
+            float *p = &pos[3 * (3 * i + v)];
+            p[0] = (float)((px / w * 2.0 - 1.0) * aspect * -z);
+            p[1] = (float)((1.0 - py / h * 2.0) * -z);
+            p[2] = (float)z;
+        }
+    }
+    illum_material two = MAT;
+    two.double_sided = true;
+    uint32_t mi;
+    assert_int_equal(illum_scene_add_material(s, &two, &mi), ILLUM_OK);
+    illum_mesh m = {.positions = pos, .vertex_count = 3 * N, .material = mi};
+    assert_int_equal(illum_scene_add_mesh(s, &m), ILLUM_OK);
+    illum_camera cam = {.projection = ILLUM_PROJECTION_PERSPECTIVE, .yfov = (float)(ILLUM_PI / 2),
+                        .znear = 0.1f, .zfar = 100.0f};
+    assert_int_equal(illum_camera_look_at((const float[3]){0, 0, 0}, (const float[3]){0, 0, -1}, NULL, &cam),
+                     ILLUM_OK);
+    assert_int_equal(illum_scene_set_camera(s, &cam), ILLUM_OK);
+    return s;
+}
+
 /* Every ISA's walk (raster_for) against raster_tri, bit for bit: the
  * depth and id planes and the fragments counted, for the records of a
  * sphere seen close (long spans, every tail length) and far (small
@@ -247,10 +287,11 @@ static void isa_walks_match(void **state) {
     (void)state;
     enum { RW = 347, RH = 203 };
     uint64_t rng = 99;
-    illum_scene *scenes[4];
+    illum_scene *scenes[5];
     scenes[0] = support_sphere_scene(24, &MAT, NULL, 1.6, 0);
     scenes[1] = support_sphere_scene(24, &MAT, NULL, 12.0, 1);
     scenes[3] = support_sphere_scene(24, &MAT, NULL, 3.0, 2);
+    scenes[4] = corner_scene(RW, RH, &rng);
     assert_int_equal(illum_scene_create(NULL, &scenes[2]), ILLUM_OK);
     float pos[3 * 3 * 40];
     for (int i = 0; i < 3 * 40; i++) {
@@ -266,14 +307,17 @@ static void isa_walks_match(void **state) {
     fb want, got;
     assert_int_equal(fb_init(&want, RW, RH, &(fb_layout){.z = false}, NULL), ILLUM_OK);
     assert_int_equal(fb_init(&got, RW, RH, &(fb_layout){.z = false}, NULL), ILLUM_OK);
-    int ran = 0, boxes[3] = {0};
-    for (int k = 0; k < 4; k++) {
+    int ran = 0, boxes[3] = {0}, cut = 0;
+    for (int k = 0; k < 5; k++) {
         illum_renderer *r = render_flat(scenes[k], RW, RH);
         assert_true(render_record_count(r) > 10);
         for (size_t i = 0; i < render_record_count(r); i++) {
             const tri *t = render_record(r, i);
             const int box = (t->row1 - t->row0) * (t->col1 - t->col0);
             boxes[box <= RASTER_SMALL ? 0 : box <= RASTER_BOX ? 1 : 2]++;
+            int32_t lo = t->x[0], hi = t->x[0];
+            for (int v = 1; v < 3; v++) lo = t->x[v] < lo ? t->x[v] : lo, hi = t->x[v] > hi ? t->x[v] : hi;
+            cut += box <= RASTER_BOX && hi - lo > (RASTER_BOX + 1) * FIXED_ONE;
         }
         fb_clear_rows(&want, 0, RH);
         uint64_t want_n = 0;
@@ -297,7 +341,9 @@ static void isa_walks_match(void **state) {
     }
     print_message("records with boxes of up to %d, up to %d and more centres: %d, %d, %d\n", RASTER_SMALL,
                   RASTER_BOX, boxes[0], boxes[1], boxes[2]);
+    print_message("records of small boxes that the image's edges cut: %d\n", cut);
     for (int k = 0; k < 3; k++) assert_true(boxes[k] >= 40);
+    assert_true(cut >= 20);
     print_message("%d walks other than raster_tri's checked (%s)\n", ran,
                   ran ? "AVX2 or AVX-512 here" : "none on this CPU or build");
     fb_free(&want, NULL);
