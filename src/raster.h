@@ -34,8 +34,9 @@ uint64_t raster_tri_avx2(const tri *t, uint32_t id, int y0, int y1, fb *f);
 uint64_t raster_tri_avx512(const tri *t, uint32_t id, int y0, int y1, fb *f);
 
 /* Small records (a box of at most RASTER_SMALL pixels; the vector walks
- * take boxes of up to RASTER_BOX, raster_kernel.h) are not walked: each
- * pixel centre of the box is tested against the three edge functions
+ * take boxes of up to RASTER_BOX of a record whose vertices are near each
+ * other, raster_kernel.h) are not walked: each pixel centre of the box is
+ * tested against the three edge functions
  * E(a→b, p) = (xb − xa)(py − ya) − (yb − ya)(px − xa), which are negative
  * inside. The tie rule is the walk's: an edge going down the image is a left
  * edge (E ≤ 0 covers), one going up a right edge (E < 0), a horizontal one
