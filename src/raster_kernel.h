@@ -46,6 +46,11 @@ static void edge_step(edge *e) {
 typedef float span_vf __attribute__((vector_size(4 * RK_LANES)));
 typedef int32_t span_vi __attribute__((vector_size(4 * RK_LANES)));
 
+/* The depth at the centre of column 0 … of row y: z0 + zdy · (y_centre − y0). */
+static float row_base(const tri *t, int y) {
+    return t->z0 + t->zdy * ((float)(row_centre(y) - t->y[0]) * (1.0f / FIXED_ONE));
+}
+
 static float depth_at(const tri *t, float base, int64_t x) {
     float fx = (float)(x * FIXED_ONE + FIXED_HALF - t->x[0]) * (1.0f / FIXED_ONE);
     return base + t->zdx * fx;
@@ -123,8 +128,7 @@ static uint64_t span_rows(const tri *t, uint32_t id, int a, int b, int c, int d,
     for (int y = r0; y < r1; y++, edge_step(&left), edge_step(&right)) {
         int64_t x0 = left.col < 0 ? 0 : left.col, x1 = right.col > w ? w : right.col;
         if (x0 >= x1) continue;
-        float fy = (float)(row_centre(y) - t->y[0]) * (1.0f / FIXED_ONE);
-        float base = t->z0 + t->zdy * fy;
+        const float base = row_base(t, y);
         passed += span_depth(t, id, base, x0, x1, w, f->depth + fb_row(f, y), f->id + fb_row(f, y));
     }
     return passed;
@@ -167,7 +171,7 @@ static uint64_t raster_box(const tri *t, uint32_t id, int r0, int r1, fb *f) {
         int64_t e0 = ef.e[0], e1 = ef.e[1], e2 = ef.e[2];
         ef.e[0] += ef.dy[0], ef.e[1] += ef.dy[1], ef.e[2] += ef.dy[2];
         if (y < r0) continue;
-        float base = t->z0 + t->zdy * ((float)(row_centre(y) - t->y[0]) * (1.0f / FIXED_ONE));
+        const float base = row_base(t, y);
         float *depth = f->depth + fb_row(f, y);
         uint32_t *ids = f->id + fb_row(f, y);
         for (int x = t->col0; x < t->col1; x++, e0 += ef.dx[0], e1 += ef.dx[1], e2 += ef.dx[2]) {
@@ -248,12 +252,12 @@ static uint64_t raster_lanes(const tri *t, uint32_t id, int r0, int r1, fb *f) {
     edge_fns_init(t, &ef);
     uint64_t passed = 0;
     const int cols = t->col1 - t->col0;
+    /* each centre its row's base again: cheaper than branching on a new row */
     for (uint64_t bits = box_covered(t, &ef, r0, r1); bits; bits &= bits - 1) {
         const int k = __builtin_ctzll(bits), dy = (k * box_recip[cols]) >> 16;
         const int y = t->row0 + dy, x = t->col0 + k - dy * cols;
-        float base = t->z0 + t->zdy * ((float)(row_centre(y) - t->y[0]) * (1.0f / FIXED_ONE));
         const size_t row = fb_row(f, y);
-        passed += depth_test(depth_at(t, base, x), x, id, f->depth + row, f->id + row);
+        passed += depth_test(depth_at(t, row_base(t, y), x), x, id, f->depth + row, f->id + row);
     }
     return passed;
 }
